@@ -1,0 +1,87 @@
+cmake_minimum_required(VERSION 3.16)
+project(lpv_tracker VERSION 0.1.0 LANGUAGES CXX)
+
+# Trajectory tracking for differential-drive robots on slopes: LPV gain-scheduled control,
+# tilt compensation and pitch fusion. See README.md and ../shared/DESIGN.md.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# --- The header-only core: Eigen + std only ---------------------------------------------------
+add_library(lpv_tracker INTERFACE)
+add_library(lpv_tracker::lpv_tracker ALIAS lpv_tracker)
+target_include_directories(lpv_tracker INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lpv_tracker INTERFACE Eigen3::Eigen)
+target_compile_features(lpv_tracker INTERFACE cxx_std_17)
+
+# --- Optional parts, ON when their dependencies are found -------------------------------------
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(ODE QUIET IMPORTED_TARGET ode)
+endif()
+find_package(yaml-cpp QUIET)
+find_package(CLI11 QUIET)
+set(_sim_default OFF)
+if(ODE_FOUND AND yaml-cpp_FOUND)
+  set(_sim_default ON)
+endif()
+option(LPV_TRACKER_SIM "Build the ODE plant, loaders and apps (needs ODE, yaml-cpp)" ${_sim_default})
+
+find_package(catkin QUIET COMPONENTS roscpp)
+set(_ros_default OFF)
+if(catkin_FOUND AND LPV_TRACKER_SIM)
+  set(_ros_default ON)
+endif()
+option(LPV_TRACKER_ROS "Build the ROS 1 nodes (needs catkin, roscpp, and LPV_TRACKER_SIM)" ${_ros_default})
+
+option(LPV_TRACKER_TESTS "Build the tests (needs GoogleTest)" ON)
+option(LPV_TRACKER_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+
+if(LPV_TRACKER_SIM)
+  add_subdirectory(src)
+endif()
+if(LPV_TRACKER_ROS)
+  add_subdirectory(ros)
+endif()
+
+if(LPV_TRACKER_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LPV_TRACKER_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: benchmarks disabled")
+  endif()
+endif()
+
+message(STATUS "lpv_tracker: SIM=${LPV_TRACKER_SIM} ROS=${LPV_TRACKER_ROS}")
+
+# --- Install + CMake package config (find_package(lpv_tracker)) --------------------------------
+install(TARGETS lpv_tracker EXPORT lpv_trackerTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lpv_tracker/config)
+install(EXPORT lpv_trackerTargets NAMESPACE lpv_tracker::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpv_tracker)
+configure_package_config_file(cmake/lpv_trackerConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lpv_trackerConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpv_tracker)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lpv_trackerConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lpv_trackerConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/lpv_trackerConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lpv_tracker)

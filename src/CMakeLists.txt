@@ -1,0 +1,22 @@
+# Compiled parts. Their public headers live in include/lpv_tracker/io and include/lpv_tracker/sim
+# and never include yaml-cpp or ODE headers themselves.
+
+# lpv_tracker_io: strict YAML loaders (gains, robot, scenario, calibration).
+file(GLOB _io_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+if(_io_srcs)
+  add_library(lpv_tracker_io ${_io_srcs})
+  target_link_libraries(lpv_tracker_io PUBLIC lpv_tracker::lpv_tracker PRIVATE yaml-cpp)
+  target_compile_options(lpv_tracker_io PRIVATE -Wall -Wextra)
+endif()
+
+# lpv_tracker_plant: the ODE rigid-body robot, terrain, IMU and odometry models.
+file(GLOB _plant_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plant/*.cpp)
+if(_plant_srcs)
+  add_library(lpv_tracker_plant ${_plant_srcs})
+  target_link_libraries(lpv_tracker_plant PUBLIC lpv_tracker::lpv_tracker PRIVATE PkgConfig::ODE)
+  target_compile_options(lpv_tracker_plant PRIVATE -Wall -Wextra)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
+  add_subdirectory(apps)
+endif()

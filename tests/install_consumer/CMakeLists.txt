@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(lpv_tracker_consumer LANGUAGES CXX)
+find_package(lpv_tracker REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE lpv_tracker::lpv_tracker)
