@@ -39,10 +39,13 @@ if(ODE_FOUND AND yaml-cpp_FOUND)
 endif()
 option(LPV_TRACKER_SIM "Build the ODE plant, loaders and apps (needs ODE, yaml-cpp)" ${_sim_default})
 
-find_package(catkin QUIET COMPONENTS roscpp)
+# catkin is only looked for when the ROS layer exists (its config runs Python: see DESIGN.md 7).
 set(_ros_default OFF)
-if(catkin_FOUND AND LPV_TRACKER_SIM)
-  set(_ros_default ON)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt AND LPV_TRACKER_SIM)
+  find_package(catkin QUIET COMPONENTS roscpp)
+  if(catkin_FOUND)
+    set(_ros_default ON)
+  endif()
 endif()
 option(LPV_TRACKER_ROS "Build the ROS 1 nodes (needs catkin, roscpp, and LPV_TRACKER_SIM)" ${_ros_default})
 

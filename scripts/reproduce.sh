@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The main job: reproduces the paper's two experiments on the ODE plant and writes out/report/.
+#   scripts/reproduce.sh [extra options of tools/reproduce.py]
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=$root/build
+"$root/scripts/setup.sh" "$build"
+export PATH=/usr/bin:$PATH
+"$root/.venv/bin/python" "$root/tools/reproduce.py" --lpv-sim "$build/src/apps/lpv_sim" \
+  --out "$root/out" "$@"
+echo "== report: $root/out/report/report.md"
