@@ -1,0 +1,188 @@
+// Two-state Kalman filter fusing gyro and accelerometer pitch, eqs. (23)-(25):
+//   x = [theta, b_g],  x_k = F x_{k-1} + G omega,  F = [[1, -Ts], [0, 1]],  G = [Ts, 0]^T,
+//   y_k = H x_k + eta_a,  H = [1, 0],  y_k = theta_a of eq. (21)   (x_k, not x_{k-1}: DESIGN.md),
+//   Q = q diag(Ts^2 / 2, Ts),  R = Var(eta_a).
+// omega is the paper's pitch rate = -angular_rate.y() (FLU); b_g is its bias [rad/s].
+// Templated all the way (float, double, ceres::Jet): every constant is written Scalar(...).
+// Joseph-form covariance update, then symmetrised.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "lpv_tracker/pitch_estimator.hpp"
+#include "lpv_tracker/types.hpp"
+
+namespace lpv_tracker {
+
+template <typename Scalar = double>
+struct KalmanPitchConfig {
+  Scalar q = Scalar(0.01);  ///< eq. (25) tuning parameter q (paper: 0.01)
+  /// eq. (25) R = Var(eta_a) [rad^2]. Default (0.02 rad)^2: about 0.2 m/s^2 of accelerometer
+  /// noise (plus vibration) per axis at g = 9.81 m/s^2.
+  Scalar r = Scalar(4e-4);
+  Scalar initial_pitch = Scalar(0);   ///< [rad] (replaced by theta_a if init_pitch_from_accel)
+  Scalar initial_bias = Scalar(0);    ///< [rad/s]
+  Scalar p0_pitch = Scalar(1e-2);     ///< initial pitch variance [rad^2] (R if init from accel)
+  Scalar p0_bias = Scalar(2.5e-3);    ///< initial bias variance [(rad/s)^2], i.e. 0.05 rad/s sigma
+  bool init_pitch_from_accel = true;  ///< first sample: theta = theta_a, P00 = R
+  Scalar min_specific_force = Scalar(1);  ///< |a| below this is rejected [m/s^2]
+  /// Innovation gate on the normalised innovation squared nu^2 / S; <= 0 disables (default,
+  /// as the paper). A typical value is 9 (3 sigma) or chi2(1, 0.999) = 10.83.
+  Scalar innovation_gate = Scalar(0);
+
+  void validate() const {
+    auto need = [](bool ok, const char* field, const char* why) {
+      if (!ok) throw std::invalid_argument(std::string("KalmanPitchConfig.") + field + ": " + why);
+    };
+    need(is_finite(q) && q >= Scalar(0), "q", "must be finite and >= 0");
+    need(is_finite(r) && r > Scalar(0), "r", "must be finite and > 0 [rad^2]");
+    need(is_finite(initial_pitch), "initial_pitch", "must be finite [rad]");
+    need(is_finite(initial_bias), "initial_bias", "must be finite [rad/s]");
+    need(is_finite(p0_pitch) && p0_pitch > Scalar(0), "p0_pitch", "must be finite and > 0");
+    need(is_finite(p0_bias) && p0_bias > Scalar(0), "p0_bias", "must be finite and > 0");
+    need(is_finite(min_specific_force) && min_specific_force >= Scalar(0), "min_specific_force",
+         "must be finite and >= 0 [m/s^2]");
+    need(is_finite(innovation_gate), "innovation_gate", "must be finite");
+  }
+};
+
+template <typename Scalar = double>
+class KalmanPitchFilter final : public PitchEstimator<Scalar> {
+ public:
+  using State = Vector2<Scalar>;
+  using Covariance = Matrix2<Scalar>;
+
+  explicit KalmanPitchFilter(const KalmanPitchConfig<Scalar>& cfg = {}) : cfg_(cfg) {
+    cfg_.validate();
+    reset();
+  }
+
+  /// One predict (eq. 23) + update (eq. 24) step; rules in pitch_estimator.hpp.
+  PitchEstimate<Scalar> update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept override {
+    if (!initialized_ || (is_finite(dt) && dt < Scalar(0))) {
+      const EstimatorStatus st =
+          initialized_ ? EstimatorStatus::reset : EstimatorStatus::initialized;
+      reset();
+      initialize(imu);
+      est_.status = st;
+      return est_;
+    }
+    if (!is_finite(dt) || dt == Scalar(0)) {
+      est_.status = EstimatorStatus::invalid_dt;
+      est_.measurement_used = false;
+      return est_;
+    }
+    const Scalar w = paper_pitch_rate(imu);
+    if (!is_finite(w)) {
+      est_.status = EstimatorStatus::invalid_input;
+      est_.measurement_used = false;
+      return est_;
+    }
+    predict(w, dt);
+    bool used = false;
+    if (accelerometer_usable(imu.specific_force, cfg_.min_specific_force))
+      used = correct(accelerometer_pitch(imu.specific_force));
+    else
+      est_.innovation = est_.innovation_variance = Scalar(0), est_.gain.setZero();
+    publish();
+    est_.measurement_used = used;
+    est_.status = used ? EstimatorStatus::ok : EstimatorStatus::measurement_rejected;
+    return est_;
+  }
+
+  /// eq. (23): x = F x + G omega, P = F P F^T + Q with Q = q diag(Ts^2/2, Ts) of eq. (25).
+  /// omega: paper-sign pitch rate [rad/s]; dt = Ts [s] > 0 (not checked here).
+  void predict(const Scalar& omega, const Scalar& dt) noexcept {
+    Matrix2<Scalar> F;
+    F << Scalar(1), -dt, Scalar(0), Scalar(1);
+    x_(0) = x_(0) + dt * (omega - x_(1));
+    Matrix2<Scalar> Q = Matrix2<Scalar>::Zero();
+    Q(0, 0) = cfg_.q * dt * dt / Scalar(2);
+    Q(1, 1) = cfg_.q * dt;
+    P_ = F * P_ * F.transpose() + Q;
+    symmetrise();
+  }
+
+  /// eq. (24) measurement update with theta_a [rad]. Returns false (state untouched) if theta_a
+  /// is non-finite or fails the innovation gate; the innovation, S and gain are recorded anyway.
+  bool correct(const Scalar& theta_a) noexcept {
+    const Scalar S = P_(0, 0) + cfg_.r;
+    const Scalar nu = theta_a - x_(0);
+    const Vector2<Scalar> K = P_.col(0) / S;
+    est_.innovation = nu;
+    est_.innovation_variance = S;
+    est_.gain = K;
+    if (!is_finite(theta_a)) return false;
+    if (cfg_.innovation_gate > Scalar(0) && nu * nu > cfg_.innovation_gate * S) return false;
+    x_ += K * nu;
+    // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T.
+    Matrix2<Scalar> IKH = Matrix2<Scalar>::Identity();
+    IKH(0, 0) -= K(0);
+    IKH(1, 0) -= K(1);
+    P_ = IKH * P_ * IKH.transpose() + (cfg_.r * K) * K.transpose();
+    symmetrise();
+    return true;
+  }
+
+  void reset() noexcept override {
+    x_ << cfg_.initial_pitch, cfg_.initial_bias;
+    P_ = Covariance::Zero();
+    P_(0, 0) = cfg_.p0_pitch;
+    P_(1, 1) = cfg_.p0_bias;
+    est_ = PitchEstimate<Scalar>{};
+    publish();
+    initialized_ = false;
+  }
+
+  /// Overrides the state and covariance (e.g. for tests or a warm start); marks initialised.
+  void set_state(const State& x, const Covariance& P) noexcept {
+    x_ = x;
+    P_ = P;
+    symmetrise();
+    initialized_ = true;
+    publish();
+  }
+
+  const PitchEstimate<Scalar>& estimate() const noexcept override { return est_; }
+  const char* name() const noexcept override { return "kalman"; }
+  const State& state() const noexcept { return x_; }
+  const Covariance& covariance() const noexcept { return P_; }
+  const KalmanPitchConfig<Scalar>& config() const noexcept { return cfg_; }
+  bool initialized() const noexcept { return initialized_; }
+
+ private:
+  void initialize(const ImuSample<Scalar>& imu) noexcept {
+    initialized_ = true;
+    const bool usable = accelerometer_usable(imu.specific_force, cfg_.min_specific_force);
+    if (usable && cfg_.init_pitch_from_accel) {
+      x_(0) = accelerometer_pitch(imu.specific_force);
+      P_(0, 0) = cfg_.r;
+      est_.measurement_used = true;
+    } else if (usable) {
+      est_.measurement_used = correct(accelerometer_pitch(imu.specific_force));
+    }
+    publish();
+  }
+
+  void symmetrise() noexcept {
+    const Scalar off = (P_(0, 1) + P_(1, 0)) / Scalar(2);
+    P_(0, 1) = off;
+    P_(1, 0) = off;
+  }
+
+  void publish() noexcept {
+    est_.pitch = x_(0);
+    est_.bias = x_(1);
+    est_.covariance = P_;
+  }
+
+  KalmanPitchConfig<Scalar> cfg_;
+  State x_ = State::Zero();
+  Covariance P_ = Covariance::Identity();
+  PitchEstimate<Scalar> est_;
+  bool initialized_ = false;
+};
+
+}  // namespace lpv_tracker

@@ -1,0 +1,232 @@
+// Trajectory-tracking controllers behind one interface: the LPV controller of the paper
+// (eq. 8 with K(p) = K0 + p K1), the nonlinear controller of Klancar et al. 2005 (DESIGN.md
+// section 4) and a fixed-gain linear controller. All use the tilt-compensated feedforward of
+// eq. (11) ("all controllers have the nonlinear portion modified to include (11)").
+//
+// Control law shape, eq. (8) with [v_v; v_omega] = -K e:
+//   v = v_r cos(e3) + K.row(0) e,   omega = omega_r + K.row(1) e.
+// Tilt modes (tilt_compensation.hpp):
+//   feedforward_only: v_r = v_r0 / cos(theta_hat) in the feedforward and as p / in the gains;
+//   whole_command:    the flat-ground law with v_r = v_r0 (p = v_r0), then v /= cos(theta_hat);
+//   off:              v_r = v_r0.
+// compute() is noexcept, allocation-free and never returns NaN: a non-finite input gives a zero
+// command and the invalid_input flag.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/gain_schedule.hpp"
+#include "lpv_tracker/tilt_compensation.hpp"
+#include "lpv_tracker/tracking_error.hpp"
+#include "lpv_tracker/types.hpp"
+
+namespace lpv_tracker {
+
+/// Bit flags of ControlResult::status.
+enum ControlStatus : std::uint32_t {
+  kControlOk = 0u,
+  kInvalidInput = 1u << 0,      ///< a non-finite input: zero command
+  kParameterClamped = 1u << 1,  ///< the scheduling parameter was outside [p_min, p_max]
+  kTiltClamped = 1u << 2,       ///< |theta_hat| exceeded max_tilt
+};
+
+template <typename Scalar = double>
+struct ControlResult {
+  Command<Scalar> command{};                        ///< (v [m/s], omega [rad/s])
+  Vector3<Scalar> error = Vector3<Scalar>::Zero();  ///< (e1 [m], e2 [m], e3 [rad]), eq. (6)
+  Scalar v_r = Scalar(0);  ///< compensated feedforward speed, eq. (11) [m/s] (v_r0 if mode off)
+  Scalar p = Scalar(0);    ///< scheduling parameter actually used [m/s]
+  std::uint32_t status = kControlOk;
+
+  bool ok() const noexcept { return status == kControlOk; }
+  bool valid() const noexcept { return (status & kInvalidInput) == 0u; }
+  bool has(ControlStatus flag) const noexcept { return (status & flag) != 0u; }
+};
+
+template <typename Scalar = double>
+class TrackingController {
+ public:
+  virtual ~TrackingController() = default;
+  /// One control step: robot pose, reference sample (x_r, y_r, psi_r, v_r0, omega_r) and the
+  /// estimated inclination theta_hat [rad] (positive when climbing).
+  virtual ControlResult<Scalar> compute(const Pose2<Scalar>& pose,
+                                        const ReferenceSample<Scalar>& reference,
+                                        const Scalar& theta_hat) const noexcept = 0;
+  virtual const char* name() const noexcept = 0;
+  const TiltCompensationConfig<Scalar>& tilt_config() const noexcept { return tilt_; }
+
+ protected:
+  explicit TrackingController(const TiltCompensationConfig<Scalar>& tilt) : tilt_(tilt) {
+    tilt_.validate();
+  }
+  TrackingController(const TrackingController&) = default;
+  TrackingController& operator=(const TrackingController&) = default;
+
+  /// Shared front end: input check, error eq. (6), tilt compensation eq. (11).
+  struct Prepared {
+    Vector3<Scalar> e;
+    TiltCompensation<Scalar> tilt;
+    Scalar v_law;      ///< feedforward speed the law uses (v_r, or v_r0 in whole_command)
+    Scalar out_scale;  ///< factor applied to the law's v (1/cos theta in whole_command, else 1)
+    bool valid;
+  };
+
+  Prepared prepare(const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
+                   const Scalar& theta_hat) const noexcept {
+    Prepared pr;
+    pr.e = Vector3<Scalar>::Zero();
+    pr.v_law = Scalar(0);
+    pr.out_scale = Scalar(1);
+    const bool theta_ok = tilt_.mode == TiltCompensationMode::off || is_finite(theta_hat);
+    pr.valid = theta_ok && is_finite(pose.x) && is_finite(pose.y) && is_finite(pose.psi) &&
+               is_finite(ref.x) && is_finite(ref.y) && is_finite(ref.psi) && is_finite(ref.v_r0) &&
+               is_finite(ref.omega_r);
+    if (!pr.valid) return pr;
+    pr.e = tracking_error(pose, ref);
+    pr.tilt = compensate_tilt(ref.v_r0, theta_hat, tilt_);
+    if (tilt_.mode == TiltCompensationMode::whole_command) {
+      pr.v_law = ref.v_r0;
+      pr.out_scale = pr.tilt.scale;
+    } else {
+      pr.v_law = pr.tilt.v_r;
+    }
+    return pr;
+  }
+
+  /// Packs the result; any non-finite output (e.g. from absurd gains) becomes invalid_input.
+  static ControlResult<Scalar> finish(const Prepared& pr, const Scalar& v, const Scalar& omega,
+                                      const Scalar& p, bool p_clamped) noexcept {
+    ControlResult<Scalar> r;
+    if (!pr.valid || !is_finite(v) || !is_finite(omega)) {
+      r.status = kInvalidInput;
+      return r;
+    }
+    r.command.v = v;
+    r.command.omega = omega;
+    r.error = pr.e;
+    r.v_r = pr.tilt.v_r;
+    r.p = p;
+    if (p_clamped) r.status |= kParameterClamped;
+    if (pr.tilt.clamped) r.status |= kTiltClamped;
+    return r;
+  }
+
+  TiltCompensationConfig<Scalar> tilt_;
+};
+
+/// The paper's LPV controller: eq. (8) with K(p) = K0 + p K1 and p = v_r (eq. 11).
+template <typename Scalar = double>
+class LpvController final : public TrackingController<Scalar> {
+  using Base = TrackingController<Scalar>;
+
+ public:
+  explicit LpvController(const GainSchedule<Scalar>& schedule = {},
+                         const TiltCompensationConfig<Scalar>& tilt = {})
+      : Base(tilt), schedule_(schedule) {
+    schedule_.validate();
+  }
+
+  ControlResult<Scalar> compute(const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
+                                const Scalar& theta_hat) const noexcept override {
+    using std::cos;
+    const typename Base::Prepared pr = this->prepare(pose, ref, theta_hat);
+    if (!pr.valid) return Base::finish(pr, Scalar(0), Scalar(0), Scalar(0), false);
+    const ScheduledGain<Scalar> g = schedule_.at(pr.v_law);
+    const Scalar v = pr.out_scale * (pr.v_law * cos(pr.e(2)) + g.K.row(0).dot(pr.e));  // eq. (8)
+    const Scalar omega = ref.omega_r + g.K.row(1).dot(pr.e);                           // eq. (8)
+    return Base::finish(pr, v, omega, g.p_used, g.clamped);
+  }
+
+  const char* name() const noexcept override { return "lpv"; }
+  const GainSchedule<Scalar>& schedule() const noexcept { return schedule_; }
+
+ private:
+  GainSchedule<Scalar> schedule_;
+};
+
+template <typename Scalar = double>
+struct NonlinearControllerConfig {
+  Scalar g = Scalar(40);      ///< gain g (> 0) [1/m^2], paper: 40
+  Scalar zeta = Scalar(0.6);  ///< damping zeta (> 0), paper: 0.6
+
+  void validate() const {
+    if (!is_finite(g) || !(g > Scalar(0)))
+      throw std::invalid_argument("NonlinearControllerConfig.g: must be finite and > 0");
+    if (!is_finite(zeta) || !(zeta > Scalar(0)))
+      throw std::invalid_argument("NonlinearControllerConfig.zeta: must be finite and > 0");
+  }
+};
+
+/// Klancar et al. 2005 (= RAMSETE): v = v_r cos e3 + k1 e1,
+/// omega = omega_r + k2 v_r sinc(e3) e2 + k3 e3, k1 = k3 = 2 zeta sqrt(omega_r^2 + g v_r^2),
+/// k2 = g. p reports v_r (nothing is scheduled or clamped).
+template <typename Scalar = double>
+class NonlinearController final : public TrackingController<Scalar> {
+  using Base = TrackingController<Scalar>;
+
+ public:
+  explicit NonlinearController(const NonlinearControllerConfig<Scalar>& cfg = {},
+                               const TiltCompensationConfig<Scalar>& tilt = {})
+      : Base(tilt), cfg_(cfg) {
+    cfg_.validate();
+  }
+
+  ControlResult<Scalar> compute(const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
+                                const Scalar& theta_hat) const noexcept override {
+    using std::cos;
+    using std::sqrt;
+    const typename Base::Prepared pr = this->prepare(pose, ref, theta_hat);
+    if (!pr.valid) return Base::finish(pr, Scalar(0), Scalar(0), Scalar(0), false);
+    const Scalar vr = pr.v_law;
+    const Scalar k = Scalar(2) * cfg_.zeta * sqrt(ref.omega_r * ref.omega_r + cfg_.g * vr * vr);
+    const Scalar v = pr.out_scale * (vr * cos(pr.e(2)) + k * pr.e(0));
+    const Scalar omega = ref.omega_r + cfg_.g * vr * sinc(pr.e(2)) * pr.e(1) + k * pr.e(2);
+    return Base::finish(pr, v, omega, vr, false);
+  }
+
+  const char* name() const noexcept override { return "nonlinear"; }
+  const NonlinearControllerConfig<Scalar>& config() const noexcept { return cfg_; }
+
+ private:
+  NonlinearControllerConfig<Scalar> cfg_;
+};
+
+/// Fixed-gain linear controller (Forte et al. 2018): eq. (8) with one gain K designed for a
+/// single operating point. p reports v_r (nothing is scheduled or clamped).
+template <typename Scalar = double>
+class LinearController final : public TrackingController<Scalar> {
+  using Base = TrackingController<Scalar>;
+
+ public:
+  explicit LinearController(const Matrix23<Scalar>& K,
+                            const TiltCompensationConfig<Scalar>& tilt = {})
+      : Base(tilt), K_(K) {
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (!is_finite(K_(i, j)))
+          throw std::invalid_argument("LinearController.K(" + std::to_string(i) + "," +
+                                      std::to_string(j) + "): must be finite");
+  }
+
+  ControlResult<Scalar> compute(const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
+                                const Scalar& theta_hat) const noexcept override {
+    using std::cos;
+    const typename Base::Prepared pr = this->prepare(pose, ref, theta_hat);
+    if (!pr.valid) return Base::finish(pr, Scalar(0), Scalar(0), Scalar(0), false);
+    const Scalar v = pr.out_scale * (pr.v_law * cos(pr.e(2)) + K_.row(0).dot(pr.e));  // eq. (8)
+    const Scalar omega = ref.omega_r + K_.row(1).dot(pr.e);                           // eq. (8)
+    return Base::finish(pr, v, omega, pr.v_law, false);
+  }
+
+  const char* name() const noexcept override { return "linear"; }
+  const Matrix23<Scalar>& gain() const noexcept { return K_; }
+
+ private:
+  Matrix23<Scalar> K_;
+};
+
+}  // namespace lpv_tracker
