@@ -1,0 +1,240 @@
+"""Polytopic D-stability gain synthesis (paper section 3, DESIGN.md section 3).
+
+Find W = W^T > 0, Y0, Y1 (Y(p) = Y0 + p Y1) such that at every vertex (p, omega_r) of the
+box [p_min, p_max] x [omega_min, omega_max], with M = A(p, omega_r) W - B Y(p):
+
+  strip, eq. (17): M + M^T - 2 h W                                   < 0
+  cone,  eq. (18): [[sin(phi)(M + M^T), cos(phi)(M - M^T)],
+                    [cos(phi)(M^T - M), sin(phi)(M + M^T)]]          < 0
+  disk,  eq. (19): [[-r W, M^T], [M, -r W]]                          < 0
+  eq. (16) M + M^T < 0 (open left half-plane) when neither strip nor cone is given: the disk
+  alone contains unstable poles.
+
+Then K0 = Y0 W^-1, K1 = Y1 W^-1. M is affine in (p, omega_r) and W is common, so the LMIs at the
+vertices hold on the whole box (convexity), hence the region holds for every p in the range.
+
+Strict inequalities. The LMIs are homogeneous in (W, Y): any strictly feasible point can be
+scaled so that W >= I, so we impose the normalisation W >= I (which also gives W > 0, eq. 15)
+and each region LMI as "<= -margin I". With W >= I, margin m moves the certified pole bound
+inwards by at least m / (2 lambda_max(W)) (strip) -- small, but it keeps the returned point
+strictly inside despite the solver's tolerance. The eigenvalue verification decides anyway.
+
+Objectives.
+  feasibility: minimise 0, as the paper does (YALMIP + SeDuMi): the gain is whatever interior
+    point the solver returns.
+  min-gain: minimise g = max over p in [p_min, p_max] of ||K(p)||_2 (spectral norm, the largest
+    wheel-command amplification of a tracking error), a non-convex function of (W, Y). We use
+    the convex-concave procedure: since W^2 >= L_k(W) = W_k W + W W_k - W_k^2 (as
+    (W - W_k)^2 >= 0), the LMI [[t I, Y(p)], [Y(p)^T, L_k(W)]] >= 0 at both p vertices implies
+    K(p) K(p)^T = Y W^-2 Y^T <= Y L_k^-1 Y^T <= t I, i.e. ||K(p)||_2^2 <= t for all p in the
+    range (affine in p). Minimising t with W_k = the previous W is convex; the previous point
+    stays feasible with t = its own max ||K||^2, so g decreases monotonically (towards a
+    local minimum: the problem is not convex). It starts from the feasibility solution and stops when an iteration lowers
+    max ||K||_2 by less than 0.1 %. The reported bound sqrt(t) is rigorous.
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Optional
+
+import cvxpy as cp
+import numpy as np
+
+from .model import B, Region, a_matrix
+
+
+class SynthesisError(Exception):
+    """Synthesis did not produce a gain. kind is 'infeasible' or 'solver'."""
+
+    def __init__(self, kind: str, message: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclass
+class Design:
+    k0: np.ndarray  # 2x3
+    k1: np.ndarray  # 2x3 [per m/s]
+    w: np.ndarray  # 3x3 certificate W
+    y0: np.ndarray  # 2x3
+    y1: np.ndarray  # 2x3
+    solver_name: str
+    solver_version: str
+    status: str
+    solve_s: float  # wall time: model build + canonicalisation + solver (+ CCP iterations) [s]
+    iterations: int = 1  # convex problems solved
+    gain_bound: Optional[float] = None  # min-gain: certified bound on max_p ||K(p)||_2
+    notes: list = field(default_factory=list)
+
+
+def vertices(p_range, omega_range):
+    """Distinct vertices of the (p, omega_r) box."""
+    ps = sorted(set(float(x) for x in p_range))
+    ws = sorted(set(float(x) for x in omega_range))
+    return [(p, w) for p in ps for w in ws]
+
+
+def _sym(x):
+    return (x + x.T) / 2
+
+
+def region_lmis(region: Region, w_mat, m):
+    """The LMI matrices (each must be < 0) of the region for M = m, W = w_mat. Works on cvxpy
+    expressions and numpy arrays alike (returns symmetric matrices)."""
+    bmat = cp.bmat if isinstance(m, cp.Expression) else np.block
+    s = m + m.T
+    out = []
+    if region.strip_h is not None:  # eq. (17)
+        out.append(("strip", _sym(s - 2.0 * region.strip_h * w_mat)))
+    if region.cone_deg is not None:  # eq. (18)
+        phi = math.radians(region.cone_deg)
+        sn, cs = math.sin(phi), math.cos(phi)
+        out.append(("cone", _sym(bmat([[sn * s, cs * (m - m.T)], [cs * (m.T - m), sn * s]]))))
+    if region.disk_r is not None:  # eq. (19)
+        r = region.disk_r
+        out.append(("disk", _sym(bmat([[-r * w_mat, m.T], [m, -r * w_mat]]))))
+    if region.strip_h is None and region.cone_deg is None:  # eq. (16)
+        out.append(("lyapunov", _sym(s)))
+    return out
+
+
+def solver_version(name: str) -> str:
+    for dist in (name.lower(), name.lower().replace("_", "-")):
+        try:
+            return metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            pass
+    return "unknown"
+
+
+def _solve(problem: cp.Problem, solver: str):
+    try:
+        with warnings.catch_warnings():  # "inaccurate" is reported as a status and a note
+            warnings.simplefilter("ignore")
+            problem.solve(solver=solver)
+    except cp.error.SolverError as exc:
+        raise SynthesisError("solver", f"solver {solver} failed: {exc}") from exc
+    except Exception as exc:  # cvxpy raises plain errors for unsupported cones etc.
+        raise SynthesisError("solver", f"solver {solver} failed: {exc}") from exc
+    return problem.status
+
+
+def synthesise(
+    p_range,
+    omega_range,
+    region: Region,
+    objective: str = "feasibility",
+    solver: str = "CLARABEL",
+    margin: float = 1e-4,
+    max_iterations: int = 30,
+    rel_tol: float = 1e-3,
+) -> Design:
+    """Solves the LMIs of the module docstring. p_range = (p_min, p_max) [m/s],
+    omega_range = (w_min, w_max) [rad/s]. p_min == p_max gives a fixed gain with Y1 = K1 = 0."""
+    t0 = time.perf_counter()
+    p_min, p_max = float(p_range[0]), float(p_range[1])
+    scheduled = p_max > p_min
+    w_var = cp.Variable((3, 3), symmetric=True, name="W")
+    y0 = cp.Variable((2, 3), name="Y0")
+    y1 = cp.Variable((2, 3), name="Y1") if scheduled else None
+    eye3 = np.eye(3)
+
+    def y_of(p):
+        return y0 + p * y1 if scheduled else y0
+
+    cons = [w_var >> eye3]  # normalisation W >= I (implies eq. 15)
+    for p, w in vertices((p_min, p_max), omega_range):
+        m = a_matrix(p, w) @ w_var - B @ y_of(p)
+        for _, lmi in region_lmis(region, w_var, m):
+            cons.append(lmi << -margin * np.eye(lmi.shape[0]))
+
+    problem = cp.Problem(cp.Minimize(0), cons)
+    status = _solve(problem, solver)
+    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        raise SynthesisError("infeasible", f"LMIs infeasible (solver status {status})")
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or w_var.value is None:
+        raise SynthesisError("solver", f"solver {solver} returned status {status}")
+    notes = []
+    if status == cp.OPTIMAL_INACCURATE:
+        notes.append("solver reported optimal_inaccurate")
+    iterations = 1
+    bound = None
+
+    w_val = w_var.value
+    y0_val = y0.value
+    y1_val = y1.value if scheduled else np.zeros((2, 3))
+
+    if objective == "min-gain":
+        wk = cp.Parameter((3, 3), symmetric=True, name="W_k")
+        wk2 = cp.Parameter((3, 3), symmetric=True, name="W_k_squared")
+        t = cp.Variable(nonneg=True, name="t")
+        lin = _sym(wk @ w_var + w_var @ wk) - wk2  # L_k(W) <= W^2
+        ccp_cons = list(cons)
+        for p in sorted({p_min, p_max}):
+            yp = y_of(p)
+            ccp_cons.append(_sym(cp.bmat([[t * np.eye(2), yp], [yp.T, lin]])) >> 0)
+        ccp = cp.Problem(cp.Minimize(t), ccp_cons)
+
+        def max_norm(wv, y0v, y1v):
+            wi = np.linalg.inv(wv)
+            return max(np.linalg.norm((y0v + p * y1v) @ wi, 2) for p in (p_min, p_max))
+
+        best = max_norm(w_val, y0_val, y1_val)
+        for _ in range(max_iterations):
+            wk.value = _sym(w_val)
+            wk2.value = _sym(w_val @ w_val)
+            status = _solve(ccp, solver)
+            iterations += 1
+            if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or w_var.value is None:
+                notes.append(f"min-gain iteration stopped: solver status {status}")
+                break
+            cand = (w_var.value, y0.value, y1.value if scheduled else np.zeros((2, 3)))
+            g = max_norm(*cand)
+            if not g < best:  # solver noise: keep the previous point
+                break
+            improved = (best - g) / best
+            w_val, y0_val, y1_val = cand
+            best = g
+            bound = math.sqrt(max(t.value, 0.0))
+            if improved < rel_tol:
+                break
+        else:
+            notes.append(f"min-gain stopped after {max_iterations} iterations")
+    elif objective != "feasibility":
+        raise ValueError(f"unknown objective {objective!r}")
+
+    w_inv = np.linalg.inv(w_val)
+    k0 = y0_val @ w_inv
+    k1 = y1_val @ w_inv if scheduled else np.zeros((2, 3))
+    return Design(
+        k0=k0,
+        k1=k1,
+        w=_sym(w_val),
+        y0=y0_val,
+        y1=y1_val,
+        solver_name=solver,
+        solver_version=solver_version(solver),
+        status=status,
+        solve_s=time.perf_counter() - t0,
+        iterations=iterations,
+        gain_bound=bound,
+        notes=notes,
+    )
+
+
+def certificate_max_eig(region: Region, p_range, omega_range, w, y0, y1) -> tuple[float, str]:
+    """Residual check of a certificate: the largest eigenvalue over all vertex LMIs (must be
+    < 0) together with -lambda_min(W) (W > 0), and which LMI attains it."""
+    worst = -float(np.linalg.eigvalsh(w)[0])
+    where = "W > 0"
+    for p, om in vertices(p_range, omega_range):
+        m = a_matrix(p, om) @ w - B @ (y0 + p * y1)
+        for name, lmi in region_lmis(region, w, m):
+            e = float(np.linalg.eigvalsh(lmi)[-1])
+            if e > worst:
+                worst, where = e, f"{name} LMI at p={p:g}, omega_r={om:g}"
+    return worst, where
