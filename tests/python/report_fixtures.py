@@ -1,0 +1,229 @@
+"""Synthetic lpv_sim run directories (docs/outputs.md format) for the report tests.
+
+The trajectory is analytic: a reference driven at a known base speed v_r0(t) over a known pitch
+profile theta(t) (a +30 deg ramp, then a -30 deg ramp; the "curve" scenario adds a constant-rate
+turn), and the robot pose is the reference displaced by prescribed errors e1, e2, e3 (eq. (6)
+inverted). Each controller's error amplitude, the ground-speed error and the estimator noise come
+from a profile, so a test knows which claims must hold. Metrics are computed from the generated
+trace with the definitions of docs/outputs.md, so trace and metrics.json agree.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+DT = 0.05  # control period [s]
+DURATION = 20.0  # [s]
+PUSH = (5.0, 5.2)  # disturbance interval [s]
+POLYTOPE = (0.2, 0.5)  # [m/s]
+SLOPE = math.pi / 6  # [rad]
+
+COLUMNS = [
+    "t", "x", "y", "z", "psi", "theta_true", "theta_hat", "bias_hat", "bias_true",
+    "theta_kf", "theta_accel", "theta_gyro", "x_r", "y_r", "psi_r", "v_r0", "v_r", "omega_r",
+    "v_cmd", "omega_cmd", "e1", "e2", "e3", "p", "ground_speed", "wheel_left", "wheel_right",
+    "status", "param_clamped", "tilt_clamped", "outside_polytope", "push_active",
+]  # fmt: skip
+
+#: Default profile: LPV best, nonlinear within 10 %, linear twice as bad; compensation removes the
+#: ground-speed error; Kalman beats both single-sensor estimates. All verdicts "holds".
+HOLDS = {
+    "amplitude": {"lpv": 1.0, "nonlinear": 1.1, "linear": 2.0},  # error scale per controller
+    "ground_speed_noise": {"comp": 0.002, "nocomp": 0.002},  # [m/s]
+    "comp_ground_speed_bias": 0.0,  # extra ground-speed error with compensation [m/s]
+    "pitch_noise": {"kf": 0.003, "accel": 0.03},  # white noise std [rad]
+    "gyro_bias": 0.005,  # integrated gyro bias -> drift [rad/s]
+}
+
+#: Everything reversed: linear best, nonlinear far better, compensation makes it worse, Kalman
+#: noisier than both others. All four headline verdicts "does not hold".
+FAILS = {
+    "amplitude": {"lpv": 1.0, "nonlinear": 0.3, "linear": 0.5},
+    "ground_speed_noise": {"comp": 0.002, "nocomp": 0.002},
+    "comp_ground_speed_bias": 0.2,
+    "pitch_noise": {"kf": 0.05, "accel": 0.01},
+    "gyro_bias": 0.0001,
+}
+
+
+def _amplitude(profile: dict, scenario: str, controller: str) -> float:
+    a = profile["amplitude"].get(controller, profile["amplitude"].get("lpv", 1.0))
+    return float(a[scenario] if isinstance(a, dict) else a)
+
+
+def make_trace(scenario: str, controller: str, compensated: bool, estimator: str,
+               profile: dict, seed: int = 1) -> dict:  # fmt: skip
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, DURATION, DT)
+    n = len(t)
+    # Pitch: +30 deg ramp on [3, 8] s, -30 deg ramp on [12, 16] s, 1 s smooth transitions.
+    ramp = lambda a, b: np.clip(t - a, 0, 1) - np.clip(t - b, 0, 1)  # noqa: E731
+    theta = SLOPE * (ramp(3.0, 7.0) - ramp(12.0, 15.0))
+    v_r0 = np.where(t < 10.0, 0.3, 0.4)  # base ground speed [m/s]
+    omega_r = np.where((t > 8.0) & (t < 14.0), 0.2, 0.0) if "curve" in scenario else np.zeros(n)
+    psi_r = np.concatenate([[0.0], np.cumsum(omega_r[:-1] * DT)])
+    x_r = np.concatenate([[0.0], np.cumsum((v_r0 * np.cos(psi_r))[:-1] * DT)])
+    y_r = np.concatenate([[0.0], np.cumsum((v_r0 * np.sin(psi_r))[:-1] * DT)])
+    z_r = np.concatenate([[0.0], np.cumsum((v_r0 * np.tan(theta))[:-1] * DT)])
+    v_r = v_r0 / np.cos(theta) if compensated else v_r0.copy()  # eq. (11)
+
+    # Errors: a slow oscillation plus a decaying step after the push, scaled per controller.
+    a = _amplitude(profile, scenario, controller)
+    after = np.where(t >= PUSH[1], np.exp(-(t - PUSH[1]) / 0.8), 0.0)
+    e1 = a * (0.004 * np.sin(0.7 * t) + 0.03 * after)
+    e2 = a * (0.006 * np.sin(0.5 * t + 0.3) + 0.05 * after)
+    e3 = a * (0.005 * np.sin(0.4 * t) + 0.04 * after)
+    psi = psi_r - e3
+    # eq. (6) inverted: [x_r - x, y_r - y] = R(psi) [e1, e2].
+    x = x_r - (np.cos(psi) * e1 - np.sin(psi) * e2)
+    y = y_r - (np.sin(psi) * e1 + np.cos(psi) * e2)
+
+    gs_noise = profile["ground_speed_noise"]["comp" if compensated else "nocomp"]
+    ground = v_r0 if compensated else v_r0 * np.cos(theta)
+    ground = ground + gs_noise * rng.standard_normal(n)
+    if compensated:
+        ground = ground + profile["comp_ground_speed_bias"]
+
+    pn = profile["pitch_noise"]
+    theta_kf = theta + pn["kf"] * rng.standard_normal(n)
+    theta_accel = theta + pn["accel"] * rng.standard_normal(n)
+    theta_gyro = theta + profile["gyro_bias"] * t
+    theta_hat = {"kf": theta_kf, "accel": theta_accel, "gyro": theta_gyro, "truth": theta}[estimator]
+
+    outside = ((v_r < POLYTOPE[0]) | (v_r > POLYTOPE[1])).astype(float)
+    push = ((t >= PUSH[0]) & (t < PUSH[1])).astype(float)
+    zeros = np.zeros(n)
+    return {
+        "t": t, "x": x, "y": y, "z": z_r, "psi": psi, "theta_true": theta, "theta_hat": theta_hat,
+        "bias_hat": zeros + profile["gyro_bias"], "bias_true": zeros + profile["gyro_bias"],
+        "theta_kf": theta_kf, "theta_accel": theta_accel, "theta_gyro": theta_gyro,
+        "x_r": x_r, "y_r": y_r, "psi_r": psi_r, "v_r0": v_r0, "v_r": v_r, "omega_r": omega_r,
+        "v_cmd": v_r * np.cos(e3) + 2.0 * e1, "omega_cmd": omega_r + 10.0 * e2 + 3.0 * e3,
+        "e1": e1, "e2": e2, "e3": e3, "p": np.clip(v_r, *POLYTOPE), "ground_speed": ground,
+        "wheel_left": v_r / 0.05, "wheel_right": v_r / 0.05, "status": zeros,
+        "param_clamped": outside, "tilt_clamped": zeros, "outside_polytope": outside,
+        "push_active": push,
+    }  # fmt: skip
+
+
+def rms(v) -> float:
+    return float(np.sqrt(np.mean(np.square(v))))
+
+
+def metrics_from_trace(tr: dict, meta: dict) -> dict:
+    """The metrics of docs/outputs.md, computed from the trace."""
+    t = tr["t"]
+    slope = np.abs(tr["theta_true"]) > math.radians(2.0)
+    ok = (np.abs(tr["e1"]) < 0.02) & (np.abs(tr["e2"]) < 0.02) & (np.abs(tr["e3"]) < 0.02)
+    end = PUSH[1]
+    bad_after = np.flatnonzero((t >= end) & ~ok)
+    if bad_after.size == 0:
+        recovery = 0.0
+    elif bad_after[-1] + 1 < len(t):
+        recovery = float(t[bad_after[-1] + 1] - end)
+    else:
+        recovery = None
+    wall = 0.01
+    duration = float(t[-1] + DT)
+    return {
+        **meta,
+        "duration_s": duration,
+        "rms_e1": rms(tr["e1"]), "rms_e2": rms(tr["e2"]), "rms_e3": rms(tr["e3"]),
+        "max_abs_e2": float(np.max(np.abs(tr["e2"]))),
+        "ground_speed_rms_error": rms((tr["ground_speed"] - tr["v_r0"])[slope]) if slope.any() else None,
+        "pitch_rmse": rms(tr["theta_hat"] - tr["theta_true"]),
+        "pitch_rmse_kf": rms(tr["theta_kf"] - tr["theta_true"]),
+        "pitch_rmse_accel": rms(tr["theta_accel"] - tr["theta_true"]),
+        "pitch_rmse_gyro": rms(tr["theta_gyro"] - tr["theta_true"]),
+        "time_outside_polytope": float(np.sum(tr["outside_polytope"]) * DT),
+        "recovery_time": recovery,
+        "wall_time_s": wall,
+        "real_time_factor": duration / wall,
+    }  # fmt: skip
+
+
+def write_run(run_dir: Path, scenario: str, controller: str, compensated: bool, estimator: str,
+              profile: dict = HOLDS, seed: int = 1, drop_column: str | None = None) -> dict:  # fmt: skip
+    """Writes trace.csv, imu.csv and metrics.json into run_dir; returns the metrics."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    tr = make_trace(scenario, controller, compensated, estimator, profile, seed)
+    meta = {"scenario": scenario, "controller": controller, "estimator": estimator,
+            "tilt_compensation": compensated, "pose_source": "truth", "seed": seed}  # fmt: skip
+    metrics = metrics_from_trace(tr, meta)
+    cols = [c for c in COLUMNS if c != drop_column]
+    data = np.column_stack([tr[c] for c in cols])
+    np.savetxt(run_dir / "trace.csv", data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+    n = len(tr["t"])
+    g = 9.81
+    imu = np.column_stack([tr["t"], g * np.sin(tr["theta_true"]), np.zeros(n), g * np.cos(tr["theta_true"]),
+                           np.zeros(n), -np.gradient(tr["theta_true"], DT), tr["omega_r"]])  # fmt: skip
+    np.savetxt(run_dir / "imu.csv", imu, delimiter=",", header="t,ax,ay,az,gx,gy,gz", comments="", fmt="%.9g")
+    with open(run_dir / "metrics.json", "w", encoding="utf-8") as f:
+        json.dump(metrics, f, indent=2)
+    return metrics
+
+
+DESIGN = [(c, m, "kf") for c in ("lpv", "nonlinear", "linear") for m in (True, False)] + [
+    ("lpv", True, e) for e in ("accel", "gyro", "truth")
+]
+
+
+def run_name(controller: str, compensated: bool, estimator: str) -> str:
+    return f"{controller}-{'comp' if compensated else 'nocomp'}-{estimator}"
+
+
+def write_matrix(runs_dir: Path, profile: dict = HOLDS, scenarios=("paper_ramps", "paper_curve"),
+                 extra_ours: bool = False) -> list:  # fmt: skip
+    """The 2 x 9 design (plus lpv-ours-comp-kf); returns [(scenario, run name)]."""
+    written = []
+    for s in scenarios:
+        design = DESIGN + ([("lpv-ours", True, "kf")] if extra_ours else [])
+        for i, (c, m, e) in enumerate(design):
+            name = run_name(c, m, e)
+            write_run(Path(runs_dir) / s / name, s, c, m, e, profile, seed=1 + i)
+            written.append((s, name))
+    return written
+
+
+FAKE_SIM = r'''#!{python}
+"""Fake lpv_sim for the reproduce.py tests: writes synthetic outputs, or fails on request."""
+import argparse, json, os, sys
+sys.path.insert(0, {fixtures_dir!r})
+import report_fixtures as rf
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--scenario", required=True)
+ap.add_argument("--controller", required=True, choices=["lpv", "nonlinear", "linear"])
+ap.add_argument("--out", required=True)
+ap.add_argument("--gains")
+ap.add_argument("--estimator", default="kf", choices=["kf", "accel", "gyro", "truth"])
+ap.add_argument("--no-tilt-compensation", action="store_true")
+ap.add_argument("--pose-source", default="truth")
+ap.add_argument("--seed", type=int, default=1)
+ap.add_argument("--duration", type=float)
+a = ap.parse_args()
+name = rf.run_name(a.controller, not a.no_tilt_compensation, a.estimator)
+scenario = os.path.splitext(os.path.basename(a.scenario))[0]
+if not os.path.isfile(a.scenario):
+    sys.exit(f"lpv_sim: cannot open scenario {{a.scenario}}")
+if os.environ.get("FAKE_SIM_FAIL") == f"{{scenario}}/{{name}}":
+    print("lpv_sim: physics blow-up at t = 3.25 s (non-finite chassis state)", file=sys.stderr)
+    sys.exit(3)
+profile = json.loads(os.environ["FAKE_SIM_PROFILE"]) if "FAKE_SIM_PROFILE" in os.environ else rf.HOLDS
+rf.write_run(a.out, scenario, a.controller, not a.no_tilt_compensation, a.estimator, profile, a.seed)
+with open(os.path.join(a.out, "argv.json"), "w") as f:
+    json.dump(sys.argv[1:], f)
+'''
+
+
+def write_fake_sim(path: Path, python: str) -> Path:
+    path = Path(path)
+    path.write_text(FAKE_SIM.format(python=python, fixtures_dir=str(Path(__file__).resolve().parent)))
+    os.chmod(path, 0o755)
+    return path

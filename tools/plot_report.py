@@ -1,0 +1,982 @@
+#!/usr/bin/env python3
+"""Figures and report.md for the reproduction of the paper's simulations (section 5).
+
+Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid out as
+
+    RUNS/<scenario>/<controller>-<comp|nocomp>-<estimator>/{trace.csv, metrics.json}
+
+(``tools/reproduce.py`` produces exactly this, plus RUNS/manifest.json), and writes into OUT:
+
+* for every scenario, PNG figures matching the paper's figures 4-12: top-down path, 3D path,
+  feedforward speeds with and without tilt compensation, control inputs, pose errors, pitch
+  estimates;
+* ``report.md``: the run design, a metrics table for every run, and for each claim of the paper
+  (DESIGN.md section 5) a verdict decided by the explicit rules in ``CLAIM_RULES`` below.
+
+Every output is written atomically (temporary file in OUT, then os.replace).
+
+Usage:  plot_report.py --runs out/runs --out out/report
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Callable, Iterable, Optional
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
+import matplotlib.ticker  # noqa: E402
+
+# --------------------------------------------------------------------------------------------
+# Interface with lpv_sim (docs/outputs.md)
+# --------------------------------------------------------------------------------------------
+
+#: trace.csv columns this report reads; a run lacking any of them is an error.
+TRACE_COLUMNS = (
+    "t", "x", "y", "z", "psi",
+    "theta_true", "theta_hat", "theta_kf", "theta_accel", "theta_gyro",
+    "x_r", "y_r", "psi_r", "v_r0", "v_r", "omega_r",
+    "v_cmd", "omega_cmd", "e1", "e2", "e3", "p", "ground_speed",
+    "outside_polytope", "push_active",
+)  # fmt: skip
+
+#: metrics.json keys this report reads (a value may be null, the key must be there).
+METRIC_KEYS = (
+    "rms_e1", "rms_e2", "rms_e3", "max_abs_e2", "ground_speed_rms_error",
+    "pitch_rmse", "pitch_rmse_kf", "pitch_rmse_accel", "pitch_rmse_gyro",
+    "time_outside_polytope", "recovery_time", "wall_time_s", "real_time_factor",
+)  # fmt: skip
+
+#: (key, header, format) of the metrics table in report.md.
+TABLE_COLUMNS = (
+    ("rms_e1", "rms e1 [m]", "{:.4g}"),
+    ("rms_e2", "rms e2 [m]", "{:.4g}"),
+    ("rms_e3", "rms e3 [rad]", "{:.4g}"),
+    ("max_abs_e2", "max abs e2 [m]", "{:.4g}"),
+    ("ground_speed_rms_error", "ground speed rms err [m/s]", "{:.4g}"),
+    ("pitch_rmse", "pitch rmse [rad]", "{:.4g}"),
+    ("time_outside_polytope", "time outside polytope [s]", "{:.2f}"),
+    ("recovery_time", "recovery time [s]", "{:.2f}"),
+    ("real_time_factor", "real-time factor", "{:.1f}"),
+)
+
+CONTROLLERS = ("lpv", "nonlinear", "linear")
+ESTIMATORS = ("kf", "accel", "gyro", "truth")
+BASELINE = "lpv-comp-kf"
+#: the one-factor-at-a-time design around BASELINE (see tools/reproduce.py).
+DESIGN_RUNS = tuple(
+    [f"{c}-{m}-kf" for c in CONTROLLERS for m in ("comp", "nocomp")]
+    + [f"lpv-comp-{e}" for e in ESTIMATORS if e != "kf"]
+)
+#: optional runs: the LPV controller with our own synthesised gain (tools/lpv_synth.py).
+EXTRA_RUNS = ("lpv-ours-comp-kf",)
+
+CONTROLLER_STYLE = {
+    "lpv": dict(color="tab:blue", label="LPV"),
+    "nonlinear": dict(color="tab:green", label="nonlinear"),
+    "linear": dict(color="tab:red", label="linear"),
+    "lpv-ours": dict(color="tab:purple", label="LPV (our gain)"),
+}
+ESTIMATOR_LABEL = {"kf": "Kalman", "accel": "accelerometer only", "gyro": "gyro only",
+                   "truth": "true pitch"}  # fmt: skip
+
+#: (paper figure for paper_ramps, paper figure for paper_curve, caption) per figure kind.
+FIGURES = {
+    "path_top": ("4", "10", "Trajectory tracking, top-down view"),
+    "path_3d": ("5", "11", "Trajectory tracking, 3D view"),
+    "feedforward": ("6", None, "Feedforward reference velocities with and without tilt compensation"),
+    "inputs": ("7", None, "Control inputs"),
+    "errors": ("8", "12", "Pose errors"),
+    "pitch": ("9", None, "Robot pitch estimation"),
+}  # fmt: skip
+
+DEFAULT_POLYTOPE = (0.2, 0.5)  # the paper's p in [0.2, 0.5] m/s
+DEG = 180.0 / math.pi
+
+
+class ReportError(Exception):
+    """A problem with the input runs; the message names the directory, file or column."""
+
+
+class MissingRunFile(ReportError):
+    """trace.csv or metrics.json of a run does not exist (a failed or absent run)."""
+
+
+# --------------------------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class Run:
+    scenario: str
+    name: str  # directory name, e.g. "lpv-comp-kf"
+    controller: str  # "lpv", "nonlinear", "linear", "lpv-ours"
+    compensated: bool
+    estimator: str
+    path: Path
+    trace: dict
+    metrics: dict
+
+
+def parse_run_name(name: str) -> Optional[tuple]:
+    """'<controller>-<comp|nocomp>-<estimator>' -> (controller, compensated, estimator)."""
+    parts = name.split("-")
+    if len(parts) < 3 or parts[-2] not in ("comp", "nocomp") or parts[-1] not in ESTIMATORS:
+        return None
+    controller = "-".join(parts[:-2])
+    if not controller:
+        return None
+    return controller, parts[-2] == "comp", parts[-1]
+
+
+def load_trace(path: Path) -> dict:
+    """trace.csv -> {column: array}; errors name the file and the missing columns."""
+    if not path.is_file():
+        raise MissingRunFile(f"missing file {path}")
+    with open(path, encoding="utf-8") as f:
+        header = [c.strip() for c in f.readline().strip().split(",")]
+    missing = [c for c in TRACE_COLUMNS if c not in header]
+    if missing:
+        raise ReportError(f"{path}: missing column(s) {', '.join(missing)}")
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise ReportError(f"{path}: cannot parse as numeric CSV: {exc}") from exc
+    if data.shape[0] < 2:
+        raise ReportError(f"{path}: needs at least 2 data rows, has {data.shape[0]}")
+    if data.shape[1] != len(header):
+        raise ReportError(f"{path}: {data.shape[1]} values per row but {len(header)} header names")
+    return {c: data[:, i] for i, c in enumerate(header)}
+
+
+def load_metrics(path: Path) -> dict:
+    if not path.is_file():
+        raise MissingRunFile(f"missing file {path}")
+    try:
+        with open(path, encoding="utf-8") as f:
+            metrics = json.load(f)
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"{path}: invalid JSON: {exc}") from exc
+    if not isinstance(metrics, dict):
+        raise ReportError(f"{path}: expected a JSON object")
+    missing = [k for k in METRIC_KEYS if k not in metrics]
+    if missing:
+        raise ReportError(f"{path}: missing key(s) {', '.join(missing)}")
+    return metrics
+
+
+def load_run(scenario: str, run_dir: Path) -> Run:
+    parsed = parse_run_name(run_dir.name)
+    if parsed is None:
+        raise ReportError(f"{run_dir}: name is not <controller>-<comp|nocomp>-<estimator>")
+    controller, compensated, estimator = parsed
+    return Run(scenario, run_dir.name, controller, compensated, estimator, run_dir,
+               load_trace(run_dir / "trace.csv"), load_metrics(run_dir / "metrics.json"))  # fmt: skip
+
+
+def load_manifest(runs_dir: Path) -> Optional[dict]:
+    path = runs_dir / "manifest.json"
+    if not path.is_file():
+        return None
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except json.JSONDecodeError as exc:
+        raise ReportError(f"{path}: invalid JSON: {exc}") from exc
+
+
+@dataclasses.dataclass
+class Collection:
+    """All runs found, grouped by scenario, plus the runs that were expected but are missing."""
+
+    runs: dict  # scenario -> {run name -> Run}
+    missing: dict  # scenario -> {run name -> reason}
+    manifest: Optional[dict]
+
+
+def collect_runs(runs_dir: Path, partial: bool) -> Collection:
+    """Loads every run. Without `partial`, a missing design run is an error naming its directory."""
+    if not runs_dir.is_dir():
+        raise ReportError(f"runs directory {runs_dir} does not exist")
+    manifest = load_manifest(runs_dir)
+    expected: dict = {}  # scenario -> {name -> reason if it failed}
+    if manifest is not None:
+        for entry in manifest.get("runs", []):
+            reason = None if entry.get("ok", True) else entry.get("error", "run failed")
+            expected.setdefault(entry["scenario"], {})[entry["name"]] = reason
+    else:
+        for sdir in sorted(p for p in runs_dir.iterdir() if p.is_dir()):
+            names = [d.name for d in sdir.iterdir() if d.is_dir() and parse_run_name(d.name)]
+            if names:
+                expected[sdir.name] = {n: None for n in set(names) | set(DESIGN_RUNS)}
+    if not expected:
+        raise ReportError(f"no run directories (<scenario>/<controller>-<comp|nocomp>-<estimator>) "
+                          f"under {runs_dir}")  # fmt: skip
+    runs: dict = {}
+    missing: dict = {}
+    for scenario in sorted(expected, key=scenario_sort_key):
+        runs[scenario] = {}
+        missing[scenario] = {}
+        for name in sorted(expected[scenario], key=run_sort_key):
+            run_dir = runs_dir / scenario / name
+            reason = expected[scenario][name]
+            if reason is None and not run_dir.is_dir():
+                reason = f"directory {run_dir} does not exist"
+            if reason is not None:
+                if not partial:
+                    raise ReportError(f"run {scenario}/{name} is missing: {reason}")
+                missing[scenario][name] = reason
+                continue
+            try:
+                runs[scenario][name] = load_run(scenario, run_dir)
+            except MissingRunFile as exc:
+                # (A malformed file is an interface bug, not a failed run: always an error.)
+                if not partial:
+                    raise
+                missing[scenario][name] = str(exc)
+    return Collection(runs, missing, manifest)
+
+
+def scenario_sort_key(name: str) -> tuple:
+    """The paper's order (ramps, then curve), then any other scenario alphabetically."""
+    order = ["paper_ramps", "paper_curve"]
+    return (order.index(name) if name in order else len(order), name)
+
+
+def run_sort_key(name: str) -> tuple:
+    order = list(DESIGN_RUNS) + list(EXTRA_RUNS)
+    return (order.index(name) if name in order else len(order), name)
+
+
+# --------------------------------------------------------------------------------------------
+# Claims: explicit, documented decision rules
+# --------------------------------------------------------------------------------------------
+
+#: Relative band for "about as good as": |LPV - nonlinear| <= SIMILAR_BAND * nonlinear.
+SIMILAR_BAND = 0.25
+#: Tracking-error metrics compared between controllers.
+TRACKING_METRICS = ("rms_e1", "rms_e2")
+UNITS = {"rms_e1": "m", "rms_e2": "m", "rms_e3": "rad", "ground_speed_rms_error": "m/s", "pitch_rmse": "rad",
+         "pitch_rmse_kf": "rad", "pitch_rmse_accel": "rad", "pitch_rmse_gyro": "rad",
+         "time_outside_polytope": "s", "recovery_time": "s"}  # fmt: skip
+
+
+@dataclasses.dataclass
+class Comparison:
+    scenario: str
+    text: str
+    ok: Optional[bool]  # None: not evaluable (missing run or null metric)
+
+
+@dataclasses.dataclass
+class Claim:
+    key: str
+    statement: str
+    rule: str
+    comparisons: list
+    primary: bool = True  # False: additional check, not one of DESIGN.md section 5's claims
+
+    @property
+    def verdict(self) -> str:
+        """holds: every evaluable comparison passes; does not hold: none passes; else mixed."""
+        evaluable = [c.ok for c in self.comparisons if c.ok is not None]
+        if not evaluable:
+            return "not evaluated"
+        if all(evaluable):
+            return "holds"
+        if not any(evaluable):
+            return "does not hold"
+        return "mixed"
+
+
+def _fmt(value, key: str = "") -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    unit = UNITS.get(key, "")
+    return f"{value:.4g} {unit}".strip()
+
+
+def _value(metrics: dict, scenario: str, run: str, key: str):
+    """A metric value, or None when the run is missing or the value is null/non-finite."""
+    m = metrics.get(scenario, {}).get(run)
+    if m is None:
+        return None
+    v = m.get(key)
+    if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
+        return None
+    return float(v)
+
+
+def _missing_text(metrics, scenario, runs, key) -> str:
+    absent = [r for r in runs if r not in metrics.get(scenario, {})]
+    if absent:
+        return f"{key}: not evaluated, run(s) {', '.join(absent)} missing"
+    return f"{key}: not evaluated, value is null in {' or '.join(runs)}"
+
+
+def claim_lpv_beats_linear(metrics: dict) -> Claim:
+    comps = []
+    for s in metrics:
+        for k in TRACKING_METRICS:
+            a, b = _value(metrics, s, "lpv-comp-kf", k), _value(metrics, s, "linear-comp-kf", k)
+            if a is None or b is None:
+                comps.append(Comparison(s, _missing_text(metrics, s, ["lpv-comp-kf", "linear-comp-kf"], k), None))
+                continue
+            comps.append(Comparison(s, f"{k}: LPV {_fmt(a, k)} vs linear {_fmt(b, k)} "
+                                       f"({'LPV lower' if a < b else 'LPV not lower'})", a < b))  # fmt: skip
+    return Claim(
+        "lpv_beats_linear",
+        "The LPV controller beats the fixed-gain linear controller when the feedforward speed varies.",
+        f"Runs lpv-comp-kf vs linear-comp-kf on every scenario; one comparison per metric "
+        f"({', '.join(TRACKING_METRICS)}); it passes when LPV's value is strictly lower.",
+        comps,
+    )  # fmt: skip
+
+
+def claim_lpv_like_nonlinear(metrics: dict) -> Claim:
+    comps = []
+    for s in metrics:
+        for k in TRACKING_METRICS:
+            a, b = _value(metrics, s, "lpv-comp-kf", k), _value(metrics, s, "nonlinear-comp-kf", k)
+            if a is None or b is None:
+                comps.append(Comparison(s, _missing_text(metrics, s, ["lpv-comp-kf", "nonlinear-comp-kf"], k), None))
+                continue
+            rel = (a - b) / b if b > 0 else (0.0 if a == b else math.inf)
+            ok = abs(rel) <= SIMILAR_BAND
+            comps.append(Comparison(s, f"{k}: LPV {_fmt(a, k)} vs nonlinear {_fmt(b, k)} "
+                                       f"(LPV {rel:+.0%} relative)", ok))  # fmt: skip
+    return Claim(
+        "lpv_like_nonlinear",
+        "The LPV controller performs about as well as the nonlinear (Klancar) controller.",
+        f"Runs lpv-comp-kf vs nonlinear-comp-kf on every scenario; one comparison per metric "
+        f"({', '.join(TRACKING_METRICS)}); it passes when |LPV - nonlinear| <= "
+        f"{SIMILAR_BAND:.0%} of the nonlinear value (so a much *better* LPV also fails it).",
+        comps,
+    )  # fmt: skip
+
+
+def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
+    comps = []
+    k = "ground_speed_rms_error"
+    for s in metrics:
+        for c in CONTROLLERS:
+            on, off = f"{c}-comp-kf", f"{c}-nocomp-kf"
+            a, b = _value(metrics, s, on, k), _value(metrics, s, off, k)
+            if a is None or b is None:
+                comps.append(Comparison(s, f"{c}: " + _missing_text(metrics, s, [on, off], k), None))
+                continue
+            comps.append(Comparison(s, f"{c}: {k} with compensation {_fmt(a, k)} vs without "
+                                       f"{_fmt(b, k)} ({'lower' if a < b else 'not lower'})", a < b))  # fmt: skip
+    return Claim(
+        "compensation_keeps_ground_speed",
+        "Tilt compensation, eq. (11), keeps the ground speed at the base feedforward speed on ramps.",
+        "For each controller and scenario, runs <controller>-comp-kf vs <controller>-nocomp-kf; it "
+        "passes when ground_speed_rms_error (RMS of true horizontal speed - v_r0 while |theta| > "
+        "2 deg) is strictly lower with compensation. Scenarios without slopes (null) are skipped.",
+        comps,
+    )  # fmt: skip
+
+
+def claim_fused_pitch_best(metrics: dict) -> Claim:
+    comps = []
+    for s in metrics:
+        kf = _value(metrics, s, BASELINE, "pitch_rmse_kf")
+        for other in ("accel", "gyro"):
+            key = f"pitch_rmse_{other}"
+            o = _value(metrics, s, BASELINE, key)
+            if kf is None or o is None:
+                comps.append(Comparison(s, _missing_text(metrics, s, [BASELINE], f"pitch_rmse_kf/{key}"), None))
+                continue
+            comps.append(Comparison(s, f"Kalman {_fmt(kf, 'pitch_rmse_kf')} vs {ESTIMATOR_LABEL[other]} "
+                                       f"{_fmt(o, key)} ({'Kalman lower' if kf < o else 'Kalman not lower'})",
+                                    kf < o))  # fmt: skip
+    return Claim(
+        "fused_pitch_best",
+        "The fused (Kalman) pitch estimate beats accelerometer-only and gyro-only estimates.",
+        f"In the baseline run {BASELINE} of each scenario (all three estimators run side by side "
+        "on the same motion), pitch_rmse_kf vs pitch_rmse_accel and vs pitch_rmse_gyro; each "
+        "comparison passes when the Kalman RMSE is strictly lower.",
+        comps,
+    )  # fmt: skip
+
+
+def claim_inside_polytope(metrics: dict) -> Claim:
+    comps = []
+    k = "time_outside_polytope"
+    for s in metrics:
+        for c in CONTROLLERS:
+            run = f"{c}-comp-kf"
+            v = _value(metrics, s, run, k)
+            if v is None:
+                comps.append(Comparison(s, _missing_text(metrics, s, [run], k), None))
+                continue
+            comps.append(Comparison(s, f"{run}: {k} = {_fmt(v, k)}", v == 0.0))
+    return Claim(
+        "inside_polytope",
+        "The compensated feedforward speed stays inside the LPV polytope [p_min, p_max].",
+        "Runs <controller>-comp-kf of every scenario; passes when time_outside_polytope is 0.",
+        comps,
+        primary=False,
+    )
+
+
+def claim_disturbance_rejected(metrics: dict) -> Claim:
+    comps = []
+    k = "recovery_time"
+    for s in metrics:
+        for c in CONTROLLERS:
+            run = f"{c}-comp-kf"
+            if run not in metrics.get(s, {}):
+                comps.append(Comparison(s, _missing_text(metrics, s, [run], k), None))
+                continue
+            if metrics[s][run].get("has_disturbance") is False:
+                comps.append(Comparison(s, f"{run}: not evaluated, no disturbance in the trace", None))
+                continue
+            v = _value(metrics, s, run, k)
+            comps.append(Comparison(s, f"{run}: {k} = {_fmt(v, k) if v is not None else 'null (no recovery)'}",
+                                    v is not None))  # fmt: skip
+    return Claim(
+        "disturbance_rejected",
+        "The pose disturbance is rejected (errors return below 0.02 m / 0.02 rad and stay there).",
+        "Runs <controller>-comp-kf of every scenario; passes when recovery_time is not null.",
+        comps,
+        primary=False,
+    )
+
+
+def claim_lpv_recovers_faster(metrics: dict) -> Claim:
+    comps = []
+    k = "recovery_time"
+    for s in metrics:
+        for other in ("linear", "nonlinear"):
+            a = _value(metrics, s, "lpv-comp-kf", k)
+            b = _value(metrics, s, f"{other}-comp-kf", k)
+            if a is None or b is None:
+                comps.append(Comparison(s, _missing_text(metrics, s, ["lpv-comp-kf", f"{other}-comp-kf"], k), None))
+                continue
+            comps.append(Comparison(s, f"recovery: LPV {_fmt(a, k)} vs {other} {_fmt(b, k)}", a < b))
+    return Claim(
+        "lpv_recovers_faster",
+        "The LPV controller rejects the disturbance faster (paper, section 6: 'the faster response "
+        "of the LPV controller'; it also says the nonlinear one may be tuned to be faster).",
+        "Runs lpv-comp-kf vs linear-comp-kf and vs nonlinear-comp-kf; passes when LPV's "
+        "recovery_time is strictly lower (null recovery times are not evaluated).",
+        comps,
+        primary=False,
+    )  # fmt: skip
+
+
+#: Every claim of DESIGN.md section 5 (primary) and the additional checks, in report order.
+CLAIM_RULES: tuple = (
+    claim_lpv_beats_linear,
+    claim_lpv_like_nonlinear,
+    claim_compensation_keeps_ground_speed,
+    claim_fused_pitch_best,
+    claim_inside_polytope,
+    claim_disturbance_rejected,
+    claim_lpv_recovers_faster,
+)
+
+
+def evaluate_claims(metrics: dict) -> list:
+    """metrics: {scenario: {run name: metrics dict}} -> list of Claim (verdicts included)."""
+    return [rule(metrics) for rule in CLAIM_RULES]
+
+
+# --------------------------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------------------------
+
+FIGSIZE = (9.0, 6.0)
+
+
+def _intervals(t: np.ndarray, flag: np.ndarray) -> list:
+    """Contiguous [t_start, t_end) intervals where flag is set."""
+    on = np.asarray(flag) > 0.5
+    if not on.any():
+        return []
+    d = np.diff(on.astype(int), prepend=0, append=0)
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    return [(float(t[a]), float(t[b]) + dt) for a, b in zip(starts, ends)]
+
+
+def _mark_disturbance(axes: Iterable, run: Run, label: bool = True) -> None:
+    spans = _intervals(run.trace["t"], run.trace["push_active"])
+    for ax in axes:
+        for i, (a, b) in enumerate(spans):
+            ax.axvspan(a, b, color="tab:red", alpha=0.18, lw=0,
+                       label="disturbance (push)" if (label and i == 0 and ax is axes[0]) else None)  # fmt: skip
+            ax.axvline(a, color="tab:red", lw=0.8, ls=":")
+
+
+def _style(run_or_controller) -> dict:
+    c = run_or_controller.controller if isinstance(run_or_controller, Run) else run_or_controller
+    return CONTROLLER_STYLE.get(c, dict(color="tab:gray", label=c))
+
+
+def _title(scenario: str, kind: str) -> str:
+    ramps, curve, caption = FIGURES[kind]
+    paper = ramps if "ramp" in scenario else curve if "curve" in scenario else None
+    return f"{scenario}: {caption}" + (f" (cf. paper Fig. {paper})" if paper else "")
+
+
+def _finish(fig: plt.Figure, axes: list, ncol: int = 3) -> plt.Figure:
+    """One legend for the whole figure, below the panels, so it never hides a curve."""
+    handles, labels = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    rows = math.ceil(len(labels) / ncol) if labels else 0
+    bottom = (0.15 + 0.22 * rows) / fig.get_figheight()
+    if labels:
+        fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize="small", frameon=False)
+    fig.tight_layout(rect=(0.0, bottom, 1.0, 1.0))
+    return fig
+
+
+def _new_figure(nrows: int = 1, height: float = FIGSIZE[1], sharex: bool = True):
+    fig, axes = plt.subplots(nrows, 1, figsize=(FIGSIZE[0], height), sharex=sharex, squeeze=False)
+    axes = list(axes[:, 0])
+    for ax in axes:
+        ax.grid(True, alpha=0.4)
+    return fig, axes
+
+
+def fig_path_top(scenario: str, runs: list) -> plt.Figure:
+    ref = runs[0].trace
+    push_idx = np.flatnonzero(ref["push_active"] > 0.5)
+    zoom = push_idx.size > 0
+    fig, axes = plt.subplots(1, 2 if zoom else 1, figsize=(13.0 if zoom else 9.0, 6.0),
+                             squeeze=False, gridspec_kw={"width_ratios": [1.6, 1]} if zoom else None)  # fmt: skip
+    axes = list(axes[0])
+    for ax in axes:
+        ax.grid(True, alpha=0.4)
+        ax.plot(ref["x_r"], ref["y_r"], "k--", lw=1.6, label="reference", zorder=3)
+        for r in runs:
+            tr = r.trace
+            ax.plot(tr["x"], tr["y"], lw=1.3, **_style(r))
+            push = tr["push_active"] > 0.5
+            if push.any():
+                ax.plot(tr["x"][push], tr["y"][push], "x", color=_style(r)["color"], ms=6)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x (east) [m]")
+        ax.set_ylabel("y (north) [m]")
+    axes[0].plot(ref["x_r"][0], ref["y_r"][0], "ko", ms=5, label="start")
+    if zoom:
+        axes[0].plot([], [], "kx", label="pose while the push acts")
+        # Zoom window around the disturbance: from the push until ~4 s later.
+        t = ref["t"]
+        sel = (t >= t[push_idx[0]] - 1.0) & (t <= t[push_idx[-1]] + 4.0)
+        xs = np.concatenate([r.trace["x"][sel] for r in runs] + [ref["x_r"][sel]])
+        ys = np.concatenate([r.trace["y"][sel] for r in runs] + [ref["y_r"][sel]])
+        half = max(0.5 * max(np.ptp(xs), np.ptp(ys)) * 1.1, 0.05)
+        cx, cy = 0.5 * (xs.min() + xs.max()), 0.5 * (ys.min() + ys.max())
+        axes[1].set_xlim(cx - half, cx + half)
+        axes[1].set_ylim(cy - half, cy + half)
+        axes[1].set_aspect("equal", adjustable="box")
+        axes[1].set_title("zoom: disturbance and its rejection")
+        axes[0].add_patch(plt.Rectangle((cx - half, cy - half), 2 * half, 2 * half, fill=False,
+                                        ec="gray", lw=0.8, ls="-"))  # fmt: skip
+    axes[0].set_title(_title(scenario, "path_top") + "\ntilt-compensated, Kalman pitch")
+    return _finish(fig, axes, ncol=6)
+
+
+def fig_path_3d(scenario: str, runs: list) -> plt.Figure:
+    fig = plt.figure(figsize=(FIGSIZE[0], 7.0))
+    ax = fig.add_subplot(projection="3d")
+    ref = runs[0].trace
+    zs = np.concatenate([r.trace["z"] for r in runs])
+    z_floor = float(np.min(zs))
+    ax.plot(ref["x_r"], ref["y_r"], np.full_like(ref["x_r"], z_floor), "k--", lw=1.0,
+            label="reference ground track (at lowest z)")  # fmt: skip
+    for r in runs:
+        ax.plot(r.trace["x"], r.trace["y"], r.trace["z"], lw=1.4, **_style(r))
+    # Equal scale on all axes so the slopes look like slopes (z range padded to stay visible).
+    xs = np.concatenate([r.trace["x"] for r in runs] + [ref["x_r"]])
+    ys = np.concatenate([r.trace["y"] for r in runs] + [ref["y_r"]])
+    # Equal scale on all axes (slopes look like slopes), except that a short axis is widened
+    # to at least 30 % of the longest one so its ticks stay legible.
+    longest = max(float(np.ptp(xs)), float(np.ptp(ys)), 0.5)
+    spans = []
+    for v, setlim in ((xs, ax.set_xlim), (ys, ax.set_ylim), (zs, ax.set_zlim)):
+        span = max(float(np.ptp(v)) * 1.05, 0.3 * longest)
+        mid = 0.5 * (float(np.max(v)) + float(np.min(v)))
+        setlim(mid - 0.5 * span, mid + 0.5 * span)
+        spans.append(span)
+    ax.set_box_aspect(spans, zoom=1.25)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(_title(scenario, "path_3d") + "\ntilt-compensated, Kalman pitch")
+    return _finish(fig, [ax], ncol=4)
+
+
+def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: tuple) -> plt.Figure:
+    fig, (ax, ax2) = _new_figure(2, height=7.0)
+    tc = comp.trace
+    ax.axhspan(polytope[0], polytope[1], color="tab:blue", alpha=0.07,
+               label=f"LPV polytope [{polytope[0]:g}, {polytope[1]:g}] m/s")  # fmt: skip
+    for p in polytope:
+        ax.axhline(p, color="tab:blue", lw=0.8, ls=":")
+    ax.plot(tc["t"], tc["ground_speed"], color="tab:cyan", lw=0.8, alpha=0.8,
+            label=f"measured ground speed, compensated ({comp.name})")  # fmt: skip
+    if nocomp is not None:
+        tn = nocomp.trace
+        ax.plot(tn["t"], tn["ground_speed"], color="tab:orange", lw=0.8, alpha=0.8,
+                label=f"measured ground speed, uncompensated ({nocomp.name})")  # fmt: skip
+        ax.plot(tn["t"], tn["v_r"], color="tab:orange", lw=1.4, ls="--",
+                label="feedforward $v_r$ without compensation")  # fmt: skip
+    ax.plot(tc["t"], tc["v_r"], color="tab:blue", lw=1.6, label="$v_r = v_{r0}/\\cos\\hat\\theta$, eq. (11)")
+    ax.plot(tc["t"], tc["v_r0"], color="k", lw=1.2, ls="--", label="base feedforward $v_{r0}$")
+    ax.set_ylabel("speed [m/s]")
+    ax.set_title(_title(scenario, "feedforward") + f"\ncontroller {comp.controller.upper()}, "
+                 "Kalman pitch")  # fmt: skip
+    ax2.plot(tc["t"], tc["theta_true"] * DEG, "k", lw=1.2, label="true pitch $\\theta$")
+    ax2.plot(tc["t"], tc["theta_hat"] * DEG, color="tab:blue", lw=1.0, ls="--",
+             label="$\\hat\\theta$ used for compensation")  # fmt: skip
+    ax2.set_ylabel("pitch [deg]")
+    ax2.set_xlabel("time [s]")
+    _mark_disturbance([ax, ax2], comp)
+    return _finish(fig, [ax, ax2], ncol=2)
+
+
+def fig_inputs(scenario: str, runs: list) -> plt.Figure:
+    fig, (ax1, ax2) = _new_figure(2)
+    ref = runs[0].trace
+    ax1.plot(ref["t"], ref["v_r"], "k--", lw=1.0, label="feedforward $v_r$")
+    ax2.plot(ref["t"], ref["omega_r"], "k--", lw=1.0, label="feedforward $\\omega_r$")
+    for r in runs:
+        ax1.plot(r.trace["t"], r.trace["v_cmd"], lw=1.1, **_style(r))
+        ax2.plot(r.trace["t"], r.trace["omega_cmd"], lw=1.1, **_style(r))
+    ax1.set_ylabel("linear speed $v$ [m/s]")
+    ax2.set_ylabel("angular rate $\\omega$ [rad/s]")
+    ax2.set_xlabel("time [s]")
+    ax1.set_title(_title(scenario, "inputs") + "\ntilt-compensated, Kalman pitch")
+    _mark_disturbance([ax1, ax2], runs[0])
+    return _finish(fig, [ax1, ax2], ncol=6)
+
+
+def fig_errors(scenario: str, runs: list) -> plt.Figure:
+    fig, axes = _new_figure(3, height=7.5)
+    for key, ax, label in zip(("e1", "e2", "e3"), axes,
+                              ("$e_1$ along-track [m]", "$e_2$ cross-track [m]", "$e_3$ heading [rad]")):  # fmt: skip
+        ax.axhline(0.0, color="k", lw=0.6)
+        for r in runs:
+            ax.plot(r.trace["t"], r.trace[key], lw=1.1, **_style(r))
+        ax.set_ylabel(label)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(_title(scenario, "errors") + "\ntilt-compensated, Kalman pitch")
+    _mark_disturbance(axes, runs[0])
+    return _finish(fig, axes, ncol=4)
+
+
+def fig_pitch(scenario: str, run: Run) -> plt.Figure:
+    fig, (ax1, ax2) = _new_figure(2, height=7.0)
+    tr = run.trace
+    t, truth = tr["t"], tr["theta_true"]
+    styles = (("theta_accel", "accel", dict(color="tab:orange", lw=0.6, alpha=0.7)),
+              ("theta_gyro", "gyro", dict(color="tab:green", lw=1.2)),
+              ("theta_kf", "kf", dict(color="tab:blue", lw=1.4)))  # fmt: skip
+    ax1.plot(t, truth * DEG, "k", lw=2.0, label="true pitch", zorder=1)
+    for col, est, st in styles:
+        rmse = float(np.sqrt(np.mean((tr[col] - truth) ** 2)))
+        label = f"{ESTIMATOR_LABEL[est]} (RMSE {rmse * DEG:.2f} deg)"
+        ax1.plot(t, tr[col] * DEG, label=label, **st)
+        ax2.plot(t, (tr[col] - truth) * DEG, label=ESTIMATOR_LABEL[est], **st)
+    ax2.axhline(0.0, color="k", lw=0.6)
+    # Keep the error axis readable when the accelerometer is very noisy during accelerations.
+    err = np.concatenate([(tr[c] - truth) * DEG for c in ("theta_kf", "theta_gyro")])
+    lim = max(float(np.max(np.abs(err))) * 1.3, float(np.percentile(np.abs((tr["theta_accel"] - truth) * DEG), 99)), 0.5)
+    ax2.set_ylim(-lim, lim)
+    ax1.set_ylabel("pitch $\\theta$ [deg]")
+    ax2.set_ylabel("estimate - true [deg]")
+    ax2.set_xlabel("time [s]")
+    ax1.set_title(_title(scenario, "pitch") + f"\nall estimators side by side in run {run.name}")
+    _mark_disturbance([ax1, ax2], run)
+    ax1.legend(loc="best", fontsize="small")
+    return _finish(fig, [ax2], ncol=4)
+
+
+# --------------------------------------------------------------------------------------------
+# Output
+# --------------------------------------------------------------------------------------------
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_FILE_MODE = 0o666 & ~_umask()
+
+
+def _atomic_write(path: Path, write: Callable, binary: bool) -> None:
+    """Writes via a temporary file in the same directory, then os.replace (atomic on POSIX)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.fchmod(fd, _FILE_MODE)
+        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_figure(fig: plt.Figure, path: Path, dpi: int) -> None:
+    try:
+        _atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=dpi), binary=True)
+    finally:
+        plt.close(fig)
+
+
+def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int) -> dict:
+    """Writes the PNGs; returns {scenario: [(kind, file name)]}. Figures whose runs are missing
+    (only possible with --partial) are skipped."""
+    written: dict = {}
+    for scenario, runs in coll.runs.items():
+        comp = [runs[f"{c}-comp-kf"] for c in CONTROLLERS if f"{c}-comp-kf" in runs]
+        base = runs.get(BASELINE)
+        jobs = []
+        if comp:
+            jobs += [("path_top", lambda: fig_path_top(scenario, comp)),
+                     ("path_3d", lambda: fig_path_3d(scenario, comp))]  # fmt: skip
+        if base is not None:
+            jobs.append(("feedforward", lambda: fig_feedforward(scenario, base, runs.get("lpv-nocomp-kf"), polytope)))
+        if comp:
+            jobs += [("inputs", lambda: fig_inputs(scenario, comp)),
+                     ("errors", lambda: fig_errors(scenario, comp))]  # fmt: skip
+        if base is not None:
+            jobs.append(("pitch", lambda: fig_pitch(scenario, base)))
+        written[scenario] = []
+        for kind, make in jobs:
+            name = f"{scenario}_{kind}.png"
+            save_figure(make(), out / name, dpi)
+            written[scenario].append((kind, name))
+    return written
+
+
+def _md_table(header: list, rows: list) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _cell(value, fmt: str) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "–"
+    return fmt.format(value)
+
+
+def render_report(coll: Collection, claims: list, figures: dict, polytope: tuple,
+                  polytope_source: str) -> str:  # fmt: skip
+    m = coll.manifest or {}
+    n_runs = sum(len(r) for r in coll.runs.values())
+    n_missing = sum(len(r) for r in coll.missing.values())
+    out = ["# Reproduction of the paper's simulations (section 5, figures 4-12)", ""]
+    out.append(f"Generated by `tools/plot_report.py` from {n_runs} run(s)"
+               + (f"; {n_missing} expected run(s) are MISSING (see below)" if n_missing else "") + ".")  # fmt: skip
+    if m.get("lpv_sim"):
+        out.append(f"Simulator: `{m['lpv_sim']}`.")
+    if m.get("sim_wall_time_s") is not None:
+        out.append(f"Wall time of all simulations: {m['sim_wall_time_s']:.1f} s "
+                   f"({m.get('jobs', '?')} in parallel; sum of per-run simulation loops "
+                   f"{m.get('sum_run_wall_time_s', float('nan')):.1f} s).")  # fmt: skip
+    out += ["", "## Run design", ""]
+    out.append(
+        "One factor at a time around the baseline **lpv-comp-kf** (LPV controller with the "
+        "published gain, tilt compensation on, Kalman pitch estimate). Per scenario:\n\n"
+        "* controller factor: `lpv`, `nonlinear`, `linear`, each with and without tilt "
+        "compensation (estimator `kf`): 6 runs;\n"
+        "* estimator factor: the LPV controller with compensation and the estimators `accel`, "
+        "`gyro`, `truth` (the `kf` one is the baseline): 3 runs;\n"
+        "* extra: `lpv-ours-comp-kf`, the LPV controller with our own synthesised gain "
+        "(tools/lpv_synth.py), when that gain file exists.\n\n"
+        "So 2 scenarios x (6 + 3) = 18 runs, plus the extra ones. Run directory names are "
+        "`<controller>-<comp|nocomp>-<estimator>`. Every run also logs all three pitch "
+        "estimators side by side (`theta_kf`, `theta_accel`, `theta_gyro`), so the pitch "
+        "comparison uses the baseline run; the estimator runs show the closed-loop effect of "
+        "feeding each estimate to the compensation."
+    )  # fmt: skip
+    gains = m.get("gains")
+    if gains:
+        out += ["", "Gain files: " + ", ".join(f"{k}: `{v}`" for k, v in gains.items()) + "."]
+    out += ["", f"LPV polytope used in figures: p in [{polytope[0]:g}, {polytope[1]:g}] m/s "
+                f"({polytope_source})."]  # fmt: skip
+
+    # Verdicts.
+    out += ["", "## Claims of the paper", ""]
+    out.append("Verdict rule, for every claim: **holds** when every evaluable comparison passes, "
+               "**does not hold** when none passes, **mixed** otherwise; comparisons whose run "
+               "is missing or whose metric is null are *not evaluated*.")  # fmt: skip
+    out.append("")
+    out.append(_md_table(["claim", "verdict", "passed"],
+                         [[c.statement, f"**{c.verdict}**",
+                           f"{sum(1 for x in c.comparisons if x.ok)}/"
+                           f"{sum(1 for x in c.comparisons if x.ok is not None)}"]
+                          for c in claims if c.primary]))  # fmt: skip
+    out += ["", "Additional checks (from the paper's text, not the four headline claims):", ""]
+    out.append(_md_table(["check", "verdict", "passed"],
+                         [[c.statement, f"**{c.verdict}**",
+                           f"{sum(1 for x in c.comparisons if x.ok)}/"
+                           f"{sum(1 for x in c.comparisons if x.ok is not None)}"]
+                          for c in claims if not c.primary]))  # fmt: skip
+    for c in claims:
+        out += ["", f"### {c.statement}", "", f"Verdict: **{c.verdict}**.", "", f"Rule: {c.rule}", ""]
+        for x in c.comparisons:
+            mark = "pass" if x.ok else ("n/a" if x.ok is None else "FAIL")
+            out.append(f"* [{mark}] {x.scenario}: {x.text}")
+
+    out += ["", "## Other comparisons (no verdict)", ""]
+    out += informational(coll)
+
+    # Metrics table.
+    out += ["", "## Metrics of every run", ""]
+    out.append("From each run's `metrics.json` (definitions in docs/outputs.md). "
+               "'–' = null: no slope in the scenario (ground speed), no disturbance or no "
+               "recovery (recovery time).")  # fmt: skip
+    out.append("")
+    header = ["scenario", "run", "controller", "tilt comp.", "estimator"] + [h for _, h, _ in TABLE_COLUMNS]
+    rows = []
+    for scenario, runs in coll.runs.items():
+        for name in sorted(runs, key=run_sort_key):
+            r = runs[name]
+            rows.append([scenario, name, r.controller, "on" if r.compensated else "off", r.estimator]
+                        + [_cell(r.metrics.get(k), f) for k, _, f in TABLE_COLUMNS])  # fmt: skip
+        for name, reason in coll.missing.get(scenario, {}).items():
+            rows.append([scenario, name, "**MISSING**", "", ""] + ["–"] * len(TABLE_COLUMNS))
+    out.append(_md_table(header, rows))
+
+    # Figures.
+    out += ["", "## Figures", ""]
+    if not figures:
+        out += ["(not written: --no-figures)", ""]
+    for scenario, figs in figures.items():
+        out += [f"### {scenario}", ""]
+        for kind, name in figs:
+            out += [f"![{_title(scenario, kind)}]({name})", "", f"*{_title(scenario, kind)}.*", ""]
+
+    # Warnings.
+    notes = []
+    for scenario, missing in coll.missing.items():
+        for name, reason in missing.items():
+            notes.append(f"* MISSING run {scenario}/{name}: {reason}")
+    for scenario, runs in coll.runs.items():
+        for name, r in runs.items():
+            top = r.metrics.get("time_outside_polytope")
+            if r.compensated and isinstance(top, (int, float)) and top > 0:
+                notes.append(f"* {scenario}/{name}: v_r outside the polytope for {top:.2f} s")
+    out += ["## Notes", ""]
+    out += notes if notes else ["* none"]
+    out.append("")
+    return "\n".join(out)
+
+
+def informational(coll: Collection) -> list:
+    """Closed-loop effect of the pitch estimator, and our synthesised gain vs the published one."""
+    keys = ("rms_e1", "rms_e2", "rms_e3", "ground_speed_rms_error", "pitch_rmse", "recovery_time")
+    header = ["scenario", "run"] + [h for k, h, _ in TABLE_COLUMNS if k in keys]
+    fmts = [f for k, _, f in TABLE_COLUMNS if k in keys]
+    rows = []
+    for scenario, runs in coll.runs.items():
+        names = [f"lpv-comp-{e}" for e in ESTIMATORS] + ["lpv-ours-comp-kf"]
+        for name in (n for n in names if n in runs):
+            m = runs[name].metrics
+            rows.append([scenario, name] + [_cell(m.get(k), f) for k, f in zip(keys, fmts)])
+    if not rows:
+        return ["* none (the estimator and lpv-ours runs are absent)"]
+    return [
+        "The LPV controller with compensation fed by each pitch estimator (`lpv-comp-<estimator>`; "
+        "`truth` = the true pitch, the best the compensation can do), and with our synthesised "
+        "gain (`lpv-ours-comp-kf`, if run) instead of the published one:",
+        "",
+        _md_table(header, rows),
+    ]
+
+
+def resolve_polytope(args_polytope, coll: Collection) -> tuple:
+    if args_polytope is not None:
+        return tuple(args_polytope), "from --polytope"
+    if coll.manifest and coll.manifest.get("polytope"):
+        return tuple(coll.manifest["polytope"]), "from the LPV gain file via manifest.json"
+    for runs in coll.runs.values():
+        for r in runs.values():
+            if "p_min" in r.metrics and "p_max" in r.metrics:
+                return (float(r.metrics["p_min"]), float(r.metrics["p_max"])), f"from {r.path}/metrics.json"
+    return DEFAULT_POLYTOPE, "the paper's value; no gain information in the runs"
+
+
+def build_report(runs_dir: Path, out: Path, polytope=None, partial: bool = False, dpi: int = 110,
+                 figures: bool = True) -> list:  # fmt: skip
+    """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
+    returns the claims."""
+    coll = collect_runs(runs_dir, partial)
+    poly, source = resolve_polytope(polytope, coll)
+    if not poly[0] < poly[1]:
+        raise ReportError(f"polytope [{poly[0]}, {poly[1]}] ({source}) is empty: need p_min < p_max")
+    out.mkdir(parents=True, exist_ok=True)
+    written = make_figures(coll, out, poly, dpi) if figures else {}
+    metrics = {s: {n: {**r.metrics, "has_disturbance": bool(np.any(r.trace["push_active"] > 0.5))}
+                   for n, r in runs.items()} for s, runs in coll.runs.items()}  # fmt: skip
+    claims = evaluate_claims(metrics)
+    text = render_report(coll, claims, written, poly, source)
+    _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)
+    return claims
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        description="Write the paper-reproduction figures (PNG, cf. paper figs. 4-12) and "
+        "report.md (metrics table, claim verdicts) from lpv_sim run directories.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    ap.add_argument("--runs", type=Path, default=Path("out/runs"),
+                    help="directory holding <scenario>/<controller>-<comp|nocomp>-<estimator>/ "
+                         "run directories (and optionally manifest.json from reproduce.py)")  # fmt: skip
+    ap.add_argument("--out", type=Path, default=Path("out/report"),
+                    help="output directory for the PNG figures and report.md")
+    ap.add_argument("--polytope", type=float, nargs=2, metavar=("P_MIN", "P_MAX"), default=None,
+                    help="LPV polytope bounds [m/s] drawn in the figures; default: from "
+                         "manifest.json, else metrics.json p_min/p_max, else the paper's 0.2 0.5")  # fmt: skip
+    ap.add_argument("--partial", action="store_true",
+                    help="tolerate missing (failed) runs: list them in the report and mark claims "
+                         "needing them 'not evaluated' instead of stopping with an error")  # fmt: skip
+    ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
+    ap.add_argument("--no-figures", action="store_true",
+                    help="write only report.md (metrics and verdicts), no PNG figures")
+    args = ap.parse_args(argv)
+    if args.dpi < 20:
+        ap.error("--dpi must be >= 20")
+    try:
+        claims = build_report(args.runs, args.out, args.polytope, args.partial, args.dpi,
+                              figures=not args.no_figures)
+    except ReportError as exc:
+        print(f"plot_report: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"plot_report: wrote {args.out / 'report.md'}")
+    for c in claims:
+        print(f"  [{c.verdict}] {c.statement}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
