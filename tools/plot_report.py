@@ -44,19 +44,49 @@ import matplotlib.ticker  # noqa: E402
 
 #: trace.csv columns this report reads; a run lacking any of them is an error.
 TRACE_COLUMNS = (
-    "t", "x", "y", "z", "psi",
-    "theta_true", "theta_hat", "theta_kf", "theta_accel", "theta_gyro",
-    "x_r", "y_r", "psi_r", "v_r0", "v_r", "omega_r",
-    "v_cmd", "omega_cmd", "e1", "e2", "e3", "p", "ground_speed",
-    "outside_polytope", "push_active",
-)  # fmt: skip
+    "t",
+    "x",
+    "y",
+    "z",
+    "psi",
+    "theta_true",
+    "theta_hat",
+    "theta_kf",
+    "theta_accel",
+    "theta_gyro",
+    "x_r",
+    "y_r",
+    "psi_r",
+    "v_r0",
+    "v_r",
+    "omega_r",
+    "v_cmd",
+    "omega_cmd",
+    "e1",
+    "e2",
+    "e3",
+    "p",
+    "ground_speed",
+    "outside_polytope",
+    "push_active",
+)
 
 #: metrics.json keys this report reads (a value may be null, the key must be there).
 METRIC_KEYS = (
-    "rms_e1", "rms_e2", "rms_e3", "max_abs_e2", "ground_speed_rms_error",
-    "pitch_rmse", "pitch_rmse_kf", "pitch_rmse_accel", "pitch_rmse_gyro",
-    "time_outside_polytope", "recovery_time", "wall_time_s", "real_time_factor",
-)  # fmt: skip
+    "rms_e1",
+    "rms_e2",
+    "rms_e3",
+    "max_abs_e2",
+    "ground_speed_rms_error",
+    "pitch_rmse",
+    "pitch_rmse_kf",
+    "pitch_rmse_accel",
+    "pitch_rmse_gyro",
+    "time_outside_polytope",
+    "recovery_time",
+    "wall_time_s",
+    "real_time_factor",
+)
 
 #: (key, header, format) of the metrics table in report.md.
 TABLE_COLUMNS = (
@@ -88,18 +118,26 @@ CONTROLLER_STYLE = {
     "linear": dict(color="tab:red", label="linear"),
     "lpv-ours": dict(color="tab:purple", label="LPV (our gain)"),
 }
-ESTIMATOR_LABEL = {"kf": "Kalman", "accel": "accelerometer only", "gyro": "gyro only",
-                   "truth": "true pitch"}  # fmt: skip
+ESTIMATOR_LABEL = {
+    "kf": "Kalman",
+    "accel": "accelerometer only",
+    "gyro": "gyro only",
+    "truth": "true pitch",
+}
 
 #: (paper figure for paper_ramps, paper figure for paper_curve, caption) per figure kind.
 FIGURES = {
     "path_top": ("4", "10", "Trajectory tracking, top-down view"),
     "path_3d": ("5", "11", "Trajectory tracking, 3D view"),
-    "feedforward": ("6", None, "Feedforward reference velocities with and without tilt compensation"),
+    "feedforward": (
+        "6",
+        None,
+        "Feedforward reference velocities with and without tilt compensation",
+    ),
     "inputs": ("7", None, "Control inputs"),
     "errors": ("8", "12", "Pose errors"),
     "pitch": ("9", None, "Robot pitch estimation"),
-}  # fmt: skip
+}
 
 DEFAULT_POLYTOPE = (0.2, 0.5)  # the paper's p in [0.2, 0.5] m/s
 DEG = 180.0 / math.pi
@@ -182,8 +220,16 @@ def load_run(scenario: str, run_dir: Path) -> Run:
     if parsed is None:
         raise ReportError(f"{run_dir}: name is not <controller>-<comp|nocomp>-<estimator>")
     controller, compensated, estimator = parsed
-    return Run(scenario, run_dir.name, controller, compensated, estimator, run_dir,
-               load_trace(run_dir / "trace.csv"), load_metrics(run_dir / "metrics.json"))  # fmt: skip
+    return Run(
+        scenario,
+        run_dir.name,
+        controller,
+        compensated,
+        estimator,
+        run_dir,
+        load_trace(run_dir / "trace.csv"),
+        load_metrics(run_dir / "metrics.json"),
+    )
 
 
 def load_manifest(runs_dir: Path) -> Optional[dict]:
@@ -222,8 +268,10 @@ def collect_runs(runs_dir: Path, partial: bool) -> Collection:
             if names:
                 expected[sdir.name] = {n: None for n in set(names) | set(DESIGN_RUNS)}
     if not expected:
-        raise ReportError(f"no run directories (<scenario>/<controller>-<comp|nocomp>-<estimator>) "
-                          f"under {runs_dir}")  # fmt: skip
+        raise ReportError(
+            f"no run directories (<scenario>/<controller>-<comp|nocomp>-<estimator>) "
+            f"under {runs_dir}"
+        )
     runs: dict = {}
     missing: dict = {}
     for scenario in sorted(expected, key=scenario_sort_key):
@@ -268,9 +316,18 @@ def run_sort_key(name: str) -> tuple:
 SIMILAR_BAND = 0.25
 #: Tracking-error metrics compared between controllers.
 TRACKING_METRICS = ("rms_e1", "rms_e2")
-UNITS = {"rms_e1": "m", "rms_e2": "m", "rms_e3": "rad", "ground_speed_rms_error": "m/s", "pitch_rmse": "rad",
-         "pitch_rmse_kf": "rad", "pitch_rmse_accel": "rad", "pitch_rmse_gyro": "rad",
-         "time_outside_polytope": "s", "recovery_time": "s"}  # fmt: skip
+UNITS = {
+    "rms_e1": "m",
+    "rms_e2": "m",
+    "rms_e3": "rad",
+    "ground_speed_rms_error": "m/s",
+    "pitch_rmse": "rad",
+    "pitch_rmse_kf": "rad",
+    "pitch_rmse_accel": "rad",
+    "pitch_rmse_gyro": "rad",
+    "time_outside_polytope": "s",
+    "recovery_time": "s",
+}
 
 
 @dataclasses.dataclass
@@ -332,17 +389,27 @@ def claim_lpv_beats_linear(metrics: dict) -> Claim:
         for k in TRACKING_METRICS:
             a, b = _value(metrics, s, "lpv-comp-kf", k), _value(metrics, s, "linear-comp-kf", k)
             if a is None or b is None:
-                comps.append(Comparison(s, _missing_text(metrics, s, ["lpv-comp-kf", "linear-comp-kf"], k), None))
+                comps.append(
+                    Comparison(
+                        s, _missing_text(metrics, s, ["lpv-comp-kf", "linear-comp-kf"], k), None
+                    )
+                )
                 continue
-            comps.append(Comparison(s, f"{k}: LPV {_fmt(a, k)} vs linear {_fmt(b, k)} "
-                                       f"({'LPV lower' if a < b else 'LPV not lower'})", a < b))  # fmt: skip
+            comps.append(
+                Comparison(
+                    s,
+                    f"{k}: LPV {_fmt(a, k)} vs linear {_fmt(b, k)} "
+                    f"({'LPV lower' if a < b else 'LPV not lower'})",
+                    a < b,
+                )
+            )
     return Claim(
         "lpv_beats_linear",
         "The LPV controller beats the fixed-gain linear controller when the feedforward speed varies.",
         f"Runs lpv-comp-kf vs linear-comp-kf on every scenario; one comparison per metric "
         f"({', '.join(TRACKING_METRICS)}); it passes when LPV's value is strictly lower.",
         comps,
-    )  # fmt: skip
+    )
 
 
 def claim_lpv_like_nonlinear(metrics: dict) -> Claim:
@@ -351,12 +418,22 @@ def claim_lpv_like_nonlinear(metrics: dict) -> Claim:
         for k in TRACKING_METRICS:
             a, b = _value(metrics, s, "lpv-comp-kf", k), _value(metrics, s, "nonlinear-comp-kf", k)
             if a is None or b is None:
-                comps.append(Comparison(s, _missing_text(metrics, s, ["lpv-comp-kf", "nonlinear-comp-kf"], k), None))
+                comps.append(
+                    Comparison(
+                        s, _missing_text(metrics, s, ["lpv-comp-kf", "nonlinear-comp-kf"], k), None
+                    )
+                )
                 continue
             rel = (a - b) / b if b > 0 else (0.0 if a == b else math.inf)
             ok = abs(rel) <= SIMILAR_BAND
-            comps.append(Comparison(s, f"{k}: LPV {_fmt(a, k)} vs nonlinear {_fmt(b, k)} "
-                                       f"(LPV {rel:+.0%} relative)", ok))  # fmt: skip
+            comps.append(
+                Comparison(
+                    s,
+                    f"{k}: LPV {_fmt(a, k)} vs nonlinear {_fmt(b, k)} "
+                    f"(LPV {rel:+.0%} relative)",
+                    ok,
+                )
+            )
     return Claim(
         "lpv_like_nonlinear",
         "The LPV controller performs about as well as the nonlinear (Klancar) controller.",
@@ -364,7 +441,7 @@ def claim_lpv_like_nonlinear(metrics: dict) -> Claim:
         f"({', '.join(TRACKING_METRICS)}); it passes when |LPV - nonlinear| <= "
         f"{SIMILAR_BAND:.0%} of the nonlinear value (so a much *better* LPV also fails it).",
         comps,
-    )  # fmt: skip
+    )
 
 
 def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
@@ -375,10 +452,18 @@ def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
             on, off = f"{c}-comp-kf", f"{c}-nocomp-kf"
             a, b = _value(metrics, s, on, k), _value(metrics, s, off, k)
             if a is None or b is None:
-                comps.append(Comparison(s, f"{c}: " + _missing_text(metrics, s, [on, off], k), None))
+                comps.append(
+                    Comparison(s, f"{c}: " + _missing_text(metrics, s, [on, off], k), None)
+                )
                 continue
-            comps.append(Comparison(s, f"{c}: {k} with compensation {_fmt(a, k)} vs without "
-                                       f"{_fmt(b, k)} ({'lower' if a < b else 'not lower'})", a < b))  # fmt: skip
+            comps.append(
+                Comparison(
+                    s,
+                    f"{c}: {k} with compensation {_fmt(a, k)} vs without "
+                    f"{_fmt(b, k)} ({'lower' if a < b else 'not lower'})",
+                    a < b,
+                )
+            )
     return Claim(
         "compensation_keeps_ground_speed",
         "Tilt compensation, eq. (11), keeps the ground speed at the base feedforward speed on ramps.",
@@ -386,7 +471,7 @@ def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
         "passes when ground_speed_rms_error (RMS of true horizontal speed - v_r0 while |theta| > "
         "2 deg) is strictly lower with compensation. Scenarios without slopes (null) are skipped.",
         comps,
-    )  # fmt: skip
+    )
 
 
 def claim_fused_pitch_best(metrics: dict) -> Claim:
@@ -397,11 +482,20 @@ def claim_fused_pitch_best(metrics: dict) -> Claim:
             key = f"pitch_rmse_{other}"
             o = _value(metrics, s, BASELINE, key)
             if kf is None or o is None:
-                comps.append(Comparison(s, _missing_text(metrics, s, [BASELINE], f"pitch_rmse_kf/{key}"), None))
+                comps.append(
+                    Comparison(
+                        s, _missing_text(metrics, s, [BASELINE], f"pitch_rmse_kf/{key}"), None
+                    )
+                )
                 continue
-            comps.append(Comparison(s, f"Kalman {_fmt(kf, 'pitch_rmse_kf')} vs {ESTIMATOR_LABEL[other]} "
-                                       f"{_fmt(o, key)} ({'Kalman lower' if kf < o else 'Kalman not lower'})",
-                                    kf < o))  # fmt: skip
+            comps.append(
+                Comparison(
+                    s,
+                    f"Kalman {_fmt(kf, 'pitch_rmse_kf')} vs {ESTIMATOR_LABEL[other]} "
+                    f"{_fmt(o, key)} ({'Kalman lower' if kf < o else 'Kalman not lower'})",
+                    kf < o,
+                )
+            )
     return Claim(
         "fused_pitch_best",
         "The fused (Kalman) pitch estimate beats accelerometer-only and gyro-only estimates.",
@@ -409,7 +503,7 @@ def claim_fused_pitch_best(metrics: dict) -> Claim:
         "on the same motion), pitch_rmse_kf vs pitch_rmse_accel and vs pitch_rmse_gyro; each "
         "comparison passes when the Kalman RMSE is strictly lower.",
         comps,
-    )  # fmt: skip
+    )
 
 
 def claim_inside_polytope(metrics: dict) -> Claim:
@@ -442,11 +536,18 @@ def claim_disturbance_rejected(metrics: dict) -> Claim:
                 comps.append(Comparison(s, _missing_text(metrics, s, [run], k), None))
                 continue
             if metrics[s][run].get("has_disturbance") is False:
-                comps.append(Comparison(s, f"{run}: not evaluated, no disturbance in the trace", None))
+                comps.append(
+                    Comparison(s, f"{run}: not evaluated, no disturbance in the trace", None)
+                )
                 continue
             v = _value(metrics, s, run, k)
-            comps.append(Comparison(s, f"{run}: {k} = {_fmt(v, k) if v is not None else 'null (no recovery)'}",
-                                    v is not None))  # fmt: skip
+            comps.append(
+                Comparison(
+                    s,
+                    f"{run}: {k} = {_fmt(v, k) if v is not None else 'null (no recovery)'}",
+                    v is not None,
+                )
+            )
     return Claim(
         "disturbance_rejected",
         "The pose disturbance is rejected (errors return below 0.02 m / 0.02 rad and stay there).",
@@ -464,9 +565,15 @@ def claim_lpv_recovers_faster(metrics: dict) -> Claim:
             a = _value(metrics, s, "lpv-comp-kf", k)
             b = _value(metrics, s, f"{other}-comp-kf", k)
             if a is None or b is None:
-                comps.append(Comparison(s, _missing_text(metrics, s, ["lpv-comp-kf", f"{other}-comp-kf"], k), None))
+                comps.append(
+                    Comparison(
+                        s, _missing_text(metrics, s, ["lpv-comp-kf", f"{other}-comp-kf"], k), None
+                    )
+                )
                 continue
-            comps.append(Comparison(s, f"recovery: LPV {_fmt(a, k)} vs {other} {_fmt(b, k)}", a < b))
+            comps.append(
+                Comparison(s, f"recovery: LPV {_fmt(a, k)} vs {other} {_fmt(b, k)}", a < b)
+            )
     return Claim(
         "lpv_recovers_faster",
         "The LPV controller rejects the disturbance faster (paper, section 6: 'the faster response "
@@ -475,7 +582,7 @@ def claim_lpv_recovers_faster(metrics: dict) -> Claim:
         "recovery_time is strictly lower (null recovery times are not evaluated).",
         comps,
         primary=False,
-    )  # fmt: skip
+    )
 
 
 #: Every claim of DESIGN.md section 5 (primary) and the additional checks, in report order.
@@ -517,8 +624,14 @@ def _mark_disturbance(axes: Iterable, run: Run, label: bool = True) -> None:
     spans = _intervals(run.trace["t"], run.trace["push_active"])
     for ax in axes:
         for i, (a, b) in enumerate(spans):
-            ax.axvspan(a, b, color="tab:red", alpha=0.18, lw=0,
-                       label="disturbance (push)" if (label and i == 0 and ax is axes[0]) else None)  # fmt: skip
+            ax.axvspan(
+                a,
+                b,
+                color="tab:red",
+                alpha=0.18,
+                lw=0,
+                label="disturbance (push)" if (label and i == 0 and ax is axes[0]) else None,
+            )
             ax.axvline(a, color="tab:red", lw=0.8, ls=":")
 
 
@@ -561,8 +674,13 @@ def fig_path_top(scenario: str, runs: list) -> plt.Figure:
     ref = runs[0].trace
     push_idx = np.flatnonzero(ref["push_active"] > 0.5)
     zoom = push_idx.size > 0
-    fig, axes = plt.subplots(1, 2 if zoom else 1, figsize=(13.0 if zoom else 9.0, 6.0),
-                             squeeze=False, gridspec_kw={"width_ratios": [1.6, 1]} if zoom else None)  # fmt: skip
+    fig, axes = plt.subplots(
+        1,
+        2 if zoom else 1,
+        figsize=(13.0 if zoom else 9.0, 6.0),
+        squeeze=False,
+        gridspec_kw={"width_ratios": [1.6, 1]} if zoom else None,
+    )
     axes = list(axes[0])
     for ax in axes:
         ax.grid(True, alpha=0.4)
@@ -590,8 +708,11 @@ def fig_path_top(scenario: str, runs: list) -> plt.Figure:
         axes[1].set_ylim(cy - half, cy + half)
         axes[1].set_aspect("equal", adjustable="box")
         axes[1].set_title("zoom: disturbance and its rejection")
-        axes[0].add_patch(plt.Rectangle((cx - half, cy - half), 2 * half, 2 * half, fill=False,
-                                        ec="gray", lw=0.8, ls="-"))  # fmt: skip
+        axes[0].add_patch(
+            plt.Rectangle(
+                (cx - half, cy - half), 2 * half, 2 * half, fill=False, ec="gray", lw=0.8, ls="-"
+            )
+        )
     axes[0].set_title(_title(scenario, "path_top") + "\ntilt-compensated, Kalman pitch")
     return _finish(fig, axes, ncol=6)
 
@@ -602,8 +723,14 @@ def fig_path_3d(scenario: str, runs: list) -> plt.Figure:
     ref = runs[0].trace
     zs = np.concatenate([r.trace["z"] for r in runs])
     z_floor = float(np.min(zs))
-    ax.plot(ref["x_r"], ref["y_r"], np.full_like(ref["x_r"], z_floor), "k--", lw=1.0,
-            label="reference ground track (at lowest z)")  # fmt: skip
+    ax.plot(
+        ref["x_r"],
+        ref["y_r"],
+        np.full_like(ref["x_r"], z_floor),
+        "k--",
+        lw=1.0,
+        label="reference ground track (at lowest z)",
+    )
     for r in runs:
         ax.plot(r.trace["x"], r.trace["y"], r.trace["z"], lw=1.4, **_style(r))
     # Equal scale on all axes so the slopes look like slopes (z range padded to stay visible).
@@ -631,26 +758,62 @@ def fig_path_3d(scenario: str, runs: list) -> plt.Figure:
 def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: tuple) -> plt.Figure:
     fig, (ax, ax2) = _new_figure(2, height=7.0)
     tc = comp.trace
-    ax.axhspan(polytope[0], polytope[1], color="tab:blue", alpha=0.07,
-               label=f"LPV polytope [{polytope[0]:g}, {polytope[1]:g}] m/s")  # fmt: skip
+    ax.axhspan(
+        polytope[0],
+        polytope[1],
+        color="tab:blue",
+        alpha=0.07,
+        label=f"LPV polytope [{polytope[0]:g}, {polytope[1]:g}] m/s",
+    )
     for p in polytope:
         ax.axhline(p, color="tab:blue", lw=0.8, ls=":")
-    ax.plot(tc["t"], tc["ground_speed"], color="tab:cyan", lw=0.8, alpha=0.8,
-            label=f"measured ground speed, compensated ({comp.name})")  # fmt: skip
+    ax.plot(
+        tc["t"],
+        tc["ground_speed"],
+        color="tab:cyan",
+        lw=0.8,
+        alpha=0.8,
+        label=f"measured ground speed, compensated ({comp.name})",
+    )
     if nocomp is not None:
         tn = nocomp.trace
-        ax.plot(tn["t"], tn["ground_speed"], color="tab:orange", lw=0.8, alpha=0.8,
-                label=f"measured ground speed, uncompensated ({nocomp.name})")  # fmt: skip
-        ax.plot(tn["t"], tn["v_r"], color="tab:orange", lw=1.4, ls="--",
-                label="feedforward $v_r$ without compensation")  # fmt: skip
-    ax.plot(tc["t"], tc["v_r"], color="tab:blue", lw=1.6, label="$v_r = v_{r0}/\\cos\\hat\\theta$, eq. (11)")
+        ax.plot(
+            tn["t"],
+            tn["ground_speed"],
+            color="tab:orange",
+            lw=0.8,
+            alpha=0.8,
+            label=f"measured ground speed, uncompensated ({nocomp.name})",
+        )
+        ax.plot(
+            tn["t"],
+            tn["v_r"],
+            color="tab:orange",
+            lw=1.4,
+            ls="--",
+            label="feedforward $v_r$ without compensation",
+        )
+    ax.plot(
+        tc["t"],
+        tc["v_r"],
+        color="tab:blue",
+        lw=1.6,
+        label="$v_r = v_{r0}/\\cos\\hat\\theta$, eq. (11)",
+    )
     ax.plot(tc["t"], tc["v_r0"], color="k", lw=1.2, ls="--", label="base feedforward $v_{r0}$")
     ax.set_ylabel("speed [m/s]")
-    ax.set_title(_title(scenario, "feedforward") + f"\ncontroller {comp.controller.upper()}, "
-                 "Kalman pitch")  # fmt: skip
+    ax.set_title(
+        _title(scenario, "feedforward") + f"\ncontroller {comp.controller.upper()}, " "Kalman pitch"
+    )
     ax2.plot(tc["t"], tc["theta_true"] * DEG, "k", lw=1.2, label="true pitch $\\theta$")
-    ax2.plot(tc["t"], tc["theta_hat"] * DEG, color="tab:blue", lw=1.0, ls="--",
-             label="$\\hat\\theta$ used for compensation")  # fmt: skip
+    ax2.plot(
+        tc["t"],
+        tc["theta_hat"] * DEG,
+        color="tab:blue",
+        lw=1.0,
+        ls="--",
+        label="$\\hat\\theta$ used for compensation",
+    )
     ax2.set_ylabel("pitch [deg]")
     ax2.set_xlabel("time [s]")
     _mark_disturbance([ax, ax2], comp)
@@ -675,8 +838,11 @@ def fig_inputs(scenario: str, runs: list) -> plt.Figure:
 
 def fig_errors(scenario: str, runs: list) -> plt.Figure:
     fig, axes = _new_figure(3, height=7.5)
-    for key, ax, label in zip(("e1", "e2", "e3"), axes,
-                              ("$e_1$ along-track [m]", "$e_2$ cross-track [m]", "$e_3$ heading [rad]")):  # fmt: skip
+    for key, ax, label in zip(
+        ("e1", "e2", "e3"),
+        axes,
+        ("$e_1$ along-track [m]", "$e_2$ cross-track [m]", "$e_3$ heading [rad]"),
+    ):
         ax.axhline(0.0, color="k", lw=0.6)
         for r in runs:
             ax.plot(r.trace["t"], r.trace[key], lw=1.1, **_style(r))
@@ -691,9 +857,11 @@ def fig_pitch(scenario: str, run: Run) -> plt.Figure:
     fig, (ax1, ax2) = _new_figure(2, height=7.0)
     tr = run.trace
     t, truth = tr["t"], tr["theta_true"]
-    styles = (("theta_accel", "accel", dict(color="tab:orange", lw=0.6, alpha=0.7)),
-              ("theta_gyro", "gyro", dict(color="tab:green", lw=1.2)),
-              ("theta_kf", "kf", dict(color="tab:blue", lw=1.4)))  # fmt: skip
+    styles = (
+        ("theta_accel", "accel", dict(color="tab:orange", lw=0.6, alpha=0.7)),
+        ("theta_gyro", "gyro", dict(color="tab:green", lw=1.2)),
+        ("theta_kf", "kf", dict(color="tab:blue", lw=1.4)),
+    )
     ax1.plot(t, truth * DEG, "k", lw=2.0, label="true pitch", zorder=1)
     for col, est, st in styles:
         rmse = float(np.sqrt(np.mean((tr[col] - truth) ** 2)))
@@ -703,7 +871,11 @@ def fig_pitch(scenario: str, run: Run) -> plt.Figure:
     ax2.axhline(0.0, color="k", lw=0.6)
     # Keep the error axis readable when the accelerometer is very noisy during accelerations.
     err = np.concatenate([(tr[c] - truth) * DEG for c in ("theta_kf", "theta_gyro")])
-    lim = max(float(np.max(np.abs(err))) * 1.3, float(np.percentile(np.abs((tr["theta_accel"] - truth) * DEG), 99)), 0.5)
+    lim = max(
+        float(np.max(np.abs(err))) * 1.3,
+        float(np.percentile(np.abs((tr["theta_accel"] - truth) * DEG), 99)),
+        0.5,
+    )
     ax2.set_ylim(-lim, lim)
     ax1.set_ylabel("pitch $\\theta$ [deg]")
     ax2.set_ylabel("estimate - true [deg]")
@@ -733,7 +905,9 @@ def _atomic_write(path: Path, write: Callable, binary: bool) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         os.fchmod(fd, _FILE_MODE)
-        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as f:
+        with os.fdopen(
+            fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})
+        ) as f:
             write(f)
         os.replace(tmp, path)
     except BaseException:
@@ -758,13 +932,22 @@ def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int) -> dict
         base = runs.get(BASELINE)
         jobs = []
         if comp:
-            jobs += [("path_top", lambda: fig_path_top(scenario, comp)),
-                     ("path_3d", lambda: fig_path_3d(scenario, comp))]  # fmt: skip
+            jobs += [
+                ("path_top", lambda: fig_path_top(scenario, comp)),
+                ("path_3d", lambda: fig_path_3d(scenario, comp)),
+            ]
         if base is not None:
-            jobs.append(("feedforward", lambda: fig_feedforward(scenario, base, runs.get("lpv-nocomp-kf"), polytope)))
+            jobs.append(
+                (
+                    "feedforward",
+                    lambda: fig_feedforward(scenario, base, runs.get("lpv-nocomp-kf"), polytope),
+                )
+            )
         if comp:
-            jobs += [("inputs", lambda: fig_inputs(scenario, comp)),
-                     ("errors", lambda: fig_errors(scenario, comp))]  # fmt: skip
+            jobs += [
+                ("inputs", lambda: fig_inputs(scenario, comp)),
+                ("errors", lambda: fig_errors(scenario, comp)),
+            ]
         if base is not None:
             jobs.append(("pitch", lambda: fig_pitch(scenario, base)))
         written[scenario] = []
@@ -787,20 +970,26 @@ def _cell(value, fmt: str) -> str:
     return fmt.format(value)
 
 
-def render_report(coll: Collection, claims: list, figures: dict, polytope: tuple,
-                  polytope_source: str) -> str:  # fmt: skip
+def render_report(
+    coll: Collection, claims: list, figures: dict, polytope: tuple, polytope_source: str
+) -> str:
     m = coll.manifest or {}
     n_runs = sum(len(r) for r in coll.runs.values())
     n_missing = sum(len(r) for r in coll.missing.values())
     out = ["# Reproduction of the paper's simulations (section 5, figures 4-12)", ""]
-    out.append(f"Generated by `tools/plot_report.py` from {n_runs} run(s)"
-               + (f"; {n_missing} expected run(s) are MISSING (see below)" if n_missing else "") + ".")  # fmt: skip
+    out.append(
+        f"Generated by `tools/plot_report.py` from {n_runs} run(s)"
+        + (f"; {n_missing} expected run(s) are MISSING (see below)" if n_missing else "")
+        + "."
+    )
     if m.get("lpv_sim"):
         out.append(f"Simulator: `{m['lpv_sim']}`.")
     if m.get("sim_wall_time_s") is not None:
-        out.append(f"Wall time of all simulations: {m['sim_wall_time_s']:.1f} s "
-                   f"({m.get('jobs', '?')} in parallel; sum of per-run simulation loops "
-                   f"{m.get('sum_run_wall_time_s', float('nan')):.1f} s).")  # fmt: skip
+        out.append(
+            f"Wall time of all simulations: {m['sim_wall_time_s']:.1f} s "
+            f"({m.get('jobs', '?')} in parallel; sum of per-run simulation loops "
+            f"{m.get('sum_run_wall_time_s', float('nan')):.1f} s)."
+        )
     out += ["", "## Run design", ""]
     out.append(
         "One factor at a time around the baseline **lpv-comp-kf** (LPV controller with the "
@@ -816,32 +1005,65 @@ def render_report(coll: Collection, claims: list, figures: dict, polytope: tuple
         "estimators side by side (`theta_kf`, `theta_accel`, `theta_gyro`), so the pitch "
         "comparison uses the baseline run; the estimator runs show the closed-loop effect of "
         "feeding each estimate to the compensation."
-    )  # fmt: skip
+    )
     gains = m.get("gains")
     if gains:
         out += ["", "Gain files: " + ", ".join(f"{k}: `{v}`" for k, v in gains.items()) + "."]
-    out += ["", f"LPV polytope used in figures: p in [{polytope[0]:g}, {polytope[1]:g}] m/s "
-                f"({polytope_source})."]  # fmt: skip
+    out += [
+        "",
+        f"LPV polytope used in figures: p in [{polytope[0]:g}, {polytope[1]:g}] m/s "
+        f"({polytope_source}).",
+    ]
 
     # Verdicts.
     out += ["", "## Claims of the paper", ""]
-    out.append("Verdict rule, for every claim: **holds** when every evaluable comparison passes, "
-               "**does not hold** when none passes, **mixed** otherwise; comparisons whose run "
-               "is missing or whose metric is null are *not evaluated*.")  # fmt: skip
+    out.append(
+        "Verdict rule, for every claim: **holds** when every evaluable comparison passes, "
+        "**does not hold** when none passes, **mixed** otherwise; comparisons whose run "
+        "is missing or whose metric is null are *not evaluated*."
+    )
     out.append("")
-    out.append(_md_table(["claim", "verdict", "passed"],
-                         [[c.statement, f"**{c.verdict}**",
-                           f"{sum(1 for x in c.comparisons if x.ok)}/"
-                           f"{sum(1 for x in c.comparisons if x.ok is not None)}"]
-                          for c in claims if c.primary]))  # fmt: skip
+    out.append(
+        _md_table(
+            ["claim", "verdict", "passed"],
+            [
+                [
+                    c.statement,
+                    f"**{c.verdict}**",
+                    f"{sum(1 for x in c.comparisons if x.ok)}/"
+                    f"{sum(1 for x in c.comparisons if x.ok is not None)}",
+                ]
+                for c in claims
+                if c.primary
+            ],
+        )
+    )
     out += ["", "Additional checks (from the paper's text, not the four headline claims):", ""]
-    out.append(_md_table(["check", "verdict", "passed"],
-                         [[c.statement, f"**{c.verdict}**",
-                           f"{sum(1 for x in c.comparisons if x.ok)}/"
-                           f"{sum(1 for x in c.comparisons if x.ok is not None)}"]
-                          for c in claims if not c.primary]))  # fmt: skip
+    out.append(
+        _md_table(
+            ["check", "verdict", "passed"],
+            [
+                [
+                    c.statement,
+                    f"**{c.verdict}**",
+                    f"{sum(1 for x in c.comparisons if x.ok)}/"
+                    f"{sum(1 for x in c.comparisons if x.ok is not None)}",
+                ]
+                for c in claims
+                if not c.primary
+            ],
+        )
+    )
     for c in claims:
-        out += ["", f"### {c.statement}", "", f"Verdict: **{c.verdict}**.", "", f"Rule: {c.rule}", ""]
+        out += [
+            "",
+            f"### {c.statement}",
+            "",
+            f"Verdict: **{c.verdict}**.",
+            "",
+            f"Rule: {c.rule}",
+            "",
+        ]
         for x in c.comparisons:
             mark = "pass" if x.ok else ("n/a" if x.ok is None else "FAIL")
             out.append(f"* [{mark}] {x.scenario}: {x.text}")
@@ -851,17 +1073,23 @@ def render_report(coll: Collection, claims: list, figures: dict, polytope: tuple
 
     # Metrics table.
     out += ["", "## Metrics of every run", ""]
-    out.append("From each run's `metrics.json` (definitions in docs/outputs.md). "
-               "'–' = null: no slope in the scenario (ground speed), no disturbance or no "
-               "recovery (recovery time).")  # fmt: skip
+    out.append(
+        "From each run's `metrics.json` (definitions in docs/outputs.md). "
+        "'–' = null: no slope in the scenario (ground speed), no disturbance or no "
+        "recovery (recovery time)."
+    )
     out.append("")
-    header = ["scenario", "run", "controller", "tilt comp.", "estimator"] + [h for _, h, _ in TABLE_COLUMNS]
+    header = ["scenario", "run", "controller", "tilt comp.", "estimator"] + [
+        h for _, h, _ in TABLE_COLUMNS
+    ]
     rows = []
     for scenario, runs in coll.runs.items():
         for name in sorted(runs, key=run_sort_key):
             r = runs[name]
-            rows.append([scenario, name, r.controller, "on" if r.compensated else "off", r.estimator]
-                        + [_cell(r.metrics.get(k), f) for k, _, f in TABLE_COLUMNS])  # fmt: skip
+            rows.append(
+                [scenario, name, r.controller, "on" if r.compensated else "off", r.estimator]
+                + [_cell(r.metrics.get(k), f) for k, _, f in TABLE_COLUMNS]
+            )
         for name, reason in coll.missing.get(scenario, {}).items():
             rows.append([scenario, name, "**MISSING**", "", ""] + ["–"] * len(TABLE_COLUMNS))
     out.append(_md_table(header, rows))
@@ -921,22 +1149,38 @@ def resolve_polytope(args_polytope, coll: Collection) -> tuple:
     for runs in coll.runs.values():
         for r in runs.values():
             if "p_min" in r.metrics and "p_max" in r.metrics:
-                return (float(r.metrics["p_min"]), float(r.metrics["p_max"])), f"from {r.path}/metrics.json"
+                return (
+                    float(r.metrics["p_min"]),
+                    float(r.metrics["p_max"]),
+                ), f"from {r.path}/metrics.json"
     return DEFAULT_POLYTOPE, "the paper's value; no gain information in the runs"
 
 
-def build_report(runs_dir: Path, out: Path, polytope=None, partial: bool = False, dpi: int = 110,
-                 figures: bool = True) -> list:  # fmt: skip
+def build_report(
+    runs_dir: Path,
+    out: Path,
+    polytope=None,
+    partial: bool = False,
+    dpi: int = 110,
+    figures: bool = True,
+) -> list:
     """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
     returns the claims."""
     coll = collect_runs(runs_dir, partial)
     poly, source = resolve_polytope(polytope, coll)
     if not poly[0] < poly[1]:
-        raise ReportError(f"polytope [{poly[0]}, {poly[1]}] ({source}) is empty: need p_min < p_max")
+        raise ReportError(
+            f"polytope [{poly[0]}, {poly[1]}] ({source}) is empty: need p_min < p_max"
+        )
     out.mkdir(parents=True, exist_ok=True)
     written = make_figures(coll, out, poly, dpi) if figures else {}
-    metrics = {s: {n: {**r.metrics, "has_disturbance": bool(np.any(r.trace["push_active"] > 0.5))}
-                   for n, r in runs.items()} for s, runs in coll.runs.items()}  # fmt: skip
+    metrics = {
+        s: {
+            n: {**r.metrics, "has_disturbance": bool(np.any(r.trace["push_active"] > 0.5))}
+            for n, r in runs.items()
+        }
+        for s, runs in coll.runs.items()
+    }
     claims = evaluate_claims(metrics)
     text = render_report(coll, claims, written, poly, source)
     _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)
@@ -949,26 +1193,47 @@ def main(argv=None) -> int:
         "report.md (metrics table, claim verdicts) from lpv_sim run directories.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("--runs", type=Path, default=Path("out/runs"),
-                    help="directory holding <scenario>/<controller>-<comp|nocomp>-<estimator>/ "
-                         "run directories (and optionally manifest.json from reproduce.py)")  # fmt: skip
-    ap.add_argument("--out", type=Path, default=Path("out/report"),
-                    help="output directory for the PNG figures and report.md")
-    ap.add_argument("--polytope", type=float, nargs=2, metavar=("P_MIN", "P_MAX"), default=None,
-                    help="LPV polytope bounds [m/s] drawn in the figures; default: from "
-                         "manifest.json, else metrics.json p_min/p_max, else the paper's 0.2 0.5")  # fmt: skip
-    ap.add_argument("--partial", action="store_true",
-                    help="tolerate missing (failed) runs: list them in the report and mark claims "
-                         "needing them 'not evaluated' instead of stopping with an error")  # fmt: skip
+    ap.add_argument(
+        "--runs",
+        type=Path,
+        default=Path("out/runs"),
+        help="directory holding <scenario>/<controller>-<comp|nocomp>-<estimator>/ "
+        "run directories (and optionally manifest.json from reproduce.py)",
+    )
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/report"),
+        help="output directory for the PNG figures and report.md",
+    )
+    ap.add_argument(
+        "--polytope",
+        type=float,
+        nargs=2,
+        metavar=("P_MIN", "P_MAX"),
+        default=None,
+        help="LPV polytope bounds [m/s] drawn in the figures; default: from "
+        "manifest.json, else metrics.json p_min/p_max, else the paper's 0.2 0.5",
+    )
+    ap.add_argument(
+        "--partial",
+        action="store_true",
+        help="tolerate missing (failed) runs: list them in the report and mark claims "
+        "needing them 'not evaluated' instead of stopping with an error",
+    )
     ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
-    ap.add_argument("--no-figures", action="store_true",
-                    help="write only report.md (metrics and verdicts), no PNG figures")
+    ap.add_argument(
+        "--no-figures",
+        action="store_true",
+        help="write only report.md (metrics and verdicts), no PNG figures",
+    )
     args = ap.parse_args(argv)
     if args.dpi < 20:
         ap.error("--dpi must be >= 20")
     try:
-        claims = build_report(args.runs, args.out, args.polytope, args.partial, args.dpi,
-                              figures=not args.no_figures)
+        claims = build_report(
+            args.runs, args.out, args.polytope, args.partial, args.dpi, figures=not args.no_figures
+        )
     except ReportError as exc:
         print(f"plot_report: error: {exc}", file=sys.stderr)
         return 2

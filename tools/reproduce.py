@@ -39,7 +39,10 @@ from typing import Optional
 REPO = Path(__file__).resolve().parent.parent
 CONTROLLERS = ("lpv", "nonlinear", "linear")
 ESTIMATORS = ("kf", "accel", "gyro", "truth")
-DEFAULT_SCENARIOS = [REPO / "config/scenarios/paper_ramps.yaml", REPO / "config/scenarios/paper_curve.yaml"]
+DEFAULT_SCENARIOS = [
+    REPO / "config/scenarios/paper_ramps.yaml",
+    REPO / "config/scenarios/paper_curve.yaml",
+]
 DEFAULT_GAINS_LPV = REPO / "config/gains/paper.yaml"
 DEFAULT_GAINS_OURS = REPO / "config/gains/paper_lpv.yaml"
 DEFAULT_GAINS_LINEAR = REPO / "config/gains/linear.yaml"
@@ -75,7 +78,9 @@ class RunResult:
         return self.error is None
 
 
-def build_matrix(scenarios: list, gains_lpv: Path, gains_linear: Path, gains_ours: Optional[Path]) -> list:
+def build_matrix(
+    scenarios: list, gains_lpv: Path, gains_linear: Path, gains_ours: Optional[Path]
+) -> list:
     """The one-factor-at-a-time design (see the module docstring)."""
     specs = []
     for sc in scenarios:
@@ -85,7 +90,11 @@ def build_matrix(scenarios: list, gains_lpv: Path, gains_linear: Path, gains_our
             gains = {"lpv": gains_lpv, "linear": gains_linear}.get(label)
             specs.append(RunSpec(sc, run_name(label, comp, est), label, label, comp, est, gains))
         if gains_ours is not None:
-            specs.append(RunSpec(sc, run_name("lpv-ours", True, "kf"), "lpv-ours", "lpv", True, "kf", gains_ours))
+            specs.append(
+                RunSpec(
+                    sc, run_name("lpv-ours", True, "kf"), "lpv-ours", "lpv", True, "kf", gains_ours
+                )
+            )
     return specs
 
 
@@ -94,8 +103,17 @@ def run_name(label: str, compensated: bool, estimator: str) -> str:
 
 
 def command(lpv_sim: Path, spec: RunSpec, run_dir: Path, args: argparse.Namespace) -> list:
-    cmd = [str(lpv_sim), "--scenario", str(spec.scenario), "--controller", spec.controller,
-           "--out", str(run_dir), "--estimator", spec.estimator]  # fmt: skip
+    cmd = [
+        str(lpv_sim),
+        "--scenario",
+        str(spec.scenario),
+        "--controller",
+        spec.controller,
+        "--out",
+        str(run_dir),
+        "--estimator",
+        spec.estimator,
+    ]
     if spec.gains is not None:
         cmd += ["--gains", str(spec.gains)]
     if not spec.compensated:
@@ -134,7 +152,9 @@ def execute(spec: RunSpec, cmd: list, run_dir: Path, log: Path, timeout: float) 
     error = None
     rc = None
     try:
-        proc = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run(
+            cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout
+        )
         rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
         if rc != 0:
             error = f"lpv_sim exited with status {rc}"
@@ -143,15 +163,26 @@ def execute(spec: RunSpec, cmd: list, run_dir: Path, log: Path, timeout: float) 
             if absent:
                 error = f"lpv_sim exited 0 but did not write {', '.join(absent)} in {run_dir}"
     except subprocess.TimeoutExpired as exc:
-        stdout = exc.stdout.decode(errors="replace") if isinstance(exc.stdout, bytes) else (exc.stdout or "")
-        stderr = exc.stderr.decode(errors="replace") if isinstance(exc.stderr, bytes) else (exc.stderr or "")
+        stdout = (
+            exc.stdout.decode(errors="replace")
+            if isinstance(exc.stdout, bytes)
+            else (exc.stdout or "")
+        )
+        stderr = (
+            exc.stderr.decode(errors="replace")
+            if isinstance(exc.stderr, bytes)
+            else (exc.stderr or "")
+        )
         error = f"timed out after {timeout:g} s"
     except OSError as exc:
         stdout, stderr = "", str(exc)
         error = f"cannot start lpv_sim: {exc}"
     wall = time.monotonic() - start
-    _atomic_write_text(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
-                            f"## stdout\n{stdout}\n## stderr\n{stderr}\n")  # fmt: skip
+    _atomic_write_text(
+        log,
+        f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
+        f"## stdout\n{stdout}\n## stderr\n{stderr}\n",
+    )
     if error is not None and not any(run_dir.iterdir()):
         run_dir.rmdir()  # a failed run leaves no half-empty directory for the report to trip on
     return RunResult(spec, cmd, rc, wall, stderr, error)
@@ -162,9 +193,13 @@ def find_lpv_sim() -> Optional[Path]:
     env = os.environ.get("LPV_SIM")
     if env:
         return Path(env)
-    found = [p for d in REPO.glob("build*") if d.is_dir()
-             for p in list(d.glob("src/apps/lpv_sim")) + list(d.glob("**/lpv_sim"))
-             if p.is_file() and os.access(p, os.X_OK)]  # fmt: skip
+    found = [
+        p
+        for d in REPO.glob("build*")
+        if d.is_dir()
+        for p in list(d.glob("src/apps/lpv_sim")) + list(d.glob("**/lpv_sim"))
+        if p.is_file() and os.access(p, os.X_OK)
+    ]
     return max(found, key=lambda p: p.stat().st_mtime) if found else None
 
 
@@ -188,28 +223,65 @@ def parse_args(argv=None) -> argparse.Namespace:
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("--lpv-sim", type=Path, default=None,
-                    help="path of the lpv_sim executable; default: $LPV_SIM, else the newest "
-                         "build*/src/apps/lpv_sim (or build*/**/lpv_sim) in the repository")  # fmt: skip
-    ap.add_argument("--out", type=Path, default=REPO / "out",
-                    help="output directory: runs/, logs/ and report/ are created in it")
+    ap.add_argument(
+        "--lpv-sim",
+        type=Path,
+        default=None,
+        help="path of the lpv_sim executable; default: $LPV_SIM, else the newest "
+        "build*/src/apps/lpv_sim (or build*/**/lpv_sim) in the repository",
+    )
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=REPO / "out",
+        help="output directory: runs/, logs/ and report/ are created in it",
+    )
     ap.add_argument("--jobs", "-j", type=int, default=2, help="simulations run in parallel")
-    ap.add_argument("--scenarios", type=Path, nargs="+", default=DEFAULT_SCENARIOS,
-                    help="scenario YAML files; each file's stem names its run directory")
-    ap.add_argument("--gains-lpv", type=Path, default=DEFAULT_GAINS_LPV,
-                    help="LPV gain file for the lpv runs (default: the paper's published gain)")
-    ap.add_argument("--gains-ours", type=Path, default=DEFAULT_GAINS_OURS,
-                    help="our synthesised LPV gain, run as the extra 'lpv-ours-comp-kf'; "
-                         "skipped with a note when the default file does not exist")  # fmt: skip
+    ap.add_argument(
+        "--scenarios",
+        type=Path,
+        nargs="+",
+        default=DEFAULT_SCENARIOS,
+        help="scenario YAML files; each file's stem names its run directory",
+    )
+    ap.add_argument(
+        "--gains-lpv",
+        type=Path,
+        default=DEFAULT_GAINS_LPV,
+        help="LPV gain file for the lpv runs (default: the paper's published gain)",
+    )
+    ap.add_argument(
+        "--gains-ours",
+        type=Path,
+        default=DEFAULT_GAINS_OURS,
+        help="our synthesised LPV gain, run as the extra 'lpv-ours-comp-kf'; "
+        "skipped with a note when the default file does not exist",
+    )
     ap.add_argument("--no-ours", action="store_true", help="skip the extra lpv-ours runs")
-    ap.add_argument("--gains-linear", type=Path, default=DEFAULT_GAINS_LINEAR,
-                    help="fixed gain file for the linear controller")
-    ap.add_argument("--pose-source", choices=("truth", "odometry", "odometry-tilt"), default=None,
-                    help="pose the controllers see (passed to lpv_sim; default: lpv_sim's, truth)")
-    ap.add_argument("--seed", type=int, default=None, help="random seed passed to every run "
-                    "(default: the scenario's)")  # fmt: skip
-    ap.add_argument("--duration", type=float, default=None,
-                    help="simulated time per run [s] (default: the scenario's)")
+    ap.add_argument(
+        "--gains-linear",
+        type=Path,
+        default=DEFAULT_GAINS_LINEAR,
+        help="fixed gain file for the linear controller",
+    )
+    ap.add_argument(
+        "--pose-source",
+        choices=("truth", "odometry", "odometry-tilt"),
+        default=None,
+        help="pose the controllers see (passed to lpv_sim; default: lpv_sim's, truth)",
+    )
+    ap.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help="random seed passed to every run " "(default: the scenario's)",
+    )
+    ap.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="simulated time per run [s] (default: the scenario's)",
+    )
     ap.add_argument("--timeout", type=float, default=300.0, help="wall-time limit per run [s]")
     ap.add_argument("--no-report", action="store_true", help="only run the simulations")
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
@@ -243,8 +315,10 @@ def main(argv=None) -> int:
     gains_ours = None if args.no_ours else args.gains_ours
     if gains_ours is not None and not gains_ours.is_file():
         if gains_ours == DEFAULT_GAINS_OURS:
-            print(f"reproduce: note: {gains_ours} does not exist (tools/lpv_synth.py writes it); "
-                  "skipping the lpv-ours runs")  # fmt: skip
+            print(
+                f"reproduce: note: {gains_ours} does not exist (tools/lpv_synth.py writes it); "
+                "skipping the lpv-ours runs"
+            )
             gains_ours = None
         else:
             problems.append(f"--gains-ours {gains_ours} does not exist")
@@ -255,8 +329,12 @@ def main(argv=None) -> int:
 
     lpv_sim = lpv_sim.resolve()
     scenarios = [s.resolve() for s in args.scenarios]
-    specs = build_matrix(scenarios, args.gains_lpv.resolve(), args.gains_linear.resolve(),
-                         gains_ours.resolve() if gains_ours else None)  # fmt: skip
+    specs = build_matrix(
+        scenarios,
+        args.gains_lpv.resolve(),
+        args.gains_linear.resolve(),
+        gains_ours.resolve() if gains_ours else None,
+    )
     runs_dir, logs_dir = args.out / "runs", args.out / "logs"
     jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, args)) for s in specs]
     if args.dry_run:
@@ -268,18 +346,32 @@ def main(argv=None) -> int:
     results = []
     start = time.monotonic()
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(execute, s, cmd, runs_dir / s.stem / s.name,
-                               logs_dir / s.stem / f"{s.name}.log", args.timeout) for s, cmd in jobs]  # fmt: skip
+        futures = [
+            pool.submit(
+                execute,
+                s,
+                cmd,
+                runs_dir / s.stem / s.name,
+                logs_dir / s.stem / f"{s.name}.log",
+                args.timeout,
+            )
+            for s, cmd in jobs
+        ]
         for fut in concurrent.futures.as_completed(futures):
             r = fut.result()
             results.append(r)
             tag = "ok    " if r.ok else "FAILED"
-            print(f"[{len(results):2d}/{len(jobs)}] {tag} {r.spec.stem}/{r.spec.name}  ({r.wall_time_s:.1f} s)",
-                  flush=True)  # fmt: skip
+            print(
+                f"[{len(results):2d}/{len(jobs)}] {tag} {r.spec.stem}/{r.spec.name}  ({r.wall_time_s:.1f} s)",
+                flush=True,
+            )
             if not r.ok:
                 tail = "\n".join(r.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:])
-                print(f"    {r.error}\n    command: {' '.join(r.command)}\n    stderr:\n"
-                      + "\n".join(f"      {line}" for line in (tail or "(empty)").splitlines()), flush=True)  # fmt: skip
+                print(
+                    f"    {r.error}\n    command: {' '.join(r.command)}\n    stderr:\n"
+                    + "\n".join(f"      {line}" for line in (tail or "(empty)").splitlines()),
+                    flush=True,
+                )
     sim_wall = time.monotonic() - start
     order = {id(s): i for i, s in enumerate(specs)}
     results.sort(key=lambda r: order[id(r.spec)])
@@ -289,7 +381,9 @@ def main(argv=None) -> int:
     for r in results:
         if r.ok:
             try:
-                with open(runs_dir / r.spec.stem / r.spec.name / "metrics.json", encoding="utf-8") as f:
+                with open(
+                    runs_dir / r.spec.stem / r.spec.name / "metrics.json", encoding="utf-8"
+                ) as f:
                     sum_runs += float(json.load(f).get("wall_time_s") or 0.0)
             except (OSError, ValueError):
                 pass
@@ -298,24 +392,40 @@ def main(argv=None) -> int:
         "jobs": args.jobs,
         "sim_wall_time_s": sim_wall,
         "sum_run_wall_time_s": sum_runs,
-        "gains": {"lpv": str(args.gains_lpv), "linear": str(args.gains_linear),
-                  **({"lpv-ours": str(gains_ours)} if gains_ours else {})},  # fmt: skip
+        "gains": {
+            "lpv": str(args.gains_lpv),
+            "linear": str(args.gains_linear),
+            **({"lpv-ours": str(gains_ours)} if gains_ours else {}),
+        },
         "polytope": read_polytope(args.gains_lpv),
         "runs": [
-            {"scenario": r.spec.stem, "scenario_file": str(r.spec.scenario), "name": r.spec.name,
-             "controller": r.spec.label, "tilt_compensation": r.spec.compensated,
-             "estimator": r.spec.estimator, "gains": str(r.spec.gains) if r.spec.gains else None,
-             "command": r.command, "returncode": r.returncode, "wall_time_s": r.wall_time_s,
-             "ok": r.ok,
-             "error": None if r.ok else f"{r.error}; stderr: "
-                      + " | ".join(r.stderr.strip().splitlines()[-3:]),
-             "log": str(logs_dir / r.spec.stem / f"{r.spec.name}.log")}
+            {
+                "scenario": r.spec.stem,
+                "scenario_file": str(r.spec.scenario),
+                "name": r.spec.name,
+                "controller": r.spec.label,
+                "tilt_compensation": r.spec.compensated,
+                "estimator": r.spec.estimator,
+                "gains": str(r.spec.gains) if r.spec.gains else None,
+                "command": r.command,
+                "returncode": r.returncode,
+                "wall_time_s": r.wall_time_s,
+                "ok": r.ok,
+                "error": (
+                    None
+                    if r.ok
+                    else f"{r.error}; stderr: " + " | ".join(r.stderr.strip().splitlines()[-3:])
+                ),
+                "log": str(logs_dir / r.spec.stem / f"{r.spec.name}.log"),
+            }
             for r in results
         ],
-    }  # fmt: skip
+    }
     _atomic_write_text(runs_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
-    print(f"reproduce: simulations finished: {len(results) - len(failed)} ok, {len(failed)} failed; "
-          f"wall time {sim_wall:.1f} s ({args.jobs} parallel; sum of lpv_sim loop times {sum_runs:.1f} s)")  # fmt: skip
+    print(
+        f"reproduce: simulations finished: {len(results) - len(failed)} ok, {len(failed)} failed; "
+        f"wall time {sim_wall:.1f} s ({args.jobs} parallel; sum of lpv_sim loop times {sum_runs:.1f} s)"
+    )
 
     report_rc = 0
     if not args.no_report:
@@ -329,8 +439,10 @@ def main(argv=None) -> int:
     if failed:
         print(f"reproduce: error: {len(failed)} of {len(results)} runs failed:", file=sys.stderr)
         for r in failed:
-            print(f"  {r.spec.stem}/{r.spec.name}: {r.error} (log: {logs_dir / r.spec.stem / (r.spec.name + '.log')})",
-                  file=sys.stderr)  # fmt: skip
+            print(
+                f"  {r.spec.stem}/{r.spec.name}: {r.error} (log: {logs_dir / r.spec.stem / (r.spec.name + '.log')})",
+                file=sys.stderr,
+            )
         return 1
     return 1 if report_rc else 0
 

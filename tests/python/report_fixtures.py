@@ -24,11 +24,39 @@ POLYTOPE = (0.2, 0.5)  # [m/s]
 SLOPE = math.pi / 6  # [rad]
 
 COLUMNS = [
-    "t", "x", "y", "z", "psi", "theta_true", "theta_hat", "bias_hat", "bias_true",
-    "theta_kf", "theta_accel", "theta_gyro", "x_r", "y_r", "psi_r", "v_r0", "v_r", "omega_r",
-    "v_cmd", "omega_cmd", "e1", "e2", "e3", "p", "ground_speed", "wheel_left", "wheel_right",
-    "status", "param_clamped", "tilt_clamped", "outside_polytope", "push_active",
-]  # fmt: skip
+    "t",
+    "x",
+    "y",
+    "z",
+    "psi",
+    "theta_true",
+    "theta_hat",
+    "bias_hat",
+    "bias_true",
+    "theta_kf",
+    "theta_accel",
+    "theta_gyro",
+    "x_r",
+    "y_r",
+    "psi_r",
+    "v_r0",
+    "v_r",
+    "omega_r",
+    "v_cmd",
+    "omega_cmd",
+    "e1",
+    "e2",
+    "e3",
+    "p",
+    "ground_speed",
+    "wheel_left",
+    "wheel_right",
+    "status",
+    "param_clamped",
+    "tilt_clamped",
+    "outside_polytope",
+    "push_active",
+]
 
 #: Default profile: LPV best, nonlinear within 10 %, linear twice as bad; compensation removes the
 #: ground-speed error; Kalman beats both single-sensor estimates. All verdicts "holds".
@@ -56,8 +84,9 @@ def _amplitude(profile: dict, scenario: str, controller: str) -> float:
     return float(a[scenario] if isinstance(a, dict) else a)
 
 
-def make_trace(scenario: str, controller: str, compensated: bool, estimator: str,
-               profile: dict, seed: int = 1) -> dict:  # fmt: skip
+def make_trace(
+    scenario: str, controller: str, compensated: bool, estimator: str, profile: dict, seed: int = 1
+) -> dict:
     rng = np.random.default_rng(seed)
     t = np.arange(0.0, DURATION, DT)
     n = len(t)
@@ -93,22 +122,47 @@ def make_trace(scenario: str, controller: str, compensated: bool, estimator: str
     theta_kf = theta + pn["kf"] * rng.standard_normal(n)
     theta_accel = theta + pn["accel"] * rng.standard_normal(n)
     theta_gyro = theta + profile["gyro_bias"] * t
-    theta_hat = {"kf": theta_kf, "accel": theta_accel, "gyro": theta_gyro, "truth": theta}[estimator]
+    theta_hat = {"kf": theta_kf, "accel": theta_accel, "gyro": theta_gyro, "truth": theta}[
+        estimator
+    ]
 
     outside = ((v_r < POLYTOPE[0]) | (v_r > POLYTOPE[1])).astype(float)
     push = ((t >= PUSH[0]) & (t < PUSH[1])).astype(float)
     zeros = np.zeros(n)
     return {
-        "t": t, "x": x, "y": y, "z": z_r, "psi": psi, "theta_true": theta, "theta_hat": theta_hat,
-        "bias_hat": zeros + profile["gyro_bias"], "bias_true": zeros + profile["gyro_bias"],
-        "theta_kf": theta_kf, "theta_accel": theta_accel, "theta_gyro": theta_gyro,
-        "x_r": x_r, "y_r": y_r, "psi_r": psi_r, "v_r0": v_r0, "v_r": v_r, "omega_r": omega_r,
-        "v_cmd": v_r * np.cos(e3) + 2.0 * e1, "omega_cmd": omega_r + 10.0 * e2 + 3.0 * e3,
-        "e1": e1, "e2": e2, "e3": e3, "p": np.clip(v_r, *POLYTOPE), "ground_speed": ground,
-        "wheel_left": v_r / 0.05, "wheel_right": v_r / 0.05, "status": zeros,
-        "param_clamped": outside, "tilt_clamped": zeros, "outside_polytope": outside,
+        "t": t,
+        "x": x,
+        "y": y,
+        "z": z_r,
+        "psi": psi,
+        "theta_true": theta,
+        "theta_hat": theta_hat,
+        "bias_hat": zeros + profile["gyro_bias"],
+        "bias_true": zeros + profile["gyro_bias"],
+        "theta_kf": theta_kf,
+        "theta_accel": theta_accel,
+        "theta_gyro": theta_gyro,
+        "x_r": x_r,
+        "y_r": y_r,
+        "psi_r": psi_r,
+        "v_r0": v_r0,
+        "v_r": v_r,
+        "omega_r": omega_r,
+        "v_cmd": v_r * np.cos(e3) + 2.0 * e1,
+        "omega_cmd": omega_r + 10.0 * e2 + 3.0 * e3,
+        "e1": e1,
+        "e2": e2,
+        "e3": e3,
+        "p": np.clip(v_r, *POLYTOPE),
+        "ground_speed": ground,
+        "wheel_left": v_r / 0.05,
+        "wheel_right": v_r / 0.05,
+        "status": zeros,
+        "param_clamped": outside,
+        "tilt_clamped": zeros,
+        "outside_polytope": outside,
         "push_active": push,
-    }  # fmt: skip
+    }
 
 
 def rms(v) -> float:
@@ -133,9 +187,13 @@ def metrics_from_trace(tr: dict, meta: dict) -> dict:
     return {
         **meta,
         "duration_s": duration,
-        "rms_e1": rms(tr["e1"]), "rms_e2": rms(tr["e2"]), "rms_e3": rms(tr["e3"]),
+        "rms_e1": rms(tr["e1"]),
+        "rms_e2": rms(tr["e2"]),
+        "rms_e3": rms(tr["e3"]),
         "max_abs_e2": float(np.max(np.abs(tr["e2"]))),
-        "ground_speed_rms_error": rms((tr["ground_speed"] - tr["v_r0"])[slope]) if slope.any() else None,
+        "ground_speed_rms_error": (
+            rms((tr["ground_speed"] - tr["v_r0"])[slope]) if slope.any() else None
+        ),
         "pitch_rmse": rms(tr["theta_hat"] - tr["theta_true"]),
         "pitch_rmse_kf": rms(tr["theta_kf"] - tr["theta_true"]),
         "pitch_rmse_accel": rms(tr["theta_accel"] - tr["theta_true"]),
@@ -144,26 +202,58 @@ def metrics_from_trace(tr: dict, meta: dict) -> dict:
         "recovery_time": recovery,
         "wall_time_s": wall,
         "real_time_factor": duration / wall,
-    }  # fmt: skip
+    }
 
 
-def write_run(run_dir: Path, scenario: str, controller: str, compensated: bool, estimator: str,
-              profile: dict = HOLDS, seed: int = 1, drop_column: str | None = None) -> dict:  # fmt: skip
+def write_run(
+    run_dir: Path,
+    scenario: str,
+    controller: str,
+    compensated: bool,
+    estimator: str,
+    profile: dict = HOLDS,
+    seed: int = 1,
+    drop_column: str | None = None,
+) -> dict:
     """Writes trace.csv, imu.csv and metrics.json into run_dir; returns the metrics."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     tr = make_trace(scenario, controller, compensated, estimator, profile, seed)
-    meta = {"scenario": scenario, "controller": controller, "estimator": estimator,
-            "tilt_compensation": compensated, "pose_source": "truth", "seed": seed}  # fmt: skip
+    meta = {
+        "scenario": scenario,
+        "controller": controller,
+        "estimator": estimator,
+        "tilt_compensation": compensated,
+        "pose_source": "truth",
+        "seed": seed,
+    }
     metrics = metrics_from_trace(tr, meta)
     cols = [c for c in COLUMNS if c != drop_column]
     data = np.column_stack([tr[c] for c in cols])
-    np.savetxt(run_dir / "trace.csv", data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+    np.savetxt(
+        run_dir / "trace.csv", data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g"
+    )
     n = len(tr["t"])
     g = 9.81
-    imu = np.column_stack([tr["t"], g * np.sin(tr["theta_true"]), np.zeros(n), g * np.cos(tr["theta_true"]),
-                           np.zeros(n), -np.gradient(tr["theta_true"], DT), tr["omega_r"]])  # fmt: skip
-    np.savetxt(run_dir / "imu.csv", imu, delimiter=",", header="t,ax,ay,az,gx,gy,gz", comments="", fmt="%.9g")
+    imu = np.column_stack(
+        [
+            tr["t"],
+            g * np.sin(tr["theta_true"]),
+            np.zeros(n),
+            g * np.cos(tr["theta_true"]),
+            np.zeros(n),
+            -np.gradient(tr["theta_true"], DT),
+            tr["omega_r"],
+        ]
+    )
+    np.savetxt(
+        run_dir / "imu.csv",
+        imu,
+        delimiter=",",
+        header="t,ax,ay,az,gx,gy,gz",
+        comments="",
+        fmt="%.9g",
+    )
     with open(run_dir / "metrics.json", "w", encoding="utf-8") as f:
         json.dump(metrics, f, indent=2)
     return metrics
@@ -178,8 +268,12 @@ def run_name(controller: str, compensated: bool, estimator: str) -> str:
     return f"{controller}-{'comp' if compensated else 'nocomp'}-{estimator}"
 
 
-def write_matrix(runs_dir: Path, profile: dict = HOLDS, scenarios=("paper_ramps", "paper_curve"),
-                 extra_ours: bool = False) -> list:  # fmt: skip
+def write_matrix(
+    runs_dir: Path,
+    profile: dict = HOLDS,
+    scenarios=("paper_ramps", "paper_curve"),
+    extra_ours: bool = False,
+) -> list:
     """The 2 x 9 design (plus lpv-ours-comp-kf); returns [(scenario, run name)]."""
     written = []
     for s in scenarios:
@@ -224,6 +318,8 @@ with open(os.path.join(a.out, "argv.json"), "w") as f:
 
 def write_fake_sim(path: Path, python: str) -> Path:
     path = Path(path)
-    path.write_text(FAKE_SIM.format(python=python, fixtures_dir=str(Path(__file__).resolve().parent)))
+    path.write_text(
+        FAKE_SIM.format(python=python, fixtures_dir=str(Path(__file__).resolve().parent))
+    )
     os.chmod(path, 0o755)
     return path

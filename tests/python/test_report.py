@@ -28,7 +28,12 @@ import reproduce  # noqa: E402
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 MIN_PNG_BYTES = 20_000  # a real multi-panel plot at 110 dpi is far above this; a blank one is not
 FIGURE_KINDS = ("path_top", "path_3d", "feedforward", "inputs", "errors", "pitch")
-HEADLINE = ("lpv_beats_linear", "lpv_like_nonlinear", "compensation_keeps_ground_speed", "fused_pitch_best")
+HEADLINE = (
+    "lpv_beats_linear",
+    "lpv_like_nonlinear",
+    "compensation_keeps_ground_speed",
+    "fused_pitch_best",
+)
 
 
 def claim_verdicts(claims) -> dict:
@@ -78,7 +83,9 @@ def test_report_lists_every_run_and_embeds_figures(holds_report):
             assert f"]({scenario}_{kind}.png)" in text
     # The numbers in the table are the metrics.json values.
     m = json.loads((root / "runs/paper_ramps/linear-comp-kf/metrics.json").read_text())
-    row = next(line for line in text.splitlines() if line.startswith("| paper_ramps | linear-comp-kf |"))
+    row = next(
+        line for line in text.splitlines() if line.startswith("| paper_ramps | linear-comp-kf |")
+    )
     assert f"{m['rms_e2']:.4g}" in row and f"{m['rms_e1']:.4g}" in row
 
 
@@ -124,16 +131,29 @@ def test_mixed_when_scenarios_disagree():
 
 def test_similarity_band_is_two_sided():
     base = {"rms_e1": 0.010, "rms_e2": 0.010}
-    for nonlinear, expected in ((0.0101, "holds"), (0.0081, "holds"),  # LPV 1 % better, 23 % worse
-                                (0.0070, "does not hold"),  # LPV 43 % worse
-                                (0.0200, "does not hold")):  # LPV 50 % better: not "similar"
-        m = {"s": {"lpv-comp-kf": base, "nonlinear-comp-kf": {"rms_e1": nonlinear, "rms_e2": nonlinear}}}
+    for nonlinear, expected in (
+        (0.0101, "holds"),
+        (0.0081, "holds"),  # LPV 1 % better, 23 % worse
+        (0.0070, "does not hold"),  # LPV 43 % worse
+        (0.0200, "does not hold"),
+    ):  # LPV 50 % better: not "similar"
+        m = {
+            "s": {
+                "lpv-comp-kf": base,
+                "nonlinear-comp-kf": {"rms_e1": nonlinear, "rms_e2": nonlinear},
+            }
+        }
         assert plot_report.claim_lpv_like_nonlinear(m).verdict == expected, nonlinear
 
 
 def test_null_metrics_are_not_evaluated():
-    m = {"flat": {f"{c}-{x}-kf": {"ground_speed_rms_error": None} for c in plot_report.CONTROLLERS
-                  for x in ("comp", "nocomp")}}  # fmt: skip
+    m = {
+        "flat": {
+            f"{c}-{x}-kf": {"ground_speed_rms_error": None}
+            for c in plot_report.CONTROLLERS
+            for x in ("comp", "nocomp")
+        }
+    }
     claim = plot_report.claim_compensation_keeps_ground_speed(m)
     assert claim.verdict == "not evaluated"
     assert all(c.ok is None for c in claim.comparisons)
@@ -143,8 +163,18 @@ def test_missing_column_fails_naming_column_and_file(tmp_path):
     rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
     bad = tmp_path / "runs/paper_ramps/nonlinear-comp-kf"
     rf.write_run(bad, "paper_ramps", "nonlinear", True, "kf", drop_column="theta_kf")
-    proc = subprocess.run([sys.executable, str(REPO / "tools/plot_report.py"), "--runs", str(tmp_path / "runs"),
-                           "--out", str(tmp_path / "report")], capture_output=True, text=True)  # fmt: skip
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(REPO / "tools/plot_report.py"),
+            "--runs",
+            str(tmp_path / "runs"),
+            "--out",
+            str(tmp_path / "report"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode != 0
     assert "theta_kf" in proc.stderr
     assert str(bad / "trace.csv") in proc.stderr
@@ -156,12 +186,16 @@ def test_missing_run_fails_naming_directory(tmp_path, capsys):
     import shutil
 
     shutil.rmtree(tmp_path / "runs/paper_ramps/linear-nocomp-kf")
-    assert plot_report.main(["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "report")]) != 0
+    assert (
+        plot_report.main(["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "report")]) != 0
+    )
     err = capsys.readouterr().err
     assert "paper_ramps/linear-nocomp-kf" in err and "does not exist" in err
     (tmp_path / "runs/paper_ramps/lpv-comp-gyro/metrics.json").unlink()
     # --partial turns missing runs into a listed gap instead of an error.
-    claims = plot_report.build_report(tmp_path / "runs", tmp_path / "report", partial=True, figures=False)
+    claims = plot_report.build_report(
+        tmp_path / "runs", tmp_path / "report", partial=True, figures=False
+    )
     text = (tmp_path / "report" / "report.md").read_text()
     assert "MISSING run paper_ramps/linear-nocomp-kf" in text
     assert "MISSING run paper_ramps/lpv-comp-gyro" in text and "metrics.json" in text
@@ -186,10 +220,23 @@ def fake_setup(tmp_path):
     gains.mkdir()
     for g in ("paper", "linear", "ours"):
         (gains / f"{g}.yaml").write_text("p_min: 0.2\np_max: 0.5\n")
-    argv = ["--lpv-sim", str(sim), "--out", str(tmp_path / "out"), "--jobs", "2",
-            "--scenarios", str(scen / "paper_ramps.yaml"), str(scen / "paper_curve.yaml"),
-            "--gains-lpv", str(gains / "paper.yaml"), "--gains-linear", str(gains / "linear.yaml"),
-            "--gains-ours", str(gains / "ours.yaml")]  # fmt: skip
+    argv = [
+        "--lpv-sim",
+        str(sim),
+        "--out",
+        str(tmp_path / "out"),
+        "--jobs",
+        "2",
+        "--scenarios",
+        str(scen / "paper_ramps.yaml"),
+        str(scen / "paper_curve.yaml"),
+        "--gains-lpv",
+        str(gains / "paper.yaml"),
+        "--gains-linear",
+        str(gains / "linear.yaml"),
+        "--gains-ours",
+        str(gains / "ours.yaml"),
+    ]
     return tmp_path, argv, gains
 
 
@@ -201,19 +248,26 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     runs = tmp_path / "out/runs"
     for s in ("paper_ramps", "paper_curve"):
         names = sorted(d.name for d in (runs / s).iterdir())
-        expected = sorted([f"{c}-{m}-kf" for c in ("lpv", "nonlinear", "linear") for m in ("comp", "nocomp")]
-                          + [f"lpv-comp-{e}" for e in ("accel", "gyro", "truth")] + ["lpv-ours-comp-kf"])  # fmt: skip
+        expected = sorted(
+            [f"{c}-{m}-kf" for c in ("lpv", "nonlinear", "linear") for m in ("comp", "nocomp")]
+            + [f"lpv-comp-{e}" for e in ("accel", "gyro", "truth")]
+            + ["lpv-ours-comp-kf"]
+        )
         assert names == expected
     # Each run got the right lpv_sim options.
     args = lambda s, n: json.loads((runs / s / n / "argv.json").read_text())  # noqa: E731
     a = args("paper_ramps", "linear-nocomp-kf")
     assert a[a.index("--controller") + 1] == "linear" and "--no-tilt-compensation" in a
-    assert a[a.index("--gains") + 1] == str(gains / "linear.yaml") and a[a.index("--seed") + 1] == "7"
+    assert (
+        a[a.index("--gains") + 1] == str(gains / "linear.yaml") and a[a.index("--seed") + 1] == "7"
+    )
     a = args("paper_curve", "lpv-comp-gyro")
     assert a[a.index("--estimator") + 1] == "gyro" and "--no-tilt-compensation" not in a
     assert a[a.index("--gains") + 1] == str(gains / "paper.yaml")
     a = args("paper_curve", "lpv-ours-comp-kf")
-    assert a[a.index("--controller") + 1] == "lpv" and a[a.index("--gains") + 1] == str(gains / "ours.yaml")
+    assert a[a.index("--controller") + 1] == "lpv" and a[a.index("--gains") + 1] == str(
+        gains / "ours.yaml"
+    )
     assert "--gains" not in args("paper_ramps", "nonlinear-comp-kf")
     manifest = json.loads((runs / "manifest.json").read_text())
     assert len(manifest["runs"]) == 20 and all(r["ok"] for r in manifest["runs"])
@@ -226,7 +280,10 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
 def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, monkeypatch):
     tmp_path, argv, _ = fake_setup
     monkeypatch.setenv("FAKE_SIM_FAIL", "paper_ramps/linear-nocomp-kf")
-    one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]  # keeps the test fast
+    one_scenario = [
+        "--scenarios",
+        str(tmp_path / "scenarios/paper_ramps.yaml"),
+    ]  # keeps the test fast
     assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-report"]) == 1
     cap = capsys.readouterr()
     assert "FAILED paper_ramps/linear-nocomp-kf" in cap.out
@@ -247,8 +304,16 @@ def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, m
 
 
 def test_reproduce_rejects_missing_inputs(tmp_path, capsys):
-    rc = reproduce.main(["--lpv-sim", str(tmp_path / "nope"), "--scenarios", str(tmp_path / "x.yaml"),
-                         "--out", str(tmp_path / "out")])  # fmt: skip
+    rc = reproduce.main(
+        [
+            "--lpv-sim",
+            str(tmp_path / "nope"),
+            "--scenarios",
+            str(tmp_path / "x.yaml"),
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     assert rc == 2
     err = capsys.readouterr().err
     assert str(tmp_path / "nope") in err and str(tmp_path / "x.yaml") in err
@@ -256,12 +321,31 @@ def test_reproduce_rejects_missing_inputs(tmp_path, capsys):
 
 
 def test_help_documents_every_option():
-    for tool, options in ((REPO / "tools/reproduce.py", ["--lpv-sim", "--out", "--jobs", "--scenarios", "--gains-lpv",
-                                                          "--gains-linear", "--gains-ours", "--no-ours", "--seed",
-                                                          "--duration", "--pose-source", "--timeout", "--no-report",
-                                                          "--dry-run"]),
-                          (REPO / "tools/plot_report.py", ["--runs", "--out", "--polytope", "--partial", "--dpi",
-                                                            "--no-figures"])):  # fmt: skip
+    for tool, options in (
+        (
+            REPO / "tools/reproduce.py",
+            [
+                "--lpv-sim",
+                "--out",
+                "--jobs",
+                "--scenarios",
+                "--gains-lpv",
+                "--gains-linear",
+                "--gains-ours",
+                "--no-ours",
+                "--seed",
+                "--duration",
+                "--pose-source",
+                "--timeout",
+                "--no-report",
+                "--dry-run",
+            ],
+        ),
+        (
+            REPO / "tools/plot_report.py",
+            ["--runs", "--out", "--polytope", "--partial", "--dpi", "--no-figures"],
+        ),
+    ):
         proc = subprocess.run([sys.executable, str(tool), "--help"], capture_output=True, text=True)
         assert proc.returncode == 0
         for opt in options:
