@@ -43,50 +43,23 @@ import matplotlib.ticker  # noqa: E402
 # --------------------------------------------------------------------------------------------
 
 #: trace.csv columns this report reads; a run lacking any of them is an error.
+# fmt: off
 TRACE_COLUMNS = (
-    "t",
-    "x",
-    "y",
-    "z",
-    "psi",
-    "theta_true",
-    "theta_hat",
-    "theta_kf",
-    "theta_accel",
-    "theta_gyro",
-    "x_r",
-    "y_r",
-    "psi_r",
-    "v_r0",
-    "v_r",
-    "omega_r",
-    "v_cmd",
-    "omega_cmd",
-    "e1",
-    "e2",
-    "e3",
-    "p",
-    "ground_speed",
-    "outside_polytope",
+    "t", "x", "y", "z", "psi", "theta_true", "theta_hat", "theta_kf",
+    "theta_accel", "theta_gyro", "x_r", "y_r", "psi_r", "v_r0", "v_r", "omega_r",
+    "v_cmd", "omega_cmd", "e1", "e2", "e3", "p", "ground_speed", "outside_polytope",
     "push_active",
 )
+# fmt: on
 
 #: metrics.json keys this report reads (a value may be null, the key must be there).
+# fmt: off
 METRIC_KEYS = (
-    "rms_e1",
-    "rms_e2",
-    "rms_e3",
-    "max_abs_e2",
-    "ground_speed_rms_error",
-    "pitch_rmse",
-    "pitch_rmse_kf",
-    "pitch_rmse_accel",
-    "pitch_rmse_gyro",
-    "time_outside_polytope",
-    "recovery_time",
-    "wall_time_s",
-    "real_time_factor",
+    "rms_e1", "rms_e2", "rms_e3", "max_abs_e2", "ground_speed_rms_error",
+    "pitch_rmse", "pitch_rmse_kf", "pitch_rmse_accel", "pitch_rmse_gyro", "time_outside_polytope",
+    "recovery_time", "wall_time_s", "real_time_factor",
 )
+# fmt: on
 
 #: (key, header, format) of the metrics table in report.md.
 TABLE_COLUMNS = (

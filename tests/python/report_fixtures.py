@@ -23,40 +23,14 @@ PUSH = (5.0, 5.2)  # disturbance interval [s]
 POLYTOPE = (0.2, 0.5)  # [m/s]
 SLOPE = math.pi / 6  # [rad]
 
+# fmt: off
 COLUMNS = [
-    "t",
-    "x",
-    "y",
-    "z",
-    "psi",
-    "theta_true",
-    "theta_hat",
-    "bias_hat",
-    "bias_true",
-    "theta_kf",
-    "theta_accel",
-    "theta_gyro",
-    "x_r",
-    "y_r",
-    "psi_r",
-    "v_r0",
-    "v_r",
-    "omega_r",
-    "v_cmd",
-    "omega_cmd",
-    "e1",
-    "e2",
-    "e3",
-    "p",
-    "ground_speed",
-    "wheel_left",
-    "wheel_right",
-    "status",
-    "param_clamped",
-    "tilt_clamped",
-    "outside_polytope",
-    "push_active",
+    "t", "x", "y", "z", "psi", "theta_true", "theta_hat", "bias_hat",
+    "bias_true", "theta_kf", "theta_accel", "theta_gyro", "x_r", "y_r", "psi_r", "v_r0",
+    "v_r", "omega_r", "v_cmd", "omega_cmd", "e1", "e2", "e3", "p",
+    "ground_speed", "wheel_left", "wheel_right", "status", "param_clamped", "tilt_clamped", "outside_polytope", "push_active",
 ]
+# fmt: on
 
 #: Default profile: LPV best, nonlinear within 10 %, linear twice as bad; compensation removes the
 #: ground-speed error; Kalman beats both single-sensor estimates. All verdicts "holds".
