@@ -1,0 +1,123 @@
+// Wheel odometry of a differential-drive robot, optionally corrected for the inclination.
+// Per update, from the wheel angle increments d_l, d_r [rad]:
+//   ds = r (d_l + d_r) / 2          distance rolled along the surface [m]
+//   dg = (r / b) (d_r - d_l)         rotation about the body z axis [rad]
+// Without tilt correction (the planar model, eq. (1)): ground distance dp = ds, dpsi = dg.
+// With tilt correction (eq. (5), theta_hat = estimated inclination [rad], + = climbing):
+//   dp = ds cos(theta_hat),  dz = ds sin(theta_hat),
+//   dpsi = dg / cos(theta_hat)   (exact for zero roll: a turn in the tilted plane projects
+//                                 onto the ground plane as dg / cos(theta)).
+// The planar step is the exact arc for constant rates: dx = dp sinc(dpsi/2) cos(psi + dpsi/2).
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+
+#include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/types.hpp"
+
+namespace lpv_tracker {
+
+template <typename Scalar = double>
+struct WheelOdometryConfig {
+  Scalar wheel_radius = Scalar(0.075);  ///< r [m], > 0
+  Scalar track_width = Scalar(0.34);    ///< b, distance between the wheel contact points [m], > 0
+  bool tilt_correction = true;          ///< use theta_hat (see the header comment)
+  /// |theta_hat| is clamped here for the correction [rad], in (0, pi/2).
+  Scalar max_tilt = Scalar(1.2);
+
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const {
+    if (!is_finite(wheel_radius) || !(wheel_radius > Scalar(0)))
+      throw std::invalid_argument("WheelOdometryConfig.wheel_radius: must be finite and > 0 [m]");
+    if (!is_finite(track_width) || !(track_width > Scalar(0)))
+      throw std::invalid_argument("WheelOdometryConfig.track_width: must be finite and > 0 [m]");
+    if (!is_finite(max_tilt) || !(max_tilt > Scalar(0)) || !(max_tilt < pi<Scalar>() / Scalar(2)))
+      throw std::invalid_argument("WheelOdometryConfig.max_tilt: must be in (0, pi/2) [rad]");
+  }
+};
+
+template <typename Scalar = double>
+class WheelOdometry {
+ public:
+  /// Throws std::invalid_argument for an invalid config.
+  explicit WheelOdometry(const WheelOdometryConfig<Scalar>& config,
+                         const TiltedPose<Scalar>& start = TiltedPose<Scalar>{})
+      : config_(config), pose_(start) {
+    config_.validate();
+  }
+
+  /// Restarts at `pose` with the encoders reading (left, right) [rad].
+  void reset(const TiltedPose<Scalar>& pose, const Scalar& left_angle,
+             const Scalar& right_angle) noexcept {
+    pose_ = pose;
+    left_ = left_angle;
+    right_ = right_angle;
+    has_angles_ = true;
+  }
+
+  /// Update from absolute wheel angles [rad] (encoders, + = forward). The first call after
+  /// construction only latches the angles. Non-finite input is ignored (returns false).
+  bool update_angles(const Scalar& left_angle, const Scalar& right_angle,
+                     const Scalar& theta_hat) noexcept {
+    if (!is_finite(left_angle) || !is_finite(right_angle)) return false;
+    if (!has_angles_) {
+      left_ = left_angle;
+      right_ = right_angle;
+      has_angles_ = true;
+      return true;
+    }
+    const Scalar dl = left_angle - left_;
+    const Scalar dr = right_angle - right_;
+    left_ = left_angle;
+    right_ = right_angle;
+    return update_increments(dl, dr, theta_hat);
+  }
+
+  /// Update from wheel angle increments [rad] and the inclination estimate theta_hat [rad].
+  /// Non-finite input is ignored (returns false).
+  bool update_increments(const Scalar& d_left, const Scalar& d_right,
+                         const Scalar& theta_hat) noexcept {
+    using std::cos;
+    using std::sin;
+    if (!is_finite(d_left) || !is_finite(d_right)) return false;
+    const Scalar r = config_.wheel_radius;
+    const Scalar ds = r * (d_left + d_right) / Scalar(2);
+    const Scalar dg = r * (d_right - d_left) / config_.track_width;
+    Scalar dp = ds;
+    Scalar dpsi = dg;
+    if (config_.tilt_correction) {
+      if (!is_finite(theta_hat)) return false;
+      Scalar th = theta_hat;
+      if (th > config_.max_tilt) th = config_.max_tilt;
+      if (th < -config_.max_tilt) th = -config_.max_tilt;
+      const Scalar c = cos(th);
+      dp = ds * c;
+      dpsi = dg / c;
+      pose_.z += ds * sin(th);
+    }
+    const Scalar half = dpsi / Scalar(2);
+    const Scalar chord = dp * sinc(half);
+    pose_.x += chord * cos(pose_.psi + half);
+    pose_.y += chord * sin(pose_.psi + half);
+    pose_.psi = wrap_angle(pose_.psi + dpsi);
+    distance_ += ds;
+    return true;
+  }
+
+  const TiltedPose<Scalar>& pose() const noexcept { return pose_; }
+  Pose2<Scalar> pose2() const noexcept { return {pose_.x, pose_.y, pose_.psi}; }
+  /// Total signed distance rolled along the surface [m].
+  Scalar distance() const noexcept { return distance_; }
+  const WheelOdometryConfig<Scalar>& config() const noexcept { return config_; }
+
+ private:
+  WheelOdometryConfig<Scalar> config_;
+  TiltedPose<Scalar> pose_;
+  Scalar left_ = Scalar(0);
+  Scalar right_ = Scalar(0);
+  bool has_angles_ = false;
+  Scalar distance_ = Scalar(0);
+};
+
+}  // namespace lpv_tracker

@@ -1,0 +1,533 @@
+// ODE implementation of lpv_tracker::sim::Plant (see plant.hpp).
+//
+// Bodies: chassis (box geom + caster sphere geom, body origin at the chassis CoM) and two
+// wheels (sphere geoms, disc inertia) on hinges along body +y with velocity motors
+// (dParamVel, dParamFMax = wheel_max_torque). Terrain: plane z = 0 plus one static box per
+// terrain section. Only robot-vs-terrain pairs are collided (dSpaceCollide2). Contacts: friction
+// pyramid (dContactApprox1) with mu = min(robot part, surface); wheels set the first friction
+// direction to their rolling direction; compliance from stiffness kp / damping kd:
+//   ERP = h kp / (h kp + kd),  CFM = 1 / (h kp + kd)   (ODE manual, "soft contact").
+#include "lpv_tracker/sim/plant.hpp"
+
+#include <ode/ode.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+namespace lpv_tracker {
+namespace sim {
+namespace {
+
+static_assert(sizeof(dReal) == sizeof(double),
+              "lpv_tracker needs ODE in double precision (dDOUBLE)");
+
+void init_ode() {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+  dAllocateODEDataForThread(dAllocateMaskAll);
+  if (!dCheckConfiguration("ODE_double_precision"))
+    throw std::runtime_error("lpv_tracker_plant: libode was built without double precision");
+}
+
+enum class GeomKind { wheel_left, wheel_right, caster, chassis, ground, patch };
+
+struct GeomInfo {
+  GeomKind kind = GeomKind::ground;
+  double friction = 0.0;
+};
+
+Eigen::Matrix3d rotation_of(dBodyID b) {
+  const dReal* r = dBodyGetRotation(b);  // 3x4 row-major
+  Eigen::Matrix3d m;
+  m << r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10];
+  return m;
+}
+
+Eigen::Vector3d vec(const dReal* v) {
+  return {v[0], v[1], v[2]};
+}
+
+void to_ode(const Eigen::Matrix3d& m, dMatrix3 r) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r[i * 4 + j] = m(i, j);
+    r[i * 4 + 3] = 0.0;
+  }
+}
+
+double wrap(double a) {
+  return std::remainder(a, 2.0 * M_PI);
+}
+
+std::string fmt(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+struct Plant::Impl {
+  RobotParams robot;
+  PlantConfig config;
+  TerrainMap terrain;
+
+  dWorldID world = nullptr;
+  dSpaceID robot_space = nullptr;
+  dSpaceID terrain_space = nullptr;
+  dJointGroupID contact_group = nullptr;
+  dBodyID chassis = nullptr;
+  dBodyID wheel[2] = {nullptr, nullptr};
+  dJointID hinge[2] = {nullptr, nullptr};
+  dJointFeedback feedback[2] = {};
+  dGeomID ground = nullptr;
+  std::vector<GeomInfo> infos;                    // sized once; geoms point into it
+  std::vector<std::size_t> ground_level_patches;  // flat patches at z = 0: replace the plane there
+
+  double contact_erp = 0.2;
+  double contact_cfm = 1e-5;
+  unsigned long rand_state = 0;
+  std::uint64_t steps = 0;
+  bool dead = false;
+  std::string death;
+
+  double hinge_raw[2] = {0.0, 0.0};
+  double wheel_angle[2] = {0.0, 0.0};
+  double target[2] = {0.0, 0.0};
+  bool contact_wheel[2] = {false, false};
+  bool contact_caster = false;
+  bool contact_chassis = false;
+  bool push_active = false;
+  std::uint64_t chassis_contact_steps = 0;
+  std::vector<Disturbance> disturbances;
+  PlantState state;
+
+  Impl(const RobotParams& r, const Terrain& t, const PlantConfig& c)
+      : robot(r), config(c), terrain((r.validate(), c.validate(), t)) {}
+
+  ~Impl() {
+    if (contact_group) dJointGroupDestroy(contact_group);
+    if (robot_space) dSpaceDestroy(robot_space);
+    if (terrain_space) dSpaceDestroy(terrain_space);
+    if (world) dWorldDestroy(world);
+  }
+
+  void build(const Pose2<double>& start, std::uint64_t seed) {
+    world = dWorldCreate();
+    dWorldSetGravity(world, config.gravity.x(), config.gravity.y(), config.gravity.z());
+    dWorldSetQuickStepNumIterations(world, config.solver_iterations);
+    dWorldSetAutoDisableFlag(world, 0);
+    robot_space = dSimpleSpaceCreate(nullptr);
+    terrain_space = dSimpleSpaceCreate(nullptr);
+    contact_group = dJointGroupCreate(0);
+    rand_state = static_cast<unsigned long>(seed);
+
+    const double h = config.physics_dt;
+    const double kp = robot.contact_stiffness;
+    const double kd = robot.contact_damping;
+    contact_erp = h * kp / (h * kp + kd);
+    contact_cfm = 1.0 / (h * kp + kd);
+
+    // Geom info slots: 4 robot geoms, ground, patches. Reserved once so pointers stay valid.
+    const auto& patches = terrain.patches();
+    infos.resize(5 + patches.size());
+
+    // --- Terrain.
+    ground = dCreatePlane(terrain_space, 0.0, 0.0, 1.0, 0.0);
+    infos[4] = {GeomKind::ground, terrain.terrain().ground_friction};
+    dGeomSetData(ground, &infos[4]);
+    for (std::size_t i = 0; i < patches.size(); ++i) {
+      const TerrainPatch& p = patches[i];
+      const double ca = std::cos(p.slope);
+      const double top = std::max(p.z0, p.z1());
+      const double thick = std::max(0.02, (top + 0.02) * ca);  // reaches below z = 0
+      dGeomID g = dCreateBox(terrain_space, p.length / ca, p.width, thick);
+      const Eigen::Vector3d n = p.normal();
+      const Eigen::Vector2d mid = p.origin + 0.5 * p.length * p.direction();
+      const Eigen::Vector3d top_mid(mid.x(), mid.y(), 0.5 * (p.z0 + p.z1()));
+      const Eigen::Vector3d c = top_mid - 0.5 * thick * n;
+      dGeomSetPosition(g, c.x(), c.y(), c.z());
+      const Eigen::Matrix3d rot = (Eigen::AngleAxisd(p.heading, Eigen::Vector3d::UnitZ()) *
+                                   Eigen::AngleAxisd(-p.slope, Eigen::Vector3d::UnitY()))
+                                      .toRotationMatrix();
+      dMatrix3 r;
+      to_ode(rot, r);
+      dGeomSetRotation(g, r);
+      infos[5 + i] = {GeomKind::patch, p.friction};
+      dGeomSetData(g, &infos[5 + i]);
+      if (p.slope == 0.0 && std::abs(p.z0) < 1e-9) ground_level_patches.push_back(i);
+    }
+
+    // --- Robot pose on the surface under the start point.
+    const SurfacePoint s = terrain.surface_at(start.x, start.y);
+    const Eigen::Vector3d n = s.normal;
+    Eigen::Vector3d f(std::cos(start.psi), std::sin(start.psi), 0.0);
+    f = (f - f.dot(n) * n).normalized();
+    Eigen::Matrix3d rot;
+    rot.col(0) = f;
+    rot.col(1) = n.cross(f);
+    rot.col(2) = n;
+    const Eigen::Vector3d base(start.x, start.y, s.height);
+    dMatrix3 r;
+    to_ode(rot, r);
+
+    // --- Chassis: body origin at the chassis CoM.
+    chassis = dBodyCreate(world);
+    dMass m;
+    dMassSetBoxTotal(&m, robot.chassis_mass, robot.chassis_size.x(), robot.chassis_size.y(),
+                     robot.chassis_size.z());
+    dBodySetMass(chassis, &m);
+    const Eigen::Vector3d pc = base + rot * robot.chassis_com;
+    dBodySetPosition(chassis, pc.x(), pc.y(), pc.z());
+    dBodySetRotation(chassis, r);
+    dGeomID box = dCreateBox(robot_space, robot.chassis_size.x(), robot.chassis_size.y(),
+                             robot.chassis_size.z());
+    dGeomSetBody(box, chassis);
+    const Eigen::Vector3d box_off = robot.chassis_center - robot.chassis_com;
+    dGeomSetOffsetPosition(box, box_off.x(), box_off.y(), box_off.z());
+    infos[3] = {GeomKind::chassis, robot.tyre_friction};
+    dGeomSetData(box, &infos[3]);
+    dGeomID caster = dCreateSphere(robot_space, robot.caster_radius);
+    dGeomSetBody(caster, chassis);
+    const Eigen::Vector3d caster_off =
+        Eigen::Vector3d(robot.caster_position.x(), robot.caster_position.y(), robot.caster_radius) -
+        robot.chassis_com;
+    dGeomSetOffsetPosition(caster, caster_off.x(), caster_off.y(), caster_off.z());
+    infos[2] = {GeomKind::caster, robot.caster_friction};
+    dGeomSetData(caster, &infos[2]);
+
+    // --- Wheels.
+    for (int i = 0; i < 2; ++i) {
+      const double side = i == 0 ? 1.0 : -1.0;  // left = +y
+      wheel[i] = dBodyCreate(world);
+      dMass mw;
+      dMassSetCylinderTotal(&mw, robot.wheel_mass, 2, robot.wheel_radius, robot.wheel_width);
+      dBodySetMass(wheel[i], &mw);
+      const Eigen::Vector3d pw =
+          base + rot * Eigen::Vector3d(0.0, side * 0.5 * robot.track, robot.wheel_radius);
+      dBodySetPosition(wheel[i], pw.x(), pw.y(), pw.z());
+      dBodySetRotation(wheel[i], r);
+      dGeomID g = dCreateSphere(robot_space, robot.wheel_radius);
+      dGeomSetBody(g, wheel[i]);
+      infos[i] = {i == 0 ? GeomKind::wheel_left : GeomKind::wheel_right, robot.tyre_friction};
+      dGeomSetData(g, &infos[i]);
+
+      hinge[i] = dJointCreateHinge(world, nullptr);
+      dJointAttach(hinge[i], wheel[i], chassis);  // rate = axis . (w_wheel - w_chassis)
+      dJointSetHingeAnchor(hinge[i], pw.x(), pw.y(), pw.z());
+      const Eigen::Vector3d axis = rot.col(1);
+      dJointSetHingeAxis(hinge[i], axis.x(), axis.y(), axis.z());
+      dJointSetHingeParam(hinge[i], dParamFMax, robot.wheel_max_torque);
+      dJointSetHingeParam(hinge[i], dParamVel, 0.0);
+      dJointSetFeedback(hinge[i], &feedback[i]);
+      hinge_raw[i] = dJointGetHingeAngle(hinge[i]);
+    }
+    update_state();
+  }
+
+  // ---------------------------------------------------------------------------------------
+  static void near_callback(void* data, dGeomID o1, dGeomID o2) {
+    static_cast<Impl*>(data)->collide(o1, o2);
+  }
+
+  bool inside_ground_level_patch(const dReal* pos) const {
+    const Eigen::Vector2d p(pos[0], pos[1]);
+    for (std::size_t i : ground_level_patches)
+      if (terrain.patches()[i].contains(p)) return true;
+    return false;
+  }
+
+  void collide(dGeomID o1, dGeomID o2) {
+    const auto* i1 = static_cast<const GeomInfo*>(dGeomGetData(o1));
+    const auto* i2 = static_cast<const GeomInfo*>(dGeomGetData(o2));
+    const bool first_is_robot = i1->kind != GeomKind::ground && i1->kind != GeomKind::patch;
+    dGeomID rg = first_is_robot ? o1 : o2;
+    dGeomID tg = first_is_robot ? o2 : o1;
+    const GeomInfo* ri = first_is_robot ? i1 : i2;
+    const GeomInfo* ti = first_is_robot ? i2 : i1;
+
+    constexpr int kMax = 16;
+    dContactGeom cg[kMax];
+    const int max = ri->kind == GeomKind::chassis ? config.max_chassis_contacts : 1;
+    const int n = dCollide(rg, tg, max, cg, sizeof(dContactGeom));
+    if (n <= 0) return;
+    dBodyID body = dGeomGetBody(rg);
+    const bool is_wheel = ri->kind == GeomKind::wheel_left || ri->kind == GeomKind::wheel_right;
+    bool touched = false;
+    for (int k = 0; k < n; ++k) {
+      if (ti->kind == GeomKind::ground && !ground_level_patches.empty() &&
+          inside_ground_level_patch(cg[k].pos))
+        continue;  // a ground-level patch replaces the plane (its own friction)
+      touched = true;
+      dContact c{};
+      c.geom = cg[k];
+      c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+      c.surface.mu = std::min(ri->friction, ti->friction);
+      c.surface.soft_erp = contact_erp;
+      c.surface.soft_cfm = contact_cfm;
+      if (is_wheel) {
+        const dReal* rw = dBodyGetRotation(body);
+        const Eigen::Vector3d axle(rw[1], rw[5], rw[9]);  // body y in world
+        const Eigen::Vector3d nrm = vec(cg[k].normal);
+        Eigen::Vector3d dir = axle.cross(nrm);
+        const double len = dir.norm();
+        if (len > 1e-6) {
+          dir /= len;
+          c.surface.mode |= dContactFDir1;
+          c.fdir1[0] = dir.x();
+          c.fdir1[1] = dir.y();
+          c.fdir1[2] = dir.z();
+        }
+      }
+      dJointID j = dJointCreateContact(world, contact_group, &c);
+      dJointAttach(j, body, nullptr);
+    }
+    if (!touched) return;
+    switch (ri->kind) {
+      case GeomKind::wheel_left:
+        contact_wheel[0] = true;
+        break;
+      case GeomKind::wheel_right:
+        contact_wheel[1] = true;
+        break;
+      case GeomKind::caster:
+        contact_caster = true;
+        break;
+      case GeomKind::chassis:
+        contact_chassis = true;
+        break;
+      default:
+        break;
+    }
+  }
+
+  // ---------------------------------------------------------------------------------------
+  void apply_disturbances(double t0, double t1, double dt) {
+    push_active = false;
+    if (disturbances.empty()) return;
+    const Eigen::Matrix3d rot = rotation_of(chassis);
+    const Eigen::Vector3d pc = vec(dBodyGetPosition(chassis));
+    const Eigen::Vector3d base = pc - rot * robot.chassis_com;
+    for (const Disturbance& d : disturbances) {
+      double scale = 0.0;
+      if (d.kind == Disturbance::Kind::impulse) {
+        if (d.time >= t0 && d.time < t1) scale = 1.0 / dt;  // J / dt over one step
+      } else {
+        const double overlap = std::min(t1, d.time + d.duration) - std::max(t0, d.time);
+        if (overlap > 0.0) scale = overlap / dt;
+      }
+      if (scale == 0.0) continue;
+      push_active = true;
+      Eigen::Vector3d f = scale * d.vector;
+      if (d.frame == Disturbance::Frame::body) f = rot * f;
+      const Eigen::Vector3d at = base + rot * d.point;
+      dBodyAddForceAtPos(chassis, f.x(), f.y(), f.z(), at.x(), at.y(), at.z());
+    }
+    // Drop finished disturbances.
+    disturbances.erase(std::remove_if(disturbances.begin(), disturbances.end(),
+                                      [t1](const Disturbance& d) {
+                                        const double end = d.kind == Disturbance::Kind::impulse
+                                                               ? d.time
+                                                               : d.time + d.duration;
+                                        return end < t1;
+                                      }),
+                       disturbances.end());
+  }
+
+  void check_finite_and_sane() {
+    const dBodyID bodies[3] = {chassis, wheel[0], wheel[1]};
+    const char* names[3] = {"chassis", "left wheel", "right wheel"};
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d p = vec(dBodyGetPosition(bodies[i]));
+      const Eigen::Vector3d v = vec(dBodyGetLinearVel(bodies[i]));
+      const Eigen::Vector3d w = vec(dBodyGetAngularVel(bodies[i]));
+      const dReal* q = dBodyGetQuaternion(bodies[i]);
+      const bool finite = p.allFinite() && v.allFinite() && w.allFinite() && std::isfinite(q[0]) &&
+                          std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
+      std::string why;
+      if (!finite) {
+        why = "non-finite state: position " + fmt(p) + ", velocity " + fmt(v) +
+              ", angular velocity " + fmt(w);
+      } else if (v.norm() > config.blowup_speed) {
+        why = "speed " + std::to_string(v.norm()) + " m/s exceeds PlantConfig.blowup_speed " +
+              std::to_string(config.blowup_speed) + " m/s";
+      } else if (w.norm() > config.blowup_angular_rate) {
+        why = "angular rate " + std::to_string(w.norm()) +
+              " rad/s exceeds PlantConfig.blowup_angular_rate " +
+              std::to_string(config.blowup_angular_rate) + " rad/s";
+      }
+      if (!why.empty()) {
+        dead = true;
+        std::ostringstream s;
+        s << "physics blow-up at t = " << static_cast<double>(steps) * config.physics_dt
+          << " s (physics step " << steps << "): " << names[i] << " " << why
+          << "; check physics_dt, masses, contact stiffness/damping and torque limits";
+        death = s.str();
+        throw PhysicsBlowUp(death);
+      }
+    }
+  }
+
+  void update_wheel_angles() {
+    for (int i = 0; i < 2; ++i) {
+      const double raw = dJointGetHingeAngle(hinge[i]);
+      wheel_angle[i] += wrap(raw - hinge_raw[i]);
+      hinge_raw[i] = raw;
+    }
+  }
+
+  void update_state() {
+    PlantState& s = state;
+    s.time = static_cast<double>(steps) * config.physics_dt;
+    const Eigen::Matrix3d rot = rotation_of(chassis);
+    const dReal* q = dBodyGetQuaternion(chassis);
+    s.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    s.rotation = rot;
+    const Eigen::Vector3d pc = vec(dBodyGetPosition(chassis));
+    const Eigen::Vector3d vc = vec(dBodyGetLinearVel(chassis));
+    const Eigen::Vector3d w = vec(dBodyGetAngularVel(chassis));
+    s.position = pc - rot * robot.chassis_com;
+    s.velocity_world = vc + w.cross(s.position - pc);
+    s.velocity_body = rot.transpose() * s.velocity_world;
+    s.angular_velocity_world = w;
+    s.angular_velocity_body = rot.transpose() * w;
+    const Eigen::Vector3d xb = rot.col(0);
+    s.yaw = std::atan2(xb.y(), xb.x());
+    s.pitch = std::asin(std::max(-1.0, std::min(1.0, xb.z())));
+    s.roll = std::atan2(rot(2, 1), rot(2, 2));
+    s.ground_speed =
+        s.velocity_world.x() * std::cos(s.yaw) + s.velocity_world.y() * std::sin(s.yaw);
+    const double mc = robot.chassis_mass;
+    const double mw = robot.wheel_mass;
+    const Eigen::Vector3d p0 = vec(dBodyGetPosition(wheel[0]));
+    const Eigen::Vector3d p1 = vec(dBodyGetPosition(wheel[1]));
+    const Eigen::Vector3d v0 = vec(dBodyGetLinearVel(wheel[0]));
+    const Eigen::Vector3d v1 = vec(dBodyGetLinearVel(wheel[1]));
+    const double mt = robot.total_mass();
+    s.com_position = (mc * pc + mw * (p0 + p1)) / mt;
+    s.com_velocity = (mc * vc + mw * (v0 + v1)) / mt;
+    WheelState* ws[2] = {&s.left, &s.right};
+    for (int i = 0; i < 2; ++i) {
+      ws[i]->angle = wheel_angle[i];
+      ws[i]->speed = dJointGetHingeAngleRate(hinge[i]);
+      ws[i]->target = target[i];
+      ws[i]->torque = vec(feedback[i].t1).dot(rot.col(1));
+      ws[i]->in_contact = contact_wheel[i];
+    }
+    s.caster_in_contact = contact_caster;
+    s.chassis_in_contact = contact_chassis;
+    s.chassis_contact_steps = chassis_contact_steps;
+    s.push_active = push_active;
+  }
+
+  void substep() {
+    const double dt = config.physics_dt;
+    const double t0 = static_cast<double>(steps) * dt;
+    const double t1 = static_cast<double>(steps + 1) * dt;
+    apply_disturbances(t0, t1, dt);
+    contact_wheel[0] = contact_wheel[1] = contact_caster = contact_chassis = false;
+    dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(terrain_space),
+                   this, &Impl::near_callback);
+    if (config.solver == PlantConfig::Solver::exact)
+      dWorldStep(world, dt);
+    else
+      dWorldQuickStep(world, dt);
+    dJointGroupEmpty(contact_group);
+    ++steps;
+    if (contact_chassis) ++chassis_contact_steps;
+    check_finite_and_sane();
+    update_wheel_angles();
+  }
+};
+
+// -------------------------------------------------------------------------------------------
+Plant::Plant(const RobotParams& robot, const Terrain& terrain, const PlantConfig& config,
+             const Pose2<double>& start, std::uint64_t seed) {
+  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.psi))
+    throw std::invalid_argument("Plant: start pose must be finite");
+  init_ode();
+  impl_ = std::make_unique<Impl>(robot, terrain, config);
+  impl_->build(start, seed);
+}
+
+Plant::~Plant() = default;
+Plant::Plant(Plant&&) noexcept = default;
+Plant& Plant::operator=(Plant&&) noexcept = default;
+
+void Plant::set_wheel_speed_targets(double left, double right) {
+  if (!std::isfinite(left) || !std::isfinite(right))
+    throw std::invalid_argument("Plant::set_wheel_speed_targets: targets must be finite [rad/s]");
+  const double lim = impl_->robot.wheel_max_speed;
+  impl_->target[0] = std::max(-lim, std::min(lim, left));
+  impl_->target[1] = std::max(-lim, std::min(lim, right));
+  for (int i = 0; i < 2; ++i) dJointSetHingeParam(impl_->hinge[i], dParamVel, impl_->target[i]);
+  impl_->state.left.target = impl_->target[0];
+  impl_->state.right.target = impl_->target[1];
+}
+
+void Plant::step(double dt, PhysicsStepObserver* observer) {
+  Impl& m = *impl_;
+  if (m.dead) throw PhysicsBlowUp("Plant::step: the plant blew up earlier: " + m.death);
+  const double h = m.config.physics_dt;
+  const double ratio = dt / h;
+  const double n_real = std::round(ratio);
+  if (!std::isfinite(dt) || dt < 0.0 || std::abs(ratio - n_real) > 1e-6 * std::max(1.0, n_real))
+    throw std::invalid_argument("Plant::step: dt = " + std::to_string(dt) +
+                                " s must be a whole multiple of physics_dt = " + std::to_string(h) +
+                                " s");
+  const auto n = static_cast<std::uint64_t>(n_real);
+  dRandSetSeed(m.rand_state);
+  try {
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if (observer) {
+        const PlantState before = m.state;
+        m.substep();
+        m.update_state();
+        observer->on_physics_step(before, m.state, h);
+      } else {
+        m.substep();
+      }
+    }
+  } catch (...) {
+    m.rand_state = dRandGetSeed();
+    throw;
+  }
+  m.rand_state = dRandGetSeed();
+  if (!observer) m.update_state();
+}
+
+void Plant::schedule(const Disturbance& d) {
+  d.validate();
+  if (d.time < time() - 1e-12)
+    throw std::invalid_argument("Plant::schedule: Disturbance.time " + std::to_string(d.time) +
+                                " s is in the past (now " + std::to_string(time()) + " s)");
+  impl_->disturbances.push_back(d);
+}
+
+void Plant::apply(Disturbance d) {
+  d.time = time();
+  schedule(d);
+}
+
+const PlantState& Plant::state() const noexcept {
+  return impl_->state;
+}
+double Plant::time() const noexcept {
+  return impl_->state.time;
+}
+const RobotParams& Plant::robot() const noexcept {
+  return impl_->robot;
+}
+const PlantConfig& Plant::config() const noexcept {
+  return impl_->config;
+}
+const TerrainMap& Plant::terrain() const noexcept {
+  return impl_->terrain;
+}
+std::uint64_t Plant::physics_steps() const noexcept {
+  return impl_->steps;
+}
+
+}  // namespace sim
+}  // namespace lpv_tracker
