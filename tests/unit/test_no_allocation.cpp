@@ -1,0 +1,168 @@
+// The step functions perform no heap allocation: Eigen's runtime malloc guard
+// (EIGEN_RUNTIME_NO_MALLOC, defined for all unit-test TUs in test_support.hpp) plus a count of
+// global operator new calls, which also catches std containers and strings.
+#include <cstdlib>
+#include <new>
+
+#include "test_support.hpp"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_news{0};
+
+void* counted_alloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_news;
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+void* counted_aligned_alloc(std::size_t n, std::align_val_t al) {
+  if (g_counting.load(std::memory_order_relaxed)) ++g_news;
+  void* p = nullptr;
+  const std::size_t a = std::max(static_cast<std::size_t>(al), sizeof(void*));
+  if (posix_memalign(&p, a, n == 0 ? 1 : n) != 0) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  return counted_alloc(n);
+}
+void* operator new[](std::size_t n) {
+  return counted_alloc(n);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return counted_aligned_alloc(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return counted_aligned_alloc(n, a);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+
+namespace lpv_tracker::test {
+namespace {
+
+/// Runs f with both guards armed; returns the number of operator new calls.
+template <typename F>
+long allocations_in(F&& f) {
+  const int asserts_before = eigen_assert_failures.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  g_news = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(eigen_assert_failures.load(), asserts_before) << "Eigen allocated";
+  return g_news.load();
+}
+
+TEST(NoAllocation, CounterAndGuardWork) {
+  // The instruments detect an allocation when there is one.
+  EXPECT_GE(allocations_in([] { delete new int(3); }), 1);
+  const int before = eigen_assert_failures.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  {
+    Eigen::VectorXd v(16);
+    v.setZero();
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_GT(eigen_assert_failures.load(), before);
+  eigen_assert_failures = before;
+}
+
+template <typename S>
+void exercise_step_functions() {
+  ReferenceTrajectoryConfig<S> rc;
+  rc.segments = {Segment<S>::line(S(3), S(0.3)), Segment<S>::arc(S(1), S(1.5), S(0.4)),
+                 Segment<S>::line(S(2), S(0.25))};
+  const ReferenceTrajectory<S> ref(rc);
+  const LpvController<S> lpv;
+  const NonlinearController<S> nl;
+  const LinearController<S> lin(GainSchedule<S>{}.at(S(0.35)).K);
+  const std::vector<const TrackingController<S>*> ctrls{&lpv, &nl, &lin};
+  KalmanPitchFilter<S> kf;
+  AccelerometerPitch<S> acc;
+  GyroPitch<S> gyro;
+  const std::vector<PitchEstimator<S>*> ests{&kf, &acc, &gyro};
+  const DiffDriveConfig<S> dd{S(0.1), S(0.4), S(8)};
+  ImuSample<S> imu;
+  imu.specific_force << S(1.2), S(0.1), S(9.7);
+  imu.angular_rate << S(0.01), S(-0.02), S(0.3);
+  TiltedPose<S> pose{S(0.1), S(-0.1), S(0), S(0.05)};
+  S sink = S(0);
+  const long news = allocations_in([&] {
+    for (int k = 0; k < 500; ++k) {
+      const S t = S(k) * S(0.02);
+      const ReferenceSample<S> r = ref.evaluate(t);
+      S theta = S(0);
+      for (PitchEstimator<S>* e : ests) theta = e->update(imu, S(0.01)).pitch;
+      for (const TrackingController<S>* c : ctrls) {
+        const ControlResult<S> out = c->compute(planar(pose), r, theta);
+        const WheelSpeeds<S> w = to_wheel_speeds(out.command, dd);
+        sink += w.left + w.right + out.error.sum();
+      }
+      const ControlResult<S> out = lpv.compute(planar(pose), r, theta);
+      pose = step_tilted(pose, out.command, theta, S(0.02));
+      kf.predict(S(0.01), S(0.01));
+      kf.correct(S(0.1));
+      sink += compensate_tilt(r.v_r0, theta, TiltCompensationConfig<S>{}).v_r;
+      sink += tracking_error(planar(pose), r).norm() + wrap_angle(t * S(5));
+      sink += closed_loop_matrix(r.v_r0, r.omega_r, GainSchedule<S>{}.at(r.v_r0).K).trace();
+    }
+    // Invalid-input paths too.
+    const S nan = std::numeric_limits<S>::quiet_NaN();
+    sink += lpv.compute(Pose2<S>{nan, S(0), S(0)}, ref.evaluate(S(1)), S(0)).command.v;
+    ImuSample<S> bad = imu;
+    bad.angular_rate.y() = nan;
+    sink += kf.update(bad, S(0.01)).pitch + kf.update(imu, nan).pitch + kf.update(imu, S(-1)).pitch;
+  });
+  EXPECT_EQ(news, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoAllocation, StepFunctionsDouble) {
+  exercise_step_functions<double>();
+}
+TEST(NoAllocation, StepFunctionsFloat) {
+  exercise_step_functions<float>();
+}
+
+}  // namespace
+}  // namespace lpv_tracker::test

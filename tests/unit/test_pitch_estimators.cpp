@@ -1,0 +1,272 @@
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace lpv_tracker::test {
+namespace {
+
+constexpr double kG = 9.81;  // [m/s^2]
+
+/// FLU specific force of a robot at rest pitched by theta (nose up) and rolled by phi.
+template <typename S>
+Vector3<S> specific_force(S theta, S phi = S(0)) {
+  return Vector3<S>(S(kG) * std::sin(theta), S(kG) * std::cos(theta) * std::sin(phi),
+                    S(kG) * std::cos(theta) * std::cos(phi));
+}
+
+template <typename S>
+class PitchTest : public ::testing::Test {};
+TYPED_TEST_SUITE(PitchTest, Scalars);
+
+// DESIGN.md section 2: a_x = +g sin(theta) nose up, theta_a = atan2(a_x, sqrt(a_y^2 + a_z^2)).
+TYPED_TEST(PitchTest, AccelerometerPitchPositiveWhenClimbing) {
+  using S = TypeParam;
+  EXPECT_GT(accelerometer_pitch(specific_force(S(0.2))), S(0));
+  EXPECT_LT(accelerometer_pitch(specific_force(S(-0.2))), S(0));
+  EXPECT_NEAR(accelerometer_pitch(Vector3<S>(S(0), S(0), S(kG))), S(0), Tol<S>::tight);
+  for (S theta : {S(-1.2), S(-0.5), S(0.1), S(pi<S>() / S(6)), S(1.3)})
+    for (S phi : {S(0), S(0.4), S(-1.0)})  // eq. (21) is independent of roll
+      EXPECT_NEAR(accelerometer_pitch(specific_force(theta, phi)), theta, Tol<S>::loose);
+  AccelerometerPitch<S> est;
+  ImuSample<S> imu;
+  imu.specific_force = specific_force(S(pi<S>() / S(6)));
+  EXPECT_EQ(est.update(imu, S(0.01)).status, EstimatorStatus::initialized);
+  EXPECT_NEAR(est.estimate().pitch, pi<S>() / S(6), Tol<S>::loose);
+}
+
+// eq. (22): a nose-up rotation is a negative FLU y rate and increases theta.
+TYPED_TEST(PitchTest, GyroIntegratesNoseUpRate) {
+  using S = TypeParam;
+  GyroPitch<S> gyro;
+  ImuSample<S> imu;
+  imu.specific_force = specific_force(S(0));
+  imu.angular_rate.y() = S(-0.1);  // [rad/s], nose up
+  gyro.update(imu, S(0));          // first sample initialises
+  for (int k = 0; k < 100; ++k) gyro.update(imu, S(0.01));
+  EXPECT_NEAR(gyro.estimate().pitch, S(0.1), Tol<S>::loose);
+  EXPECT_EQ(gyro.estimate().status, EstimatorStatus::ok);
+}
+
+/// Synthetic IMU stream on a pitch profile with a constant FLU gyro bias and white noise.
+struct Synthetic {
+  std::vector<double> t, theta;
+  std::vector<ImuSample<double>> imu;
+};
+
+template <typename ThetaFn, typename RateFn>
+Synthetic make_stream(ThetaFn theta_of, RateFn rate_of, double duration, double dt,
+                      double gyro_bias_flu, double gyro_sigma, double accel_sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Synthetic s;
+  const int n = static_cast<int>(std::lround(duration / dt));
+  for (int k = 0; k <= n; ++k) {
+    const double t = k * dt, th = theta_of(t);
+    ImuSample<double> m;
+    m.specific_force = specific_force(th);
+    for (int i = 0; i < 3; ++i) m.specific_force(i) += accel_sigma * n01(rng);
+    m.angular_rate.y() = -rate_of(t) + gyro_bias_flu + gyro_sigma * n01(rng);
+    s.t.push_back(t);
+    s.theta.push_back(th);
+    s.imu.push_back(m);
+  }
+  return s;
+}
+
+// Constant slope, constant gyro bias, noise: the filter converges to the true pitch and bias
+// from a wrong start (0 rad instead of 0.3 rad) and P stays symmetric positive definite.
+TEST(KalmanPitch, ConvergesToTruePitchAndBias) {
+  const double theta_true = 0.3, bias_flu = 0.02, dt = 0.01;  // [rad], [rad/s], [s]
+  const Synthetic s = make_stream([&](double) { return theta_true; }, [](double) { return 0.0; },
+                                  60.0, dt, bias_flu, 0.005, 0.2, 42u);
+  KalmanPitchConfig<double> cfg;
+  cfg.init_pitch_from_accel = false;
+  KalmanPitchFilter<double> kf(cfg);
+  double sum_e = 0, sum_b = 0;
+  int n = 0, outside_4sigma = 0;
+  for (std::size_t k = 0; k < s.imu.size(); ++k) {
+    const auto est = kf.update(s.imu[k], dt);
+    const Matrix2<double>& P = est.covariance;
+    ASSERT_EQ(P(0, 1), P(1, 0)) << "k = " << k;
+    ASSERT_GT(P(0, 0), 0.0);
+    ASSERT_GT(P.determinant(), 0.0) << "k = " << k;
+    if (s.t[k] >= 30.0) {
+      const double e = est.pitch - theta_true;
+      sum_e += e;
+      sum_b += est.bias - (-bias_flu);  // paper-sign bias = -FLU bias
+      outside_4sigma += std::abs(e) > 4 * std::sqrt(P(0, 0)) ? 1 : 0;
+      ++n;
+    }
+  }
+  const double pitch_tol = 0.005;  // [rad], mean error over the last 30 s
+  const double bias_tol = 0.003;   // [rad/s], mean error over the last 30 s
+  EXPECT_LT(std::abs(sum_e / n), pitch_tol);
+  EXPECT_LT(std::abs(sum_b / n), bias_tol);
+  EXPECT_LT(std::abs(kf.estimate().pitch - theta_true), 0.02);  // [rad] final
+  EXPECT_LE(outside_4sigma, n / 1000);  // the reported sigma is not overconfident
+}
+
+// The fused pitch beats accelerometer-only and gyro-only on a varying slope profile.
+TEST(KalmanPitch, FusionBeatsSingleSensors) {
+  const double dt = 0.01;
+  auto theta_of = [](double t) { return 0.4 * std::sin(0.3 * t); };
+  auto rate_of = [](double t) { return 0.12 * std::cos(0.3 * t); };
+  const Synthetic s = make_stream(theta_of, rate_of, 60.0, dt, 0.02, 0.005, 0.2, 7u);
+  KalmanPitchFilter<double> kf;
+  AccelerometerPitch<double> acc;
+  GyroPitch<double> gyro;
+  std::vector<PitchEstimator<double>*> ests{&kf, &acc, &gyro};
+  std::vector<double> sq(3, 0.0);
+  for (std::size_t k = 0; k < s.imu.size(); ++k)
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double e = ests[i]->update(s.imu[k], dt).pitch - s.theta[k];
+      sq[i] += e * e;
+    }
+  for (double& v : sq) v = std::sqrt(v / s.imu.size());
+  EXPECT_LT(sq[0], sq[1]) << "kalman " << sq[0] << " accel " << sq[1];
+  EXPECT_LT(sq[0], sq[2]) << "kalman " << sq[0] << " gyro " << sq[2];
+  EXPECT_LT(sq[0], 0.5 * sq[1]);  // and clearly so
+}
+
+// NEES / NIS: with data generated from the filter's own model (eqs. 23-25) the normalised
+// errors have their chi-square means (2 and 1).
+TEST(KalmanPitch, ConsistentOnItsOwnModel) {
+  const double dt = 0.01, q = 0.01, r = 4e-4;
+  std::mt19937 rng(123u);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  double nees = 0, nis = 0;
+  long n = 0;
+  for (int run = 0; run < 40; ++run) {
+    KalmanPitchConfig<double> cfg;
+    cfg.q = q;
+    cfg.r = r;
+    KalmanPitchFilter<double> kf(cfg);
+    // True initial state drawn from the filter's prior.
+    Vector2<double> x(cfg.initial_pitch + std::sqrt(cfg.p0_pitch) * n01(rng),
+                      cfg.initial_bias + std::sqrt(cfg.p0_bias) * n01(rng));
+    kf.set_state(Vector2<double>(cfg.initial_pitch, cfg.initial_bias),
+                 Vector2<double>(cfg.p0_pitch, cfg.p0_bias).asDiagonal());
+    for (int k = 0; k < 500; ++k) {
+      const double w = 0.1 * std::sin(0.01 * k);  // paper-sign gyro rate [rad/s]
+      x(0) += dt * (w - x(1)) + std::sqrt(q * dt * dt / 2) * n01(rng);
+      x(1) += std::sqrt(q * dt) * n01(rng);
+      const double y = x(0) + std::sqrt(r) * n01(rng);
+      kf.predict(w, dt);
+      ASSERT_TRUE(kf.correct(y));
+      const Vector2<double> e = x - kf.state();
+      nees += e.dot(kf.covariance().inverse() * e);
+      nis +=
+          kf.estimate().innovation * kf.estimate().innovation / kf.estimate().innovation_variance;
+      ++n;
+    }
+  }
+  EXPECT_NEAR(nees / n, 2.0, 0.25);
+  EXPECT_NEAR(nis / n, 1.0, 0.1);
+}
+
+// Joseph form equals the textbook (I - K H) P for the optimal gain.
+TEST(KalmanPitch, JosephFormMatchesStandardUpdate) {
+  KalmanPitchFilter<double> kf;
+  Matrix2<double> P0;
+  P0 << 0.02, 0.003, 0.003, 0.004;
+  kf.set_state(Vector2<double>(0.1, 0.01), P0);
+  kf.predict(0.05, 0.01);
+  const Matrix2<double> Pm = kf.covariance();
+  kf.correct(0.12);
+  const Vector2<double> K = kf.estimate().gain;
+  EXPECT_NEAR(kf.estimate().innovation_variance, Pm(0, 0) + kf.config().r, 1e-15);
+  Matrix2<double> IKH = Matrix2<double>::Identity();
+  IKH.col(0) -= K;
+  EXPECT_LT((kf.covariance() - IKH * Pm).norm(), 1e-12);
+}
+
+TEST(KalmanPitch, TimeStepAndInputRules) {
+  KalmanPitchFilter<double> kf;
+  ImuSample<double> imu;
+  imu.specific_force = specific_force(0.2);
+  EXPECT_EQ(kf.update(imu, 0.01).status, EstimatorStatus::initialized);
+  EXPECT_NEAR(kf.estimate().pitch, 0.2, 1e-12);  // initialised from theta_a
+  EXPECT_EQ(kf.update(imu, 0.01).status, EstimatorStatus::ok);
+  const PitchEstimate<double> before = kf.estimate();
+  // dt = 0 or non-finite: estimate kept.
+  EXPECT_EQ(kf.update(imu, 0.0).status, EstimatorStatus::invalid_dt);
+  EXPECT_EQ(kf.update(imu, std::numeric_limits<double>::quiet_NaN()).status,
+            EstimatorStatus::invalid_dt);
+  EXPECT_EQ(kf.estimate().pitch, before.pitch);
+  EXPECT_EQ(kf.estimate().covariance, before.covariance);
+  // Non-finite gyro: estimate kept.
+  ImuSample<double> bad = imu;
+  bad.angular_rate.y() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(kf.update(bad, 0.01).status, EstimatorStatus::invalid_input);
+  EXPECT_EQ(kf.estimate().pitch, before.pitch);
+  // Non-finite or free-fall accelerometer: prediction only (covariance grows).
+  bad = imu;
+  bad.specific_force.x() = std::numeric_limits<double>::quiet_NaN();
+  const auto pr = kf.update(bad, 0.01);
+  EXPECT_EQ(pr.status, EstimatorStatus::measurement_rejected);
+  EXPECT_FALSE(pr.measurement_used);
+  EXPECT_GT(pr.covariance(0, 0), before.covariance(0, 0));
+  bad.specific_force.setZero();
+  EXPECT_EQ(kf.update(bad, 0.01).status, EstimatorStatus::measurement_rejected);
+  EXPECT_TRUE(std::isfinite(kf.estimate().pitch));
+  // dt < 0: time jumped back -> reset and re-initialise from this sample.
+  imu.specific_force = specific_force(-0.1);
+  EXPECT_EQ(kf.update(imu, -0.5).status, EstimatorStatus::reset);
+  EXPECT_NEAR(kf.estimate().pitch, -0.1, 1e-12);
+  EXPECT_NEAR(kf.estimate().covariance(1, 1), kf.config().p0_bias, 1e-15);
+  // Stamped updates: a backwards stamp resets too.
+  KalmanPitchFilter<double> k2;
+  EXPECT_EQ(k2.update_at(imu, 10.0).status, EstimatorStatus::initialized);
+  EXPECT_EQ(k2.update_at(imu, 10.01).status, EstimatorStatus::ok);
+  EXPECT_EQ(k2.update_at(imu, 5.0).status, EstimatorStatus::reset);
+}
+
+TEST(KalmanPitch, InnovationGateRejectsOutlier) {
+  KalmanPitchConfig<double> cfg;
+  cfg.innovation_gate = 9.0;  // 3 sigma
+  KalmanPitchFilter<double> kf(cfg);
+  ImuSample<double> imu;
+  imu.specific_force = specific_force(0.0);
+  kf.update(imu, 0.01);
+  for (int k = 0; k < 200; ++k) kf.update(imu, 0.01);
+  imu.specific_force = specific_force(0.8);  // a 0.8 rad jump, far outside 3 sigma
+  const auto est = kf.update(imu, 0.01);
+  EXPECT_EQ(est.status, EstimatorStatus::measurement_rejected);
+  EXPECT_GT(est.innovation * est.innovation, 9.0 * est.innovation_variance);
+  EXPECT_NEAR(est.pitch, 0.0, 1e-3);
+}
+
+TEST(KalmanPitch, ValidationNamesTheField) {
+  KalmanPitchConfig<double> cfg;
+  cfg.r = 0;
+  try {
+    KalmanPitchFilter<double> kf(cfg);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("KalmanPitchConfig.r"), std::string::npos);
+  }
+}
+
+// float instantiation follows the double filter closely.
+TEST(KalmanPitch, FloatMatchesDouble) {
+  const Synthetic s = make_stream([](double t) { return 0.2 * std::sin(0.5 * t); },
+                                  [](double t) { return 0.1 * std::cos(0.5 * t); }, 20.0, 0.01,
+                                  0.01, 0.005, 0.2, 3u);
+  KalmanPitchFilter<double> kd;
+  KalmanPitchFilter<float> kf;
+  double max_diff = 0;
+  for (const auto& m : s.imu) {
+    ImuSample<float> mf;
+    mf.specific_force = m.specific_force.cast<float>();
+    mf.angular_rate = m.angular_rate.cast<float>();
+    const double a = kd.update(m, 0.01).pitch;
+    const double b = kf.update(mf, 0.01f).pitch;
+    max_diff = std::max(max_diff, std::abs(a - b));
+  }
+  EXPECT_LT(max_diff, 1e-4);  // [rad]
+}
+
+}  // namespace
+}  // namespace lpv_tracker::test
