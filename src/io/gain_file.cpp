@@ -1,0 +1,373 @@
+// Strict gain-file loader (see include/lpv_tracker/io/gain_file.hpp).
+#include "lpv_tracker/io/gain_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lpv_tracker/tracking_error.hpp"
+
+namespace lpv_tracker {
+namespace io {
+namespace {
+
+using Keys = std::initializer_list<const char*>;
+
+const Keys kRequired = {"p_min", "p_max", "K0", "K1", "region"};
+const Keys kOptional = {"source",       "omega_range", "design", "certificate",
+                        "verification", "solver",      "timing"};
+const Keys kRegion = {"strip_h", "disk_r", "cone_deg"};
+const Keys kDesign = {"objective", "margin"};
+const Keys kCertificate = {"W", "Y0", "Y1"};
+const Keys kVerification = {"n_p",
+                            "n_omega",
+                            "worst_real_part",
+                            "worst_modulus",
+                            "worst_angle_deg",
+                            "ts",
+                            "discrete_spectral_radius"};
+const Keys kSolver = {"name", "version"};
+const Keys kTiming = {"solve_s", "verify_s"};
+
+/// K0 W = Y0 must hold to this relative tolerance [-] for a certificate to belong to the gain.
+constexpr double kCertificateRelTol = 1e-6;
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+std::string child(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
+    throw ConfigError(file_, key, reason);
+  }
+
+  /// A mapping whose keys are all in required + optional, with every required key present and
+  /// no key twice.
+  void check_mapping(const YAML::Node& node, const std::string& key, Keys required,
+                     Keys optional = {}) const {
+    std::vector<std::string> allowed;
+    for (const char* k : required) allowed.emplace_back(k);
+    for (const char* k : optional) allowed.emplace_back(k);
+    if (!node.IsMap()) {
+      std::string list;
+      for (const auto& k : allowed) list += (list.empty() ? "" : ", ") + k;
+      fail(key, "expected a mapping with keys " + list);
+    }
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) fail(key, "a key is not a plain name");
+      const std::string k = it->first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(child(key, k), "unknown key (allowed: " + list + ")");
+      }
+      if (!seen.insert(k).second) fail(child(key, k), "duplicate key");
+    }
+    for (const char* k : required)
+      if (!seen.count(k)) fail(child(key, k), "missing key");
+  }
+
+  static bool present(const YAML::Node& map, const char* key) {
+    const YAML::Node n = map[key];
+    return n.IsDefined() && !n.IsNull();
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(key, "expected a number");
+    if (node.Tag() == "!") fail(key, "expected a number, got the string '" + node.Scalar() + "'");
+    double x = 0;
+    try {
+      x = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number, got '" + node.Scalar() + "'");
+    }
+    if (!std::isfinite(x)) fail(key, "not a finite number");
+    return x;
+  }
+
+  std::optional<double> optional_number(const YAML::Node& node, const std::string& key) const {
+    if (node.IsNull()) return std::nullopt;
+    return number(node, key);
+  }
+
+  int integer(const YAML::Node& node, const std::string& key, int minimum) const {
+    if (!node.IsScalar() || node.Tag() == "!") fail(key, "expected an integer");
+    int v = 0;
+    try {
+      v = node.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected an integer, got '" + node.Scalar() + "'");
+    }
+    if (v < minimum)
+      fail(key, "must be >= " + std::to_string(minimum) + ", got " + std::to_string(v));
+    return v;
+  }
+
+  std::string string(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(key, "expected a string");
+    return node.Scalar();
+  }
+
+  template <int Rows, int Cols>
+  Eigen::Matrix<double, Rows, Cols> matrix(const YAML::Node& node, const std::string& key) const {
+    const std::string shape = std::to_string(Rows) + "x" + std::to_string(Cols);
+    if (!node.IsSequence() || node.size() != static_cast<std::size_t>(Rows))
+      fail(key, "expected a " + shape + " nested list (" + std::to_string(Rows) + " rows)");
+    Eigen::Matrix<double, Rows, Cols> m;
+    for (int i = 0; i < Rows; ++i) {
+      const std::string row_key = key + "[" + std::to_string(i) + "]";
+      const YAML::Node row = node[i];
+      if (!row.IsSequence() || row.size() != static_cast<std::size_t>(Cols))
+        fail(row_key, "expected a list of " + std::to_string(Cols) + " numbers");
+      for (int j = 0; j < Cols; ++j)
+        m(i, j) = number(row[j], row_key + "[" + std::to_string(j) + "]");
+    }
+    return m;
+  }
+
+ private:
+  std::string file_;
+};
+
+void read_region(const Reader& r, const YAML::Node& node, DRegion<double>& region) {
+  r.check_mapping(node, "region", kRegion);
+  region.strip_h = r.optional_number(node["strip_h"], "region.strip_h");
+  region.disk_r = r.optional_number(node["disk_r"], "region.disk_r");
+  region.cone_deg = r.optional_number(node["cone_deg"], "region.cone_deg");
+  if (!region.strip_h && !region.disk_r && !region.cone_deg)
+    r.fail("region", "give at least one of strip_h, disk_r, cone_deg (null = not imposed)");
+  if (region.strip_h && !(*region.strip_h < 0))
+    r.fail("region.strip_h", "must be finite and < 0 [1/s], got " + fmt(*region.strip_h));
+  if (region.disk_r && !(*region.disk_r > 0))
+    r.fail("region.disk_r", "must be finite and > 0 [1/s], got " + fmt(*region.disk_r));
+  if (region.cone_deg && !(*region.cone_deg > 0 && *region.cone_deg < 90))
+    r.fail("region.cone_deg", "must be in (0, 90) [deg], got " + fmt(*region.cone_deg));
+}
+
+std::string describe_failures(const GainFile& g) {
+  const RegionReport<double>& rep = g.report;
+  auto at = [](const OperatingPoint<double>& op) {
+    return " at p = " + fmt(op.p) + " m/s, omega_r = " + fmt(op.omega_r) + " rad/s";
+  };
+  std::vector<std::string> parts;
+  if (!g.stable) parts.push_back("unstable: max Re = " + fmt(rep.max_real) + at(rep.worst_real_at));
+  if (!rep.strip_ok)
+    parts.push_back("strip: max Re = " + fmt(rep.max_real) + " >= h = " + fmt(*g.region.strip_h) +
+                    at(rep.worst_real_at));
+  if (!rep.disk_ok)
+    parts.push_back("disk: max |lambda| = " + fmt(rep.max_modulus) +
+                    " >= r = " + fmt(*g.region.disk_r) + at(rep.worst_modulus_at));
+  if (!rep.cone_ok)
+    parts.push_back("cone: max angle = " + fmt(rep.max_angle_deg) +
+                    " deg >= phi = " + fmt(*g.region.cone_deg) + at(rep.worst_angle_at));
+  std::string s;
+  for (const auto& p : parts) s += (s.empty() ? "" : "; ") + p;
+  return s;
+}
+
+template <typename Derived>
+double sym_max_eig(const Eigen::MatrixBase<Derived>& m) {
+  using Mat = Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
+  const Mat s = (m + m.transpose()) / 2.0;
+  Eigen::SelfAdjointEigenSolver<Mat> es(s, Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+
+}  // namespace
+
+void GainLoadOptions::validate() const {
+  if (n_p < 0) throw std::invalid_argument("GainLoadOptions.n_p: must be >= 0 (0 = the file's)");
+  if (n_omega < 0)
+    throw std::invalid_argument("GainLoadOptions.n_omega: must be >= 0 (0 = the file's)");
+}
+
+double certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
+                                  double p_min, double p_max, double omega_r_min,
+                                  double omega_r_max) {
+  const Matrix3<double> W = (c.W + c.W.transpose()) / 2.0;
+  double worst = -Eigen::SelfAdjointEigenSolver<Matrix3<double>>(W, Eigen::EigenvaluesOnly)
+                      .eigenvalues()
+                      .minCoeff();
+  const Matrix32<double> B = linearised_B<double>();
+  for (const double p : {p_min, p_max}) {
+    for (const double w : {omega_r_min, omega_r_max}) {
+      const Matrix3<double> M = linearised_A(p, w) * W - B * (c.Y0 + p * c.Y1);
+      const Matrix3<double> S = M + M.transpose();
+      if (region.strip_h)
+        worst = std::max(worst, sym_max_eig(S - 2.0 * *region.strip_h * W));  // eq. (17)
+      if (region.cone_deg) {                                                  // eq. (18)
+        const double phi = *region.cone_deg * pi<double>() / 180.0;
+        Eigen::Matrix<double, 6, 6> L;
+        L << std::sin(phi) * S, std::cos(phi) * (M - M.transpose()),
+            std::cos(phi) * (M.transpose() - M), std::sin(phi) * S;
+        worst = std::max(worst, sym_max_eig(L));
+      }
+      if (region.disk_r) {  // eq. (19)
+        Eigen::Matrix<double, 6, 6> L;
+        L << -*region.disk_r * W, M.transpose(), M, -*region.disk_r * W;
+        worst = std::max(worst, sym_max_eig(L));
+      }
+      if (!region.strip_h && !region.cone_deg) worst = std::max(worst, sym_max_eig(S));  // eq. (16)
+    }
+  }
+  return worst;
+}
+
+GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
+                         const GainLoadOptions& options) {
+  options.validate();
+  const Reader r(name);
+  YAML::Node loaded;
+  try {
+    loaded = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    r.fail("", "not valid YAML: line " + std::to_string(e.mark.line + 1) + ", column " +
+                   std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  const YAML::Node doc = loaded;  // const: lookups never insert keys
+  if (!doc.IsMap()) r.fail("", "expected a YAML mapping at the top level");
+  r.check_mapping(doc, "", kRequired, kOptional);
+
+  GainFile g;
+  g.path = name;
+  g.schedule.p_min = r.number(doc["p_min"], "p_min");
+  g.schedule.p_max = r.number(doc["p_max"], "p_max");
+  if (g.schedule.p_min > g.schedule.p_max)
+    r.fail("p_max", "p_min = " + fmt(g.schedule.p_min) + " > p_max = " + fmt(g.schedule.p_max));
+  g.schedule.K0 = r.matrix<2, 3>(doc["K0"], "K0");
+  g.schedule.K1 = r.matrix<2, 3>(doc["K1"], "K1");
+  read_region(r, doc["region"], g.region);
+
+  if (Reader::present(doc, "source")) g.source = r.string(doc["source"], "source");
+  if (Reader::present(doc, "omega_range")) {
+    const YAML::Node om = doc["omega_range"];
+    if (!om.IsSequence() || om.size() != 2)
+      r.fail("omega_range", "expected a list of 2 numbers [min, max] [rad/s]");
+    g.omega_r_min = r.number(om[0], "omega_range[0]");
+    g.omega_r_max = r.number(om[1], "omega_range[1]");
+    if (g.omega_r_min > g.omega_r_max) r.fail("omega_range", "min > max");
+  }
+  if (Reader::present(doc, "design")) {
+    const YAML::Node d = doc["design"];
+    r.check_mapping(d, "design", kDesign);
+    g.objective = r.string(d["objective"], "design.objective");
+    r.number(d["margin"], "design.margin");
+  }
+  if (Reader::present(doc, "certificate")) {
+    const YAML::Node c = doc["certificate"];
+    r.check_mapping(c, "certificate", kCertificate);
+    GainCertificate cert;
+    cert.W = r.matrix<3, 3>(c["W"], "certificate.W");
+    cert.Y0 = r.matrix<2, 3>(c["Y0"], "certificate.Y0");
+    cert.Y1 = r.matrix<2, 3>(c["Y1"], "certificate.Y1");
+    const double wscale = cert.W.cwiseAbs().maxCoeff();
+    if ((cert.W - cert.W.transpose()).cwiseAbs().maxCoeff() > 1e-9 * wscale)
+      r.fail("certificate.W", "not symmetric");
+    if (Eigen::LLT<Matrix3<double>>(cert.W).info() != Eigen::Success)
+      r.fail("certificate.W", "not positive definite");
+    auto check_match = [&](const char* key, const char* label, const Matrix23<double>& K,
+                           const Matrix23<double>& Y) {
+      const double scale = std::max(Y.cwiseAbs().maxCoeff(), K.cwiseAbs().maxCoeff() * wscale);
+      if ((K * cert.W - Y).cwiseAbs().maxCoeff() > kCertificateRelTol * scale)
+        r.fail(key, std::string("does not match the gain (") + label + ")");
+    };
+    check_match("certificate.Y0", "K0 W != Y0", g.schedule.K0, cert.Y0);
+    check_match("certificate.Y1", "K1 W != Y1", g.schedule.K1, cert.Y1);
+    g.certificate = cert;
+  }
+  if (Reader::present(doc, "verification")) {
+    const YAML::Node v = doc["verification"];
+    r.check_mapping(v, "verification", kVerification);
+    RecordedVerification rec;
+    rec.n_p = r.integer(v["n_p"], "verification.n_p", 1);
+    rec.n_omega = r.integer(v["n_omega"], "verification.n_omega", 1);
+    rec.worst_real_part = r.number(v["worst_real_part"], "verification.worst_real_part");
+    rec.worst_modulus = r.number(v["worst_modulus"], "verification.worst_modulus");
+    rec.worst_angle_deg = r.number(v["worst_angle_deg"], "verification.worst_angle_deg");
+    rec.ts = r.optional_number(v["ts"], "verification.ts");
+    rec.discrete_spectral_radius =
+        r.optional_number(v["discrete_spectral_radius"], "verification.discrete_spectral_radius");
+    if (rec.ts.has_value() != rec.discrete_spectral_radius.has_value())
+      r.fail("verification.discrete_spectral_radius", "must be given exactly when ts is");
+    g.recorded = rec;
+  }
+  if (Reader::present(doc, "solver")) {
+    const YAML::Node s = doc["solver"];
+    r.check_mapping(s, "solver", kSolver);
+    g.solver_name = r.string(s["name"], "solver.name");
+    g.solver_version = r.string(s["version"], "solver.version");
+  }
+  if (Reader::present(doc, "timing")) {
+    const YAML::Node t = doc["timing"];
+    r.check_mapping(t, "timing", kTiming);
+    r.optional_number(t["solve_s"], "timing.solve_s");
+    r.optional_number(t["verify_s"], "timing.verify_s");
+  }
+
+  // Re-verification on the file's region and ranges (grid from the options, else the file's).
+  const bool p_point = g.schedule.p_min == g.schedule.p_max;
+  const bool w_point = g.omega_r_min == g.omega_r_max;
+  g.grid.p_min = g.schedule.p_min;
+  g.grid.p_max = g.schedule.p_max;
+  g.grid.omega_r_min = g.omega_r_min;
+  g.grid.omega_r_max = g.omega_r_max;
+  g.grid.n_p = options.n_p > 0 ? options.n_p : (g.recorded ? g.recorded->n_p : 101);
+  g.grid.n_omega = options.n_omega > 0 ? options.n_omega : (g.recorded ? g.recorded->n_omega : 21);
+  if (p_point) g.grid.n_p = 1;
+  if (w_point) g.grid.n_omega = 1;
+  if (!p_point && g.grid.n_p < 2) r.fail("verification.n_p", "must be >= 2 for a p range");
+  if (!w_point && g.grid.n_omega < 2)
+    r.fail("verification.n_omega", "must be >= 2 for an omega range");
+  g.report = verify_region(g.schedule, g.region, g.grid);
+  g.stable = g.report.max_real < 0.0;
+  if (g.certificate)
+    g.certificate_max_eig = certificate_max_eigenvalue(
+        *g.certificate, g.region, g.schedule.p_min, g.schedule.p_max, g.omega_r_min, g.omega_r_max);
+
+  if (!options.allow_unverified) {
+    if (!g.report.ok() || !g.stable)
+      throw GainVerificationError(name, "region",
+                                  "gain fails re-verification on a " + std::to_string(g.grid.n_p) +
+                                      " x " + std::to_string(g.grid.n_omega) + " grid: " +
+                                      describe_failures(g) + " (allow_unverified accepts it)");
+    if (g.certificate_max_eig && !(*g.certificate_max_eig < 0.0))
+      throw GainVerificationError(name, "certificate",
+                                  "the certificate does not satisfy its LMIs (largest eigenvalue " +
+                                      fmt(*g.certificate_max_eig) +
+                                      " >= 0) (allow_unverified accepts it)");
+  }
+  return g;
+}
+
+GainFile load_gain_file(const std::string& path, const GainLoadOptions& options) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, "", "cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, "", "cannot read the file");
+  return parse_gain_file(text.str(), path, options);
+}
+
+}  // namespace io
+}  // namespace lpv_tracker
