@@ -4,7 +4,7 @@
 //   Q = q diag(Ts^2 / 2, Ts),  R = Var(eta_a).
 // omega is the paper's pitch rate = -angular_rate.y() (FLU); b_g is its bias [rad/s].
 // Templated all the way (float, double, ceres::Jet): every constant is written Scalar(...).
-// Joseph-form covariance update, then symmetrised.
+// Joseph-form covariance update; P is kept exactly symmetric.
 #pragma once
 
 #include <cmath>
@@ -95,14 +95,14 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   /// eq. (23): x = F x + G omega, P = F P F^T + Q with Q = q diag(Ts^2/2, Ts) of eq. (25).
   /// omega: paper-sign pitch rate [rad/s]; dt = Ts [s] > 0 (not checked here).
   void predict(const Scalar& omega, const Scalar& dt) noexcept {
-    Matrix2<Scalar> F;
-    F << Scalar(1), -dt, Scalar(0), Scalar(1);
     x_(0) = x_(0) + dt * (omega - x_(1));
-    Matrix2<Scalar> Q = Matrix2<Scalar>::Zero();
-    Q(0, 0) = cfg_.q * dt * dt / Scalar(2);
-    Q(1, 1) = cfg_.q * dt;
-    P_ = F * P_ * F.transpose() + Q;
-    symmetrise();
+    // F P F^T + Q written out for F = [[1, -dt], [0, 1]] (P symmetric).
+    const Scalar p00 = P_(0, 0), p01 = P_(0, 1), p11 = P_(1, 1);
+    const Scalar p01_new = p01 - dt * p11;
+    P_(0, 0) = p00 - dt * (p01 + p01_new) + cfg_.q * dt * dt / Scalar(2);
+    P_(0, 1) = p01_new;
+    P_(1, 0) = p01_new;
+    P_(1, 1) = p11 + cfg_.q * dt;
   }
 
   /// eq. (24) measurement update with theta_a [rad]. Returns false (state untouched) if theta_a
@@ -117,12 +117,14 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     if (!is_finite(theta_a)) return false;
     if (cfg_.innovation_gate > Scalar(0) && nu * nu > cfg_.innovation_gate * S) return false;
     x_ += K * nu;
-    // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T.
-    Matrix2<Scalar> IKH = Matrix2<Scalar>::Identity();
-    IKH(0, 0) -= K(0);
-    IKH(1, 0) -= K(1);
-    P_ = IKH * P_ * IKH.transpose() + (cfg_.r * K) * K.transpose();
-    symmetrise();
+    // Joseph form P = (I - K H) P (I - K H)^T + K R K^T, written out (stays symmetric).
+    const Scalar a = P_(0, 0), b = P_(0, 1), c = P_(1, 1);
+    const Scalar k0 = K(0), k1 = K(1), m = Scalar(1) - k0;
+    const Scalar p01 = m * (b - k1 * a) + cfg_.r * k0 * k1;
+    P_(0, 0) = m * m * a + cfg_.r * k0 * k0;
+    P_(0, 1) = p01;
+    P_(1, 0) = p01;
+    P_(1, 1) = c - Scalar(2) * k1 * b + k1 * k1 * (a + cfg_.r);
     return true;
   }
 

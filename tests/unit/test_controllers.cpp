@@ -71,8 +71,8 @@ TYPED_TEST(ControllerTest, CompensationKeepsGroundSpeedOnVaryingSlope) {
     for (const auto& c : all_controllers<S>(tilt)) {
       const auto res = run_closed_loop<S>(*c, ref, Pose2<S>{r0.x, r0.y, r0.psi}, theta_of,
                                           ref.duration(), S(0.01), S(0));
-      EXPECT_LT(res.max_abs_e2_after_transient, S(2e-3)) << c->name();
-      EXPECT_LT(std::abs(res.final_error(0)), S(2e-3)) << c->name();
+      EXPECT_LT(res.max_abs_e2_after_transient, S(1e-3)) << c->name();  // [m]
+      EXPECT_LT(std::abs(res.final_error(0)), S(1e-3)) << c->name();    // [m]
     }
   }
 }

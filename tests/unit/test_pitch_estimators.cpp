@@ -108,6 +108,29 @@ TEST(KalmanPitch, ConvergesToTruePitchAndBias) {
   EXPECT_LE(outside_4sigma, n / 1000);  // the reported sigma is not overconfident
 }
 
+// With q tuned for a truly constant bias (q = 1e-6 instead of the paper's 0.01, whose bias
+// random walk makes the bias estimate noisy: sigma ~ 0.046 rad/s at steady state) the
+// instantaneous bias estimate converges too.
+TEST(KalmanPitch, SmallProcessNoiseConvergesInstantaneously) {
+  const double theta_true = 0.3, bias_flu = 0.02, dt = 0.01;
+  const Synthetic s = make_stream([&](double) { return theta_true; }, [](double) { return 0.0; },
+                                  60.0, dt, bias_flu, 0.005, 0.2, 42u);
+  KalmanPitchConfig<double> cfg;
+  cfg.q = 1e-6;
+  cfg.init_pitch_from_accel = false;
+  KalmanPitchFilter<double> kf(cfg);
+  double max_e_late = 0;
+  for (std::size_t k = 0; k < s.imu.size(); ++k) {
+    const auto est = kf.update(s.imu[k], dt);
+    if (s.t[k] >= 30.0) max_e_late = std::max(max_e_late, std::abs(est.pitch - theta_true));
+  }
+  const auto& est = kf.estimate();
+  const double bias_err = est.bias - (-bias_flu);
+  EXPECT_LT(max_e_late, 0.01);           // [rad], whole last 30 s
+  EXPECT_LT(std::abs(bias_err), 0.006);  // [rad/s], final
+  EXPECT_LT(std::abs(bias_err), 4 * std::sqrt(est.covariance(1, 1)));
+}
+
 // The fused pitch beats accelerometer-only and gyro-only on a varying slope profile.
 TEST(KalmanPitch, FusionBeatsSingleSensors) {
   const double dt = 0.01;
@@ -162,8 +185,8 @@ TEST(KalmanPitch, ConsistentOnItsOwnModel) {
       ++n;
     }
   }
-  EXPECT_NEAR(nees / n, 2.0, 0.25);
-  EXPECT_NEAR(nis / n, 1.0, 0.1);
+  EXPECT_NEAR(nees / n, 2.0, 0.2);  // chi2(2) mean
+  EXPECT_NEAR(nis / n, 1.0, 0.05);  // chi2(1) mean, ~5 sigma of the sample mean
 }
 
 // Joseph form equals the textbook (I - K H) P for the optimal gain.
