@@ -10,7 +10,7 @@ build=${1:-$root/build}
 
 apt_packages=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libyaml-cpp-dev libcli11-dev libode-dev libceres-dev
+  libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libode-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   ros-core-dev libroscpp-dev libtf2-ros-dev librosbag-dev python3-rosbag
   ros-message-generation ros-message-runtime

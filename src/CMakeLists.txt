@@ -9,12 +9,20 @@ if(_io_srcs)
   target_compile_options(lpv_tracker_io PRIVATE -Wall -Wextra)
 endif()
 
-# lpv_tracker_plant: the ODE rigid-body robot, terrain, IMU and odometry models.
+# lpv_tracker_plant: the ODE rigid-body robot, terrain and IMU models.
 file(GLOB _plant_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plant/*.cpp)
 if(_plant_srcs)
   add_library(lpv_tracker_plant ${_plant_srcs})
   target_link_libraries(lpv_tracker_plant PUBLIC lpv_tracker::lpv_tracker PRIVATE PkgConfig::ODE)
   target_compile_options(lpv_tracker_plant PRIVATE -Wall -Wextra)
+endif()
+
+# lpv_tracker_sim: the closed loop (plant + IMU + estimators + controller) and its metrics.
+file(GLOB _sim_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+if(_sim_srcs AND TARGET lpv_tracker_plant AND TARGET lpv_tracker_io)
+  add_library(lpv_tracker_sim ${_sim_srcs})
+  target_link_libraries(lpv_tracker_sim PUBLIC lpv_tracker_plant lpv_tracker_io)
+  target_compile_options(lpv_tracker_sim PRIVATE -Wall -Wextra)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)

@@ -22,9 +22,10 @@ lpv_add_test_folder(lpv_unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit)
 if(TARGET lpv_tracker_io)
   lpv_add_test_folder(lpv_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/io lpv_tracker_io)
 endif()
-if(TARGET lpv_tracker_plant)
-  lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_plant
-                      lpv_tracker_io)
+if(TARGET lpv_tracker_sim)
+  lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_sim)
+elseif(TARGET lpv_tracker_plant)
+  lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_plant)
 endif()
 
 # A tiny consumer project built against the installed package (find_package(lpv_tracker)).

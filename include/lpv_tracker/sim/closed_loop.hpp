@@ -1,0 +1,103 @@
+// The closed loop of DESIGN.md section 1 on the ODE plant, one control period per step():
+//   reference -> tilt compensation -> error model -> controller -> wheel speeds -> plant
+//   -> IMU -> pitch fusion -> back into tilt compensation.
+// The accelerometer-only, gyro-only and Kalman estimators all run side by side on every IMU
+// sample (so a trace can compare them); the one chosen in the options feeds the controller.
+// lpv_sim and the ROS plant node only wire this; it has no I/O of its own.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lpv_tracker/gain_schedule.hpp"
+#include "lpv_tracker/io/scenario_file.hpp"
+#include "lpv_tracker/kalman_pitch_filter.hpp"
+#include "lpv_tracker/tilt_compensation.hpp"
+#include "lpv_tracker/tracking_controller.hpp"
+
+namespace lpv_tracker {
+namespace sim {
+
+enum class ControllerKind { lpv, nonlinear, linear };
+enum class EstimatorKind { kalman, accelerometer, gyro, truth };
+enum class PoseSource { truth, odometry, odometry_tilt };
+
+const char* to_string(ControllerKind k) noexcept;
+const char* to_string(EstimatorKind k) noexcept;
+const char* to_string(PoseSource k) noexcept;
+
+struct ClosedLoopOptions {
+  ControllerKind controller = ControllerKind::lpv;
+  /// lpv: the schedule K0 + p K1; linear: K0 is the fixed gain (K1 must be zero).
+  GainSchedule<double> gains{};
+  NonlinearControllerConfig<double> nonlinear{};
+  TiltCompensationMode tilt_mode = TiltCompensationMode::feedforward_only;
+  EstimatorKind estimator = EstimatorKind::kalman;
+  PoseSource pose_source = PoseSource::truth;
+  /// The pitch filter, eqs. (23)-(25) (q, R, initial state).
+  KalmanPitchConfig<double> kalman{};
+  /// Tilt-compensation clamp, eq. (11) [rad], in (0, pi/2).
+  double max_tilt = 1.0471975511965976;  // 60 deg
+  /// The LPV polytope [m/s] against which `outside_polytope` is judged (for every controller).
+  double polytope_min = 0.2;
+  double polytope_max = 0.5;
+
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// One row of trace.csv (docs/outputs.md), SI units.
+struct TraceRow {
+  double t = 0;
+  double x = 0, y = 0, z = 0, psi = 0;
+  double theta_true = 0, theta_hat = 0, bias_hat = 0, bias_true = 0;
+  double theta_kf = 0, theta_accel = 0, theta_gyro = 0;
+  double x_r = 0, y_r = 0, psi_r = 0;
+  double v_r0 = 0, v_r = 0, omega_r = 0;
+  double v_cmd = 0, omega_cmd = 0;
+  double e1 = 0, e2 = 0, e3 = 0;
+  double p = 0;
+  double ground_speed = 0;
+  double wheel_left = 0, wheel_right = 0;
+  std::uint32_t status = 0;
+  bool param_clamped = false, tilt_clamped = false, outside_polytope = false, push_active = false;
+};
+
+/// The column names of TraceRow, in order, and one row as CSV text (for writers).
+const std::vector<std::string>& trace_columns();
+void append_csv(const TraceRow& row, std::string& out);
+
+class ClosedLoop {
+ public:
+  /// Validates both (std::invalid_argument) and builds the plant with the robot at the
+  /// reference start plus scenario.initial_offset.
+  ClosedLoop(const io::Scenario& scenario, const ClosedLoopOptions& options);
+  ~ClosedLoop();
+  ClosedLoop(ClosedLoop&&) noexcept;
+  ClosedLoop& operator=(ClosedLoop&&) noexcept;
+
+  /// One control period: sense, estimate, control, actuate, then advance the plant by
+  /// control_dt. Returns the row describing the instant before the advance. Throws
+  /// PhysicsBlowUp when the physics diverges.
+  const TraceRow& step();
+
+  /// The IMU samples consumed by the last step() (the estimators saw them in this order).
+  const std::vector<StampedImuSample>& last_imu_samples() const noexcept;
+
+  double time() const noexcept;      ///< plant time [s]
+  double duration() const noexcept;  ///< scenario duration (or the reference's) [s]
+  bool finished() const noexcept;    ///< time() >= duration()
+  std::uint64_t steps() const noexcept;
+  const Plant& plant() const noexcept;
+  const io::Scenario& scenario() const noexcept;
+  const ClosedLoopOptions& options() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sim
+}  // namespace lpv_tracker

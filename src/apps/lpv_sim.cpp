@@ -1,0 +1,276 @@
+// lpv_sim: one closed-loop run of a scenario on the ODE plant.
+//   lpv_sim --scenario FILE --controller lpv|nonlinear|linear --out DIR [options]
+// Writes DIR/trace.csv, DIR/imu.csv and DIR/metrics.json atomically (docs/outputs.md).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "atomic_file.hpp"
+#include "lpv_tracker/io/gain_file.hpp"
+#include "lpv_tracker/io/scenario_file.hpp"
+#include "lpv_tracker/sim/closed_loop.hpp"
+#include "lpv_tracker/sim/metrics.hpp"
+
+namespace lt = lpv_tracker;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Args {
+  std::string scenario;
+  std::string controller = "lpv";
+  std::string out;
+  std::string gains;
+  std::string polytope_gains = std::string(LPV_TRACKER_CONFIG_DIR) + "/gains/paper.yaml";
+  std::string estimator = "kf";
+  std::string tilt_mode = "feedforward";
+  bool no_tilt_compensation = false;
+  std::string pose_source = "truth";
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration;
+  std::optional<double> kalman_q;
+  std::optional<double> kalman_r;
+  double max_tilt_deg = 60.0;
+  bool allow_unverified = false;
+  bool quiet = false;
+};
+
+std::string default_gains(const std::string& controller) {
+  const std::string dir = std::string(LPV_TRACKER_CONFIG_DIR) + "/gains/";
+  return controller == "linear" ? dir + "linear.yaml" : dir + "paper.yaml";
+}
+
+/// Progress bar on a terminal; nothing when stderr is not one.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO)) {}
+  void update(double t, double total) {
+    if (!enabled_) return;
+    const int pct = total > 0 ? int(100.0 * t / total) : 100;
+    if (pct == last_) return;
+    last_ = pct;
+    const int filled = pct * 30 / 100;
+    std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %6.2f s", filled,
+                 "==============================", 30 - filled, "", pct, t);
+    std::fflush(stderr);
+  }
+  ~Progress() {
+    if (enabled_ && last_ >= 0) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  int last_ = -1;
+};
+
+nlohmann::json optional_json(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+int run(const Args& a) {
+  lt::io::Scenario scenario = lt::io::load_scenario_file(a.scenario);
+  if (a.seed) scenario.seed = *a.seed;
+  if (a.duration) scenario.duration = *a.duration;
+
+  lt::sim::ClosedLoopOptions opt;
+  const std::map<std::string, lt::sim::ControllerKind> controllers = {
+      {"lpv", lt::sim::ControllerKind::lpv},
+      {"nonlinear", lt::sim::ControllerKind::nonlinear},
+      {"linear", lt::sim::ControllerKind::linear}};
+  const std::map<std::string, lt::sim::EstimatorKind> estimators = {
+      {"kf", lt::sim::EstimatorKind::kalman},
+      {"accel", lt::sim::EstimatorKind::accelerometer},
+      {"gyro", lt::sim::EstimatorKind::gyro},
+      {"truth", lt::sim::EstimatorKind::truth}};
+  const std::map<std::string, lt::sim::PoseSource> poses = {
+      {"truth", lt::sim::PoseSource::truth},
+      {"odometry", lt::sim::PoseSource::odometry},
+      {"odometry-tilt", lt::sim::PoseSource::odometry_tilt}};
+  opt.controller = controllers.at(a.controller);
+  opt.estimator = estimators.at(a.estimator);
+  opt.pose_source = poses.at(a.pose_source);
+  opt.tilt_mode = a.no_tilt_compensation   ? lt::TiltCompensationMode::off
+                  : a.tilt_mode == "whole" ? lt::TiltCompensationMode::whole_command
+                                           : lt::TiltCompensationMode::feedforward_only;
+  opt.max_tilt = a.max_tilt_deg * M_PI / 180.0;
+
+  lt::io::GainLoadOptions gopt;
+  gopt.allow_unverified = a.allow_unverified;
+  std::string gains_path;
+  if (opt.controller != lt::sim::ControllerKind::nonlinear) {
+    gains_path = a.gains.empty() ? default_gains(a.controller) : a.gains;
+    const lt::io::GainFile g = lt::io::load_gain_file(gains_path, gopt);
+    if (opt.controller == lt::sim::ControllerKind::linear && !g.schedule.K1.isZero(0.0))
+      throw std::invalid_argument(gains_path +
+                                  ": K1: must be zero for --controller linear (a fixed gain)");
+    opt.gains = g.schedule;
+  }
+  // The polytope that v_r should stay in: the LPV gain's scheduling range.
+  const lt::io::GainFile poly = lt::io::load_gain_file(
+      opt.controller == lt::sim::ControllerKind::lpv ? gains_path : a.polytope_gains, gopt);
+  opt.polytope_min = poly.schedule.p_min;
+  opt.polytope_max = poly.schedule.p_max;
+
+  // eq. (25): R = Var(eta_a); for white accelerometer noise sigma_a, Var(theta_a) ~ (sigma_a/g)^2.
+  const double g = 9.81;
+  const double sigma_a = scenario.imu.accel_noise_std;
+  opt.kalman.r = a.kalman_r ? *a.kalman_r : std::max(sigma_a * sigma_a / (g * g), 1e-8);
+  if (a.kalman_q) opt.kalman.q = *a.kalman_q;
+
+  lt::sim::ClosedLoop loop(scenario, opt);
+  std::vector<lt::sim::TraceRow> rows;
+  rows.reserve(std::size_t(loop.duration() / scenario.control_dt) + 2);
+  std::string imu_csv = "t,ax,ay,az,gx,gy,gz\n";
+  char buf[256];
+  Progress progress(!a.quiet);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!loop.finished()) {
+    rows.push_back(loop.step());
+    for (const lt::sim::StampedImuSample& s : loop.last_imu_samples()) {
+      const auto& f = s.measured.specific_force;
+      const auto& w = s.measured.angular_rate;
+      std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.time, f.x(), f.y(),
+                    f.z(), w.x(), w.y(), w.z());
+      imu_csv += buf;
+    }
+    progress.update(loop.time(), loop.duration());
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  lt::sim::MetricsOptions mopt;
+  mopt.control_dt = scenario.control_dt;
+  const lt::sim::Metrics m = lt::sim::compute_metrics(rows, mopt);
+
+  fs::create_directories(a.out);
+  std::string trace;
+  trace.reserve(rows.size() * 400);
+  const auto& cols = lt::sim::trace_columns();
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    trace += cols[i] + (i + 1 < cols.size() ? "," : "\n");
+  for (const auto& r : rows) lt::sim::append_csv(r, trace);
+
+  nlohmann::ordered_json j;
+  j["scenario"] = scenario.name;
+  j["scenario_file"] = a.scenario;
+  j["controller"] = a.controller;
+  j["gains"] =
+      gains_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(gains_path);
+  j["estimator"] = a.estimator;
+  j["tilt_compensation"] = !a.no_tilt_compensation;
+  j["tilt_mode"] = a.no_tilt_compensation ? std::string("off") : a.tilt_mode;
+  j["pose_source"] = a.pose_source;
+  j["seed"] = scenario.seed;
+  j["control_dt"] = scenario.control_dt;
+  j["physics_dt"] = scenario.physics_dt;
+  j["polytope"] = {opt.polytope_min, opt.polytope_max};
+  j["kalman_q"] = opt.kalman.q;
+  j["kalman_r"] = opt.kalman.r;
+  j["duration_s"] = m.duration_s;
+  j["rms_e1"] = m.rms_e1;
+  j["rms_e2"] = m.rms_e2;
+  j["rms_e3"] = m.rms_e3;
+  j["max_abs_e2"] = m.max_abs_e2;
+  j["ground_speed_rms_error"] = optional_json(m.ground_speed_rms_error);
+  j["pitch_rmse"] = m.pitch_rmse;
+  j["pitch_rmse_kf"] = m.pitch_rmse_kf;
+  j["pitch_rmse_accel"] = m.pitch_rmse_accel;
+  j["pitch_rmse_gyro"] = m.pitch_rmse_gyro;
+  j["time_outside_polytope"] = m.time_outside_polytope;
+  j["recovery_time"] = optional_json(m.recovery_time);
+  j["wall_time_s"] = wall;
+  j["real_time_factor"] =
+      optional_json(wall > 0 ? std::optional<double>(m.duration_s / wall) : std::nullopt);
+  j["physics_steps"] = loop.plant().physics_steps();
+
+  const fs::path dir(a.out);
+  lt::apps::write_file_atomically((dir / "trace.csv").string(), trace);
+  lt::apps::write_file_atomically((dir / "imu.csv").string(), imu_csv);
+  lt::apps::write_file_atomically((dir / "metrics.json").string(), j.dump(2) + "\n");
+
+  if (m.time_outside_polytope > 0)
+    std::fprintf(stderr,
+                 "lpv_sim: warning: %s: the compensated speed v_r left the polytope [%g, %g] m/s "
+                 "for %.2f s\n",
+                 a.scenario.c_str(), opt.polytope_min, opt.polytope_max, m.time_outside_polytope);
+  if (!a.quiet)
+    std::printf(
+        "%s %s: rms e1 %.4f m, e2 %.4f m, e3 %.4f rad, pitch rmse %.4f rad, %.0fx real time\n",
+        scenario.name.c_str(), a.controller.c_str(), m.rms_e1, m.rms_e2, m.rms_e3, m.pitch_rmse,
+        wall > 0 ? m.duration_s / wall : 0.0);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{
+      "lpv_sim: runs one scenario in closed loop on the ODE plant and writes trace.csv, imu.csv "
+      "and metrics.json (docs/outputs.md)."};
+  app.add_option("--scenario", a.scenario, "Scenario YAML file (config/scenarios/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--controller", a.controller, "Tracking controller")
+      ->check(CLI::IsMember({"lpv", "nonlinear", "linear"}))
+      ->capture_default_str();
+  app.add_option("--out", a.out, "Output directory (created if missing)")->required();
+  app.add_option("--gains", a.gains,
+                 "Gain YAML file (default: config/gains/paper.yaml for lpv, "
+                 "config/gains/linear.yaml for linear; unused by nonlinear)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--polytope-gains", a.polytope_gains,
+                 "Gain file whose [p_min, p_max] defines the polytope for the non-LPV "
+                 "controllers' outside_polytope flag")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  app.add_option("--estimator", a.estimator,
+                 "Pitch fed to the controller: kf (Kalman, eqs. 23-25), accel (eq. 21), gyro "
+                 "(eq. 22) or truth")
+      ->check(CLI::IsMember({"kf", "accel", "gyro", "truth"}))
+      ->capture_default_str();
+  app.add_flag("--no-tilt-compensation", a.no_tilt_compensation,
+               "Use v_r = v_r0 instead of eq. (11)");
+  app.add_option("--tilt-mode", a.tilt_mode,
+                 "feedforward: eq. (11) in the feedforward (the paper); whole: the whole linear "
+                 "command divided by cos(theta_hat)")
+      ->check(CLI::IsMember({"feedforward", "whole"}))
+      ->capture_default_str();
+  app.add_option("--max-tilt-deg", a.max_tilt_deg, "Clamp of |theta_hat| in eq. (11) [deg]")
+      ->check(CLI::Range(0.1, 89.9))
+      ->capture_default_str();
+  app.add_option("--pose-source", a.pose_source,
+                 "Pose the controller sees: truth, odometry (wheel odometry), odometry-tilt "
+                 "(wheel odometry with ground distance = wheel distance x cos(theta_hat))")
+      ->check(CLI::IsMember({"truth", "odometry", "odometry-tilt"}))
+      ->capture_default_str();
+  app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
+  app.add_option("--duration", a.duration, "Override the scenario's duration [s]")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--kalman-q", a.kalman_q,
+                 "Kalman process-noise scale q of eq. (25) (default 0.01)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--kalman-r", a.kalman_r,
+                 "Kalman measurement variance R of eq. (25) [rad^2] (default: "
+                 "(accel_noise_std / g)^2 of the scenario's IMU)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--allow-unverified-gains", a.allow_unverified,
+               "Accept a gain that fails its D-region re-verification at load");
+  app.add_flag("-q,--quiet", a.quiet, "No progress bar and no summary line");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(a);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nlpv_sim: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,73 @@
+#include "lpv_tracker/sim/metrics.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace lpv_tracker {
+namespace sim {
+
+namespace {
+double rms(double sum_sq, std::size_t n) {
+  return n ? std::sqrt(sum_sq / double(n)) : 0.0;
+}
+}  // namespace
+
+Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions& o) {
+  if (rows.empty()) throw std::invalid_argument("compute_metrics: no rows");
+  Metrics m;
+  m.duration_s = double(rows.size()) * o.control_dt;
+  double s1 = 0, s2 = 0, s3 = 0, sp = 0, skf = 0, sacc = 0, sgyr = 0, sgs = 0;
+  std::size_t n_slope = 0, n_outside = 0;
+  for (const TraceRow& r : rows) {
+    s1 += r.e1 * r.e1;
+    s2 += r.e2 * r.e2;
+    s3 += r.e3 * r.e3;
+    m.max_abs_e2 = std::max(m.max_abs_e2, std::abs(r.e2));
+    const auto sq = [&](double est) { return (est - r.theta_true) * (est - r.theta_true); };
+    sp += sq(r.theta_hat);
+    skf += sq(r.theta_kf);
+    sacc += sq(r.theta_accel);
+    sgyr += sq(r.theta_gyro);
+    if (std::abs(r.theta_true) > o.slope_threshold && r.v_r0 > 0) {
+      sgs += (r.ground_speed - r.v_r0) * (r.ground_speed - r.v_r0);
+      ++n_slope;
+    }
+    n_outside += r.outside_polytope ? 1 : 0;
+  }
+  const std::size_t n = rows.size();
+  m.rms_e1 = rms(s1, n);
+  m.rms_e2 = rms(s2, n);
+  m.rms_e3 = rms(s3, n);
+  m.pitch_rmse = rms(sp, n);
+  m.pitch_rmse_kf = rms(skf, n);
+  m.pitch_rmse_accel = rms(sacc, n);
+  m.pitch_rmse_gyro = rms(sgyr, n);
+  if (n_slope) m.ground_speed_rms_error = rms(sgs, n_slope);
+  m.time_outside_polytope = double(n_outside) * o.control_dt;
+
+  // Recovery: the first disturbance ends at the last row of its first push_active run.
+  std::size_t k = 0;
+  while (k < n && !rows[k].push_active) ++k;
+  if (k < n) {
+    while (k < n && rows[k].push_active) ++k;
+    const double t_end = k < n ? rows[k].t : rows.back().t;
+    const auto within = [&](const TraceRow& r) {
+      return std::abs(r.e1) < o.recovery_position_tol && std::abs(r.e2) < o.recovery_position_tol &&
+             std::abs(r.e3) < o.recovery_heading_tol;
+    };
+    // The first row after which the errors stay within the tolerances for recovery_hold.
+    const std::size_t hold = std::size_t(std::ceil(o.recovery_hold / o.control_dt));
+    std::size_t run = 0;
+    for (std::size_t i = k; i < n; ++i) {
+      run = within(rows[i]) ? run + 1 : 0;
+      if (run > hold) {
+        m.recovery_time = rows[i - hold].t - t_end;
+        break;
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace sim
+}  // namespace lpv_tracker
