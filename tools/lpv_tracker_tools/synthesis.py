@@ -82,10 +82,8 @@ def _sym(x):
     return (x + x.T) / 2
 
 
-def region_lmis(region: Region, w_mat, m):
-    """The LMI matrices (each must be < 0) of the region for M = m, W = w_mat. Works on cvxpy
-    expressions and numpy arrays alike (returns symmetric matrices)."""
-    bmat = cp.bmat if isinstance(m, cp.Expression) else np.block
+def region_lmis(region: Region, w_mat: np.ndarray, m: np.ndarray):
+    """[(name, matrix)] of the region's LMIs (each must be < 0) for M = m, W = w_mat (numpy)."""
     s = m + m.T
     out = []
     if region.strip_h is not None:  # eq. (17)
@@ -93,10 +91,10 @@ def region_lmis(region: Region, w_mat, m):
     if region.cone_deg is not None:  # eq. (18)
         phi = math.radians(region.cone_deg)
         sn, cs = math.sin(phi), math.cos(phi)
-        out.append(("cone", _sym(bmat([[sn * s, cs * (m - m.T)], [cs * (m.T - m), sn * s]]))))
+        out.append(("cone", _sym(np.block([[sn * s, cs * (m - m.T)], [cs * (m.T - m), sn * s]]))))
     if region.disk_r is not None:  # eq. (19)
         r = region.disk_r
-        out.append(("disk", _sym(bmat([[-r * w_mat, m.T], [m, -r * w_mat]]))))
+        out.append(("disk", _sym(np.block([[-r * w_mat, m.T], [m, -r * w_mat]]))))
     if region.strip_h is None and region.cone_deg is None:  # eq. (16)
         out.append(("lyapunov", _sym(s)))
     return out
@@ -123,6 +121,65 @@ def _solve(problem: cp.Problem, solver: str):
     return problem.status
 
 
+# Decision vector x = [upper triangle of W (6), Y0 row-major (6), Y1 row-major (6, scheduled
+# only)]. Every LMI is affine in x; we build it numerically as F x + f (F from unit vectors) so
+# that cvxpy compiles one affine map per LMI instead of an expression tree (4x faster).
+_IU = np.triu_indices(3)
+
+
+def _unpack(x, scheduled: bool):
+    x = np.asarray(x, dtype=float)
+    w = np.zeros((3, 3))
+    w[_IU] = x[:6]
+    w = w + w.T - np.diag(np.diag(w))
+    y0 = x[6:12].reshape(2, 3)
+    y1 = x[12:18].reshape(2, 3) if scheduled else np.zeros((2, 3))
+    return w, y0, y1
+
+
+def _affine(fun, n: int):
+    """[(F, f, m)] with fun(x)[k] = reshape(F x + f, (m, m)) for fun affine in x (length n)."""
+    base = fun(np.zeros(n))
+    unit = [fun(e) for e in np.eye(n)]
+    out = []
+    for k, f0 in enumerate(base):
+        cols = [(u[k] - f0).ravel(order="F") for u in unit]
+        out.append((np.stack(cols, axis=1), f0.ravel(order="F"), f0.shape[0]))
+    return out
+
+
+def _matrix(x_var, f_mat, f0, m):
+    return cp.reshape(f_mat @ x_var + f0, (m, m), order="F")
+
+
+def _region_blocks(region, verts, scheduled):
+    """fun(x) -> the region LMI matrices (each < 0) at every vertex, then I - W (<= 0)."""
+
+    def fun(x):
+        w, y0, y1 = _unpack(x, scheduled)
+        out = []
+        for p, om in verts:
+            m = a_matrix(p, om) @ w - B @ (y0 + p * y1)
+            out += [lmi for _, lmi in region_lmis(region, w, m)]
+        out.append(np.eye(3) - w)  # normalisation W >= I (implies eq. 15)
+        return out
+
+    return fun
+
+
+def _gain_blocks(w_k, p_values, scheduled):
+    """fun(x) -> [[0, Y(p)], [Y(p)^T, L_k(W)]] per p, L_k(W) = W_k W + W W_k - W_k^2 (CCP)."""
+
+    def fun(x):
+        w, y0, y1 = _unpack(x, scheduled)
+        lin = w_k @ w + w @ w_k - w_k @ w_k
+        lin = (lin + lin.T) / 2
+        return [np.block([[np.zeros((2, 2)), y0 + p * y1], [(y0 + p * y1).T, lin]])
+                for p in p_values]
+
+    return fun
+
+
 def synthesise(
     p_range,
     omega_range,
@@ -135,85 +192,75 @@ def synthesise(
 ) -> Design:
     """Solves the LMIs of the module docstring. p_range = (p_min, p_max) [m/s],
     omega_range = (w_min, w_max) [rad/s]. p_min == p_max gives a fixed gain with Y1 = K1 = 0."""
+    if objective not in ("feasibility", "min-gain"):
+        raise ValueError(f"unknown objective {objective!r}")
     t0 = time.perf_counter()
     p_min, p_max = float(p_range[0]), float(p_range[1])
     scheduled = p_max > p_min
-    w_var = cp.Variable((3, 3), symmetric=True, name="W")
-    y0 = cp.Variable((2, 3), name="Y0")
-    y1 = cp.Variable((2, 3), name="Y1") if scheduled else None
-    eye3 = np.eye(3)
-
-    def y_of(p):
-        return y0 + p * y1 if scheduled else y0
-
-    cons = [w_var >> eye3]  # normalisation W >= I (implies eq. 15)
-    for p, w in vertices((p_min, p_max), omega_range):
-        m = a_matrix(p, w) @ w_var - B @ y_of(p)
-        for _, lmi in region_lmis(region, w_var, m):
-            cons.append(lmi << -margin * np.eye(lmi.shape[0]))
+    n = 18 if scheduled else 12
+    x = cp.Variable(n, name="x")
+    region_parts = _affine(_region_blocks(region, vertices((p_min, p_max), omega_range),
+                                          scheduled), n)
+    cons = []
+    for k, (f_mat, f0, m) in enumerate(region_parts):
+        last = k == len(region_parts) - 1  # I - W <= 0, no margin needed
+        cons.append(_matrix(x, f_mat, f0, m) << (0 if last else -margin * np.eye(m)))
 
     problem = cp.Problem(cp.Minimize(0), cons)
     status = _solve(problem, solver)
     if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         raise SynthesisError("infeasible", f"LMIs infeasible (solver status {status})")
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or w_var.value is None:
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
         raise SynthesisError("solver", f"solver {solver} returned status {status}")
     notes = []
     if status == cp.OPTIMAL_INACCURATE:
         notes.append("solver reported optimal_inaccurate")
     iterations = 1
     bound = None
-
-    w_val = w_var.value
-    y0_val = y0.value
-    y1_val = y1.value if scheduled else np.zeros((2, 3))
+    x_val = np.array(x.value)
 
     if objective == "min-gain":
-        wk = cp.Parameter((3, 3), symmetric=True, name="W_k")
-        wk2 = cp.Parameter((3, 3), symmetric=True, name="W_k_squared")
+        p_values = sorted({p_min, p_max})
         t = cp.Variable(nonneg=True, name="t")
-        lin = _sym(wk @ w_var + w_var @ wk) - wk2  # L_k(W) <= W^2
-        ccp_cons = list(cons)
-        for p in sorted({p_min, p_max}):
-            yp = y_of(p)
-            ccp_cons.append(_sym(cp.bmat([[t * np.eye(2), yp], [yp.T, lin]])) >> 0)
-        ccp = cp.Problem(cp.Minimize(t), ccp_cons)
+        t_block = np.zeros((5, 5))
+        t_block[:2, :2] = np.eye(2)
 
-        def max_norm(wv, y0v, y1v):
-            wi = np.linalg.inv(wv)
-            return max(np.linalg.norm((y0v + p * y1v) @ wi, 2) for p in (p_min, p_max))
+        def max_norm(xv):
+            w, y0, y1 = _unpack(xv, scheduled)
+            wi = np.linalg.inv(w)
+            return max(np.linalg.norm((y0 + p * y1) @ wi, 2) for p in p_values)
 
-        best = max_norm(w_val, y0_val, y1_val)
+        best = max_norm(x_val)
         for _ in range(max_iterations):
-            wk.value = _sym(w_val)
-            wk2.value = _sym(w_val @ w_val)
-            status = _solve(ccp, solver)
+            w_k = _unpack(x_val, scheduled)[0]
+            ccp_cons = list(cons)
+            for f_mat, f0, m in _affine(_gain_blocks(w_k, p_values, scheduled), n):
+                ccp_cons.append(_matrix(x, f_mat, f0, m) + t * t_block >> 0)
+            status = _solve(cp.Problem(cp.Minimize(t), ccp_cons), solver)
             iterations += 1
-            if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or w_var.value is None:
+            if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
                 notes.append(f"min-gain iteration stopped: solver status {status}")
                 break
-            cand = (w_var.value, y0.value, y1.value if scheduled else np.zeros((2, 3)))
-            g = max_norm(*cand)
+            cand = np.array(x.value)
+            g = max_norm(cand)
             if not g < best:  # solver noise: keep the previous point
                 break
             improved = (best - g) / best
-            w_val, y0_val, y1_val = cand
-            best = g
-            bound = math.sqrt(max(t.value, 0.0))
+            x_val, best = cand, g
+            bound = math.sqrt(max(float(t.value), 0.0))
             if improved < rel_tol:
                 break
         else:
             notes.append(f"min-gain stopped after {max_iterations} iterations")
-    elif objective != "feasibility":
-        raise ValueError(f"unknown objective {objective!r}")
 
+    w_val, y0_val, y1_val = _unpack(x_val, scheduled)
     w_inv = np.linalg.inv(w_val)
     k0 = y0_val @ w_inv
     k1 = y1_val @ w_inv if scheduled else np.zeros((2, 3))
     return Design(
         k0=k0,
         k1=k1,
-        w=_sym(w_val),
+        w=w_val,
         y0=y0_val,
         y1=y1_val,
         solver_name=solver,
