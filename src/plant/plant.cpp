@@ -2,10 +2,11 @@
 //
 // Bodies: chassis (box geom + caster sphere geom, body origin at the chassis CoM) and two
 // wheels (sphere geoms, disc inertia) on hinges along body +y with velocity motors
-// (dParamVel, dParamFMax = wheel_max_torque). Terrain: plane z = 0 plus one static box per
-// terrain section. Only robot-vs-terrain pairs are collided (dSpaceCollide2). Contacts: friction
-// pyramid (dContactApprox1) with mu = min(robot part, surface); wheels set the first friction
-// direction to their rolling direction; compliance from stiffness kp / damping kd:
+// (dParamVel, dParamFMax = wheel_max_torque); the setpoint slews towards the target at
+// wheel_max_acceleration (a motor driver's speed ramp). Terrain: plane z = 0 plus one static box
+// per terrain section. Only robot-vs-terrain pairs are collided (dSpaceCollide2). Contacts:
+// friction pyramid (dContactApprox1) with mu = min(robot part, surface); wheels set the first
+// friction direction to their rolling direction; compliance from stiffness kp / damping kd:
 //   ERP = h kp / (h kp + kd),  CFM = 1 / (h kp + kd)   (ODE manual, "soft contact").
 #include "lpv_tracker/sim/plant.hpp"
 
@@ -95,6 +96,7 @@ struct Plant::Impl {
   double hinge_raw[2] = {0.0, 0.0};
   double wheel_angle[2] = {0.0, 0.0};
   double target[2] = {0.0, 0.0};
+  double setpoint[2] = {0.0, 0.0};
   bool contact_wheel[2] = {false, false};
   bool contact_caster = false;
   bool contact_chassis = false;
@@ -412,6 +414,7 @@ struct Plant::Impl {
       ws[i]->angle = wheel_angle[i];
       ws[i]->speed = dJointGetHingeAngleRate(hinge[i]);
       ws[i]->target = target[i];
+      ws[i]->setpoint = setpoint[i];
       ws[i]->torque = vec(feedback[i].t1).dot(rot.col(1));
       ws[i]->in_contact = contact_wheel[i];
     }
@@ -426,6 +429,15 @@ struct Plant::Impl {
     const double t0 = static_cast<double>(steps) * dt;
     const double t1 = static_cast<double>(steps + 1) * dt;
     apply_disturbances(t0, t1, dt);
+    // Motor driver speed ramp.
+    const double dw = robot.wheel_max_acceleration * dt;
+    for (int i = 0; i < 2; ++i) {
+      const double next = setpoint[i] + std::max(-dw, std::min(dw, target[i] - setpoint[i]));
+      if (next != setpoint[i]) {
+        setpoint[i] = next;
+        dJointSetHingeParam(hinge[i], dParamVel, next);
+      }
+    }
     contact_wheel[0] = contact_wheel[1] = contact_caster = contact_chassis = false;
     dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(terrain_space),
                    this, &Impl::near_callback);
@@ -461,7 +473,6 @@ void Plant::set_wheel_speed_targets(double left, double right) {
   const double lim = impl_->robot.wheel_max_speed;
   impl_->target[0] = std::max(-lim, std::min(lim, left));
   impl_->target[1] = std::max(-lim, std::min(lim, right));
-  for (int i = 0; i < 2; ++i) dJointSetHingeParam(impl_->hinge[i], dParamVel, impl_->target[i]);
   impl_->state.left.target = impl_->target[0];
   impl_->state.right.target = impl_->target[1];
 }

@@ -57,10 +57,12 @@ struct PlantConfig {
 };
 
 struct WheelState {
-  double angle = 0.0;       ///< accumulated (unwrapped) hinge angle, + = forward [rad]
-  double speed = 0.0;       ///< hinge rate relative to the chassis, + = forward [rad/s]
-  double target = 0.0;      ///< motor speed target [rad/s]
-  double torque = 0.0;      ///< motor torque on the wheel about its axle in the last step [N m]
+  double angle = 0.0;   ///< accumulated (unwrapped) hinge angle, + = forward [rad]
+  double speed = 0.0;   ///< hinge rate relative to the chassis, + = forward [rad/s]
+  double target = 0.0;  ///< speed target last set (clamped to wheel_max_speed) [rad/s]
+  double setpoint =
+      0.0;              ///< motor setpoint, slewed towards target (wheel_max_acceleration) [rad/s]
+  double torque = 0.0;  ///< motor torque on the wheel about its axle in the last step [N m]
   bool in_contact = false;  ///< touched the terrain in the last physics step
 };
 
@@ -143,7 +145,8 @@ class Plant {
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
 
-  /// Motor speed targets [rad/s], + = forward; clamped to +-wheel_max_speed.
+  /// Motor speed targets [rad/s], + = forward; clamped to +-wheel_max_speed. The motor
+  /// setpoint follows at most wheel_max_acceleration per second (updated every physics step).
   /// Throws std::invalid_argument if non-finite.
   void set_wheel_speed_targets(double left, double right);
 

@@ -30,8 +30,11 @@ struct RobotParams {
   double track = 0.34;            ///< wheel separation, centre to centre [m]
   double wheel_max_torque = 3.0;  ///< motor torque limit, each wheel [N m]
   double wheel_max_speed = 15.0;  ///< speed targets are clamped to +-this [rad/s]
-  double tyre_friction =
-      1.0;  ///< Coulomb coefficient of the tyre (contact uses min with the surface)
+  /// The motor driver slews its speed setpoint towards the target at most this fast
+  /// [rad/s^2] (a speed ramp, as common motor drivers have; 40 rad/s^2 = 3 m/s^2 here).
+  double wheel_max_acceleration = 40.0;
+  /// Coulomb coefficient of the tyre (a contact uses min(tyre, surface)).
+  double tyre_friction = 1.0;
 
   // Passive ball caster, rigidly on the chassis.
   double caster_radius = 0.03;                    ///< [m]
@@ -75,6 +78,7 @@ struct RobotParams {
     positive(track, "track", "[m]");
     positive(wheel_max_torque, "wheel_max_torque", "[N m]");
     positive(wheel_max_speed, "wheel_max_speed", "[rad/s]");
+    positive(wheel_max_acceleration, "wheel_max_acceleration", "[rad/s^2]");
     non_negative(tyre_friction, "tyre_friction");
     positive(caster_radius, "caster_radius", "[m]");
     if (!std::isfinite(caster_position.x()) || !std::isfinite(caster_position.y()))

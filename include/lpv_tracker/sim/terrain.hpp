@@ -54,7 +54,7 @@ struct Terrain {
         bad(f + ".width", "must be finite and > 0 [m]");
       if (s.sections.empty()) bad(f + ".sections", "must hold at least one section");
       double z = s.start.z();
-      if (z < -1e-9) bad(f + ".start", "z must be >= 0 (the ground plane is z = 0)");
+      if (z < -1e-6) bad(f + ".start", "z must be >= 0 (the ground plane is z = 0)");
       for (std::size_t k = 0; k < s.sections.size(); ++k) {
         const TerrainSection& c = s.sections[k];
         const std::string g = f + ".sections[" + std::to_string(k) + "]";
@@ -65,7 +65,7 @@ struct Terrain {
         if (!std::isfinite(c.friction) || c.friction < 0.0)
           bad(g + ".friction", "must be finite and >= 0");
         z += c.length * std::tan(c.slope);
-        if (z < -1e-9) bad(g, "the surface goes below the ground plane z = 0");
+        if (z < -1e-6) bad(g, "the surface goes below the ground plane z = 0 (by more than 1 um)");
       }
     }
   }

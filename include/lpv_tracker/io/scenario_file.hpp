@@ -1,0 +1,67 @@
+// Strict loader of scenario files (config/scenarios/*.yaml): robot file, terrain, reference
+// trajectory, IMU, rates, disturbances, duration, seed and the robot's initial pose offset.
+// Unknown or missing keys, wrong types and non-finite numbers are errors naming the file and
+// the key path (e.g. "terrain.strips[0].sections[1].slope_deg"). The key list, with units, is
+// the comment block of config/scenarios/paper_ramps.yaml.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lpv_tracker/io/config_error.hpp"
+#include "lpv_tracker/reference_trajectory.hpp"
+#include "lpv_tracker/sim/imu_model.hpp"
+#include "lpv_tracker/sim/plant.hpp"
+#include "lpv_tracker/sim/robot_params.hpp"
+#include "lpv_tracker/sim/terrain.hpp"
+#include "lpv_tracker/types.hpp"
+
+namespace lpv_tracker {
+namespace io {
+
+struct Scenario {
+  std::string file;        ///< the scenario file as given
+  std::string name;        ///< file name without directory and extension
+  std::string robot_file;  ///< the robot file, resolved against the scenario's directory
+  sim::RobotParams robot;
+  sim::Terrain terrain;
+  ReferenceTrajectoryConfig<double> reference;
+  /// Robot start relative to the reference start, in the reference start frame
+  /// (x forward, y left [m], psi [rad]).
+  Pose2<double> initial_offset{};
+  sim::ImuParams imu;
+  double physics_dt = 0.001;  ///< [s]
+  double control_dt = 0.01;   ///< [s], a whole multiple of physics_dt
+  double duration = 10.0;     ///< simulated time [s]
+  std::uint64_t seed = 1;
+  std::vector<sim::Disturbance> disturbances;  ///< sorted by time
+
+  /// PlantConfig with this scenario's physics_dt (other fields default).
+  sim::PlantConfig plant_config() const;
+  /// The reference start composed with initial_offset (world x, y [m], psi [rad]).
+  Pose2<double> robot_start() const;
+};
+
+/// Reads and validates a scenario file and the robot file it names. Throws ConfigError.
+Scenario load_scenario_file(const std::string& path);
+
+/// How the reference path sits on the terrain (sampled along the reference in time).
+struct PathTerrainReport {
+  double max_abs_slope = 0.0;          ///< largest |inclination| met along the path [rad]
+  double min_compensated_speed = 0.0;  ///< min of v_r0 / cos(inclination) [m/s]
+  double max_compensated_speed = 0.0;  ///< max of v_r0 / cos(inclination) [m/s]
+  double max_abs_slope_on_arcs = 0.0;  ///< largest |inclination| under the arc segments [rad]
+  /// Smallest lateral distance [m] from the path to a change of surface height across it
+  /// (an edge the robot could fall off), searched up to `search_width` on each side.
+  double min_lateral_support = 0.0;
+  double time_at_min_support = 0.0;  ///< reference time of that sample [s]
+};
+
+/// Samples the reference every dt [s] and queries the terrain under the path. The polytope
+/// check of DESIGN.md section 5 is min/max_compensated_speed inside [p_min, p_max].
+PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt = 0.02,
+                                          double search_width = 1.0);
+
+}  // namespace io
+}  // namespace lpv_tracker

@@ -1,0 +1,303 @@
+// Strict loader of scenario files (see scenario_file.hpp and config/scenarios/paper_ramps.yaml).
+#include "lpv_tracker/io/scenario_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/io/robot_file.hpp"
+#include "strict_yaml_reader.hpp"
+
+namespace lpv_tracker {
+namespace io {
+namespace {
+
+namespace fs = std::filesystem;
+
+double deg(double d) {
+  return deg_to_rad(d);
+}
+
+/// True when t / dt is a whole number (dt > 0).
+bool whole_multiple(double t, double dt) {
+  const double r = t / dt;
+  return std::abs(r - std::round(r)) <= 1e-6 * std::max(1.0, std::round(r)) && std::round(r) >= 1.0;
+}
+
+sim::Terrain read_terrain(const detail::StrictReader& rd, const YAML::Node& n) {
+  rd.check_keys(n, "terrain", {"ground_friction"}, {"strips"});
+  sim::Terrain t;
+  t.ground_friction = rd.non_negative(n["ground_friction"], "terrain.ground_friction");
+  if (!detail::StrictReader::has(n, "strips")) return t;
+  const YAML::Node strips = n["strips"];
+  rd.expect_sequence(strips, "terrain.strips");
+  for (std::size_t i = 0; i < strips.size(); ++i) {
+    const std::string p = detail::index_key("terrain.strips", i);
+    const YAML::Node s = strips[i];
+    rd.check_keys(s, p, {"start", "heading_deg", "width", "sections"}, {"friction"});
+    sim::TerrainStrip strip;
+    strip.start = rd.vector<3>(s["start"], p + ".start");
+    strip.heading = deg(rd.number(s["heading_deg"], p + ".heading_deg"));
+    strip.width = rd.positive(s["width"], p + ".width");
+    const double strip_mu = detail::StrictReader::has(s, "friction")
+                                ? rd.non_negative(s["friction"], p + ".friction")
+                                : t.ground_friction;
+    const YAML::Node secs = s["sections"];
+    rd.expect_sequence(secs, p + ".sections");
+    if (secs.size() == 0) rd.fail(secs, p + ".sections", "must hold at least one section");
+    for (std::size_t k = 0; k < secs.size(); ++k) {
+      const std::string q = detail::index_key(p + ".sections", k);
+      const YAML::Node c = secs[k];
+      rd.check_keys(c, q, {"length", "slope_deg"}, {"friction"});
+      sim::TerrainSection sec;
+      sec.length = rd.positive(c["length"], q + ".length");
+      sec.slope = deg(rd.number(c["slope_deg"], q + ".slope_deg"));
+      sec.friction = detail::StrictReader::has(c, "friction")
+                         ? rd.non_negative(c["friction"], q + ".friction")
+                         : strip_mu;
+      strip.sections.push_back(sec);
+    }
+    t.strips.push_back(strip);
+  }
+  try {
+    t.validate();
+  } catch (const std::invalid_argument& e) {
+    auto [field, why] = detail::split_validate_message(e.what(), "Terrain.");
+    if (field.size() >= 6 && field.compare(field.size() - 6, 6, ".slope") == 0) field += "_deg";
+    if (field.size() >= 8 && field.compare(field.size() - 8, 8, ".heading") == 0) field += "_deg";
+    rd.fail("terrain." + field, why);
+  }
+  return t;
+}
+
+Pose2<double> read_pose(const detail::StrictReader& rd, const YAML::Node& n, const std::string& p) {
+  rd.check_keys(n, p, {"x", "y", "psi_deg"});
+  return {rd.number(n["x"], p + ".x"), rd.number(n["y"], p + ".y"),
+          deg(rd.number(n["psi_deg"], p + ".psi_deg"))};
+}
+
+ReferenceTrajectoryConfig<double> read_reference(const detail::StrictReader& rd,
+                                                 const YAML::Node& n) {
+  rd.check_keys(n, "reference", {"start", "speed_transition_time", "segments"});
+  ReferenceTrajectoryConfig<double> r;
+  r.start = read_pose(rd, n["start"], "reference.start");
+  r.speed_transition_time =
+      rd.non_negative(n["speed_transition_time"], "reference.speed_transition_time");
+  const YAML::Node segs = n["segments"];
+  rd.expect_sequence(segs, "reference.segments");
+  if (segs.size() == 0) rd.fail(segs, "reference.segments", "must hold at least one segment");
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const std::string p = detail::index_key("reference.segments", i);
+    const YAML::Node s = segs[i];
+    rd.expect_map(s, p);
+    if (!detail::StrictReader::has(s, "type")) rd.fail(s, p + ".type", "missing required key");
+    const std::string type = rd.string(s["type"], p + ".type");
+    if (type == "line") {
+      rd.check_keys(s, p, {"type", "length", "v_r0"});
+      r.segments.push_back(Segment<double>::line(rd.positive(s["length"], p + ".length"),
+                                                 rd.positive(s["v_r0"], p + ".v_r0")));
+    } else if (type == "arc") {
+      rd.check_keys(s, p, {"type", "radius", "angle_deg", "v_r0"});
+      const double angle = rd.number(s["angle_deg"], p + ".angle_deg");
+      if (angle == 0.0) rd.fail(s["angle_deg"], p + ".angle_deg", "must be non-zero (+ = left)");
+      r.segments.push_back(Segment<double>::arc(rd.positive(s["radius"], p + ".radius"), deg(angle),
+                                                rd.positive(s["v_r0"], p + ".v_r0")));
+    } else {
+      rd.fail(s["type"], p + ".type", "must be 'line' or 'arc', got '" + type + "'");
+    }
+  }
+  try {
+    const ReferenceTrajectory<double> check(r);  // validates and checks the speed ramps fit
+    (void)check;
+  } catch (const std::invalid_argument& e) {
+    auto [field, why] = detail::split_validate_message(e.what(), "ReferenceTrajectoryConfig.");
+    if (field.size() >= 5 && field.compare(field.size() - 5, 5, ".turn") == 0)
+      field = field.substr(0, field.size() - 5) + ".angle_deg";
+    rd.fail(field.empty() ? std::string("reference") : "reference." + field, why);
+  }
+  return r;
+}
+
+sim::ImuParams read_imu(const detail::StrictReader& rd, const YAML::Node& n) {
+  rd.check_keys(n, "imu",
+                {"rate_hz", "position", "accel_noise_std", "gyro_noise_std", "accel_bias",
+                 "gyro_bias", "gyro_bias_random_walk"});
+  sim::ImuParams m;
+  m.rate_hz = rd.positive(n["rate_hz"], "imu.rate_hz");
+  m.position = rd.vector<3>(n["position"], "imu.position");
+  m.accel_noise_std = rd.non_negative(n["accel_noise_std"], "imu.accel_noise_std");
+  m.gyro_noise_std = rd.non_negative(n["gyro_noise_std"], "imu.gyro_noise_std");
+  m.accel_bias = rd.vector<3>(n["accel_bias"], "imu.accel_bias");
+  m.gyro_bias = rd.vector<3>(n["gyro_bias"], "imu.gyro_bias");
+  m.gyro_bias_random_walk =
+      rd.non_negative(n["gyro_bias_random_walk"], "imu.gyro_bias_random_walk");
+  return m;
+}
+
+std::vector<sim::Disturbance> read_disturbances(const detail::StrictReader& rd, const YAML::Node& n,
+                                                const sim::RobotParams& robot) {
+  std::vector<sim::Disturbance> out;
+  rd.expect_sequence(n, "disturbances");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string p = detail::index_key("disturbances", i);
+    const YAML::Node d = n[i];
+    rd.expect_map(d, p);
+    if (!detail::StrictReader::has(d, "type")) rd.fail(d, p + ".type", "missing required key");
+    const std::string type = rd.string(d["type"], p + ".type");
+    sim::Disturbance x;
+    if (type == "force") {
+      rd.check_keys(d, p, {"type", "time", "force", "duration"}, {"frame", "point"});
+      x.kind = sim::Disturbance::Kind::force;
+      x.vector = rd.vector<3>(d["force"], p + ".force");
+      x.duration = rd.positive(d["duration"], p + ".duration");
+    } else if (type == "impulse") {
+      rd.check_keys(d, p, {"type", "time", "impulse"}, {"frame", "point"});
+      x.kind = sim::Disturbance::Kind::impulse;
+      x.vector = rd.vector<3>(d["impulse"], p + ".impulse");
+      x.duration = 0.0;
+    } else {
+      rd.fail(d["type"], p + ".type", "must be 'force' or 'impulse', got '" + type + "'");
+    }
+    x.time = rd.non_negative(d["time"], p + ".time");
+    x.frame = sim::Disturbance::Frame::world;
+    if (detail::StrictReader::has(d, "frame")) {
+      const std::string f = rd.string(d["frame"], p + ".frame");
+      if (f == "body")
+        x.frame = sim::Disturbance::Frame::body;
+      else if (f != "world")
+        rd.fail(d["frame"], p + ".frame", "must be 'world' or 'body', got '" + f + "'");
+    }
+    x.point = detail::StrictReader::has(d, "point") ? rd.vector<3>(d["point"], p + ".point")
+                                                    : robot.com();
+    out.push_back(x);
+  }
+  std::stable_sort(
+      out.begin(), out.end(),
+      [](const sim::Disturbance& a, const sim::Disturbance& b) { return a.time < b.time; });
+  return out;
+}
+
+}  // namespace
+
+sim::PlantConfig Scenario::plant_config() const {
+  sim::PlantConfig c;
+  c.physics_dt = physics_dt;
+  return c;
+}
+
+Pose2<double> Scenario::robot_start() const {
+  const Pose2<double>& s = reference.start;
+  const double c = std::cos(s.psi);
+  const double n = std::sin(s.psi);
+  return {s.x + c * initial_offset.x - n * initial_offset.y,
+          s.y + n * initial_offset.x + c * initial_offset.y,
+          wrap_angle(s.psi + initial_offset.psi)};
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  const detail::StrictReader rd(path);
+  const YAML::Node root = rd.load_root();
+  rd.check_keys(root, "", {"robot", "duration", "seed", "rates", "terrain", "reference", "imu"},
+                {"initial_offset", "disturbances"});
+  Scenario sc;
+  sc.file = path;
+  sc.name = fs::path(path).stem().string();
+
+  const std::string robot_rel = rd.string(root["robot"], "robot");
+  fs::path robot_path(robot_rel);
+  if (robot_path.is_relative()) robot_path = fs::path(path).parent_path() / robot_path;
+  sc.robot_file = robot_path.lexically_normal().string();
+  try {
+    sc.robot = load_robot_file(sc.robot_file);
+  } catch (const ConfigError& e) {
+    rd.fail(root["robot"], "robot", std::string("robot file: ") + e.what());
+  }
+
+  sc.duration = rd.positive(root["duration"], "duration");
+  sc.seed = rd.unsigned_integer(root["seed"], "seed");
+
+  const YAML::Node rates = root["rates"];
+  rd.check_keys(rates, "rates", {"physics_dt", "control_dt"});
+  sc.physics_dt = rd.positive(rates["physics_dt"], "rates.physics_dt");
+  sc.control_dt = rd.positive(rates["control_dt"], "rates.control_dt");
+  try {
+    sc.plant_config().validate();
+  } catch (const std::invalid_argument& e) {
+    rd.fail(rates["physics_dt"], "rates.physics_dt",
+            detail::split_validate_message(e.what(), "PlantConfig.physics_dt").second);
+  }
+  if (!whole_multiple(sc.control_dt, sc.physics_dt))
+    rd.fail(rates["control_dt"], "rates.control_dt",
+            "must be a whole multiple of rates.physics_dt");
+
+  sc.terrain = read_terrain(rd, root["terrain"]);
+  sc.reference = read_reference(rd, root["reference"]);
+  sc.imu = read_imu(rd, root["imu"]);
+  try {
+    sc.imu.validate();
+  } catch (const std::invalid_argument& e) {
+    const auto [field, why] = detail::split_validate_message(e.what(), "ImuParams.");
+    rd.fail("imu." + field, why);
+  }
+  if (!whole_multiple(1.0 / sc.imu.rate_hz, sc.physics_dt))
+    rd.fail(root["imu"]["rate_hz"], "imu.rate_hz",
+            "the IMU period must be a whole multiple of rates.physics_dt");
+
+  if (detail::StrictReader::has(root, "initial_offset"))
+    sc.initial_offset = read_pose(rd, root["initial_offset"], "initial_offset");
+  if (detail::StrictReader::has(root, "disturbances")) {
+    sc.disturbances = read_disturbances(rd, root["disturbances"], sc.robot);
+    for (std::size_t i = 0; i < sc.disturbances.size(); ++i)
+      if (sc.disturbances[i].time > sc.duration)
+        rd.fail(root["disturbances"], "disturbances", "a disturbance starts after 'duration'");
+  }
+  return sc;
+}
+
+PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt,
+                                          double search_width) {
+  if (!(dt > 0.0) || !(search_width > 0.0))
+    throw std::invalid_argument("analyse_path_on_terrain: dt and search_width must be > 0");
+  const ReferenceTrajectory<double> ref(scenario.reference);
+  const sim::TerrainMap map(scenario.terrain);
+  PathTerrainReport rep;
+  rep.min_compensated_speed = INFINITY;
+  rep.max_compensated_speed = 0.0;
+  rep.min_lateral_support = search_width;
+  const double step = 0.01;  // lateral search resolution [m]
+  for (double t = 0.0; t < ref.duration(); t += dt) {
+    const ReferenceSample<double> r = ref.evaluate(t);
+    const sim::SurfacePoint s = map.surface_at(r.x, r.y);
+    const double slope = s.slope_along(r.psi);
+    rep.max_abs_slope = std::max(rep.max_abs_slope, std::abs(slope));
+    const double v = r.v_r0 / std::cos(slope);
+    rep.min_compensated_speed = std::min(rep.min_compensated_speed, v);
+    rep.max_compensated_speed = std::max(rep.max_compensated_speed, v);
+    if (ref.config().segments[r.segment].kind == SegmentKind::arc)
+      rep.max_abs_slope_on_arcs = std::max(rep.max_abs_slope_on_arcs, std::abs(slope));
+    // Across the path the surface height must not change (ramps are level across).
+    const Eigen::Vector2d lat(-std::sin(r.psi), std::cos(r.psi));
+    for (double d = step; d <= search_width + 1e-9; d += step) {
+      bool edge = false;
+      for (double side : {-1.0, 1.0}) {
+        const Eigen::Vector2d q = Eigen::Vector2d(r.x, r.y) + side * d * lat;
+        const sim::SurfacePoint o = map.surface_at(q.x(), q.y());
+        // Expected height if the plane under the path continued sideways.
+        const double expect = s.height + s.gradient.dot(q - Eigen::Vector2d(r.x, r.y));
+        if (std::abs(o.height - expect) > 0.005) edge = true;
+      }
+      if (edge) {
+        if (d < rep.min_lateral_support) {
+          rep.min_lateral_support = d;
+          rep.time_at_min_support = t;
+        }
+        break;
+      }
+    }
+  }
+  return rep;
+}
+
+}  // namespace io
+}  // namespace lpv_tracker
