@@ -86,14 +86,15 @@ def build_parser() -> argparse.ArgumentParser:
                         "point). min-gain: minimise max over p of the spectral norm ||K(p)||_2 "
                         "(largest wheel-command amplification of a tracking error, [m/s per m] "
                         "and [rad/s per m or rad]) by a convex-concave sequence of LMI problems "
-                        "started at the feasibility solution; a local minimum with a certified "
-                        "upper bound")
+                        "started at the feasibility solution (a local minimum)")
     g.add_argument("--solver", default=None, metavar="NAME",
                    help="cvxpy SDP solver (default CLARABEL; e.g. SCS, MOSEK if installed)")
     g.add_argument("--margin", type=_finite, default=None, metavar="EPS",
                    help="strictness margin: each LMI '< 0' is solved as '<= -EPS I' with W >= I "
                         "(dimensionless, default 1e-4); poles then sit at least about "
-                        "EPS / (2 lambda_max(W)) [1/s] inside the strip")
+                        "EPS / (2 lambda_max(W)) [1/s] inside the strip. Keep it well above the "
+                        "solver's tolerance (about 1e-8 for Clarabel): the certificate's LMIs are "
+                        "re-checked and a violated one fails verification")
     g = ap.add_argument_group("verification")
     g.add_argument("--grid", type=int, default=101, metavar="N",
                    help="number of p values [-] spanning the p range, both ends included "
@@ -284,8 +285,7 @@ def run_design(args, argv) -> int:
           f"omega_r in [{omega_range[0]:g}, {omega_range[1]:g}] rad/s; solver {solver} "
           f"{design.solver_version}: {design.status}, {design.iterations} problem(s)")
     _print_gain(design.k0, design.k1, scheduled)
-    if design.gain_bound is not None:
-        print(f"certified bound max_p ||K(p)||_2 <= {design.gain_bound:.6g}")
+    print(f"max over p of ||K(p)||_2 = {design.gain_norm:.6g}")
     print(ver.summary())
     print(f"certificate: largest LMI eigenvalue {cert_eig:.3g} ({cert_where})")
     print(f"timing: solve {design.solve_s * 1e3:.1f} ms, verify {verify_s * 1e3:.1f} ms, "

@@ -240,10 +240,10 @@ def test_min_gain_gives_a_smaller_gain_than_feasibility(run, designs):
     ming = gain_file.load(str(designs["min-gain"]))
     assert ming.design["objective"] == "min-gain"
     assert max_gain_norm(ming) < 0.75 * max_gain_norm(feas)
-    # The printed bound is an upper bound on the achieved max ||K(p)||_2.
+    # The printed norm is the maximum over the whole range (convex in p: at a vertex).
     res = run(*PAPER_RANGE, *PAPER_REGION, "--objective", "min-gain")
-    bound = float(res.out.split("max_p ||K(p)||_2 <= ")[1].split()[0])
-    assert max_gain_norm(ming, 201) <= bound * (1 + 1e-6)
+    printed = float(res.out.split("max over p of ||K(p)||_2 = ")[1].split()[0])
+    assert printed == pytest.approx(max_gain_norm(ming, 201), rel=1e-5)
 
 
 def test_written_yaml_is_complete(designs):

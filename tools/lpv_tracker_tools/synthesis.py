@@ -29,8 +29,9 @@ Objectives.
     K(p) K(p)^T = Y W^-2 Y^T <= Y L_k^-1 Y^T <= t I, i.e. ||K(p)||_2^2 <= t for all p in the
     range (affine in p). Minimising t with W_k = the previous W is convex; the previous point
     stays feasible with t = its own max ||K||^2, so g decreases monotonically (towards a
-    local minimum: the problem is not convex). It starts from the feasibility solution and stops when an iteration lowers
-    max ||K||_2 by less than 0.1 %. The reported bound sqrt(t) is rigorous.
+    local minimum: the problem is not convex). It starts from the feasibility solution and
+    stops when an iteration lowers g by less than 0.1 %. An iterate is kept only if its exact g
+    (||K(p)||_2 is convex in p, so its maximum is at p_min or p_max) is lower.
 """
 from __future__ import annotations
 
@@ -67,7 +68,7 @@ class Design:
     status: str
     solve_s: float  # wall time: model build + canonicalisation + solver (+ CCP iterations) [s]
     iterations: int = 1  # convex problems solved
-    gain_bound: Optional[float] = None  # min-gain: certified bound on max_p ||K(p)||_2
+    gain_norm: float = 0.0  # max over p in [p_min, p_max] of ||K(p)||_2 (at a vertex: convex in p)
     notes: list = field(default_factory=list)
 
 
@@ -213,24 +214,22 @@ def synthesise(
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
         raise SynthesisError("solver", f"solver {solver} returned status {status}")
     notes = []
-    if status == cp.OPTIMAL_INACCURATE:
-        notes.append("solver reported optimal_inaccurate")
     iterations = 1
-    bound = None
     x_val = np.array(x.value)
+    accepted_status = status
+    p_values = sorted({p_min, p_max})
+
+    def max_norm(xv):
+        w, y0, y1 = _unpack(xv, scheduled)
+        wi = np.linalg.inv(w)
+        return max(np.linalg.norm((y0 + p * y1) @ wi, 2) for p in p_values)
+
+    best = max_norm(x_val)
 
     if objective == "min-gain":
-        p_values = sorted({p_min, p_max})
         t = cp.Variable(nonneg=True, name="t")
         t_block = np.zeros((5, 5))
         t_block[:2, :2] = np.eye(2)
-
-        def max_norm(xv):
-            w, y0, y1 = _unpack(xv, scheduled)
-            wi = np.linalg.inv(w)
-            return max(np.linalg.norm((y0 + p * y1) @ wi, 2) for p in p_values)
-
-        best = max_norm(x_val)
         for _ in range(max_iterations):
             w_k = _unpack(x_val, scheduled)[0]
             ccp_cons = list(cons)
@@ -246,13 +245,14 @@ def synthesise(
             if not g < best:  # solver noise: keep the previous point
                 break
             improved = (best - g) / best
-            x_val, best = cand, g
-            bound = math.sqrt(max(float(t.value), 0.0))
+            x_val, best, accepted_status = cand, g, status
             if improved < rel_tol:
                 break
         else:
             notes.append(f"min-gain stopped after {max_iterations} iterations")
 
+    if accepted_status == cp.OPTIMAL_INACCURATE:
+        notes.append("solver reported optimal_inaccurate (the certificate and eigenvalue checks decide)")
     w_val, y0_val, y1_val = _unpack(x_val, scheduled)
     w_inv = np.linalg.inv(w_val)
     k0 = y0_val @ w_inv
@@ -265,10 +265,10 @@ def synthesise(
         y1=y1_val,
         solver_name=solver,
         solver_version=solver_version(solver),
-        status=status,
+        status=accepted_status,
         solve_s=time.perf_counter() - t0,
         iterations=iterations,
-        gain_bound=bound,
+        gain_norm=best,
         notes=notes,
     )
 
