@@ -112,7 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(the file's own p range; its leading comment lines are kept)")
     g.add_argument("--check", metavar="FILE",
                    help="verify an existing gain file against the given region and ranges "
-                        "(defaults: the file's) instead of designing; exit 0 if it holds, 1 if not")
+                        "(defaults: the file's; region options, if any, replace the file's whole "
+                        "region) instead of designing; exit 0 if it holds, 1 if not. K(p) is "
+                        "clamped to the file's [p_min, p_max] as the controller applies it")
     g.add_argument("--comment", action="append", default=[], metavar="TEXT",
                    help="a comment line for the top of --out (repeatable)")
     return ap
