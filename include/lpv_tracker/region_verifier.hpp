@@ -50,7 +50,8 @@ struct DRegion {
 };
 
 /// Grid of operating points: n_p values of p spanning [p_min, p_max] and n_omega values of
-/// omega_r spanning [omega_r_min, omega_r_max], both ends included (one value if min == max).
+/// omega_r spanning [omega_r_min, omega_r_max], both ends included (a single value, whatever
+/// n says, if min == max).
 template <typename Scalar = double>
 struct VerificationGrid {
   Scalar p_min = Scalar(0.2);      ///< [m/s]
@@ -133,12 +134,15 @@ RegionReport<Scalar> verify_region(const GainSchedule<Scalar>& schedule,
     if (i == n - 1) return b;
     return a + (b - a) * Scalar(i) / Scalar(n - 1);
   };
+  // A degenerate range (min == max) is a single point whatever n says.
+  const int n_p = grid.p_max > grid.p_min ? grid.n_p : 1;
+  const int n_w = grid.omega_r_max > grid.omega_r_min ? grid.n_omega : 1;
   bool first = true;
-  for (int i = 0; i < grid.n_p; ++i) {
-    const Scalar p = lin(grid.p_min, grid.p_max, i, grid.n_p);
+  for (int i = 0; i < n_p; ++i) {
+    const Scalar p = lin(grid.p_min, grid.p_max, i, n_p);
     const Matrix23<Scalar> K = schedule.at(p).K;
-    for (int j = 0; j < grid.n_omega; ++j) {
-      const Scalar w = lin(grid.omega_r_min, grid.omega_r_max, j, grid.n_omega);
+    for (int j = 0; j < n_w; ++j) {
+      const Scalar w = lin(grid.omega_r_min, grid.omega_r_max, j, n_w);
       Scalar re, mod, ang;
       pole_figures<Scalar>(closed_loop_matrix(p, w, K), re, mod, ang);
       const OperatingPoint<Scalar> op{p, w};

@@ -85,6 +85,16 @@ TEST(RegionVerifier, FiguresMatchEigenvaluesOnAGridWithOmega) {
   EXPECT_NEAR(rep.max_angle_deg, worst_ang, 1e-7);
 }
 
+TEST(RegionVerifier, DegenerateRangeIsOnePoint) {
+  VerificationGrid<double> grid;  // omega_r_min == omega_r_max == 0, n_omega = 21
+  grid.n_p = 11;
+  EXPECT_EQ(verify_region(GainSchedule<double>{}, DRegion<double>{}, grid).points, 11);
+  grid.p_min = grid.p_max = 0.35;  // a single operating point (the linear design)
+  const auto rep = verify_region(GainSchedule<double>{}, DRegion<double>{}, grid);
+  EXPECT_EQ(rep.points, 1);
+  EXPECT_NEAR(rep.worst_real_at.p, 0.35, 1e-15);
+}
+
 TEST(RegionVerifier, UnstablePoleAngleExceedsNinetyDegrees) {
   GainSchedule<double> g;
   g.K0.setZero();
