@@ -11,4 +11,4 @@ echo "== ctest"
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
 
 echo "== pytest"
-"$root/.venv/bin/python" -m pytest -q "$root/tests/python"
+LPV_SIM="$build/src/apps/lpv_sim" "$root/.venv/bin/python" -m pytest -q "$root/tests/python"
