@@ -3,3 +3,12 @@
 add_executable(lpv_tracker_bench bench_core.cpp)
 target_link_libraries(lpv_tracker_bench PRIVATE lpv_tracker::lpv_tracker benchmark::benchmark)
 target_compile_options(lpv_tracker_bench PRIVATE -Wall -Wextra)
+
+# The closed loop on the ODE plant (plant + IMU + estimators + controller), and the bare plant.
+if(TARGET lpv_tracker_sim)
+  add_executable(lpv_tracker_bench_sim bench_closed_loop.cpp)
+  target_link_libraries(lpv_tracker_bench_sim PRIVATE lpv_tracker_sim benchmark::benchmark)
+  target_compile_definitions(lpv_tracker_bench_sim PRIVATE
+    LPV_TRACKER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(lpv_tracker_bench_sim PRIVATE -Wall -Wextra)
+endif()
