@@ -347,23 +347,22 @@ struct Plant::Impl {
       const dReal* q = dBodyGetQuaternion(bodies[i]);
       const bool finite = p.allFinite() && v.allFinite() && w.allFinite() && std::isfinite(q[0]) &&
                           std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
-      std::string why;
+      std::ostringstream why;
       if (!finite) {
-        why = "non-finite state: position " + fmt(p) + ", velocity " + fmt(v) +
-              ", angular velocity " + fmt(w);
-      } else if (v.norm() > config.blowup_speed) {
-        why = "speed " + std::to_string(v.norm()) + " m/s exceeds PlantConfig.blowup_speed " +
-              std::to_string(config.blowup_speed) + " m/s";
-      } else if (w.norm() > config.blowup_angular_rate) {
-        why = "angular rate " + std::to_string(w.norm()) +
-              " rad/s exceeds PlantConfig.blowup_angular_rate " +
-              std::to_string(config.blowup_angular_rate) + " rad/s";
+        why << "non-finite state: position " << fmt(p) << ", velocity " << fmt(v)
+            << ", angular velocity " << fmt(w);
+      } else if (!(v.norm() <= config.blowup_speed)) {
+        why << "speed " << v.norm() << " m/s exceeds PlantConfig.blowup_speed "
+            << config.blowup_speed << " m/s";
+      } else if (!(w.norm() <= config.blowup_angular_rate)) {
+        why << "angular rate " << w.norm() << " rad/s exceeds PlantConfig.blowup_angular_rate "
+            << config.blowup_angular_rate << " rad/s";
       }
-      if (!why.empty()) {
+      if (!why.str().empty()) {
         dead = true;
         std::ostringstream s;
         s << "physics blow-up at t = " << static_cast<double>(steps) * config.physics_dt
-          << " s (physics step " << steps << "): " << names[i] << " " << why
+          << " s (physics step " << steps << "): " << names[i] << " " << why.str()
           << "; check physics_dt, masses, contact stiffness/damping and torque limits";
         death = s.str();
         throw PhysicsBlowUp(death);
