@@ -13,3 +13,4 @@
 #include "lpv_tracker/tracking_controller.hpp"
 #include "lpv_tracker/tracking_error.hpp"
 #include "lpv_tracker/types.hpp"
+#include "lpv_tracker/wheel_odometry.hpp"
