@@ -50,6 +50,7 @@ endif()
 option(LPV_TRACKER_ROS "Build the ROS 1 nodes (needs catkin, roscpp, and LPV_TRACKER_SIM)" ${_ros_default})
 
 option(LPV_TRACKER_TESTS "Build the tests (needs GoogleTest)" ON)
+option(LPV_TRACKER_EXAMPLES "Build the examples (core only)" ON)
 option(LPV_TRACKER_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 
 if(LPV_TRACKER_SIM)
@@ -59,6 +60,9 @@ if(LPV_TRACKER_ROS)
   add_subdirectory(ros)
 endif()
 
+if(LPV_TRACKER_EXAMPLES)
+  add_subdirectory(examples)
+endif()
 if(LPV_TRACKER_TESTS)
   enable_testing()
   add_subdirectory(tests)
