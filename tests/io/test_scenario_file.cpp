@@ -1,0 +1,246 @@
+// Strict scenario-file loader: the shipped files, conversions (degrees, frames, defaults), and
+// one test per kind of malformed file (the error names the file and the key).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "lpv_tracker/io/scenario_file.hpp"
+
+namespace lpv_tracker {
+namespace io {
+namespace {
+
+const std::string kScenarios = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/scenarios/";
+constexpr double kPi = 3.14159265358979323846;
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the file";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+const std::string kRobotLine = "robot: ../robots/default.yaml";
+
+std::string temp_dir() {
+  const std::string dir = std::string(LPV_TRACKER_BINARY_DIR) + "/test_scenario_files/";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Written to the build tree; the shipped robot line becomes an absolute path.
+std::string write_temp(const std::string& name, std::string text) {
+  const std::size_t at = text.find(kRobotLine);
+  if (at != std::string::npos)
+    text.replace(at, kRobotLine.size(),
+                 "robot: " + std::string(LPV_TRACKER_SOURCE_DIR) + "/config/robots/default.yaml");
+  const std::string path = temp_dir() + name + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+ConfigError load_error(const std::string& name, const std::string& text) {
+  const std::string path = write_temp(name, text);
+  try {
+    load_scenario_file(path);
+  } catch (const ConfigError& e) {
+    std::remove(path.c_str());
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+    return e;
+  }
+  std::remove(path.c_str());
+  ADD_FAILURE() << name << ": no error";
+  return ConfigError("", "", "");
+}
+
+void expect_error(const std::string& name, const std::string& text, const std::string& key,
+                  const std::string& why) {
+  const ConfigError e = load_error(name, text);
+  EXPECT_EQ(e.key(), key) << e.what();
+  EXPECT_NE(e.reason().find(why), std::string::npos) << e.what();
+}
+
+const std::string kText = slurp(kScenarios + "short_test.yaml");
+
+TEST(ScenarioFile, ShippedScenariosLoad) {
+  for (const char* name : {"paper_ramps", "paper_curve", "short_test"}) {
+    const Scenario s = load_scenario_file(kScenarios + name + ".yaml");
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.robot.name, "default");
+    EXPECT_FALSE(s.reference.segments.empty());
+    EXPECT_NO_THROW(ReferenceTrajectory<double>{s.reference});
+    EXPECT_NO_THROW(s.terrain.validate());
+    EXPECT_NO_THROW(s.imu.validate());
+  }
+}
+
+TEST(ScenarioFile, ConvertsUnitsFramesAndDefaults) {
+  const Scenario s = load_scenario_file(kScenarios + "short_test.yaml");
+  EXPECT_DOUBLE_EQ(s.duration, 11.5);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_DOUBLE_EQ(s.physics_dt, 0.001);
+  EXPECT_DOUBLE_EQ(s.control_dt, 0.01);
+  EXPECT_DOUBLE_EQ(s.plant_config().physics_dt, 0.001);
+  ASSERT_EQ(s.terrain.strips.size(), 1u);
+  EXPECT_NEAR(s.terrain.strips[0].sections[0].slope, 15.0 * kPi / 180.0, 1e-15);
+  EXPECT_NEAR(s.terrain.strips[0].sections[2].slope, -15.0 * kPi / 180.0, 1e-15);
+  EXPECT_DOUBLE_EQ(s.terrain.strips[0].sections[1].friction, 1.0);  // inherits ground_friction
+  ASSERT_EQ(s.reference.segments.size(), 3u);
+  EXPECT_EQ(s.reference.segments[1].kind, SegmentKind::arc);
+  EXPECT_NEAR(s.reference.segments[1].turn, kPi / 2.0, 1e-15);
+  EXPECT_DOUBLE_EQ(s.reference.segments[1].radius, 0.5);
+  EXPECT_DOUBLE_EQ(s.reference.speed_transition_time, 0.5);
+  EXPECT_NEAR(s.initial_offset.psi, 3.0 * kPi / 180.0, 1e-15);
+  ASSERT_EQ(s.disturbances.size(), 1u);
+  EXPECT_EQ(s.disturbances[0].kind, sim::Disturbance::Kind::impulse);
+  EXPECT_EQ(s.disturbances[0].frame, sim::Disturbance::Frame::body);
+  EXPECT_DOUBLE_EQ(s.disturbances[0].vector.y(), 2.0);
+  EXPECT_DOUBLE_EQ(s.imu.rate_hz, 100.0);
+  EXPECT_DOUBLE_EQ(s.imu.gyro_bias.y(), 0.015);
+}
+
+TEST(ScenarioFile, RobotStartComposesTheOffsetInTheReferenceFrame) {
+  std::string text = replaced(kText, "start: {x: 0.0, y: 0.0, psi_deg: 0.0}",
+                              "start: {x: 1.0, y: 2.0, psi_deg: 90.0}");
+  const std::string path = write_temp("start", text);
+  const Scenario s = load_scenario_file(path);
+  std::remove(path.c_str());
+  const Pose2<double> p = s.robot_start();  // offset (0, 0.03) left of a north-facing start
+  EXPECT_NEAR(p.x, 1.0 - 0.03, 1e-12);
+  EXPECT_NEAR(p.y, 2.0, 1e-12);
+  EXPECT_NEAR(p.psi, kPi / 2.0 + 3.0 * kPi / 180.0, 1e-12);
+}
+
+TEST(ScenarioFile, DefaultsForOptionalKeys) {
+  std::string text = replaced(kText, "initial_offset: {x: 0.0, y: 0.03, psi_deg: 3.0}\n", "");
+  text = text.substr(0, text.find("disturbances:"));
+  const std::string path = write_temp("optional", text);
+  const Scenario s = load_scenario_file(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(s.initial_offset.x, 0.0);
+  EXPECT_EQ(s.initial_offset.psi, 0.0);
+  EXPECT_TRUE(s.disturbances.empty());
+}
+
+TEST(ScenarioFile, DisturbancePointDefaultsToTheCentreOfMass) {
+  const std::string text = replaced(kText, ", point: [0.30, 0.0, 0.08]}", "}");
+  const std::string path = write_temp("point", text);
+  const Scenario s = load_scenario_file(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(s.disturbances[0].point, s.robot.com());
+}
+
+TEST(ScenarioFile, MissingKey) {
+  expect_error("missing_top", replaced(kText, "seed: 7\n", ""), "seed", "missing required key");
+  expect_error("missing_nested", replaced(kText, "  control_dt: 0.01\n", ""), "rates.control_dt",
+               "missing required key");
+  expect_error("missing_segment",
+               replaced(kText, "{type: line, length: 2.0, v_r0: 0.40}", "{type: line, v_r0: 0.40}"),
+               "reference.segments[0].length", "missing required key");
+}
+
+TEST(ScenarioFile, UnknownKey) {
+  expect_error("unknown_top", kText + "colour: red\n", "colour", "unknown key");
+  expect_error(
+      "unknown_section",
+      replaced(kText, "{length: 0.3, slope_deg: 0.0}", "{length: 0.3, slope: 0.0, slope_deg: 0.0}"),
+      "terrain.strips[0].sections[1].slope", "unknown key");
+  // A key of the other segment type.
+  expect_error("unknown_segment",
+               replaced(kText, "{type: line, length: 0.8, v_r0: 0.25}",
+                        "{type: line, length: 0.8, radius: 1.0, v_r0: 0.25}"),
+               "reference.segments[2].radius", "unknown key");
+}
+
+TEST(ScenarioFile, WrongType) {
+  expect_error("type", replaced(kText, "duration: 11.5", "duration: long"), "duration",
+               "must be a number");
+  expect_error("seed", replaced(kText, "seed: 7", "seed: -7"), "seed", "non-negative integer");
+  expect_error("seed_float", replaced(kText, "seed: 7", "seed: 7.5"), "seed",
+               "non-negative integer");
+  expect_error("list", replaced(kText, "start: [0.4, 0.0, 0.0]", "start: 0.4"),
+               "terrain.strips[0].start", "list of 3 numbers");
+  expect_error("not_list", kText.substr(0, kText.find("disturbances:")) + "disturbances: 3\n",
+               "disturbances", "must be a list");
+}
+
+TEST(ScenarioFile, NonFiniteNumber) {
+  expect_error("nan", replaced(kText, "slope_deg: 15.0", "slope_deg: .nan"),
+               "terrain.strips[0].sections[0].slope_deg", "finite");
+  expect_error("inf", replaced(kText, "accel_noise_std: 0.15", "accel_noise_std: -.inf"),
+               "imu.accel_noise_std", "finite");
+}
+
+TEST(ScenarioFile, BadEnumerations) {
+  expect_error("segment_type", replaced(kText, "{type: arc,", "{type: spiral,"),
+               "reference.segments[1].type", "'line' or 'arc'");
+  expect_error("dist_type", replaced(kText, "{type: impulse,", "{type: kick,"),
+               "disturbances[0].type", "'force' or 'impulse'");
+  expect_error("frame", replaced(kText, "frame: body", "frame: robot"), "disturbances[0].frame",
+               "'world' or 'body'");
+}
+
+TEST(ScenarioFile, InvalidValues) {
+  expect_error("slope", replaced(kText, "slope_deg: 15.0", "slope_deg: 75.0"),
+               "terrain.strips[0].sections[0].slope_deg", "60 deg");
+  expect_error("below_ground", replaced(kText, "slope_deg: -15.0}", "slope_deg: -25.0}"),
+               "terrain.strips[0].sections[2]", "below the ground plane");
+  expect_error("angle0", replaced(kText, "angle_deg: 90.0", "angle_deg: 0.0"),
+               "reference.segments[1].angle_deg", "non-zero");
+  expect_error("speed", replaced(kText, "v_r0: 0.25}", "v_r0: 0.0}"), "reference.segments[2].v_r0",
+               "> 0");
+  // Too short for its speed ramps: the reference's own check, mapped to the segment.
+  const ConfigError ramps = load_error(
+      "ramps", replaced(kText, "speed_transition_time: 0.5", "speed_transition_time: 9.0"));
+  EXPECT_EQ(ramps.key().rfind("reference.segments[", 0), 0u) << ramps.what();
+  EXPECT_NE(ramps.reason().find("too short"), std::string::npos) << ramps.what();
+  expect_error("dist_time", replaced(kText, "time: 8.5", "time: 20.0"), "disturbances",
+               "after 'duration'");
+}
+
+TEST(ScenarioFile, RatesMustBeCompatible) {
+  expect_error("control_dt", replaced(kText, "control_dt: 0.01", "control_dt: 0.0105"),
+               "rates.control_dt", "whole multiple");
+  expect_error("imu_rate", replaced(kText, "rate_hz: 100.0", "rate_hz: 300.0"), "imu.rate_hz",
+               "whole multiple");
+  expect_error("physics_dt", replaced(kText, "physics_dt: 0.001", "physics_dt: 0.5"),
+               "rates.physics_dt", "0.05");
+}
+
+TEST(ScenarioFile, BrokenRobotFileIsReportedThroughTheRobotKey) {
+  // A relative robot path resolves against the scenario's directory.
+  const std::string robot = temp_dir() + "broken_robot.yaml";
+  std::ofstream(robot) << "name: x\n";
+  const ConfigError e =
+      load_error("robot", replaced(kText, kRobotLine, "robot: broken_robot.yaml"));
+  std::remove(robot.c_str());
+  EXPECT_EQ(e.key(), "robot");
+  EXPECT_NE(e.reason().find("chassis"), std::string::npos) << e.what();  // the robot file's key
+  EXPECT_NE(e.reason().find(robot), std::string::npos) << e.what();
+  expect_error("robot_missing", replaced(kText, kRobotLine, "robot: nope.yaml"), "robot",
+               "cannot open");
+}
+
+TEST(ScenarioFile, UnreadableFile) {
+  try {
+    load_scenario_file("/nonexistent/scenario.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "");
+    EXPECT_NE(e.reason().find("cannot open"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace io
+}  // namespace lpv_tracker
