@@ -161,9 +161,9 @@ struct ClosedLoop::Impl {
         plant(s.robot, s.terrain, s.plant_config(), s.robot_start(), s.seed),
         imu(s.imu, plant.config().gravity, s.seed ^ 0x9E3779B97F4A7C15ull),
         controller(make_controller(o, o.max_tilt)),
-        kalman(o.kalman),
+        kalman(kalman_config(o, plant.state().pitch)),
         accel(),
-        gyro(gyro_config()),
+        gyro(gyro_config(o, plant.state().pitch)),
         odometry(odometry_config(s, o)) {
     const PlantState& st = plant.state();
     odometry.reset({st.position.x(), st.position.y(), st.position.z(), st.yaw}, st.left.angle,
@@ -178,9 +178,19 @@ struct ClosedLoop::Impl {
     for (const Disturbance& d : s.disturbances) plant.schedule(d);
   }
 
-  static GyroPitchConfig<double> gyro_config() {
+  static KalmanPitchConfig<double> kalman_config(const ClosedLoopOptions& o, double pitch0) {
+    KalmanPitchConfig<double> c = o.kalman;
+    if (o.estimators_start_at_known_pitch) {
+      c.init_pitch_from_accel = false;
+      c.initial_pitch = pitch0;
+    }
+    return c;
+  }
+
+  static GyroPitchConfig<double> gyro_config(const ClosedLoopOptions& o, double pitch0) {
     GyroPitchConfig<double> c;
-    c.init_pitch_from_accel = true;  // start where the accelerometer says, then integrate
+    c.init_pitch_from_accel = !o.estimators_start_at_known_pitch;  // eq. (22) needs a start
+    c.initial_pitch = o.estimators_start_at_known_pitch ? pitch0 : 0.0;
     return c;
   }
 

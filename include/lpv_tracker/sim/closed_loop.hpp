@@ -38,6 +38,10 @@ struct ClosedLoopOptions {
   PoseSource pose_source = PoseSource::truth;
   /// The pitch filter, eqs. (23)-(25) (q, R, initial state).
   KalmanPitchConfig<double> kalman{};
+  /// The robot starts at rest on known ground: the Kalman and gyro-only estimators start from
+  /// its true initial pitch instead of the first accelerometer sample (which, taken as the
+  /// robot starts to move, is off by the start-up acceleration: ~17 deg on paper_ramps).
+  bool estimators_start_at_known_pitch = true;
   /// Tilt-compensation clamp, eq. (11) [rad], in (0, pi/2).
   double max_tilt = 1.0471975511965976;  // 60 deg
   /// The LPV polytope [m/s] against which `outside_polytope` is judged (for every controller).
