@@ -26,8 +26,8 @@ namespace sim {
 struct PlantConfig {
   double physics_dt = 0.001;                    ///< ODE step [s]
   Eigen::Vector3d gravity = {0.0, 0.0, -9.81};  ///< world [m/s^2]
-  /// exact: dWorldStep (Dantzig LCP) solves the ~20 constraint rows of this robot exactly in
-  /// about the time QuickStep needs for 20 iterations (8 us/step here), and a robot holding on
+  /// exact: dWorldStep (Dantzig LCP) solves the ~20 constraint rows of this robot exactly, as
+  /// fast as QuickStep with 20 iterations (4-8 us per step measured), and a robot holding on
   /// a 30 deg ramp does not creep (QuickStep-20 creeps ~1.4 mm/s, QuickStep-50 ~0.1 mm/s).
   /// quickstep: dWorldQuickStep with solver_iterations (iterative, O(rows)).
   enum class Solver { exact, quickstep };
@@ -133,8 +133,10 @@ class PhysicsStepObserver {
 class Plant {
  public:
   /// Builds the world with the robot standing at `start` (x, y [m], psi [rad]) on the surface
-  /// found there (its orientation follows the surface normal). `seed` seeds ODE's constraint
-  /// reordering, saved and restored around every step so plants do not disturb each other.
+  /// found there (its orientation follows the surface normal). `seed` seeds ODE's random
+  /// constraint reordering (QuickStep), saved and restored around every step so plants in one
+  /// thread do not disturb each other. ODE's generator is process-global: step plants of
+  /// different threads one at a time.
   /// Throws std::invalid_argument for invalid parameters, std::runtime_error if ODE was built
   /// without double precision.
   Plant(const RobotParams& robot, const Terrain& terrain, const PlantConfig& config,
