@@ -25,6 +25,16 @@ if(_sim_srcs AND TARGET lpv_tracker_plant AND TARGET lpv_tracker_io)
   target_compile_options(lpv_tracker_sim PRIVATE -Wall -Wextra)
 endif()
 
+# lpv_tracker_calib: pitch-filter calibration with Ceres (lpv_calibrate); ON when Ceres is found.
+find_package(Ceres QUIET)
+option(LPV_TRACKER_CALIB "Build the pitch-filter calibration (needs Ceres)" ${Ceres_FOUND})
+file(GLOB _calib_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calib/*.cpp)
+if(_calib_srcs AND LPV_TRACKER_CALIB AND Ceres_FOUND AND TARGET lpv_tracker_io)
+  add_library(lpv_tracker_calib ${_calib_srcs})
+  target_link_libraries(lpv_tracker_calib PUBLIC lpv_tracker_io PRIVATE Ceres::ceres)
+  target_compile_options(lpv_tracker_calib PRIVATE -Wall -Wextra)
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()

@@ -27,6 +27,10 @@ if(TARGET lpv_tracker_sim)
 elseif(TARGET lpv_tracker_plant)
   lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_plant)
 endif()
+if(TARGET lpv_tracker_calib AND TARGET lpv_tracker_sim)
+  lpv_add_test_folder(lpv_calib_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calib lpv_tracker_calib
+                      lpv_tracker_sim)
+endif()
 
 # A tiny consumer project built against the installed package (find_package(lpv_tracker)).
 add_test(NAME install_consumer

@@ -15,3 +15,11 @@ if(TARGET lpv_tracker_sim)
   target_compile_options(lpv_sim PRIVATE -Wall -Wextra)
   install(TARGETS lpv_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+if(TARGET lpv_tracker_calib)
+  add_executable(lpv_calibrate lpv_calibrate.cpp)
+  target_link_libraries(lpv_calibrate PRIVATE lpv_tracker_calib lpv_tracker_app_support
+                        CLI11::CLI11)
+  target_compile_options(lpv_calibrate PRIVATE -Wall -Wextra)
+  install(TARGETS lpv_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
