@@ -52,7 +52,7 @@ lt::sim::Metrics metrics(const std::vector<TraceRow>& rows) {
 
 class EveryController : public ::testing::TestWithParam<ControllerKind> {};
 
-// paper_ramps: +-30 deg ramps, speed changes, 0.5 m arcs and a 60 N push. Bounds: a few cm
+// paper_ramps: +-30 deg ramps, speed changes, 0.5 m arcs and a 45 N sideways push. Bounds: a few cm
 // RMS, the push's peak cross-track error well under the 0.6 m the ramps leave on each side.
 TEST_P(EveryController, TracksThePaperRampsWithBoundedErrors) {
   const auto rows = run(scenario("paper_ramps"), options(GetParam()));
