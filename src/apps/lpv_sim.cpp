@@ -127,6 +127,16 @@ int run(const Args& a) {
   opt.kalman.r = a.kalman_r ? *a.kalman_r : std::max(sigma_a * sigma_a / (g * g), 1e-8);
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
 
+  // The plan: v_r0 / cos(slope) along the reference path, against the polytope (DESIGN.md 5).
+  const lt::io::PathTerrainReport plan = lt::io::analyse_path_on_terrain(scenario);
+  if (plan.min_compensated_speed < opt.polytope_min ||
+      plan.max_compensated_speed > opt.polytope_max)
+    std::fprintf(stderr,
+                 "lpv_sim: warning: %s: the planned compensated speed v_r0 / cos(slope) spans "
+                 "[%.3f, %.3f] m/s, outside the polytope [%g, %g] m/s\n",
+                 a.scenario.c_str(), plan.min_compensated_speed, plan.max_compensated_speed,
+                 opt.polytope_min, opt.polytope_max);
+
   lt::sim::ClosedLoop loop(scenario, opt);
   std::vector<lt::sim::TraceRow> rows;
   rows.reserve(std::size_t(loop.duration() / scenario.control_dt) + 2);
