@@ -66,6 +66,8 @@ TABLE_COLUMNS = (
     ("rms_e1", "rms e1 [m]", "{:.4g}"),
     ("rms_e2", "rms e2 [m]", "{:.4g}"),
     ("rms_e3", "rms e3 [rad]", "{:.4g}"),
+    ("rms_e1_undisturbed", "rms e1 excl. push [m]", "{:.4g}"),
+    ("rms_e2_undisturbed", "rms e2 excl. push [m]", "{:.4g}"),
     ("max_abs_e2", "max abs e2 [m]", "{:.4g}"),
     ("ground_speed_rms_error", "ground speed rms err [m/s]", "{:.4g}"),
     ("pitch_rmse", "pitch rmse [rad]", "{:.4g}"),
@@ -109,6 +111,7 @@ FIGURES = {
     ),
     "inputs": ("7", None, "Control inputs"),
     "errors": ("8", "12", "Pose errors"),
+    "errors_detail": ("8", "12", "Pose errors, detail"),
     "pitch": ("9", None, "Robot pitch estimation"),
 }
 
@@ -287,12 +290,29 @@ def run_sort_key(name: str) -> tuple:
 
 #: Relative band for "about as good as": |LPV - nonlinear| <= SIMILAR_BAND * nonlinear.
 SIMILAR_BAND = 0.25
-#: Tracking-error metrics compared between controllers.
-TRACKING_METRICS = ("rms_e1", "rms_e2")
+#: Differences smaller than this are ties (practically equal): a tie does not count as "lower"
+#: (the claim of an improvement is not supported) but counts as "about as good".
+RESOLUTION = {
+    "rms_e1": 0.5e-3,  # [m]
+    "rms_e2": 0.5e-3,  # [m]
+    "rms_e1_undisturbed": 0.5e-3,  # [m]
+    "rms_e2_undisturbed": 0.5e-3,  # [m]
+    "ground_speed_rms_error": 0.5e-3,  # [m/s]
+    "recovery_time": 0.05,  # [s]
+}
+#: After the end of the last push, this much time is left out of the *_undisturbed metrics [s].
+DISTURBANCE_WINDOW_AFTER = 5.0
+#: Tracking-error metrics compared between controllers. The *_undisturbed ones (computed here from
+#: trace.csv, only for scenarios with a push) leave out the push and the DISTURBANCE_WINDOW_AFTER
+#: seconds after it, so they measure tracking while the speed varies, which the paper's
+#: LPV-vs-linear claim is about; the whole-run ones are dominated by the push.
+TRACKING_METRICS = ("rms_e1", "rms_e2", "rms_e1_undisturbed", "rms_e2_undisturbed")
 UNITS = {
     "rms_e1": "m",
     "rms_e2": "m",
     "rms_e3": "rad",
+    "rms_e1_undisturbed": "m",
+    "rms_e2_undisturbed": "m",
     "ground_speed_rms_error": "m/s",
     "pitch_rmse": "rad",
     "pitch_rmse_kf": "rad",
@@ -331,6 +351,21 @@ class Claim:
         return "mixed"
 
 
+def derived_metrics(run: "Run") -> dict:
+    """Metrics computed here from trace.csv (see TRACKING_METRICS and DISTURBANCE_WINDOW_AFTER)."""
+    tr = run.trace
+    spans = _intervals(tr["t"], tr["push_active"])
+    out = {"has_disturbance": bool(spans)}
+    if spans:
+        t = tr["t"]
+        quiet = ~((t >= spans[0][0]) & (t < spans[-1][1] + DISTURBANCE_WINDOW_AFTER))
+        for e in ("e1", "e2"):
+            out[f"rms_{e}_undisturbed"] = float(np.sqrt(np.mean(tr[e][quiet] ** 2)))
+    else:
+        out["rms_e1_undisturbed"] = out["rms_e2_undisturbed"] = None
+    return out
+
+
 def _fmt(value, key: str = "") -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "n/a"
@@ -344,7 +379,7 @@ def _value(metrics: dict, scenario: str, run: str, key: str):
     if m is None:
         return None
     v = m.get(key)
-    if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
+    if v is None or isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         return None
     return float(v)
 
@@ -356,63 +391,85 @@ def _missing_text(metrics, scenario, runs, key) -> str:
     return f"{key}: not evaluated, value is null in {' or '.join(runs)}"
 
 
+def _res_text(key: str) -> str:
+    res, unit = RESOLUTION.get(key, 0.0), UNITS.get(key, "")
+    if unit in ("m", "m/s"):
+        return f"{res * 1e3:g} m{unit}"
+    return f"{res:g} {unit}"
+
+
+def _tie(a: float, b: float, key: str) -> bool:
+    return abs(a - b) < RESOLUTION.get(key, 0.0)
+
+
+def _compare(metrics, s, key, run_a, run_b, name_a, name_b, mode: str) -> Optional[Comparison]:
+    """One comparison of `key` between two runs of scenario s.
+
+    mode "lower": passes when a < b by at least the resolution (a tie fails);
+    mode "similar": passes when |a - b| <= SIMILAR_BAND * b, or when they tie.
+    Returns None when the metric does not apply (null in both runs, e.g. no slope / no push)."""
+    a, b = _value(metrics, s, run_a, key), _value(metrics, s, run_b, key)
+    runs_present = all(r in metrics.get(s, {}) for r in (run_a, run_b))
+    if a is None or b is None:
+        if runs_present and a is None and b is None and key.endswith("_undisturbed"):
+            return None  # scenario without a push: the whole-run metric already covers it
+        return Comparison(s, _missing_text(metrics, s, [run_a, run_b], key), None)
+    head = f"{key}: {name_a} {_fmt(a, key)} vs {name_b} {_fmt(b, key)}"
+    tie = _tie(a, b, key)
+    if mode == "lower":
+        if tie:
+            return Comparison(s, f"{head} (tie: differ by less than {_res_text(key)})", False)
+        word = f"{name_a} lower" if a < b else f"{name_a} not lower"
+        rel = f", {(a - b) / b:+.0%}" if b > 0 else ""
+        return Comparison(s, f"{head} ({word}{rel})", a < b)
+    rel = (a - b) / b if b > 0 else (0.0 if a == b else math.inf)
+    ok = tie or abs(rel) <= SIMILAR_BAND
+    note = f"{name_a} {rel:+.0%} relative" + (f"; tie below {_res_text(key)}" if tie else "")
+    return Comparison(s, f"{head} ({note})", ok)
+
+
+def _keep(comps: list) -> list:
+    return [c for c in comps if c is not None]
+
+
 def claim_lpv_beats_linear(metrics: dict) -> Claim:
-    comps = []
-    for s in metrics:
-        for k in TRACKING_METRICS:
-            a, b = _value(metrics, s, "lpv-comp-kf", k), _value(metrics, s, "linear-comp-kf", k)
-            if a is None or b is None:
-                comps.append(
-                    Comparison(
-                        s, _missing_text(metrics, s, ["lpv-comp-kf", "linear-comp-kf"], k), None
-                    )
-                )
-                continue
-            comps.append(
-                Comparison(
-                    s,
-                    f"{k}: LPV {_fmt(a, k)} vs linear {_fmt(b, k)} "
-                    f"({'LPV lower' if a < b else 'LPV not lower'})",
-                    a < b,
-                )
-            )
+    comps = _keep(
+        [
+            _compare(metrics, s, k, "lpv-comp-kf", "linear-comp-kf", "LPV", "linear", "lower")
+            for s in metrics
+            for k in TRACKING_METRICS
+        ]
+    )
     return Claim(
         "lpv_beats_linear",
-        "The LPV controller beats the fixed-gain linear controller when the feedforward speed varies.",
+        "The LPV controller beats the fixed-gain linear controller when the feedforward speed "
+        "varies.",
         f"Runs lpv-comp-kf vs linear-comp-kf on every scenario; one comparison per metric "
-        f"({', '.join(TRACKING_METRICS)}); it passes when LPV's value is strictly lower.",
+        f"({', '.join(TRACKING_METRICS)}; the *_undisturbed ones leave out the push and the "
+        f"{DISTURBANCE_WINDOW_AFTER:g} s after it); it passes when LPV's value is lower by at "
+        f"least the resolution ({RESOLUTION['rms_e1'] * 1e3:g} mm; a smaller difference is a "
+        "tie and does not pass).",
         comps,
     )
 
 
 def claim_lpv_like_nonlinear(metrics: dict) -> Claim:
-    comps = []
-    for s in metrics:
-        for k in TRACKING_METRICS:
-            a, b = _value(metrics, s, "lpv-comp-kf", k), _value(metrics, s, "nonlinear-comp-kf", k)
-            if a is None or b is None:
-                comps.append(
-                    Comparison(
-                        s, _missing_text(metrics, s, ["lpv-comp-kf", "nonlinear-comp-kf"], k), None
-                    )
-                )
-                continue
-            rel = (a - b) / b if b > 0 else (0.0 if a == b else math.inf)
-            ok = abs(rel) <= SIMILAR_BAND
-            comps.append(
-                Comparison(
-                    s,
-                    f"{k}: LPV {_fmt(a, k)} vs nonlinear {_fmt(b, k)} "
-                    f"(LPV {rel:+.0%} relative)",
-                    ok,
-                )
+    comps = _keep(
+        [
+            _compare(
+                metrics, s, k, "lpv-comp-kf", "nonlinear-comp-kf", "LPV", "nonlinear", "similar"
             )
+            for s in metrics
+            for k in TRACKING_METRICS
+        ]
+    )
     return Claim(
         "lpv_like_nonlinear",
         "The LPV controller performs about as well as the nonlinear (Klancar) controller.",
         f"Runs lpv-comp-kf vs nonlinear-comp-kf on every scenario; one comparison per metric "
         f"({', '.join(TRACKING_METRICS)}); it passes when |LPV - nonlinear| <= "
-        f"{SIMILAR_BAND:.0%} of the nonlinear value (so a much *better* LPV also fails it).",
+        f"{SIMILAR_BAND:.0%} of the nonlinear value or the two tie (differ by less than "
+        f"{RESOLUTION['rms_e1'] * 1e3:g} mm); a much *better* LPV fails it too.",
         comps,
     )
 
@@ -422,28 +479,39 @@ def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
     k = "ground_speed_rms_error"
     for s in metrics:
         for c in CONTROLLERS:
-            on, off = f"{c}-comp-kf", f"{c}-nocomp-kf"
-            a, b = _value(metrics, s, on, k), _value(metrics, s, off, k)
-            if a is None or b is None:
-                comps.append(
-                    Comparison(s, f"{c}: " + _missing_text(metrics, s, [on, off], k), None)
-                )
-                continue
-            comps.append(
-                Comparison(
-                    s,
-                    f"{c}: {k} with compensation {_fmt(a, k)} vs without "
-                    f"{_fmt(b, k)} ({'lower' if a < b else 'not lower'})",
-                    a < b,
-                )
+            x = _compare(
+                metrics, s, k, f"{c}-comp-kf", f"{c}-nocomp-kf", "with", "without", "lower"
             )
+            comps.append(dataclasses.replace(x, text=f"{c}: {x.text}"))
     return Claim(
         "compensation_keeps_ground_speed",
-        "Tilt compensation, eq. (11), keeps the ground speed at the base feedforward speed on ramps.",
-        "For each controller and scenario, runs <controller>-comp-kf vs <controller>-nocomp-kf; it "
-        "passes when ground_speed_rms_error (RMS of true horizontal speed - v_r0 while |theta| > "
-        "2 deg) is strictly lower with compensation. Scenarios without slopes (null) are skipped.",
+        "Tilt compensation, eq. (11), keeps the ground speed at the base feedforward speed on "
+        "ramps.",
+        "For each controller and scenario, runs <controller>-comp-kf ('with') vs "
+        "<controller>-nocomp-kf ('without'); it passes when ground_speed_rms_error (RMS of true "
+        "horizontal speed - v_r0 while |theta| > 2 deg) is lower with compensation by at least "
+        f"{RESOLUTION[k] * 1e3:g} mm/s (a smaller difference is a tie and does not pass).",
         comps,
+    )
+
+
+def claim_compensation_reduces_lag(metrics: dict) -> Claim:
+    comps = []
+    k = "rms_e1"
+    for s in metrics:
+        for c in CONTROLLERS:
+            x = _compare(
+                metrics, s, k, f"{c}-comp-kf", f"{c}-nocomp-kf", "with", "without", "lower"
+            )
+            comps.append(dataclasses.replace(x, text=f"{c}: {x.text}"))
+    return Claim(
+        "compensation_reduces_lag",
+        "Tilt compensation reduces the along-track error e1 (without it the feedback has to make "
+        "up the v_r0 (1 - cos theta) speed deficit on slopes).",
+        "For each controller and scenario, <controller>-comp-kf vs <controller>-nocomp-kf; it "
+        f"passes when rms_e1 is lower with compensation by at least {RESOLUTION[k] * 1e3:g} mm.",
+        comps,
+        primary=False,
     )
 
 
@@ -464,8 +532,9 @@ def claim_fused_pitch_best(metrics: dict) -> Claim:
             comps.append(
                 Comparison(
                     s,
-                    f"Kalman {_fmt(kf, 'pitch_rmse_kf')} vs {ESTIMATOR_LABEL[other]} "
-                    f"{_fmt(o, key)} ({'Kalman lower' if kf < o else 'Kalman not lower'})",
+                    f"Kalman {_fmt(kf, 'pitch_rmse_kf')} ({math.degrees(kf):.2f} deg) vs "
+                    f"{ESTIMATOR_LABEL[other]} {_fmt(o, key)} ({math.degrees(o):.2f} deg) "
+                    f"({'Kalman lower' if kf < o else 'Kalman not lower'})",
                     kf < o,
                 )
             )
@@ -509,22 +578,16 @@ def claim_disturbance_rejected(metrics: dict) -> Claim:
                 comps.append(Comparison(s, _missing_text(metrics, s, [run], k), None))
                 continue
             if metrics[s][run].get("has_disturbance") is False:
-                comps.append(
-                    Comparison(s, f"{run}: not evaluated, no disturbance in the trace", None)
-                )
+                comps.append(Comparison(s, f"{run}: not evaluated, no push in this scenario", None))
                 continue
             v = _value(metrics, s, run, k)
-            comps.append(
-                Comparison(
-                    s,
-                    f"{run}: {k} = {_fmt(v, k) if v is not None else 'null (no recovery)'}",
-                    v is not None,
-                )
-            )
+            text = _fmt(v, k) if v is not None else "null (no recovery)"
+            comps.append(Comparison(s, f"{run}: {k} = {text}", v is not None))
     return Claim(
         "disturbance_rejected",
         "The pose disturbance is rejected (errors return below 0.02 m / 0.02 rad and stay there).",
-        "Runs <controller>-comp-kf of every scenario; passes when recovery_time is not null.",
+        "Runs <controller>-comp-kf of every scenario with a push; passes when recovery_time is "
+        "not null.",
         comps,
         primary=False,
     )
@@ -532,27 +595,22 @@ def claim_disturbance_rejected(metrics: dict) -> Claim:
 
 def claim_lpv_recovers_faster(metrics: dict) -> Claim:
     comps = []
-    k = "recovery_time"
     for s in metrics:
         for other in ("linear", "nonlinear"):
-            a = _value(metrics, s, "lpv-comp-kf", k)
-            b = _value(metrics, s, f"{other}-comp-kf", k)
-            if a is None or b is None:
-                comps.append(
-                    Comparison(
-                        s, _missing_text(metrics, s, ["lpv-comp-kf", f"{other}-comp-kf"], k), None
-                    )
-                )
+            run_b = f"{other}-comp-kf"
+            if metrics.get(s, {}).get("lpv-comp-kf", {}).get("has_disturbance") is False:
+                comps.append(Comparison(s, f"recovery_time: no push in this scenario", None))
                 continue
             comps.append(
-                Comparison(s, f"recovery: LPV {_fmt(a, k)} vs {other} {_fmt(b, k)}", a < b)
+                _compare(metrics, s, "recovery_time", "lpv-comp-kf", run_b, "LPV", other, "lower")
             )
     return Claim(
         "lpv_recovers_faster",
-        "The LPV controller rejects the disturbance faster (paper, section 6: 'the faster response "
-        "of the LPV controller'; it also says the nonlinear one may be tuned to be faster).",
+        "The LPV controller rejects the disturbance faster (paper, section 6: 'the faster "
+        "response of the LPV controller'; it also says the nonlinear one may be tuned to be "
+        "faster).",
         "Runs lpv-comp-kf vs linear-comp-kf and vs nonlinear-comp-kf; passes when LPV's "
-        "recovery_time is strictly lower (null recovery times are not evaluated).",
+        f"recovery_time is lower by at least {RESOLUTION['recovery_time']:g} s.",
         comps,
         primary=False,
     )
@@ -564,6 +622,7 @@ CLAIM_RULES: tuple = (
     claim_lpv_like_nonlinear,
     claim_compensation_keeps_ground_speed,
     claim_fused_pitch_best,
+    claim_compensation_reduces_lag,
     claim_inside_polytope,
     claim_disturbance_rejected,
     claim_lpv_recovers_faster,
@@ -661,29 +720,39 @@ def fig_path_top(scenario: str, runs: list) -> plt.Figure:
         for r in runs:
             tr = r.trace
             ax.plot(tr["x"], tr["y"], lw=1.3, **_style(r))
-            push = tr["push_active"] > 0.5
-            if push.any():
-                ax.plot(tr["x"][push], tr["y"][push], "x", color=_style(r)["color"], ms=6)
+            push = np.flatnonzero(tr["push_active"] > 0.5)
+            if push.size:
+                k = push[0]
+                ax.plot(tr["x"][k], tr["y"][k], "x", color=_style(r)["color"], ms=8, mew=2)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (east) [m]")
         ax.set_ylabel("y (north) [m]")
     axes[0].plot(ref["x_r"][0], ref["y_r"][0], "ko", ms=5, label="start")
     if zoom:
-        axes[0].plot([], [], "kx", label="pose while the push acts")
+        axes[0].plot([], [], "kx", ms=8, mew=2, label="pose when the push starts")
         # Zoom window around the disturbance: from the push until ~4 s later.
         t = ref["t"]
         sel = (t >= t[push_idx[0]] - 1.0) & (t <= t[push_idx[-1]] + 4.0)
         xs = np.concatenate([r.trace["x"][sel] for r in runs] + [ref["x_r"][sel]])
         ys = np.concatenate([r.trace["y"][sel] for r in runs] + [ref["y_r"][sel]])
-        half = max(0.5 * max(np.ptp(xs), np.ptp(ys)) * 1.1, 0.05)
-        cx, cy = 0.5 * (xs.min() + xs.max()), 0.5 * (ys.min() + ys.max())
-        axes[1].set_xlim(cx - half, cx + half)
-        axes[1].set_ylim(cy - half, cy + half)
-        axes[1].set_aspect("equal", adjustable="box")
-        axes[1].set_title("zoom: disturbance and its rejection")
+        # Not to scale: the deviation across the path is what matters, so each axis is fitted.
+        box = []
+        for v in (xs, ys):
+            half = max(0.5 * float(np.ptp(v)) * 1.15, 0.02)
+            mid = 0.5 * (float(np.max(v)) + float(np.min(v)))
+            box.append((mid - half, mid + half))
+        axes[1].set_aspect("auto")
+        axes[1].set_xlim(*box[0])
+        axes[1].set_ylim(*box[1])
+        axes[1].set_title("zoom: push and recovery (axes not to scale)")
         axes[0].add_patch(
             plt.Rectangle(
-                (cx - half, cy - half), 2 * half, 2 * half, fill=False, ec="gray", lw=0.8, ls="-"
+                (box[0][0], box[1][0]),
+                box[0][1] - box[0][0],
+                box[1][1] - box[1][0],
+                fill=False,
+                ec="gray",
+                lw=0.8,
             )
         )
     axes[0].set_title(_title(scenario, "path_top") + "\ntilt-compensated, Kalman pitch")
@@ -695,14 +764,16 @@ def fig_path_3d(scenario: str, runs: list) -> plt.Figure:
     ax = fig.add_subplot(projection="3d")
     ref = runs[0].trace
     zs = np.concatenate([r.trace["z"] for r in runs])
-    z_floor = float(np.min(zs))
+    # The trace has no reference height: draw the reference at the height of the first run
+    # (the LPV one) at the same time; the tracking errors are far below the ramps' size.
     ax.plot(
         ref["x_r"],
         ref["y_r"],
-        np.full_like(ref["x_r"], z_floor),
+        ref["z"],
         "k--",
         lw=1.0,
-        label="reference ground track (at lowest z)",
+        label=f"reference (height taken from {runs[0].name})",
+        zorder=5,
     )
     for r in runs:
         ax.plot(r.trace["x"], r.trace["y"], r.trace["z"], lw=1.4, **_style(r))
@@ -774,6 +845,16 @@ def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: t
         label="$v_r = v_{r0}/\\cos\\hat\\theta$, eq. (11)",
     )
     ax.plot(tc["t"], tc["v_r0"], color="k", lw=1.2, ls="--", label="base feedforward $v_{r0}$")
+    # Fit the speed axis to the feedforward and the polytope; transient ground-speed peaks (the
+    # push, the start) would squash the interesting part, so they are clipped and noted.
+    top = 1.2 * max(polytope[1], float(np.max(tc["v_r"])), float(np.max(tc["v_r0"])))
+    bottom = min(0.0, float(np.min(tc["v_r"]))) - 0.05 * top
+    ax.set_ylim(bottom, top)
+    peaks = [float(np.max(r.trace["ground_speed"])) for r in (comp, nocomp) if r is not None]
+    lows = [float(np.min(r.trace["ground_speed"])) for r in (comp, nocomp) if r is not None]
+    if max(peaks) > top or min(lows) < bottom:
+        ax.text(0.01, 0.97, f"ground speed clipped: range [{min(lows):.2f}, {max(peaks):.2f}] m/s",
+                transform=ax.transAxes, va="top", fontsize="small", color="0.3")  # fmt: skip
     ax.set_ylabel("speed [m/s]")
     ax.set_title(
         _title(scenario, "feedforward") + f"\ncontroller {comp.controller.upper()}, " "Kalman pitch"
@@ -809,8 +890,18 @@ def fig_inputs(scenario: str, runs: list) -> plt.Figure:
     return _finish(fig, [ax1, ax2], ncol=6)
 
 
-def fig_errors(scenario: str, runs: list) -> plt.Figure:
+def fig_errors(scenario: str, runs: list, detail: bool = False, extra: list = ()) -> plt.Figure:
+    """Pose errors per controller. detail: the y-range is fitted to the samples outside the push
+    window (push .. DISTURBANCE_WINDOW_AFTER s later) so the small errors while the speed and
+    slope vary are visible; the push transient leaves the axes. `extra` runs are drawn dashed."""
     fig, axes = _new_figure(3, height=7.5)
+    spans = _intervals(runs[0].trace["t"], runs[0].trace["push_active"])
+
+    def quiet(t):
+        if not spans:
+            return np.ones_like(t, dtype=bool)
+        return ~((t >= spans[0][0]) & (t < spans[-1][1] + DISTURBANCE_WINDOW_AFTER))
+
     for key, ax, label in zip(
         ("e1", "e2", "e3"),
         axes,
@@ -819,11 +910,23 @@ def fig_errors(scenario: str, runs: list) -> plt.Figure:
         ax.axhline(0.0, color="k", lw=0.6)
         for r in runs:
             ax.plot(r.trace["t"], r.trace[key], lw=1.1, **_style(r))
+        for r in extra:
+            st = dict(_style(r))
+            st["label"] = f"{st['label']} without tilt compensation"
+            ax.plot(r.trace["t"], r.trace[key], lw=1.0, ls="--", **st)
+        vals = np.concatenate([r.trace[key][quiet(r.trace["t"])] for r in [*runs, *extra]])
+        if detail and vals.size:
+            lim = max(float(np.max(np.abs(vals))) * 1.15, 1e-4)
+            ax.set_ylim(-lim, lim)
         ax.set_ylabel(label)
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(_title(scenario, "errors") + "\ntilt-compensated, Kalman pitch")
+    sub = "tilt-compensated, Kalman pitch"
+    if detail:
+        sub = "y-range fitted outside the push (its transient leaves the axes); " if spans else ""
+        sub += "dashed: without tilt compensation" if extra else ""
+    axes[0].set_title(_title(scenario, "errors_detail" if detail else "errors") + "\n" + sub)
     _mark_disturbance(axes, runs[0])
-    return _finish(fig, axes, ncol=4)
+    return _finish(fig, axes, ncol=3 if extra else 4)
 
 
 def fig_pitch(scenario: str, run: Run) -> plt.Figure:
@@ -835,28 +938,30 @@ def fig_pitch(scenario: str, run: Run) -> plt.Figure:
         ("theta_gyro", "gyro", dict(color="tab:green", lw=1.2)),
         ("theta_kf", "kf", dict(color="tab:blue", lw=1.4)),
     )
-    ax1.plot(t, truth * DEG, "k", lw=2.0, label="true pitch", zorder=1)
-    for col, est, st in styles:
-        rmse = float(np.sqrt(np.mean((tr[col] - truth) ** 2)))
-        label = f"{ESTIMATOR_LABEL[est]} (RMSE {rmse * DEG:.2f} deg)"
-        ax1.plot(t, tr[col] * DEG, label=label, **st)
-        ax2.plot(t, (tr[col] - truth) * DEG, label=ESTIMATOR_LABEL[est], **st)
-    ax2.axhline(0.0, color="k", lw=0.6)
-    # Keep the error axis readable when the accelerometer is very noisy during accelerations.
-    err = np.concatenate([(tr[c] - truth) * DEG for c in ("theta_kf", "theta_gyro")])
+    # Error axis fitted to the Kalman error and the bulk (99 %) of the accelerometer error; the
+    # gyro-only drift may leave it (then its label says so).
     lim = max(
-        float(np.max(np.abs(err))) * 1.3,
-        float(np.percentile(np.abs((tr["theta_accel"] - truth) * DEG), 99)),
+        float(np.max(np.abs(tr["theta_kf"] - truth))) * DEG * 1.15,
+        float(np.percentile(np.abs(tr["theta_accel"] - truth), 99)) * DEG * 1.15,
         0.5,
     )
+    ax1.plot(t, truth * DEG, "k", lw=2.0, label="true pitch", zorder=1)
+    for col, est, st in styles:
+        err = (tr[col] - truth) * DEG
+        rmse = float(np.sqrt(np.mean(err**2)))
+        label = f"{ESTIMATOR_LABEL[est]} (RMSE {rmse:.2f} deg"
+        if float(np.max(np.abs(err))) > lim:
+            label += f"; error up to {float(np.max(np.abs(err))):.1f} deg, clipped below"
+        ax1.plot(t, tr[col] * DEG, label=label + ")", **st)
+        ax2.plot(t, err, **st)
+    ax2.axhline(0.0, color="k", lw=0.6)
     ax2.set_ylim(-lim, lim)
     ax1.set_ylabel("pitch $\\theta$ [deg]")
     ax2.set_ylabel("estimate - true [deg]")
     ax2.set_xlabel("time [s]")
     ax1.set_title(_title(scenario, "pitch") + f"\nall estimators side by side in run {run.name}")
     _mark_disturbance([ax1, ax2], run)
-    ax1.legend(loc="best", fontsize="small")
-    return _finish(fig, [ax2], ncol=4)
+    return _finish(fig, [ax1], ncol=2)
 
 
 # --------------------------------------------------------------------------------------------
@@ -917,9 +1022,11 @@ def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int) -> dict
                 )
             )
         if comp:
+            nocomp = [runs[n] for n in ("lpv-nocomp-kf",) if n in runs]
             jobs += [
                 ("inputs", lambda: fig_inputs(scenario, comp)),
                 ("errors", lambda: fig_errors(scenario, comp)),
+                ("errors_detail", lambda: fig_errors(scenario, comp, True, nocomp)),
             ]
         if base is not None:
             jobs.append(("pitch", lambda: fig_pitch(scenario, base)))
@@ -1094,7 +1201,8 @@ def render_report(
 
 def informational(coll: Collection) -> list:
     """Closed-loop effect of the pitch estimator, and our synthesised gain vs the published one."""
-    keys = ("rms_e1", "rms_e2", "rms_e3", "ground_speed_rms_error", "pitch_rmse", "recovery_time")
+    keys = ("rms_e1", "rms_e2", "rms_e3", "rms_e1_undisturbed", "rms_e2_undisturbed",
+            "ground_speed_rms_error", "pitch_rmse", "recovery_time")  # fmt: skip
     header = ["scenario", "run"] + [h for k, h, _ in TABLE_COLUMNS if k in keys]
     fmts = [f for k, _, f in TABLE_COLUMNS if k in keys]
     rows = []
@@ -1121,6 +1229,9 @@ def resolve_polytope(args_polytope, coll: Collection) -> tuple:
         return tuple(coll.manifest["polytope"]), "from the LPV gain file via manifest.json"
     for runs in coll.runs.values():
         for r in runs.values():
+            poly = r.metrics.get("polytope")
+            if isinstance(poly, list) and len(poly) == 2:
+                return (float(poly[0]), float(poly[1])), f"from {r.path}/metrics.json"
             if "p_min" in r.metrics and "p_max" in r.metrics:
                 return (
                     float(r.metrics["p_min"]),
@@ -1147,13 +1258,10 @@ def build_report(
         )
     out.mkdir(parents=True, exist_ok=True)
     written = make_figures(coll, out, poly, dpi) if figures else {}
-    metrics = {
-        s: {
-            n: {**r.metrics, "has_disturbance": bool(np.any(r.trace["push_active"] > 0.5))}
-            for n, r in runs.items()
-        }
-        for s, runs in coll.runs.items()
-    }
+    for runs in coll.runs.values():
+        for r in runs.values():
+            r.metrics.update(derived_metrics(r))
+    metrics = {s: {n: r.metrics for n, r in runs.items()} for s, runs in coll.runs.items()}
     claims = evaluate_claims(metrics)
     text = render_report(coll, claims, written, poly, source)
     _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)

@@ -284,6 +284,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     )
     ap.add_argument("--timeout", type=float, default=300.0, help="wall-time limit per run [s]")
     ap.add_argument("--no-report", action="store_true", help="only run the simulations")
+    ap.add_argument(
+        "--no-figures",
+        action="store_true",
+        help="write report.md (metrics and verdicts) without the PNG figures",
+    )
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
     args = ap.parse_args(argv)
     if args.jobs < 1:
@@ -435,6 +440,8 @@ def main(argv=None) -> int:
         report_argv = ["--runs", str(runs_dir), "--out", str(args.out / "report")]
         if failed:
             report_argv.append("--partial")
+        if args.no_figures:
+            report_argv.append("--no-figures")
         report_rc = plot_report.main(report_argv)
     if failed:
         print(f"reproduce: error: {len(failed)} of {len(results)} runs failed:", file=sys.stderr)

@@ -32,10 +32,12 @@ COLUMNS = [
 ]
 # fmt: on
 
-#: Default profile: LPV best, nonlinear within 10 %, linear twice as bad; compensation removes the
-#: ground-speed error; Kalman beats both single-sensor estimates. All verdicts "holds".
+#: Default profile: LPV best, nonlinear within 20 %, linear twice as bad; compensation removes the
+#: ground-speed error and the along-track lag; Kalman beats both single-sensor estimates. All
+#: verdicts "holds".
 HOLDS = {
-    "amplitude": {"lpv": 1.0, "nonlinear": 1.1, "linear": 2.0},  # error scale per controller
+    "amplitude": {"lpv": 1.0, "nonlinear": 1.2, "linear": 2.0},  # error scale per controller
+    "nocomp_lag": 1.0,  # scale of the along-track lag on slopes without compensation
     "ground_speed_noise": {"comp": 0.002, "nocomp": 0.002},  # [m/s]
     "comp_ground_speed_bias": 0.0,  # extra ground-speed error with compensation [m/s]
     "pitch_noise": {"kf": 0.003, "accel": 0.03},  # white noise std [rad]
@@ -46,6 +48,7 @@ HOLDS = {
 #: noisier than both others. All four headline verdicts "does not hold".
 FAILS = {
     "amplitude": {"lpv": 1.0, "nonlinear": 0.3, "linear": 0.5},
+    "nocomp_lag": 0.0,
     "ground_speed_noise": {"comp": 0.002, "nocomp": 0.002},
     "comp_ground_speed_bias": 0.2,
     "pitch_noise": {"kf": 0.05, "accel": 0.01},
@@ -79,6 +82,8 @@ def make_trace(
     a = _amplitude(profile, scenario, controller)
     after = np.where(t >= PUSH[1], np.exp(-(t - PUSH[1]) / 0.8), 0.0)
     e1 = a * (0.004 * np.sin(0.7 * t) + 0.03 * after)
+    if not compensated:  # the feedback (gain ~2.85 1/s) makes up the v_r0 (1 - cos theta) deficit
+        e1 = e1 + profile.get("nocomp_lag", 0.0) * v_r0 * (1.0 - np.cos(theta)) / 2.85
     e2 = a * (0.006 * np.sin(0.5 * t + 0.3) + 0.05 * after)
     e3 = a * (0.005 * np.sin(0.4 * t) + 0.04 * after)
     psi = psi_r - e3

@@ -14,6 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 HERE = Path(__file__).resolve().parent
@@ -27,7 +28,7 @@ import reproduce  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 MIN_PNG_BYTES = 20_000  # a real multi-panel plot at 110 dpi is far above this; a blank one is not
-FIGURE_KINDS = ("path_top", "path_3d", "feedforward", "inputs", "errors", "pitch")
+FIGURE_KINDS = ("path_top", "path_3d", "feedforward", "inputs", "errors", "errors_detail", "pitch")
 HEADLINE = (
     "lpv_beats_linear",
     "lpv_like_nonlinear",
@@ -93,8 +94,14 @@ def test_claims_hold_when_built_to_hold(holds_report):
     root, _, claims = holds_report
     text = (root / "report" / "report.md").read_text()
     verdicts = claim_verdicts(claims)
-    for key in HEADLINE + ("inside_polytope", "disturbance_rejected", "lpv_recovers_faster"):
-        assert verdicts[key] == "holds", (key, verdicts[key])
+    assert set(verdicts) == set(HEADLINE) | {
+        "compensation_reduces_lag",
+        "inside_polytope",
+        "disturbance_rejected",
+        "lpv_recovers_faster",
+    }
+    for key, verdict in verdicts.items():
+        assert verdict == "holds", (key, verdict)
     for c in claims:
         assert verdict_in_report(text, c, "holds")
 
@@ -144,6 +151,39 @@ def test_similarity_band_is_two_sided():
             }
         }
         assert plot_report.claim_lpv_like_nonlinear(m).verdict == expected, nonlinear
+
+
+def test_differences_below_the_resolution_are_ties():
+    res = plot_report.RESOLUTION["rms_e2"]  # [m]
+    lpv = {"rms_e1": 0.0050, "rms_e2": 1e-4}
+    other = {"rms_e1": 0.0050 + 0.6 * res, "rms_e2": 3e-4}  # 0.3 mm and 0.2 mm apart: both ties
+    m = {"s": {"lpv-comp-kf": lpv, "linear-comp-kf": other, "nonlinear-comp-kf": other}}
+    beats = plot_report.claim_lpv_beats_linear(m)
+    # A tie is no improvement: "LPV beats linear" is not supported by sub-resolution differences,
+    assert beats.verdict == "does not hold"
+    assert all("tie" in c.text for c in beats.comparisons)
+    # but two controllers that tie are "about as good" even at 67 % relative difference.
+    assert plot_report.claim_lpv_like_nonlinear(m).verdict == "holds"
+    other = {"rms_e1": 0.0050 + 2 * res, "rms_e2": 3e-4 + 2 * res}
+    m = {"s": {"lpv-comp-kf": lpv, "linear-comp-kf": other}}
+    assert plot_report.claim_lpv_beats_linear(m).verdict == "holds"
+
+
+def test_undisturbed_metrics_leave_out_the_push_window(holds_report):
+    root, _, _ = holds_report
+    run = plot_report.load_run("paper_ramps", root / "runs/paper_ramps/linear-comp-kf")
+    d = plot_report.derived_metrics(run)
+    t, e2 = run.trace["t"], run.trace["e2"]
+    quiet = (t < rf.PUSH[0]) | (t >= rf.PUSH[1] + plot_report.DISTURBANCE_WINDOW_AFTER)
+    assert d["has_disturbance"]
+    assert d["rms_e2_undisturbed"] == pytest.approx(
+        float(np.sqrt(np.mean(e2[quiet] ** 2))), rel=1e-12
+    )
+    # Without the push only the slow oscillation 2 * 0.006 sin(.) m of the fixture is left.
+    assert d["rms_e2_undisturbed"] == pytest.approx(2 * 0.006 / np.sqrt(2), rel=0.1)
+    assert d["rms_e2_undisturbed"] < run.metrics["rms_e2"]
+    text = (root / "report" / "report.md").read_text()
+    assert "rms_e2_undisturbed: LPV" in text
 
 
 def test_null_metrics_are_not_evaluated():
@@ -242,7 +282,8 @@ def fake_setup(tmp_path):
 
 def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     tmp_path, argv, gains = fake_setup
-    assert reproduce.main(argv + ["--seed", "7"]) == 0
+    # (Figures are tested with the HOLDS runs; leaving them out here keeps the test fast.)
+    assert reproduce.main(argv + ["--seed", "7", "--no-figures"]) == 0
     out = capsys.readouterr().out
     assert "wall time" in out
     runs = tmp_path / "out/runs"
@@ -339,6 +380,7 @@ def test_help_documents_every_option():
                 "--timeout",
                 "--no-report",
                 "--dry-run",
+                "--no-figures",
             ],
         ),
         (
