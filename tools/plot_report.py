@@ -328,6 +328,7 @@ class Comparison:
     scenario: str
     text: str
     ok: Optional[bool]  # None: not evaluable (missing run or null metric)
+    tie: bool = False  # the values differ by less than RESOLUTION
 
 
 @dataclasses.dataclass
@@ -337,6 +338,22 @@ class Claim:
     rule: str
     comparisons: list
     primary: bool = True  # False: additional check, not one of DESIGN.md section 5's claims
+
+    def tally(self) -> str:
+        """e.g. '1 pass, 1 fail, 4 ties counted as fail (of 6)'."""
+        ok = [c for c in self.comparisons if c.ok is not None]
+        parts = [
+            f"{sum(1 for c in ok if c.ok and not c.tie)} pass",
+            f"{sum(1 for c in ok if not c.ok and not c.tie)} fail",
+        ]
+        for passed, word in ((True, "pass"), (False, "fail")):
+            n = sum(1 for c in ok if c.tie and c.ok == passed)
+            if n:
+                parts.append(f"{n} tie{'s' if n > 1 else ''} counted as {word}")
+        na = len(self.comparisons) - len(ok)
+        if na:
+            parts.append(f"{na} n/a")
+        return ", ".join(parts) + f" (of {len(self.comparisons)})"
 
     @property
     def verdict(self) -> str:
@@ -418,14 +435,16 @@ def _compare(metrics, s, key, run_a, run_b, name_a, name_b, mode: str) -> Option
     tie = _tie(a, b, key)
     if mode == "lower":
         if tie:
-            return Comparison(s, f"{head} (tie: differ by less than {_res_text(key)})", False)
+            return Comparison(
+                s, f"{head} (tie: differ by less than {_res_text(key)})", False, tie=True
+            )
         word = f"{name_a} lower" if a < b else f"{name_a} not lower"
         rel = f", {(a - b) / b:+.0%}" if b > 0 else ""
         return Comparison(s, f"{head} ({word}{rel})", a < b)
     rel = (a - b) / b if b > 0 else (0.0 if a == b else math.inf)
     ok = tie or abs(rel) <= SIMILAR_BAND
     note = f"{name_a} {rel:+.0%} relative" + (f"; tie below {_res_text(key)}" if tie else "")
-    return Comparison(s, f"{head} ({note})", ok)
+    return Comparison(s, f"{head} ({note})", ok, tie=tie)
 
 
 def _keep(comps: list) -> list:
@@ -1102,16 +1121,19 @@ def render_report(
         "**does not hold** when none passes, **mixed** otherwise; comparisons whose run "
         "is missing or whose metric is null are *not evaluated*."
     )
+    out.append(
+        "\nA tie (values closer than the stated resolution) passes an 'about as good' comparison "
+        "and fails a 'lower' one: an improvement smaller than the resolution is not counted."
+    )
     out.append("")
     out.append(
         _md_table(
-            ["claim", "verdict", "passed"],
+            ["claim", "verdict", "comparisons"],
             [
                 [
                     c.statement,
                     f"**{c.verdict}**",
-                    f"{sum(1 for x in c.comparisons if x.ok)}/"
-                    f"{sum(1 for x in c.comparisons if x.ok is not None)}",
+                    c.tally(),
                 ]
                 for c in claims
                 if c.primary
@@ -1121,13 +1143,12 @@ def render_report(
     out += ["", "Additional checks (from the paper's text, not the four headline claims):", ""]
     out.append(
         _md_table(
-            ["check", "verdict", "passed"],
+            ["check", "verdict", "comparisons"],
             [
                 [
                     c.statement,
                     f"**{c.verdict}**",
-                    f"{sum(1 for x in c.comparisons if x.ok)}/"
-                    f"{sum(1 for x in c.comparisons if x.ok is not None)}",
+                    c.tally(),
                 ]
                 for c in claims
                 if not c.primary
@@ -1145,7 +1166,7 @@ def render_report(
             "",
         ]
         for x in c.comparisons:
-            mark = "pass" if x.ok else ("n/a" if x.ok is None else "FAIL")
+            mark = "n/a" if x.ok is None else ("tie" if x.tie else ("pass" if x.ok else "FAIL"))
             out.append(f"* [{mark}] {x.scenario}: {x.text}")
 
     out += ["", "## Other comparisons (no verdict)", ""]
