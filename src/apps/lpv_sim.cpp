@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "atomic_file.hpp"
+#include "lpv_tracker/io/calibration_file.hpp"
 #include "lpv_tracker/io/gain_file.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
@@ -40,6 +41,7 @@ struct Args {
   std::optional<double> duration;
   std::optional<double> kalman_q;
   std::optional<double> kalman_r;
+  std::string calibration;
   double max_tilt_deg = 60.0;
   bool allow_unverified = false;
   bool quiet = false;
@@ -124,7 +126,11 @@ int run(const Args& a) {
   // eq. (25): R = Var(eta_a); for white accelerometer noise sigma_a, Var(theta_a) ~ (sigma_a/g)^2.
   const double g = 9.81;
   const double sigma_a = scenario.imu.accel_noise_std;
-  opt.kalman.r = a.kalman_r ? *a.kalman_r : std::max(sigma_a * sigma_a / (g * g), 1e-8);
+  opt.kalman.r = std::max(sigma_a * sigma_a / (g * g), 1e-8);
+  // lpv_calibrate's q, R and initial bias; explicit --kalman-q / --kalman-r still win.
+  if (!a.calibration.empty())
+    opt.kalman = lt::io::load_calibration_file(a.calibration).apply_to(opt.kalman);
+  if (a.kalman_r) opt.kalman.r = *a.kalman_r;
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
 
   // The plan: v_r0 / cos(slope) along the reference path, against the polytope (DESIGN.md 5).
@@ -273,6 +279,10 @@ int main(int argc, char** argv) {
                  "Kalman measurement variance R of eq. (25) [rad^2] (default: "
                  "(accel_noise_std / g)^2 of the scenario's IMU)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--calibration", a.calibration,
+                 "Pitch-filter calibration YAML from lpv_calibrate (sets the Kalman q, R and "
+                 "initial gyro bias; --kalman-q/--kalman-r override it)")
+      ->check(CLI::ExistingFile);
   app.add_flag("--allow-unverified-gains", a.allow_unverified,
                "Accept a gain that fails its D-region re-verification at load");
   app.add_flag("-q,--quiet", a.quiet, "No progress bar and no summary line");

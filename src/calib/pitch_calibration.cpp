@@ -75,6 +75,9 @@ void CalibrationOptions::validate() const {
   need(max_iterations >= 1, "max_iterations", "must be >= 1");
   need(std::isfinite(max_log_standard_error) && max_log_standard_error > 0.0,
        "max_log_standard_error", "must be finite and > 0");
+  need(std::isfinite(max_bias_standard_error) && max_bias_standard_error > 0.0,
+       "max_bias_standard_error", "must be finite and > 0 [rad/s]");
+  need(whiteness_lags >= 1, "whiteness_lags", "must be >= 1");
 }
 
 std::vector<PitchEstimate<double>> run_filter(const ImuRecording& rec,
@@ -234,15 +237,48 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
   if (pd && res.se_log_r > options.max_log_standard_error)
     res.warnings.push_back("R is not identified: standard error of log R = " + fmt(res.se_log_r) +
                            " (R = " + fmt(res.r) + " rad^2)");
+  if (pd && res.se_initial_bias > options.max_bias_standard_error)
+    res.warnings.push_back("the initial gyro bias is not identified: standard error " +
+                           fmt(res.se_initial_bias) + " rad/s (b0 = " + fmt(res.initial_bias) +
+                           " rad/s, q = " + fmt(res.q) +
+                           "); record with the robot at rest or at constant speed");
   res.identified = res.warnings.empty();
 
   // NIS of the fitted filter with its chi-square 95% bounds (1 dof per innovation).
   double nis_sum = 0.0;
   std::size_t used = 0;
+  std::vector<double> zn;  // normalised innovations nu / sqrt(S)
+  zn.reserve(n);
   for (const PitchEstimate<double>& e : run_filter(rec, res.apply_to(base))) {
     if (e.status != EstimatorStatus::ok) continue;
     nis_sum += nis(e.innovation, e.innovation_variance);
+    zn.push_back(e.innovation / std::sqrt(e.innovation_variance));
     ++used;
+  }
+  // Ljung-Box: Q = N (N + 2) sum_j rho_j^2 / (N - j) ~ chi-square(lags) for white innovations.
+  const std::size_t lags = std::size_t(options.whiteness_lags);
+  if (zn.size() > 2 * lags) {
+    const double N = double(zn.size());
+    double mean = 0.0, c0 = 0.0;
+    for (double v : zn) mean += v / N;
+    for (double v : zn) c0 += (v - mean) * (v - mean);
+    double Q = 0.0;
+    for (std::size_t j = 1; j <= lags; ++j) {
+      double cj = 0.0;
+      for (std::size_t k = j; k < zn.size(); ++k) cj += (zn[k] - mean) * (zn[k - j] - mean);
+      const double rho = c0 > 0.0 ? cj / c0 : 0.0;
+      Q += rho * rho / (N - double(j));
+    }
+    res.ljung_box = N * (N + 2.0) * Q;
+    res.ljung_box_bound = chi_square_quantile(0.95, double(lags));
+    res.innovations_white = res.ljung_box <= res.ljung_box_bound;
+    if (!res.innovations_white)
+      res.warnings.push_back(
+          "the innovations are not white (Ljung-Box " + fmt(res.ljung_box) + " > " +
+          fmt(res.ljung_box_bound) + " over " + std::to_string(lags) +
+          " lags): the accelerometer pitch error is not white noise in this recording (the "
+          "robot's accelerations?); R and q are the best fit of the filter's model, not noise "
+          "figures");
   }
   res.innovations = used;
   res.nis_mean = used ? nis_sum / double(used) : 0.0;

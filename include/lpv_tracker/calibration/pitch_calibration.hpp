@@ -78,6 +78,11 @@ struct CalibrationOptions {
   /// A standard error of log q or log R above this (a factor e^x) means the recording cannot
   /// separate q from R: the result is flagged not identified.
   double max_log_standard_error = 1.0;
+  /// A standard error of b_0 above this [rad/s] means the initial bias is not identified
+  /// (typically a huge fitted q: the bias is free to wander from the first sample on).
+  double max_bias_standard_error = 0.005;
+  /// Lags of the innovation whiteness (Ljung-Box) test.
+  int whiteness_lags = 20;
 
   void validate() const;
 };
@@ -96,6 +101,12 @@ struct CalibrationResult {
   double nis_mean = 0.0;        ///< mean NIS with the estimates
   ChiSquareBounds nis_bounds;   ///< its 95% bounds (chi-square, 1 dof per innovation)
   bool nis_consistent = false;
+  /// Ljung-Box statistic of the normalised innovations over whiteness_lags lags, and its
+  /// chi-square 95% quantile: above it the innovations are not white, i.e. the recording does
+  /// not follow the filter's model (theta_a = theta + white noise), e.g. the robot accelerated.
+  double ljung_box = 0.0;
+  double ljung_box_bound = 0.0;
+  bool innovations_white = false;
   std::size_t samples = 0;
   std::size_t innovations = 0;
   double period = 0.0;    ///< [s]
