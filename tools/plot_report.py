@@ -1209,10 +1209,20 @@ def render_report(
     for scenario, missing in coll.missing.items():
         for name, reason in missing.items():
             notes.append(f"* MISSING run {scenario}/{name}: {reason}")
+    warned = set()
+    for entry in (coll.manifest or {}).get("runs", []):
+        for w in entry.get("warnings") or []:
+            notes.append(f"* {entry['scenario']}/{entry['name']}: lpv_sim said: {w}")
+            warned.add((entry["scenario"], entry["name"]))
     for scenario, runs in coll.runs.items():
         for name, r in runs.items():
             top = r.metrics.get("time_outside_polytope")
-            if r.compensated and isinstance(top, (int, float)) and top > 0:
+            if (
+                r.compensated
+                and isinstance(top, (int, float))
+                and top > 0
+                and (scenario, name) not in warned
+            ):
                 notes.append(f"* {scenario}/{name}: v_r outside the polytope for {top:.2f} s")
     out += ["## Notes", ""]
     out += notes if notes else ["* none"]

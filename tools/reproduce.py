@@ -416,6 +416,7 @@ def main(argv=None) -> int:
                 "returncode": r.returncode,
                 "wall_time_s": r.wall_time_s,
                 "ok": r.ok,
+                "warnings": [ln.strip() for ln in r.stderr.splitlines() if "warning" in ln.lower()],
                 "error": (
                     None
                     if r.ok

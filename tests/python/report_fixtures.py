@@ -288,6 +288,8 @@ if not os.path.isfile(a.scenario):
 if os.environ.get("FAKE_SIM_FAIL") == f"{{scenario}}/{{name}}":
     print("lpv_sim: physics blow-up at t = 3.25 s (non-finite chassis state)", file=sys.stderr)
     sys.exit(3)
+if name == "lpv-comp-gyro":
+    print(f"lpv_sim: warning: {{a.scenario}}: fake warning for the report", file=sys.stderr)
 profile = json.loads(os.environ["FAKE_SIM_PROFILE"]) if "FAKE_SIM_PROFILE" in os.environ else rf.HOLDS
 rf.write_run(a.out, scenario, a.controller, not a.no_tilt_compensation, a.estimator, profile, a.seed)
 with open(os.path.join(a.out, "argv.json"), "w") as f:

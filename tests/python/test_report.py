@@ -316,6 +316,7 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     text = (tmp_path / "out/report/report.md").read_text()
     assert "| paper_curve | lpv-ours-comp-kf |" in text
     assert "Wall time of all simulations" in text
+    assert "paper_curve/lpv-comp-gyro: lpv_sim said: lpv_sim: warning:" in text  # stderr warnings
 
 
 def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, monkeypatch):
