@@ -23,12 +23,24 @@ struct Args {
   std::string out;
   lc::ImuCsvOptions csv;
   lc::CalibrationOptions cal;
+  double skip = 0.0;  ///< [s] dropped from the start (the robot's start-up)
   bool force = false;
   bool quiet = false;
 };
 
 int run(const Args& a) {
-  const lc::ImuRecording rec = lc::read_imu_csv(a.imu, a.csv);
+  lc::ImuRecording rec = lc::read_imu_csv(a.imu, a.csv);
+  if (a.skip > 0.0) {
+    const double t0 = rec.time.front() + a.skip;
+    std::size_t k = 0;
+    while (k < rec.time.size() && rec.time[k] < t0 - 1e-9) ++k;
+    rec.time.erase(rec.time.begin(), rec.time.begin() + std::ptrdiff_t(k));
+    rec.samples.erase(rec.samples.begin(), rec.samples.begin() + std::ptrdiff_t(k));
+    char note[64];
+    std::snprintf(note, sizeof note, " (after --skip %g s)", a.skip);
+    rec.file += note;
+    lc::check_recording(rec, a.csv);  // still long enough; the period of what is left
+  }
   const lc::CalibrationResult r = lc::calibrate_pitch_filter(rec, a.cal);
 
   if (!a.quiet) {
@@ -97,6 +109,10 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--out", a.out, "Calibration YAML to write (atomically)")->required();
+  app.add_option("--skip", a.skip,
+                 "Drop the first SECONDS of the recording (e.g. the robot's start-up, whose "
+                 "accelerations the filter's model does not have) [s]")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--max-period-deviation", a.csv.max_period_deviation,
                  "Largest allowed relative deviation of a time step from the median period")
       ->check(CLI::Range(1e-6, 0.5))
