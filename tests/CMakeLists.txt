@@ -30,6 +30,7 @@ endif()
 if(TARGET lpv_tracker_calib AND TARGET lpv_tracker_sim)
   lpv_add_test_folder(lpv_calib_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calib lpv_tracker_calib
                       lpv_tracker_sim)
+  add_dependencies(lpv_calib_tests lpv_calibrate)  # test_cli.cpp runs it
 endif()
 
 # A tiny consumer project built against the installed package (find_package(lpv_tracker)).
