@@ -50,6 +50,16 @@
 #     {type: impulse, time [s], impulse [N s] (3), frame, point};
 #     frame (optional) world | body (default world); point (optional) application point in
 #     base_link [m] (default: the robot's centre of mass)
+#   faults (optional)              list of injected IMU faults (config/scenarios/faults/), each
+#                                  starting at time [s] (<= duration):
+#     {type: imu_dropout, time [s], duration [s] > 0}: no IMU sample is delivered in
+#       [time, time + duration) (the estimators coast, the controller keeps the last pitch);
+#     {type: gyro_bias_step, time [s], delta [rad/s] (3, FLU) | delta_y [rad/s]}: the true gyro
+#       bias jumps by delta (delta_y: the pitch axis only, FLU y; paper sign = -delta_y) and stays;
+#     {type: accel_spike, time [s], magnitude [m/s^2] (3, FLU), rate_hz [1/s], duration [s]}:
+#       magnitude is added to the specific force of one sample (the first at or after time), or,
+#       with rate_hz and duration (both or neither), to each sample in [time, time + duration)
+#       with probability rate_hz / imu.rate_hz (random spikes, their own seeded generator)
 robot: ../robots/default.yaml
 duration: 47.0
 seed: 1

@@ -40,6 +40,7 @@ struct Args {
   std::optional<std::uint64_t> seed;
   std::optional<double> duration;
   std::optional<double> kalman_q;
+  double innovation_gate = 0.0;
   std::optional<double> kalman_r;
   std::string calibration;
   double max_tilt_deg = 60.0;
@@ -132,6 +133,7 @@ int run(const Args& a) {
     opt.kalman = lt::io::load_calibration_file(a.calibration).apply_to(opt.kalman);
   if (a.kalman_r) opt.kalman.r = *a.kalman_r;
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
+  if (a.innovation_gate > 0) opt.kalman.innovation_gate = a.innovation_gate;
 
   // The plan: v_r0 / cos(slope) along the reference path, against the polytope (DESIGN.md 5).
   const lt::io::PathTerrainReport plan = lt::io::analyse_path_on_terrain(scenario);
@@ -165,6 +167,11 @@ int run(const Args& a) {
 
   lt::sim::MetricsOptions mopt;
   mopt.control_dt = scenario.control_dt;
+  if (!scenario.imu.faults.empty()) {  // pitch re-convergence after the first IMU fault ends
+    double first_end = INFINITY;
+    for (const auto& f : scenario.imu.faults) first_end = std::min(first_end, f.end());
+    mopt.pitch_event_time = first_end;
+  }
   const lt::sim::Metrics m = lt::sim::compute_metrics(rows, mopt);
 
   fs::create_directories(a.out);
@@ -190,6 +197,7 @@ int run(const Args& a) {
   j["physics_dt"] = scenario.physics_dt;
   j["polytope"] = {opt.polytope_min, opt.polytope_max};
   j["kalman_q"] = opt.kalman.q;
+  j["innovation_gate"] = opt.kalman.innovation_gate;
   j["kalman_r"] = opt.kalman.r;
   j["duration_s"] = m.duration_s;
   j["rms_e1"] = m.rms_e1;
@@ -203,6 +211,10 @@ int run(const Args& a) {
   j["pitch_rmse_gyro"] = m.pitch_rmse_gyro;
   j["time_outside_polytope"] = m.time_outside_polytope;
   j["recovery_time"] = optional_json(m.recovery_time);
+  j["imu_faults"] = scenario.imu.faults.size();
+  j["imu_gaps"] = loop.imu_gaps();
+  j["max_abs_pitch_error_kf"] = m.max_abs_pitch_error_kf;
+  j["pitch_reconvergence_time"] = optional_json(m.pitch_reconvergence_time);
   j["wall_time_s"] = wall;
   j["real_time_factor"] =
       optional_json(wall > 0 ? std::optional<double>(m.duration_s / wall) : std::nullopt);
@@ -272,6 +284,11 @@ int main(int argc, char** argv) {
   app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
   app.add_option("--duration", a.duration, "Override the scenario's duration [s]")
       ->check(CLI::PositiveNumber);
+  app.add_option("--innovation-gate", a.innovation_gate,
+                 "Kalman innovation gate on nu^2 / S (e.g. 9 = 3 sigma; 0 = off, the paper): "
+                 "accelerometer samples outside it are not fused")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--kalman-q", a.kalman_q,
                  "Kalman process-noise scale q of eq. (25) (default 0.01)")
       ->check(CLI::PositiveNumber);

@@ -178,6 +178,52 @@ std::vector<sim::Disturbance> read_disturbances(const detail::StrictReader& rd, 
   return out;
 }
 
+std::vector<sim::ImuFault> read_faults(const detail::StrictReader& rd, const YAML::Node& n,
+                                       double duration) {
+  std::vector<sim::ImuFault> out;
+  rd.expect_sequence(n, "faults");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string p = detail::index_key("faults", i);
+    const YAML::Node f = n[i];
+    rd.expect_map(f, p);
+    if (!detail::StrictReader::has(f, "type")) rd.fail(f, p + ".type", "missing required key");
+    const std::string type = rd.string(f["type"], p + ".type");
+    sim::ImuFault x;
+    if (type == "imu_dropout") {
+      rd.check_keys(f, p, {"type", "time", "duration"});
+      x.kind = sim::ImuFault::Kind::dropout;
+      x.duration = rd.positive(f["duration"], p + ".duration");
+    } else if (type == "gyro_bias_step") {
+      rd.check_keys(f, p, {"type", "time"}, {"delta", "delta_y"});
+      x.kind = sim::ImuFault::Kind::gyro_bias_step;
+      const bool vec = detail::StrictReader::has(f, "delta");
+      const bool pitch = detail::StrictReader::has(f, "delta_y");
+      if (vec == pitch) rd.fail(f, p, "give exactly one of 'delta' (3 values) or 'delta_y'");
+      x.vector = vec ? Eigen::Vector3d(rd.vector<3>(f["delta"], p + ".delta"))
+                     : Eigen::Vector3d(0.0, rd.number(f["delta_y"], p + ".delta_y"), 0.0);
+    } else if (type == "accel_spike") {
+      rd.check_keys(f, p, {"type", "time", "magnitude"}, {"duration", "rate_hz"});
+      x.kind = sim::ImuFault::Kind::accel_spike;
+      x.vector = rd.vector<3>(f["magnitude"], p + ".magnitude");
+      if (detail::StrictReader::has(f, "rate_hz")) {
+        x.rate_hz = rd.positive(f["rate_hz"], p + ".rate_hz");
+        if (!detail::StrictReader::has(f, "duration"))
+          rd.fail(f, p + ".duration", "required with rate_hz (the window) [s]");
+        x.duration = rd.positive(f["duration"], p + ".duration");
+      } else if (detail::StrictReader::has(f, "duration")) {
+        rd.fail(f["duration"], p + ".duration", "only with rate_hz (one spike has no window)");
+      }
+    } else {
+      rd.fail(f["type"], p + ".type",
+              "must be 'imu_dropout', 'gyro_bias_step' or 'accel_spike', got '" + type + "'");
+    }
+    x.start = rd.non_negative(f["time"], p + ".time");
+    if (x.start > duration) rd.fail(f["time"], p + ".time", "starts after 'duration'");
+    out.push_back(x);
+  }
+  return out;
+}
+
 }  // namespace
 
 sim::PlantConfig Scenario::plant_config() const {
@@ -199,7 +245,7 @@ Scenario load_scenario_file(const std::string& path) {
   const detail::StrictReader rd(path);
   const YAML::Node root = rd.load_root();
   rd.check_keys(root, "", {"robot", "duration", "seed", "rates", "terrain", "reference", "imu"},
-                {"initial_offset", "disturbances"});
+                {"initial_offset", "disturbances", "faults"});
   Scenario sc;
   sc.file = path;
   sc.name = fs::path(path).stem().string();
@@ -240,6 +286,8 @@ Scenario load_scenario_file(const std::string& path) {
     const auto [field, why] = detail::split_validate_message(e.what(), "ImuParams.");
     rd.fail("imu." + field, why);
   }
+  if (detail::StrictReader::has(root, "faults"))
+    sc.imu.faults = read_faults(rd, root["faults"], sc.duration);
   if (!whole_multiple(1.0 / sc.imu.rate_hz, sc.physics_dt))
     rd.fail(root["imu"]["rate_hz"], "imu.rate_hz",
             "the IMU period must be a whole multiple of rates.physics_dt");

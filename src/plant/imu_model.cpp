@@ -6,7 +6,12 @@ namespace sim {
 
 ImuModel::ImuModel(const ImuParams& params, const Eigen::Vector3d& gravity_world,
                    std::uint64_t seed)
-    : params_(params), gravity_(gravity_world), rng_(seed), bias_(params.gyro_bias) {
+    : params_(params),
+      gravity_(gravity_world),
+      rng_(seed),
+      bias_(params.gyro_bias),
+      fault_rng_(seed ^ 0xD1B54A32D192ED03ull),
+      fault_done_(params.faults.size(), false) {
   params_.validate();
   if (!gravity_.allFinite())
     throw std::invalid_argument("ImuModel: gravity must be finite [m/s^2]");
@@ -45,6 +50,10 @@ void ImuModel::emit(double time) noexcept {
   sum_force_.setZero();
   sum_rate_.setZero();
   sum_time_ = 0.0;
+  if (!apply_faults(s)) {
+    ++withheld_;
+    return;
+  }
 
   latest_ = s;
   ++produced_;
@@ -55,6 +64,42 @@ void ImuModel::emit(double time) noexcept {
   }
   ring_[(head_ + count_) % kCapacity] = s;
   ++count_;
+}
+
+bool ImuModel::apply_faults(StampedImuSample& s) noexcept {
+  const double eps = 1e-9;  // slack on the window edges: sample times carry rounding [s]
+  bool deliver = true;
+  for (std::size_t i = 0; i < params_.faults.size(); ++i) {
+    const ImuFault& f = params_.faults[i];
+    switch (f.kind) {
+      case ImuFault::Kind::dropout:
+        if (s.time >= f.start - eps && s.time < f.end() - eps) deliver = false;
+        break;
+      case ImuFault::Kind::gyro_bias_step:
+        // The jump applies from the first sample at or after start (this one included).
+        if (!fault_done_[i] && s.time >= f.start - eps) {
+          fault_done_[i] = true;
+          bias_ += f.vector;
+          s.measured.angular_rate += f.vector;
+          s.gyro_bias += f.vector;
+        }
+        break;
+      case ImuFault::Kind::accel_spike:
+        if (f.rate_hz > 0.0) {
+          if (s.time >= f.start - eps && s.time < f.end() - eps &&
+              uniform_(fault_rng_) < f.rate_hz * period_) {
+            s.measured.specific_force += f.vector;
+            ++spikes_;
+          }
+        } else if (!fault_done_[i] && s.time >= f.start - eps) {
+          fault_done_[i] = true;
+          s.measured.specific_force += f.vector;
+          ++spikes_;
+        }
+        break;
+    }
+  }
+  return deliver;
 }
 
 StampedImuSample ImuModel::pop() {

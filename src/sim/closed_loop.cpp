@@ -58,6 +58,8 @@ void ClosedLoopOptions::validate() const {
   kalman.validate();
   if (!(max_tilt > 0.0) || !(max_tilt < 1.5707963267948966))
     throw std::invalid_argument("ClosedLoopOptions.max_tilt: must be in (0, pi/2) [rad]");
+  if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
+    throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
   if (!std::isfinite(polytope_min) || !std::isfinite(polytope_max) || polytope_min > polytope_max)
     throw std::invalid_argument(
         "ClosedLoopOptions.polytope_min/max: must be finite with min <= max [m/s]");
@@ -153,6 +155,9 @@ struct ClosedLoop::Impl {
   TraceRow row;
   double duration = 0;
   std::uint64_t steps = 0;
+  double last_imu_time = 0;  ///< stamp of the previous IMU sample [s]
+  bool have_imu = false;
+  std::uint64_t imu_gaps = 0;
 
   Impl(const io::Scenario& s, const ClosedLoopOptions& o)
       : scenario(s),
@@ -209,9 +214,19 @@ struct ClosedLoop::Impl {
     while (imu.has_sample() && samples.size() < samples.capacity()) {
       samples.push_back(imu.pop());
       const StampedImuSample& m = samples.back();
-      kalman.update_at(m.measured, m.time);
-      accel.update_at(m.measured, m.time);
-      gyro.update_at(m.measured, m.time);
+      // dt since the previous sample (0 initialises); after a dropout, coast (see options).
+      const double dt = have_imu ? m.time - last_imu_time : 0.0;
+      double dt_rate = dt;
+      if (dt > options.imu_gap_timeout) {
+        ++imu_gaps;
+        dt_rate = imu.period();
+        kalman.predict(kalman.state()(1), dt - dt_rate);  // eq. (23) with omega = b_hat
+      }
+      last_imu_time = m.time;
+      have_imu = true;
+      kalman.update(m.measured, dt_rate);
+      accel.update(m.measured, dt);
+      gyro.update(m.measured, dt_rate);
     }
     const PlantState& st = plant.state();
     double theta_hat = 0;
@@ -294,6 +309,9 @@ ClosedLoop& ClosedLoop::operator=(ClosedLoop&&) noexcept = default;
 
 const TraceRow& ClosedLoop::step() {
   return impl_->step();
+}
+std::uint64_t ClosedLoop::imu_gaps() const noexcept {
+  return impl_->imu_gaps;
 }
 const std::vector<StampedImuSample>& ClosedLoop::last_imu_samples() const noexcept {
   return impl_->samples;

@@ -28,6 +28,8 @@ Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions&
     skf += sq(r.theta_kf);
     sacc += sq(r.theta_accel);
     sgyr += sq(r.theta_gyro);
+    m.max_abs_pitch_error_kf =
+        std::max(m.max_abs_pitch_error_kf, std::abs(r.theta_kf - r.theta_true));
     if (std::abs(r.theta_true) > o.slope_threshold && r.v_r0 > 0) {
       sgs += (r.ground_speed - r.v_r0) * (r.ground_speed - r.v_r0);
       ++n_slope;
@@ -62,6 +64,21 @@ Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions&
       run = within(rows[i]) ? run + 1 : 0;
       if (run > hold) {
         m.recovery_time = rows[i - hold].t - t_end;
+        break;
+      }
+    }
+  }
+  // Pitch re-convergence: the first row from the event on after which the Kalman pitch error
+  // stays within the tolerance for reconvergence_hold.
+  if (o.pitch_event_time) {
+    const std::size_t hold = std::size_t(std::ceil(o.reconvergence_hold / o.control_dt));
+    std::size_t run = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (rows[i].t < *o.pitch_event_time - 1e-9) continue;
+      run =
+          std::abs(rows[i].theta_kf - rows[i].theta_true) < o.reconvergence_pitch_tol ? run + 1 : 0;
+      if (run > hold) {
+        m.pitch_reconvergence_time = std::max(0.0, rows[i - hold].t - *o.pitch_event_time);
         break;
       }
     }

@@ -1,5 +1,6 @@
 // Strict loader of scenario files (config/scenarios/*.yaml): robot file, terrain, reference
-// trajectory, IMU, rates, disturbances, duration, seed and the robot's initial pose offset.
+// trajectory, IMU, rates, disturbances, IMU faults (`faults`, into Scenario::imu.faults),
+// duration, seed and the robot's initial pose offset.
 // Unknown or missing keys, wrong types and non-finite numbers are errors naming the file and
 // the key path (e.g. "terrain.strips[0].sections[1].slope_deg"). The key list, with units, is
 // the comment block of config/scenarios/paper_ramps.yaml.
@@ -30,7 +31,7 @@ struct Scenario {
   /// Robot start relative to the reference start, in the reference start frame
   /// (x forward, y left [m], psi [rad]).
   Pose2<double> initial_offset{};
-  sim::ImuParams imu;
+  sim::ImuParams imu;         ///< includes the injected faults of the `faults` list
   double physics_dt = 0.001;  ///< [s]
   double control_dt = 0.01;   ///< [s], a whole multiple of physics_dt
   double duration = 10.0;     ///< simulated time [s]

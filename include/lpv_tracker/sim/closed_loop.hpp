@@ -42,6 +42,12 @@ struct ClosedLoopOptions {
   /// its true initial pitch instead of the first accelerometer sample (which, taken as the
   /// robot starts to move, is off by the start-up acceleration: ~17 deg on paper_ramps).
   bool estimators_start_at_known_pitch = true;
+  /// IMU dropout handling [s], > 0: when the time since the previous IMU sample exceeds this,
+  /// the estimators have coasted: the Kalman filter predicts over the gap with a zero net rate
+  /// (omega = b_hat: theta held, P grows by eq. (25)'s Q) and the gyro-only pitch is held, and
+  /// the returning sample is used over one IMU period only (its rate is not integrated over the
+  /// whole gap). During the gap the controller keeps the last pitch estimate.
+  double imu_gap_timeout = 0.05;
   /// Tilt-compensation clamp, eq. (11) [rad], in (0, pi/2).
   double max_tilt = 1.0471975511965976;  // 60 deg
   /// The LPV polytope [m/s] against which `outside_polytope` is judged (for every controller).
@@ -87,6 +93,8 @@ class ClosedLoop {
   /// PhysicsBlowUp when the physics diverges.
   const TraceRow& step();
 
+  /// IMU gaps longer than options().imu_gap_timeout met so far (dropouts coasted through).
+  std::uint64_t imu_gaps() const noexcept;
   /// The IMU samples consumed by the last step() (the estimators saw them in this order).
   const std::vector<StampedImuSample>& last_imu_samples() const noexcept;
 

@@ -13,6 +13,16 @@
 // (per axis, per sample; the bias steps after each sample). Noise from std::mt19937_64(seed)
 // and std::normal_distribution, drawn in a fixed order: deterministic for a given seed and
 // standard library.
+//
+// Faults (ImuParams::faults, each with a time window; scenario key `faults`):
+//  - dropout: samples whose time lies in [start, start + duration) are never delivered (the
+//    averaging and the noise draws go on, so the samples after it are those of a fault-free run);
+//  - gyro_bias_step: at `start` the true gyro bias jumps by `vector` [rad/s] (it stays);
+//  - accel_spike: `vector` [m/s^2] is added to the measured specific force of one sample: the
+//    first sample at or after `start` when rate_hz = 0, else each sample in
+//    [start, start + duration) with probability rate_hz * period (a Bernoulli approximation of a
+//    Poisson process of rate_hz [1/s]) drawn from a separate generator, so the noise sequence
+//    does not change.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,12 +33,41 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "lpv_tracker/sim/plant.hpp"
 #include "lpv_tracker/types.hpp"
 
 namespace lpv_tracker {
 namespace sim {
+
+/// One injected IMU fault (see the header comment).
+struct ImuFault {
+  enum class Kind { dropout, gyro_bias_step, accel_spike };
+  Kind kind = Kind::dropout;
+  double start = 0.0;     ///< [s]
+  double duration = 0.0;  ///< window [s]: dropout (> 0), accel_spike with rate_hz > 0 (> 0)
+  /// gyro_bias_step: bias jump, FLU [rad/s] (y = pitch axis; paper sign = -y);
+  /// accel_spike: added specific force, FLU [m/s^2].
+  Eigen::Vector3d vector = Eigen::Vector3d::Zero();
+  double rate_hz = 0.0;  ///< accel_spike: spikes per second in the window; 0 = one spike [1/s]
+
+  double end() const noexcept { return start + duration; }  ///< [s]
+
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const {
+    auto bad = [](const std::string& field, const std::string& why) {
+      throw std::invalid_argument("ImuFault." + field + ": " + why);
+    };
+    if (!std::isfinite(start) || start < 0.0) bad("start", "must be finite and >= 0 [s]");
+    if (!std::isfinite(duration) || duration < 0.0) bad("duration", "must be finite and >= 0 [s]");
+    if (!vector.allFinite()) bad("vector", "must be finite");
+    if (!std::isfinite(rate_hz) || rate_hz < 0.0) bad("rate_hz", "must be finite and >= 0 [1/s]");
+    if (kind == Kind::dropout && !(duration > 0.0)) bad("duration", "a dropout needs > 0 [s]");
+    if (kind == Kind::accel_spike && rate_hz > 0.0 && !(duration > 0.0))
+      bad("duration", "spikes at a rate need a window > 0 [s]");
+  }
+};
 
 struct ImuParams {
   double rate_hz = 100.0;                                ///< sample rate [Hz]
@@ -38,6 +77,7 @@ struct ImuParams {
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  ///< constant [m/s^2]
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();   ///< initial gyro bias [rad/s]
   double gyro_bias_random_walk = 0.0;                    ///< [rad/s/sqrt(s)]
+  std::vector<ImuFault> faults;                          ///< injected faults (none by default)
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -54,6 +94,14 @@ struct ImuParams {
     if (!gyro_bias.allFinite()) bad("gyro_bias", "must be finite [rad/s]");
     if (!std::isfinite(gyro_bias_random_walk) || gyro_bias_random_walk < 0.0)
       bad("gyro_bias_random_walk", "must be finite and >= 0 [rad/s/sqrt(s)]");
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      try {
+        faults[i].validate();
+      } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();  // "ImuFault.field: why"
+        throw std::invalid_argument("ImuParams.faults[" + std::to_string(i) + "]." + msg.substr(9));
+      }
+    }
   }
 };
 
@@ -82,6 +130,10 @@ class ImuModel final : public PhysicsStepObserver {
   const StampedImuSample& latest() const noexcept { return latest_; }
   std::uint64_t samples_produced() const noexcept { return produced_; }
   std::uint64_t samples_dropped() const noexcept { return dropped_; }
+  /// Samples withheld by a dropout fault (not counted in samples_produced()).
+  std::uint64_t samples_withheld() const noexcept { return withheld_; }
+  /// Accelerometer spikes injected so far.
+  std::uint64_t spikes_injected() const noexcept { return spikes_; }
   /// Current true gyro bias [rad/s] (applies to the next sample).
   const Eigen::Vector3d& gyro_bias() const noexcept { return bias_; }
   const ImuParams& params() const noexcept { return params_; }
@@ -90,6 +142,8 @@ class ImuModel final : public PhysicsStepObserver {
  private:
   Eigen::Vector3d mount_velocity(const PlantState& s) const noexcept;
   void emit(double time) noexcept;
+  /// Applies the faults to the sample s about to be emitted; false when it is withheld.
+  bool apply_faults(StampedImuSample& s) noexcept;
 
   ImuParams params_;
   Eigen::Vector3d gravity_;
@@ -105,6 +159,11 @@ class ImuModel final : public PhysicsStepObserver {
   std::size_t count_ = 0;
   std::uint64_t produced_ = 0;
   std::uint64_t dropped_ = 0;
+  std::uint64_t withheld_ = 0;
+  std::uint64_t spikes_ = 0;
+  std::mt19937_64 fault_rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  std::vector<bool> fault_done_;  ///< one-shot faults already applied (sized at construction)
   StampedImuSample latest_{};
 };
 

@@ -15,6 +15,12 @@ struct MetricsOptions {
   double recovery_position_tol = 0.02;  ///< |e1|, |e2| below this counts as recovered [m]
   double recovery_heading_tol = 0.02;   ///< |e3| below this counts as recovered [rad]
   double recovery_hold = 2.0;           ///< ... when they stay there this long [s]
+  /// Pitch re-convergence after an IMU fault: from this time [s] (lpv_sim: the end of the
+  /// scenario's first IMU fault) until |theta_kf - theta_true| < reconvergence_pitch_tol holds
+  /// for reconvergence_hold. Empty: not computed.
+  std::optional<double> pitch_event_time;
+  double reconvergence_pitch_tol = 0.0174533;  ///< [rad] (1 deg)
+  double reconvergence_hold = 1.0;             ///< [s]
 };
 
 struct Metrics {
@@ -28,6 +34,10 @@ struct Metrics {
   /// From the end of the first disturbance until the errors are within the tolerances and stay
   /// there for recovery_hold [s]; empty without a disturbance or when they never settle.
   std::optional<double> recovery_time;
+  double max_abs_pitch_error_kf = 0;  ///< max |theta_kf - theta_true| [rad]
+  /// Time from pitch_event_time until the Kalman pitch has re-converged [s]; empty without an
+  /// event time or when it never re-converges.
+  std::optional<double> pitch_reconvergence_time;
 };
 
 /// Metrics over the rows (at least one). Rows after the reference finished are included.

@@ -1,0 +1,27 @@
+# The default robot (config/robots/default.yaml, whose comment documents every key) with weak
+# motors: max_torque 1.0 N m per wheel instead of 3.0. Holding or climbing a slope a needs
+# 6.8 * 9.81 * sin(a) * 0.075 / 2 = 2.50 sin(a) N m per wheel, so it climbs up to
+# asin(1.0 / 2.50) = 23.6 deg and stalls on a 30 deg ramp (used by
+# config/scenarios/faults/too_steep_ramp.yaml).
+name: weak_motors
+chassis:
+  mass: 6.0
+  size: [0.42, 0.18, 0.07]
+  center: [0.15, 0.0, 0.075]
+  com: [0.0623, 0.0, 0.0603]
+wheels:
+  radius: 0.075
+  width: 0.03
+  mass: 0.4
+  track: 0.34
+  max_torque: 1.0
+  max_speed: 15.0
+  max_acceleration: 40.0
+  friction: 1.0
+caster:
+  radius: 0.03
+  position: [0.33, 0.0]
+  friction: 0.0
+contact:
+  stiffness: 2.0e5
+  damping: 1.0e3
