@@ -54,9 +54,10 @@ int run(const Args& a) {
                 r.log_likelihood, r.nis_mean, r.nis_bounds.lower, r.nis_bounds.upper, r.iterations,
                 r.wall_time_s);
   }
+  for (const std::string& w : r.problems)
+    std::fprintf(stderr, "lpv_calibrate: error: %s: %s\n", a.imu.c_str(), w.c_str());
   for (const std::string& w : r.warnings)
-    std::fprintf(stderr, "lpv_calibrate: %s: %s: %s\n", r.identified ? "warning" : "error",
-                 a.imu.c_str(), w.c_str());
+    std::fprintf(stderr, "lpv_calibrate: warning: %s: %s\n", a.imu.c_str(), w.c_str());
   if (!r.identified && !a.force) {
     std::fprintf(stderr, "lpv_calibrate: %s not written (--force writes it anyway)\n",
                  a.out.c_str());

@@ -222,27 +222,27 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
   }
   res.converged = pd && decrement < 1e-6;
   if (!res.converged)
-    res.warnings.push_back("the optimiser did not reach a minimum (" + res.solver_report + ")");
+    res.problems.push_back("the optimiser did not reach a minimum (" + res.solver_report + ")");
   if (!pd)
-    res.warnings.push_back(
+    res.problems.push_back(
         "the log-likelihood is flat or not concave at the estimate (Hessian not positive "
         "definite): the recording does not separate the process noise q from the "
         "accelerometer noise R");
   if (pd && res.se_log_q > options.max_log_standard_error)
-    res.warnings.push_back("q is not identified: standard error of log q = " + fmt(res.se_log_q) +
+    res.problems.push_back("q is not identified: standard error of log q = " + fmt(res.se_log_q) +
                            " (q = " + fmt(res.q) + " known only to a factor " +
                            fmt(std::exp(res.se_log_q)) +
                            "); the recording does not separate q from R (too short, or no "
                            "gyro noise/bias drift to see)");
   if (pd && res.se_log_r > options.max_log_standard_error)
-    res.warnings.push_back("R is not identified: standard error of log R = " + fmt(res.se_log_r) +
+    res.problems.push_back("R is not identified: standard error of log R = " + fmt(res.se_log_r) +
                            " (R = " + fmt(res.r) + " rad^2)");
   if (pd && res.se_initial_bias > options.max_bias_standard_error)
-    res.warnings.push_back("the initial gyro bias is not identified: standard error " +
+    res.problems.push_back("the initial gyro bias is not identified: standard error " +
                            fmt(res.se_initial_bias) + " rad/s (b0 = " + fmt(res.initial_bias) +
                            " rad/s, q = " + fmt(res.q) +
                            "); record with the robot at rest or at constant speed");
-  res.identified = res.warnings.empty();
+  res.identified = res.problems.empty();
 
   // NIS of the fitted filter with its chi-square 95% bounds (1 dof per innovation).
   double nis_sum = 0.0;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "calib_test_support.hpp"
 #include "lpv_tracker/calibration/pitch_calibration.hpp"
@@ -42,17 +44,61 @@ TEST(Calibrate, RecoversRQAndBiasOverSeeds) {
     EXPECT_TRUE(r.converged);
     EXPECT_NEAR(r.r / c.true_r(), 1.0, kRelTolR);
     EXPECT_NEAR(r.initial_bias, c.initial_bias, bias_tolerance(c.initial_bias));
-    // q is looser (its information is the slow drift of the bias): within a factor 2, and
-    // the truth within 3 standard errors of log q.
-    EXPECT_NEAR(std::log(r.q / c.true_q()), 0.0, std::log(2.0));
-    EXPECT_LT(std::fabs(std::log(r.q / c.true_q())), 3.0 * r.se_log_q + 1e-12);
     EXPECT_LT(std::fabs(std::log(r.r / c.true_r())), 3.0 * r.se_log_r + 0.02);
+    // q: no per-seed bound (its estimate is spread over a factor ~2, see the Monte Carlo
+    // test below).
+    EXPECT_GT(r.q, 0.0);
     // Standard errors are finite and the ML fit is consistent by NIS.
     EXPECT_GT(r.se_log_r, 0.0);
     EXPECT_LT(r.se_log_r, 0.1);
     EXPECT_TRUE(r.nis_consistent) << r.nis_mean;
     EXPECT_EQ(r.innovations, s.recording.samples.size() - 1);
   }
+}
+
+TEST(Calibrate, StandardErrorsMatchTheMonteCarloSpread) {
+  // 16 independent 60 s recordings: the inverse-Hessian standard errors should predict the
+  // seed-to-seed spread of the estimates (the sample sd of 16 values is itself uncertain by
+  // ~18%), and the estimates should be centred on the truth.
+  constexpr int kSeeds = 16;
+  std::vector<double> log_r, bias, log_q;
+  double se_log_r = 0.0, se_bias = 0.0, se_log_q = 0.0;
+  for (int i = 0; i < kSeeds; ++i) {
+    TiltTable c;
+    c.seed = 100 + std::uint64_t(i);
+    const lc::CalibrationResult r = lc::calibrate_pitch_filter(make_tilt_table(c).recording);
+    ASSERT_TRUE(r.identified) << "seed " << c.seed;
+    log_r.push_back(std::log(r.r / c.true_r()));
+    bias.push_back(r.initial_bias - c.initial_bias);
+    log_q.push_back(std::log(r.q / c.true_q()));
+    se_log_r += r.se_log_r / kSeeds;
+    se_bias += r.se_initial_bias / kSeeds;
+    se_log_q += r.se_log_q / kSeeds;
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (double x : v) m += x / double(v.size());
+    return m;
+  };
+  auto sd = [&](const std::vector<double>& v) {
+    const double m = mean(v);
+    double s2 = 0.0;
+    for (double x : v) s2 += (x - m) * (x - m) / double(v.size() - 1);
+    return std::sqrt(s2);
+  };
+  std::printf(
+      "Monte Carlo over %d seeds: log R sd %.4f (mean SE %.4f), b0 sd %.5f (SE %.5f) "
+      "rad/s, log q sd %.3f (SE %.3f), mean log(R/R_true) %.4f, mean log(q/q_true) %.3f\n",
+      kSeeds, sd(log_r), se_log_r, sd(bias), se_bias, sd(log_q), se_log_q, mean(log_r),
+      mean(log_q));
+  EXPECT_NEAR(sd(log_r) / se_log_r, 1.0, 0.5);
+  EXPECT_NEAR(sd(bias) / se_bias, 1.0, 0.5);
+  // log q is far from quadratic (a heavy tail towards small q): the SE is only its order.
+  EXPECT_GT(sd(log_q) / se_log_q, 0.5);
+  EXPECT_LT(sd(log_q) / se_log_q, 2.5);
+  EXPECT_LT(std::fabs(mean(log_r)), 3.0 * se_log_r / std::sqrt(double(kSeeds)));
+  EXPECT_LT(std::fabs(mean(bias)), 3.0 * se_bias / std::sqrt(double(kSeeds)));
+  EXPECT_LT(std::fabs(mean(log_q)), 3.0 * se_log_q / std::sqrt(double(kSeeds)) + 0.1);
 }
 
 TEST(Calibrate, CalibratedRmseMatchesTruthAndBeatsWrongPaperDefaults) {
@@ -87,9 +133,9 @@ TEST(Calibrate, PerfectGyroLeavesQUnidentified) {
   const lc::test::Synthetic s = make_tilt_table(c);
   const lc::CalibrationResult r = lc::calibrate_pitch_filter(s.recording);
   EXPECT_FALSE(r.identified);
-  ASSERT_FALSE(r.warnings.empty());
+  ASSERT_FALSE(r.problems.empty());
   std::string all;
-  for (const auto& w : r.warnings) all += w + "\n";
+  for (const auto& w : r.problems) all += w + "\n";
   EXPECT_NE(all.find("q"), std::string::npos) << all;
   EXPECT_NE(all.find("separate"), std::string::npos) << all;
 }

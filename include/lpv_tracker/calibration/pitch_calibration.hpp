@@ -113,12 +113,13 @@ struct CalibrationResult {
   double duration = 0.0;  ///< [s]
   int iterations = 0;
   bool converged = false;
-  /// q and R separated: converged, Hessian positive definite, standard errors of log q and
-  /// log R below max_log_standard_error. False: the numbers are not to be used (warnings say why).
+  /// q and R separated and b_0 fixed: converged, Hessian positive definite, standard errors
+  /// of log q, log R and b_0 below their limits. False: the numbers are not to be used.
   bool identified = false;
-  std::vector<std::string> warnings;
-  std::string solver_report;  ///< Ceres' one-line summary
-  double wall_time_s = 0.0;   ///< time of the fit (optimisation + Hessian + diagnostics)
+  std::vector<std::string> problems;  ///< why not identified (empty when identified)
+  std::vector<std::string> warnings;  ///< advisory: non-white innovations, NIS out of bounds
+  std::string solver_report;          ///< Ceres' one-line summary
+  double wall_time_s = 0.0;           ///< time of the fit (optimisation + Hessian + diagnostics)
 
   /// The base filter configuration with these q, r, initial_bias.
   KalmanPitchConfig<double> apply_to(KalmanPitchConfig<double> base) const {
