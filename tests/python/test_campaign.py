@@ -1,0 +1,218 @@
+"""tools/lpv_campaign.py: perturbations, sharding, failure handling and the summary, with a fake
+lpv_sim (a small script that writes metrics.json from what it was given), plus one short real run
+when the built lpv_sim exists ($LPV_SIM or build/src/apps/lpv_sim).
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+TOOL = ROOT / "tools" / "lpv_campaign.py"
+RAMPS = ROOT / "config" / "scenarios" / "paper_ramps.yaml"
+SHORT = ROOT / "config" / "scenarios" / "short_test.yaml"
+LPV_SIM = Path(os.environ.get("LPV_SIM", ROOT / "build" / "src" / "apps" / "lpv_sim"))
+
+sys.path.insert(0, str(ROOT / "tools"))
+import lpv_campaign as lc  # noqa: E402
+
+FAKE = textwrap.dedent("""\
+    #!{python}
+    # Fake lpv_sim: metrics from the seed, the controller and the (perturbed) files it was given.
+    import json, sys, pathlib, yaml
+    a = sys.argv[1:]
+    opt = {{a[i]: a[i + 1] for i in range(len(a) - 1) if a[i].startswith("--")}}
+    log = pathlib.Path(r"{log}")
+    with open(log, "a") as f:
+        f.write(opt["--controller"] + " " + opt["--seed"] + "\\n")
+    seed = int(opt["--seed"])
+    if seed == {fail_seed}:
+        sys.stderr.write("lpv_sim: error: the fake fails on purpose\\n")
+        sys.exit(1)
+    sc_path = pathlib.Path(opt["--scenario"])
+    sc = yaml.safe_load(sc_path.read_text())
+    robot = pathlib.Path(sc["robot"])
+    if not robot.is_absolute():
+        robot = sc_path.parent / robot
+    rb = yaml.safe_load(robot.read_text())
+    k = {{"lpv": 1.0, "nonlinear": 2.0, "linear": 3.0}}[opt["--controller"]]
+    m = {{"rms_e1": k * seed, "rms_e2": 0.01 * seed, "rms_e3": 0.1, "max_abs_e2": k,
+         "ground_speed_rms_error": None, "pitch_rmse": 0.02, "time_outside_polytope": 0.0,
+         "recovery_time": None if seed % 2 else 1.5,
+         "seen_slope": sc["terrain"]["strips"][0]["sections"][1]["slope_deg"],
+         "seen_mass": rb["chassis"]["mass"], "seen_gains": opt.get("--gains")}}
+    out = pathlib.Path(opt["--out"])
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(m))
+""")
+
+
+@pytest.fixture
+def fake(tmp_path):
+    """A fake lpv_sim failing for seed 4; returns (path, invocation log)."""
+    log = tmp_path / "calls.log"
+    path = tmp_path / "fake_lpv_sim"
+    path.write_text(FAKE.format(python=sys.executable, log=log, fail_seed=4))
+    path.chmod(0o755)
+    return path, log
+
+
+def campaign(*args, env_sim=None):
+    env = dict(os.environ)
+    if env_sim is not None:
+        env["LPV_SIM"] = str(env_sim)
+    return subprocess.run([sys.executable, str(TOOL), *map(str, args)], capture_output=True,
+                          text=True, env=env)
+
+
+def test_help_documents_every_option():
+    r = campaign("--help")
+    assert r.returncode == 0
+    for action in lc.build_parser()._actions:
+        for opt in action.option_strings:
+            assert opt in r.stdout, opt
+        if action.option_strings and action.help is None:
+            pytest.fail(f"{action.option_strings} has no help")
+    for word in ("slope", "friction", "noise", "mass", "GAINFILE", "shard"):
+        assert word in r.stdout
+
+
+def test_slope_scale_keeps_the_chained_strips_continuous():
+    sc = yaml.safe_load(RAMPS.read_text())
+    rb = yaml.safe_load((RAMPS.parent / sc["robot"]).read_text())
+    k = 0.5
+    new, _ = lc.perturb_scenario(sc, rb, {"slope_scale": k})
+    climb, plateau, descent = new["terrain"]["strips"]
+    assert [s["slope_deg"] for s in climb["sections"]] == [7.5, 15.0, 7.5]
+    rise = sum(s["length"] * math.tan(math.radians(s["slope_deg"])) for s in climb["sections"])
+    assert plateau["start"][2] == pytest.approx(rise, abs=1e-12)  # plateau at the new climb end
+    assert descent["start"][2] == pytest.approx(rise, abs=1e-12)  # descent starts on it
+    assert sc["terrain"]["strips"][0]["sections"][1]["slope_deg"] == 30.0  # original untouched
+
+
+def test_friction_noise_and_mass_scales():
+    sc = yaml.safe_load(RAMPS.read_text())
+    rb = yaml.safe_load((RAMPS.parent / sc["robot"]).read_text())
+    p = {"friction_scale": 0.8, "imu_noise_scale": 2.0, "mass_scale": 1.5}
+    new_sc, new_rb = lc.perturb_scenario(sc, rb, p)
+    assert new_sc["terrain"]["ground_friction"] == pytest.approx(0.8)
+    assert new_rb["wheels"]["friction"] == pytest.approx(0.8 * rb["wheels"]["friction"])
+    assert new_sc["imu"]["accel_noise_std"] == pytest.approx(2 * sc["imu"]["accel_noise_std"])
+    assert new_sc["imu"]["gyro_noise_std"] == pytest.approx(2 * sc["imu"]["gyro_noise_std"])
+    assert new_rb["chassis"]["mass"] == pytest.approx(1.5 * rb["chassis"]["mass"])
+    assert new_rb["wheels"]["mass"] == rb["wheels"]["mass"]
+
+
+def test_perturbation_draws_are_per_seed_in_range_and_independent_of_which_are_given():
+    ranges = {"slope_scale": (0.9, 1.1), "mass_scale": (1.0, 2.0)}
+    a = lc.draw_perturbation(5, ranges)
+    assert a == lc.draw_perturbation(5, ranges)
+    assert a != lc.draw_perturbation(6, ranges)
+    assert 0.9 <= a["slope_scale"] <= 1.1 and 1.0 <= a["mass_scale"] <= 2.0
+    # Adding another perturbation does not change the draws of the others.
+    b = lc.draw_perturbation(5, {**ranges, "friction_scale": (0.5, 1.0)})
+    assert b["slope_scale"] == a["slope_scale"] and b["mass_scale"] == a["mass_scale"]
+
+
+def test_percentile_matches_numpy():
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 7, 100):
+        v = list(rng.normal(size=n))
+        for q in (0, 50, 95, 100):
+            assert lc.percentile(v, q) == pytest.approx(np.percentile(v, q), abs=1e-12)
+
+
+def test_a_failed_run_is_counted_and_the_others_are_summarised(tmp_path, fake):
+    sim, log = fake
+    out = tmp_path / "out"
+    r = campaign("--scenario", RAMPS, "--controllers", "lpv", "nonlinear", "--seeds", 1, 6,
+                 "--jobs", 3, "--out", out, "--mass-scale", 2.0, 2.0, "-q", env_sim=sim)
+    assert r.returncode == 1
+    assert "lpv seed 4" in r.stderr and "fails on purpose" in r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert list(s["controllers"]) == ["lpv", "nonlinear"]
+    lpv = s["controllers"]["lpv"]
+    assert (lpv["runs"], lpv["ok"], lpv["failed"]) == (6, 5, 1)
+    assert lpv["failures"][0]["seed"] == 4
+    # lpv rms_e1 = seed over the 5 ok seeds {1, 2, 3, 5, 6}.
+    e1 = lpv["metrics"]["rms_e1"]
+    assert e1["median"] == pytest.approx(3.0)
+    assert e1["p95"] == pytest.approx(np.percentile([1, 2, 3, 5, 6], 95))
+    assert e1["worst"] == pytest.approx(6.0)
+    assert s["controllers"]["nonlinear"]["metrics"]["rms_e1"]["worst"] == pytest.approx(12.0)
+    rec = lpv["metrics"]["recovery_time"]  # null for odd seeds
+    assert (rec["n"], rec["missing"]) == (2, 3)
+    # The perturbed robot copy reached lpv_sim.
+    one = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())
+    assert one["metrics"]["seen_mass"] == pytest.approx(12.0)
+    assert one["perturbation"] == {"mass_scale": 2.0}
+    md = (out / "summary.md").read_text()
+    assert "| RMS e1 [m] | lpv | 5 | 0 | 3 | 5.8 | 6 |" in md
+    assert "lpv seed 4" in md
+    assert (out / "summary.png").stat().st_size > 1000
+    assert not list(out.rglob("*.tmp")), "a temporary file was left behind"
+
+
+def test_shards_cover_the_range_once_and_summarise_like_one_run(tmp_path, fake):
+    sim, log = fake
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    base = ["--scenario", RAMPS, "--controllers", "lpv", "--seeds", 10, 7, "--jobs", 2, "-q"]
+    campaign(*base, "--out", whole, env_sim=sim)
+    for i in range(3):
+        r = campaign(*base, "--out", split, "--shard", f"{i}/3", "--no-summary", env_sim=sim)
+        assert r.returncode == 0, r.stderr
+    assert not (split / "summary.md").exists()
+    seeds = sorted(int(p.stem.split("_")[1]) for p in (split / "runs" / "lpv").glob("*.json"))
+    assert seeds == list(range(10, 17))
+    r = campaign(*base, "--out", split, "--summarize-only", env_sim=sim)
+    assert r.returncode == 0, r.stderr
+    a = json.loads((whole / "summary.json").read_text())["controllers"]
+    b = json.loads((split / "summary.json").read_text())["controllers"]
+    assert a == b
+
+
+def test_resume_skips_finished_runs_and_gain_specs_reach_lpv_sim(tmp_path, fake):
+    sim, log = fake
+    out = tmp_path / "out"
+    gains = ROOT / "config" / "gains" / "paper_lpv.yaml"
+    args = ["--scenario", RAMPS, "--controllers", f"lpv:{gains}", "--seeds", 1, 3, "--out", out,
+            "-q"]
+    assert campaign(*args, env_sim=sim).returncode == 0
+    calls = log.read_text().splitlines()
+    assert len(calls) == 3
+    res = json.loads((out / "runs" / "lpv-paper_lpv" / "seed_000002.json").read_text())
+    assert res["metrics"]["seen_gains"] == str(gains)
+    assert campaign(*args, "--resume", env_sim=sim).returncode == 0
+    assert log.read_text().splitlines() == calls  # nothing ran again
+
+
+@pytest.mark.parametrize("bad", [["--seeds", "1", "0"], ["--shard", "3/3"], ["--shard", "x"],
+                                 ["--controllers", "pid"], ["--mass-scale", "0", "1"],
+                                 ["--controllers", "nonlinear:config/gains/paper.yaml"]])
+def test_bad_arguments_exit_2_with_a_message(tmp_path, bad):
+    r = campaign("--scenario", RAMPS, "--out", tmp_path / "o", *bad)
+    assert r.returncode == 2
+    assert "error" in r.stderr
+
+
+@pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
+def test_a_short_real_campaign(tmp_path):
+    out = tmp_path / "real"
+    r = campaign("--scenario", SHORT, "--controllers", "lpv", "linear", "--seeds", 1, 2,
+                 "--jobs", 2, "--duration", 2, "--slope-scale", 0.8, 1.2, "--out", out, "-q",
+                 env_sim=LPV_SIM)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())["controllers"]
+    for c in ("lpv", "linear"):
+        assert s[c]["ok"] == 2
+        assert 0 < s[c]["metrics"]["rms_e2"]["worst"] < 0.1
+    run = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())
+    assert run["metrics"]["duration_s"] == pytest.approx(2.0, abs=0.011)
+    assert 0.8 <= run["perturbation"]["slope_scale"] <= 1.2
