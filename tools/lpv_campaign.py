@@ -73,6 +73,8 @@ METRICS = {
     "pitch_rmse": ("pitch RMSE (fed to the controller)", "rad"),
     "recovery_time": ("recovery time after the push", "s"),
     "time_outside_polytope": ("time outside the polytope", "s"),
+    "max_abs_pitch_error_kf": ("max Kalman pitch error", "rad"),
+    "pitch_reconvergence_time": ("pitch re-convergence after an IMU fault", "s"),
 }
 PLOTTED = ("rms_e1", "rms_e2", "rms_e3", "max_abs_e2", "ground_speed_rms_error", "recovery_time")
 PERTURBATIONS = ("slope_scale", "friction_scale", "imu_noise_scale", "mass_scale")
@@ -395,10 +397,8 @@ def parse_shard(text: str) -> tuple[int, int]:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="lpv_campaign.py", description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="See the module docstring (top of tools/lpv_campaign.py) for the perturbation "
-               "semantics and the output layout.")
+        prog="lpv_campaign.py", description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenario", type=Path, required=True, help="scenario YAML file")
     p.add_argument("--controllers", nargs="+", type=parse_controller,
                    default=[parse_controller(c) for c in CONTROLLERS], metavar="NAME[:GAINS]",

@@ -60,6 +60,9 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument("ClosedLoopOptions.max_tilt: must be in (0, pi/2) [rad]");
   if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
     throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
+  if (!(imu_gap_pitch_rate_std >= 0.0) || !std::isfinite(imu_gap_pitch_rate_std))
+    throw std::invalid_argument(
+        "ClosedLoopOptions.imu_gap_pitch_rate_std: must be finite and >= 0 [rad/s]");
   if (!std::isfinite(polytope_min) || !std::isfinite(polytope_max) || polytope_min > polytope_max)
     throw std::invalid_argument(
         "ClosedLoopOptions.polytope_min/max: must be finite with min <= max [m/s]");
@@ -218,9 +221,16 @@ struct ClosedLoop::Impl {
       const double dt = have_imu ? m.time - last_imu_time : 0.0;
       double dt_rate = dt;
       if (dt > options.imu_gap_timeout) {
+        // Coast over the gap: no rate was measured, so the pitch is held with its variance
+        // grown by the unknown pitch rate, the bias variance by eq. (25)'s q, and no pitch-bias
+        // coupling (the bias acts only on measured rates).
         ++imu_gaps;
         dt_rate = imu.period();
-        kalman.predict(kalman.state()(1), dt - dt_rate);  // eq. (23) with omega = b_hat
+        const double gap = dt - dt_rate;  // [s]
+        Matrix2<double> P = kalman.covariance();
+        P(0, 0) += std::pow(options.imu_gap_pitch_rate_std * gap, 2);
+        P(1, 1) += kalman.config().q * gap;
+        kalman.set_state(kalman.state(), P);
       }
       last_imu_time = m.time;
       have_imu = true;
