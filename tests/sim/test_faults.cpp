@@ -208,6 +208,29 @@ TEST(FaultScenarios, AMalformedFaultNamesItsKey) {
       std::string::npos);
 }
 
+// ---- metrics ----------------------------------------------------------------------------------
+
+// compute_metrics' pitch re-convergence on synthetic rows with a known answer.
+TEST(FaultMetrics, PitchReconvergenceTimeOnSyntheticRows) {
+  std::vector<TraceRow> rows(1000);  // 10 s at 100 Hz
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    TraceRow& r = rows[i];
+    r.t = 0.01 * double(i);
+    r.theta_true = 0.2;
+    r.theta_kf = 0.2 + (r.t < 3.0 ? 0.1 : 0.0);  // 0.1 rad off until 3 s
+    if (i == 400) r.theta_kf = 0.2 + 0.05;       // a blip at 4.0 s restarts the hold
+  }
+  lt::sim::MetricsOptions o;
+  EXPECT_FALSE(lt::sim::compute_metrics(rows, o).pitch_reconvergence_time.has_value());
+  o.pitch_event_time = 2.0;
+  const auto m = lt::sim::compute_metrics(rows, o);
+  ASSERT_TRUE(m.pitch_reconvergence_time.has_value());
+  EXPECT_NEAR(*m.pitch_reconvergence_time, 4.01 - 2.0, 1e-9);  // held from 4.01 s for 1 s
+  EXPECT_NEAR(m.max_abs_pitch_error_kf, 0.1, 1e-12);
+  o.pitch_event_time = 9.5;  // not enough run left for the 1 s hold
+  EXPECT_FALSE(lt::sim::compute_metrics(rows, o).pitch_reconvergence_time.has_value());
+}
+
 // ---- closed loop ------------------------------------------------------------------------------
 
 ClosedLoopOptions options(ControllerKind kind = ControllerKind::lpv) {
