@@ -216,3 +216,17 @@ def test_a_short_real_campaign(tmp_path):
     run = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())
     assert run["metrics"]["duration_s"] == pytest.approx(2.0, abs=0.011)
     assert 0.8 <= run["perturbation"]["slope_scale"] <= 1.2
+
+
+@pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
+def test_a_real_fault_campaign_reports_the_fault_metrics(tmp_path):
+    out = tmp_path / "dropout"
+    scenario = ROOT / "config" / "scenarios" / "faults" / "imu_dropout.yaml"
+    r = campaign("--scenario", scenario, "--controllers", "lpv", "--seeds", 1, 1, "--duration", 8,
+                 "--out", out, "--no-plot", "-q", env_sim=LPV_SIM)
+    assert r.returncode == 0, r.stderr
+    m = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())["metrics"]
+    assert (m["imu_faults"], m["imu_gaps"]) == (1, 1)
+    assert 0 <= m["pitch_reconvergence_time"] < 4.0
+    s = json.loads((out / "summary.json").read_text())["controllers"]["lpv"]
+    assert s["metrics"]["pitch_reconvergence_time"]["n"] == 1
