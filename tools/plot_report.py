@@ -11,7 +11,10 @@ Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid
   feedforward speeds with and without tilt compensation, control inputs, pose errors, pitch
   estimates;
 * ``report.md``: the run design, a metrics table for every run, and for each claim of the paper
-  (DESIGN.md section 5) a verdict decided by the explicit rules in ``CLAIM_RULES`` below.
+  (DESIGN.md section 5) a verdict decided by the explicit rules in ``CLAIM_RULES`` below;
+* when the runs include ``lpv-comp-kfcal`` (the baseline with the pitch filter calibrated by
+  ``lpv_calibrate``) and the calibration YAML is found: the section "Default vs calibrated pitch
+  filter" (estimates vs the paper's defaults, pitch and tracking errors, one figure per scenario).
 
 Every output is written atomically (temporary file in OUT, then os.replace).
 
@@ -84,8 +87,12 @@ DESIGN_RUNS = tuple(
     [f"{c}-{m}-kf" for c in CONTROLLERS for m in ("comp", "nocomp")]
     + [f"lpv-comp-{e}" for e in ESTIMATORS if e != "kf"]
 )
-#: optional runs: the LPV controller with our own synthesised gain (tools/lpv_synth.py).
-EXTRA_RUNS = ("lpv-ours-comp-kf",)
+#: The baseline rerun with the pitch filter calibrated by lpv_calibrate (lpv_sim --calibration).
+CALIBRATED = "kfcal"
+CALIBRATED_RUN = f"lpv-comp-{CALIBRATED}"
+#: optional runs: the LPV controller with our own synthesised gain (tools/lpv_synth.py), and
+#: the calibrated baseline.
+EXTRA_RUNS = ("lpv-ours-comp-kf", CALIBRATED_RUN)
 
 CONTROLLER_STYLE = {
     "lpv": dict(color="tab:blue", label="LPV"),
@@ -98,6 +105,7 @@ ESTIMATOR_LABEL = {
     "accel": "accelerometer only",
     "gyro": "gyro only",
     "truth": "true pitch",
+    CALIBRATED: "Kalman, calibrated",
 }
 
 #: (paper figure for paper_ramps, paper figure for paper_curve, caption) per figure kind.
@@ -113,6 +121,7 @@ FIGURES = {
     "errors": ("8", "12", "Pose errors"),
     "errors_detail": ("8", "12", "Pose errors, detail"),
     "pitch": ("9", None, "Robot pitch estimation"),
+    "calibration": (None, None, "Default vs calibrated pitch filter"),
 }
 
 DEFAULT_POLYTOPE = (0.2, 0.5)  # the paper's p in [0.2, 0.5] m/s
@@ -145,9 +154,14 @@ class Run:
 
 
 def parse_run_name(name: str) -> Optional[tuple]:
-    """'<controller>-<comp|nocomp>-<estimator>' -> (controller, compensated, estimator)."""
+    """'<controller>-<comp|nocomp>-<estimator>' -> (controller, compensated, estimator); the
+    estimator 'kfcal' is the Kalman filter with the calibrated parameters."""
     parts = name.split("-")
-    if len(parts) < 3 or parts[-2] not in ("comp", "nocomp") or parts[-1] not in ESTIMATORS:
+    if (
+        len(parts) < 3
+        or parts[-2] not in ("comp", "nocomp")
+        or parts[-1] not in ESTIMATORS + (CALIBRATED,)
+    ):
         return None
     controller = "-".join(parts[:-2])
     if not controller:
@@ -302,6 +316,9 @@ RESOLUTION = {
 }
 #: After the end of the last push, this much time is left out of the *_undisturbed metrics [s].
 DISTURBANCE_WINDOW_AFTER = 5.0
+#: The start-up: its accelerations corrupt the accelerometer pitch, which a small q forgets
+#: slowly; pitch_rmse_kf_after_startup leaves out the first STARTUP_S of a run [s].
+STARTUP_S = 5.0
 #: Tracking-error metrics compared between controllers. The *_undisturbed ones (computed here from
 #: trace.csv, only for scenarios with a push) leave out the push and the DISTURBANCE_WINDOW_AFTER
 #: seconds after it, so they measure tracking while the speed varies, which the paper's
@@ -318,6 +335,9 @@ UNITS = {
     "pitch_rmse_kf": "rad",
     "pitch_rmse_accel": "rad",
     "pitch_rmse_gyro": "rad",
+    "pitch_rmse_kf_trace": "rad",
+    "pitch_rmse_kf_startup": "rad",
+    "pitch_rmse_kf_after_startup": "rad",
     "time_outside_polytope": "s",
     "recovery_time": "s",
 }
@@ -380,6 +400,14 @@ def derived_metrics(run: "Run") -> dict:
             out[f"rms_{e}_undisturbed"] = float(np.sqrt(np.mean(tr[e][quiet] ** 2)))
     else:
         out["rms_e1_undisturbed"] = out["rms_e2_undisturbed"] = None
+    t = tr["t"]
+    err = tr["theta_kf"] - tr["theta_true"]
+    late = t >= t[0] + STARTUP_S
+    out["pitch_rmse_kf_trace"] = float(np.sqrt(np.mean(err**2)))
+    out["pitch_rmse_kf_startup"] = float(np.sqrt(np.mean(err[~late] ** 2)))
+    out["pitch_rmse_kf_after_startup"] = (
+        float(np.sqrt(np.mean(err[late] ** 2))) if late.any() else None
+    )
     return out
 
 
@@ -651,6 +679,366 @@ CLAIM_RULES: tuple = (
 def evaluate_claims(metrics: dict) -> list:
     """metrics: {scenario: {run name: metrics dict}} -> list of Claim (verdicts included)."""
     return [rule(metrics) for rule in CLAIM_RULES]
+
+
+# --------------------------------------------------------------------------------------------
+# Default vs calibrated pitch filter (lpv-comp-kf vs lpv-comp-kfcal)
+# --------------------------------------------------------------------------------------------
+
+#: (metric, description, resolution, counted in the verdict of its group) per group. Differences
+#: below the resolution are ties. The start-up metric explains the whole-run one (a small q
+#: forgets the start-up transient slowly) and is shown, not counted.
+CALIBRATION_METRICS = {
+    "pitch": (
+        ("pitch_rmse_kf_trace", "pitch RMSE, whole run", 1e-4, True),  # [rad]
+        ("pitch_rmse_kf_after_startup", f"pitch RMSE from t = {STARTUP_S:g} s", 1e-4, True),
+        ("pitch_rmse_kf_startup", f"pitch RMSE over t < {STARTUP_S:g} s", 1e-4, False),
+    ),
+    "tracking": (
+        ("rms_e1", "rms e1", RESOLUTION["rms_e1"], True),  # [m]
+        ("rms_e2", "rms e2", RESOLUTION["rms_e2"], True),  # [m]
+        ("rms_e3", "rms e3", 0.5e-3, True),  # [rad]
+        ("rms_e1_undisturbed", "rms e1 excl. push", RESOLUTION["rms_e1"], True),
+        ("rms_e2_undisturbed", "rms e2 excl. push", RESOLUTION["rms_e2"], True),
+    ),
+}
+
+
+#: Two closed-loop runs differ slightly anyway: a relative difference below this is a tie too.
+CALIBRATION_TIE_BAND = 0.05
+
+
+@dataclasses.dataclass
+class Calibration:
+    """The calibration YAML written by lpv_calibrate (README: "Calibrating the pitch filter")."""
+
+    path: Path
+    q: float
+    r: float  # [rad^2]
+    initial_bias: float  # [rad/s], paper sign
+    standard_errors: dict  # q, r, initial_bias, log_q, log_r (may be empty)
+    fit: dict  # log_likelihood, nis_mean, nis_bounds_95, nis_consistent, samples, ...
+
+
+def load_calibration(path: Path) -> Calibration:
+    """Reads the YAML; errors name the file and the key."""
+    try:
+        import yaml  # pyyaml, in tools/requirements.txt
+    except ImportError as exc:
+        raise ReportError(f"{path}: reading it needs pyyaml (tools/requirements.txt)") from exc
+    if not path.is_file():
+        raise ReportError(f"calibration file {path} does not exist")
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        raise ReportError(f"{path}: invalid YAML: {exc}") from exc
+    if not isinstance(doc, dict) or not isinstance(doc.get("kalman"), dict):
+        raise ReportError(f"{path}: kalman: missing (expected a map with q, r, initial_bias)")
+    values = {}
+    for key in ("q", "r", "initial_bias"):
+        v = _num(doc["kalman"].get(key))
+        if v is None:
+            raise ReportError(
+                f"{path}: kalman: {key}: missing or not a finite number "
+                f"({doc['kalman'].get(key)!r})"
+            )
+        values[key] = v
+    se = doc.get("standard_errors") or {}
+    fit = doc.get("fit") or {}
+    if not isinstance(se, dict) or not isinstance(fit, dict):
+        raise ReportError(f"{path}: standard_errors and fit must be maps")
+    return Calibration(path, values["q"], values["r"], values["initial_bias"], se, fit)
+
+
+def _num(v) -> Optional[float]:
+    """A finite number, or None. Strings are parsed too: PyYAML (YAML 1.1) reads 3e-08, which
+    yaml-cpp and lpv_sim take as a number, as a string."""
+    if isinstance(v, str):
+        try:
+            v = float(v)
+        except ValueError:
+            return None
+    if v is None or isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    return float(v) if math.isfinite(v) else None
+
+
+@dataclasses.dataclass
+class CalibrationRow:
+    key: str
+    label: str
+    default: Optional[float]
+    calibrated: Optional[float]
+    outcome: Optional[str]  # "better", "worse", "tie" (for the calibrated filter); None: n/a
+    counted: bool
+
+
+def compare_calibrated(default: dict, calibrated: dict) -> dict:
+    """{group: [CalibrationRow]} for the metrics of the default and the calibrated run."""
+    out = {}
+    for group, rows in CALIBRATION_METRICS.items():
+        out[group] = []
+        for key, label, res, counted in rows:
+            d, c = _num(default.get(key)), _num(calibrated.get(key))
+            if d is None and c is None and key.endswith("_undisturbed"):
+                continue  # no push in this scenario: the whole-run metric covers it
+            if d is None or c is None:
+                outcome = None
+            elif abs(c - d) < max(res, CALIBRATION_TIE_BAND * abs(d)):
+                outcome = "tie"
+            else:
+                outcome = "better" if c < d else "worse"
+            out[group].append(CalibrationRow(key, label, d, c, outcome, counted))
+    return out
+
+
+def calibration_verdict(rows: list) -> str:
+    """better / worse (for the calibrated filter), mixed, tie, or not evaluated, over the rows
+    counted in the verdict."""
+    outcomes = [r.outcome for r in rows if r.counted and r.outcome is not None]
+    if not outcomes:
+        return "not evaluated"
+    decided = [o for o in outcomes if o != "tie"]
+    if not decided:
+        return "tie"
+    if all(o == "better" for o in decided):
+        return "better"
+    if all(o == "worse" for o in decided):
+        return "worse"
+    return "mixed"
+
+
+VERDICT_WORDS = {
+    "better": "the calibrated filter is better",
+    "worse": "the default filter is better",
+    "mixed": "mixed: neither filter is better on every measure",
+    "tie": "no difference larger than the resolution",
+    "not evaluated": "not evaluated",
+}
+
+
+def _change(row: CalibrationRow) -> str:
+    """'-37 %' or '4.5x lower' style change of the calibrated value relative to the default."""
+    d, c = row.default, row.calibrated
+    if d is None or c is None:
+        return "n/a"
+    if row.outcome == "tie":
+        return "tie"
+    if c > 0 and d / c >= 2.0:
+        return f"{d / c:.1f}x lower"
+    if d > 0 and c / d >= 2.0:
+        return f"{c / d:.1f}x higher"
+    return f"{(c - d) / d:+.0%}" if d > 0 else "n/a"
+
+
+def _sentence(rows: list, ties: bool = True) -> str:
+    """'pitch RMSE, whole run: calibrated 0.0232 vs default 0.0371 rad (-37%); ...'; without
+    `ties`, the tied rows are only counted."""
+    parts = []
+    n_ties = 0
+    for r in rows:
+        if r.outcome is None:
+            parts.append(f"{r.label}: n/a")
+            continue
+        if r.outcome == "tie" and not ties:
+            n_ties += 1
+            continue
+        unit = UNITS.get(r.key, "")
+        parts.append(
+            f"{r.label}: calibrated {r.calibrated:.4g} vs default {r.default:.4g} {unit} "
+            f"({_change(r)})"
+        )
+    if n_ties:
+        parts.append(f"{'all ' if not parts else ''}{n_ties} {'other ' if parts else ''}"
+                     f"metric{'s' if n_ties > 1 else ''} tie")  # fmt: skip
+    return "; ".join(parts)
+
+
+def _explain(groups: dict) -> str:
+    """A plain reason for a mixed pitch result, when the rows show the start-up pattern."""
+    by = {r.key: r for r in groups["pitch"]}
+    whole, late, early = (by.get(k) for k in ("pitch_rmse_kf_trace", "pitch_rmse_kf_after_startup",
+                                             "pitch_rmse_kf_startup"))  # fmt: skip
+    if late and late.outcome == "better" and early and early.outcome == "worse":
+        return (
+            f" The calibrated filter is better once the start-up is over, but its small q "
+            f"forgets the start-up transient (t < {STARTUP_S:g} s) more slowly"
+            + (", and that decides the whole-run RMSE." if whole and whole.outcome == "worse"
+               else ".")  # fmt: skip
+        )
+    return ""
+
+
+def _pm(value: Optional[float], se: Optional[float], fmt: str = "{:.3g}") -> str:
+    if value is None:
+        return "n/a"
+    if se is None:
+        return fmt.format(value) + " (no standard error)"
+    return f"{fmt.format(value)} ± {fmt.format(se)}"
+
+
+def calibration_section(
+    coll: Collection, cal: Optional[Calibration], cal_error: Optional[str], figures: dict
+) -> list:
+    """The report section "Default vs calibrated pitch filter" (lines of markdown)."""
+    out = ["", "## Default vs calibrated pitch filter", ""]
+    info = (coll.manifest or {}).get("calibration") or {}
+    pairs = {
+        s: (runs.get(BASELINE), runs.get(CALIBRATED_RUN))
+        for s, runs in coll.runs.items()
+        if runs.get(CALIBRATED_RUN) is not None or CALIBRATED_RUN in coll.missing.get(s, {})
+    }
+    if cal_error:
+        out.append(f"**Calibration FAILED**: {cal_error}. The calibrated runs were not made.")
+        return out
+    if cal is None and not pairs:
+        out.append("Not run (no `lpv-comp-kfcal` runs and no calibration file).")
+        return out
+    skip = info.get("skip_s")
+    if cal is None:
+        out += [
+            "**No calibration file found** (pass plot_report.py --calibration FILE): the "
+            "estimates are not shown; the runs are compared below.",
+            "",
+        ]
+    source = [f"`{Path(info['scenario_file']).name}`"] if info.get("scenario_file") else []
+    source += [f"first {skip:g} s skipped"] if skip is not None else []
+    out.append(
+        "The baseline (`lpv-comp-kf`: LPV, tilt compensation, Kalman pitch with the paper's "
+        "defaults) against the same run with the pitch filter calibrated by `lpv_calibrate` "
+        "(`lpv-comp-kfcal`, `lpv_sim --calibration`). The calibration is fitted to a separate "
+        "recording" + (f" ({', '.join(source)})" if source else "")
+        + ", not to the paper scenarios themselves."
+    )  # fmt: skip
+    if cal is not None:
+        out += ["", f"Calibration file: `{cal.path}`.", ""]
+        # The defaults as lpv_sim used them in the baseline runs.
+        d_q = [_num(p[0].metrics.get("kalman_q")) for p in pairs.values() if p[0] is not None]
+        d_r = [_num(p[0].metrics.get("kalman_r")) for p in pairs.values() if p[0] is not None]
+        d_q = sorted({v for v in d_q if v is not None})
+        d_r = sorted({v for v in d_r if v is not None})
+        fmt_set = lambda vs: " / ".join(f"{v:.3g}" for v in vs) if vs else "n/a"  # noqa: E731
+        se = cal.standard_errors
+        fit = cal.fit
+        bounds = fit.get("nis_bounds_95")
+        bounds = [_num(b) for b in bounds] if isinstance(bounds, list) else []
+        nis = _num(fit.get("nis_mean"))
+        nis_text = "n/a" if nis is None else f"{nis:.4f}"
+        if len(bounds) == 2 and None not in bounds:
+            nis_text += f" (chi-square 95 % bounds [{bounds[0]:.4f}, {bounds[1]:.4f}]"
+            nis_text += {True: ", consistent)", False: ", NOT consistent)"}.get(
+                fit.get("nis_consistent"), ")"
+            )
+        rows = [
+            [
+                "R = Var(eta_a) [rad^2]",
+                f"{fmt_set(d_r)} (lpv_sim: (accel_noise_std / g)^2)",
+                _pm(cal.r, _num(se.get("r"))),
+            ],
+            ["q, eq. (25)", f"{fmt_set(d_q)} (the paper's)", _pm(cal.q, _num(se.get("q")))],
+            [
+                "initial gyro bias [rad/s, paper sign]",
+                "0 (the filter's default)",
+                _pm(cal.initial_bias, _num(se.get("initial_bias")), "{:.4g}"),
+            ],
+            ["mean NIS of the fit", "–", nis_text],
+            [
+                "log-likelihood [nats]",
+                "–",
+                "n/a" if _num(fit.get("log_likelihood")) is None
+                else f"{_num(fit['log_likelihood']):.1f}",
+            ],  # fmt: skip
+            [
+                "samples / converged / identified",
+                "–",
+                f"{fit.get('samples', 'n/a')} / {fit.get('converged', 'n/a')} / "
+                f"{fit.get('identified', 'n/a')}",
+            ],
+        ]
+        out.append(_md_table(["parameter", "default", "calibrated (± 1 standard error)"], rows))
+        if d_q and d_r:
+            out += [
+                "",
+                f"The calibrated R is {cal.r / d_r[0]:.2f}x the default; the calibrated q is "
+                f"{d_q[0] / cal.q:.3g}x smaller than the paper's {d_q[0]:g}: the calibrated "
+                "filter trusts its gyro model far more and averages the accelerometer over a "
+                "much longer window.",
+            ]
+        warnings = info.get("warnings") or []
+        for w in warnings:
+            out.append(f"\n* lpv_calibrate said: {w}")
+    out += [
+        "",
+        "Pitch RMSEs are computed from each run's `trace.csv` (`theta_kf - theta_true`); "
+        f"'from t = {STARTUP_S:g} s' leaves out the start-up, whose accelerations corrupt the "
+        "accelerometer pitch. The two runs are closed loops, so their trajectories differ "
+        "slightly. Rule: a difference smaller than the resolution (1e-4 rad for pitch, "
+        f"{RESOLUTION['rms_e1'] * 1e3:g} mm for e1/e2, 5e-4 rad for e3) or than "
+        f"{CALIBRATION_TIE_BAND:.0%} of the default value is a tie; a group's verdict "
+        "is **better** (or **worse**) when every non-tie counted metric is lower (higher) with "
+        f"the calibrated filter, **mixed** otherwise; the t < {STARTUP_S:g} s RMSE is shown, "
+        "not counted.",
+    ]
+    summary = []
+    for scenario, (d_run, c_run) in pairs.items():
+        out += ["", f"### {scenario}", ""]
+        if d_run is None or c_run is None:
+            absent = [n for n, r in ((BASELINE, d_run), (CALIBRATED_RUN, c_run)) if r is None]
+            reason = "; ".join(
+                f"{n}: {coll.missing.get(scenario, {}).get(n, 'absent')}" for n in absent
+            )
+            out.append(f"Not evaluated: run(s) missing ({reason}).")
+            summary.append(f"* **{scenario}**: not evaluated (missing run).")
+            continue
+        if cal is not None:
+            used = (_num(c_run.metrics.get("kalman_q")), _num(c_run.metrics.get("kalman_r")))
+            if None not in used and not (
+                math.isclose(used[0], cal.q, rel_tol=1e-6)
+                and math.isclose(used[1], cal.r, rel_tol=1e-6)
+            ):
+                out.append(
+                    f"**WARNING**: {CALIBRATED_RUN} ran with q = {used[0]:.4g}, R = "
+                    f"{used[1]:.4g}, not the calibration file's q = {cal.q:.4g}, R = {cal.r:.4g}."
+                )
+                out.append("")
+        groups = compare_calibrated(d_run.metrics, c_run.metrics)
+        rows = []
+        for group, grows in groups.items():
+            for r in grows:
+                unit = UNITS.get(r.key, "")
+                rows.append(
+                    [
+                        f"{r.label} [{unit}]" + ("" if r.counted else " (not counted)"),
+                        _cell(r.default, "{:.4g}"),
+                        _cell(r.calibrated, "{:.4g}"),
+                        _change(r),
+                        {"better": "calibrated", "worse": "default", "tie": "tie"}.get(
+                            r.outcome, "n/a"
+                        ),
+                    ]
+                )
+        out.append(
+            _md_table(
+                ["metric", f"default ({BASELINE})", f"calibrated ({CALIBRATED_RUN})",
+                 "change", "better"],
+                rows,
+            )  # fmt: skip
+        )
+        pv, tv = (calibration_verdict(groups[g]) for g in ("pitch", "tracking"))
+        line = (
+            f"* **{scenario}**: pitch: **{VERDICT_WORDS[pv]}** ({_sentence(groups['pitch'])})."
+            + _explain(groups)
+            + f" Tracking: **{VERDICT_WORDS[tv]}** ({_sentence(groups['tracking'], ties=False)})."
+        )
+        summary.append(line)
+        out += ["", f"Pitch: **{VERDICT_WORDS[pv]}**; tracking: **{VERDICT_WORDS[tv]}**."]
+        for kind, name in figures.get(scenario, []):
+            if kind == "calibration":
+                title = _title(scenario, kind)
+                out += ["", f"![{title}]({name})", "", f"*{title}.*"]
+    out += ["", "### Which is better", ""] + summary
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -983,6 +1371,68 @@ def fig_pitch(scenario: str, run: Run) -> plt.Figure:
     return _finish(fig, [ax1], ncol=2)
 
 
+#: The zoomed error panel of fig_calibration spans 2x this percentile of |error| after STARTUP_S.
+ZOOM_PERCENTILE = 95.0
+
+
+def fig_calibration(scenario: str, default: Run, calibrated: Run) -> plt.Figure:
+    """True pitch vs the default and the calibrated Kalman filter (each from its own closed-loop
+    run), their errors over the whole run, and the errors from STARTUP_S on with a fitted axis."""
+    fig, axes = _new_figure(3, height=9.0)
+    ax1, ax2, ax3 = axes
+    runs = (
+        (default, "default Kalman (q = 0.01)", dict(color="tab:orange", lw=1.2)),
+        (calibrated, "calibrated Kalman", dict(color="tab:blue", lw=1.2)),
+    )
+    ax1.plot(default.trace["t"], default.trace["theta_true"] * DEG, "k", lw=2.2,
+             label=f"true pitch ({default.name})", zorder=1)  # fmt: skip
+    late_bulk, late_max = 0.0, 0.0
+    for run, label, st in runs:
+        tr = run.trace
+        t, err = tr["t"], (tr["theta_kf"] - tr["theta_true"]) * DEG
+        late = t >= t[0] + STARTUP_S
+        rmse = float(np.sqrt(np.mean(err**2)))
+        rmse_late = float(np.sqrt(np.mean(err[late] ** 2))) if late.any() else float("nan")
+        q = run.metrics.get("kalman_q")
+        if isinstance(q, (int, float)):
+            label = label.split(" (")[0] + f" (q = {q:.2g})"  # the q the run logged
+        name = label
+        ax1.plot(t, tr["theta_kf"] * DEG, label=f"{name}, {run.name}: RMSE {rmse:.2f} deg, "
+                 f"{rmse_late:.2f} deg from {STARTUP_S:g} s", **st)  # fmt: skip
+        ax2.plot(t, err, **st)
+        ax3.plot(t[late], err[late], **st)
+        if late.any():
+            late_bulk = max(late_bulk, float(np.percentile(np.abs(err[late]), ZOOM_PERCENTILE)))
+            late_max = max(late_max, float(np.max(np.abs(err[late]))))
+    for ax in (ax2, ax3):
+        ax.axhline(0.0, color="k", lw=0.6)
+    for ax in axes:
+        ax.axvline(default.trace["t"][0] + STARTUP_S, color="0.4", lw=0.9, ls="--")
+    ax1.plot([], [], color="0.4", lw=0.9, ls="--",
+             label=f"end of the start-up (t = {STARTUP_S:g} s)")  # fmt: skip
+    # Bottom panel: fitted to the bulk of the errors after the start-up, so the small steady-state
+    # errors are visible; short transients (the push, speed steps) leave it, as its note says.
+    lim = max(late_bulk * 2.0, 0.05)
+    ax3.set_ylim(-lim, lim)
+    if late_max > lim:
+        note = (
+            f"y-range: 2x the {ZOOM_PERCENTILE:g}th percentile of |error|; transients up to "
+            f"{late_max:.1f} deg are clipped"
+        )
+        ax3.text(0.01, 0.96, note, transform=ax3.transAxes, va="top", fontsize="small",
+                 color="0.3", bbox=dict(fc="white", ec="none", alpha=0.85))  # fmt: skip
+    ax1.set_ylabel("pitch $\\theta$ [deg]")
+    ax2.set_ylabel("error, whole run [deg]")
+    ax3.set_ylabel(f"error from {STARTUP_S:g} s, zoom [deg]")
+    ax3.set_xlabel("time [s]")
+    ax1.set_title(
+        _title(scenario, "calibration") + "\nKalman estimates and their errors (estimate - "
+        "true); LPV, tilt-compensated,\none closed-loop run per filter"
+    )
+    _mark_disturbance(axes, default)
+    return _finish(fig, [ax1], ncol=1)
+
+
 # --------------------------------------------------------------------------------------------
 # Output
 # --------------------------------------------------------------------------------------------
@@ -1049,6 +1499,9 @@ def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int) -> dict
             ]
         if base is not None:
             jobs.append(("pitch", lambda: fig_pitch(scenario, base)))
+        cal = runs.get(CALIBRATED_RUN)
+        if base is not None and cal is not None:
+            jobs.append(("calibration", lambda: fig_calibration(scenario, base, cal)))
         written[scenario] = []
         for kind, make in jobs:
             name = f"{scenario}_{kind}.png"
@@ -1070,7 +1523,13 @@ def _cell(value, fmt: str) -> str:
 
 
 def render_report(
-    coll: Collection, claims: list, figures: dict, polytope: tuple, polytope_source: str
+    coll: Collection,
+    claims: list,
+    figures: dict,
+    polytope: tuple,
+    polytope_source: str,
+    calibration: Optional[Calibration] = None,
+    calibration_error: Optional[str] = None,
 ) -> str:
     m = coll.manifest or {}
     n_runs = sum(len(r) for r in coll.runs.values())
@@ -1098,7 +1557,9 @@ def render_report(
         "* estimator factor: the LPV controller with compensation and the estimators `accel`, "
         "`gyro`, `truth` (the `kf` one is the baseline): 3 runs;\n"
         "* extra: `lpv-ours-comp-kf`, the LPV controller with our own synthesised gain "
-        "(tools/lpv_synth.py), when that gain file exists.\n\n"
+        "(tools/lpv_synth.py), when that gain file exists;\n"
+        "* extra: `lpv-comp-kfcal`, the baseline with the pitch filter calibrated by "
+        "`lpv_calibrate` (see \"Default vs calibrated pitch filter\").\n\n"
         "So 2 scenarios x (6 + 3) = 18 runs, plus the extra ones. Run directory names are "
         "`<controller>-<comp|nocomp>-<estimator>`. Every run also logs all three pitch "
         "estimators side by side (`theta_kf`, `theta_accel`, `theta_gyro`), so the pitch "
@@ -1171,6 +1632,7 @@ def render_report(
 
     out += ["", "## Other comparisons (no verdict)", ""]
     out += informational(coll)
+    out += calibration_section(coll, calibration, calibration_error, figures)
 
     # Metrics table.
     out += ["", "## Metrics of every run", ""]
@@ -1202,10 +1664,14 @@ def render_report(
     for scenario, figs in figures.items():
         out += [f"### {scenario}", ""]
         for kind, name in figs:
+            if kind == "calibration":
+                continue  # embedded in its own section
             out += [f"![{_title(scenario, kind)}]({name})", "", f"*{_title(scenario, kind)}.*", ""]
 
     # Warnings.
     notes = []
+    if calibration_error:
+        notes.append(f"* CALIBRATION FAILED: {calibration_error}")
     for scenario, missing in coll.missing.items():
         for name, reason in missing.items():
             notes.append(f"* MISSING run {scenario}/{name}: {reason}")
@@ -1238,7 +1704,7 @@ def informational(coll: Collection) -> list:
     fmts = [f for k, _, f in TABLE_COLUMNS if k in keys]
     rows = []
     for scenario, runs in coll.runs.items():
-        names = [f"lpv-comp-{e}" for e in ESTIMATORS] + ["lpv-ours-comp-kf"]
+        names = [f"lpv-comp-{e}" for e in ESTIMATORS] + [CALIBRATED_RUN, "lpv-ours-comp-kf"]
         for name in (n for n in names if n in runs):
             m = runs[name].metrics
             rows.append([scenario, name] + [_cell(m.get(k), f) for k, f in zip(keys, fmts)])
@@ -1271,6 +1737,22 @@ def resolve_polytope(args_polytope, coll: Collection) -> tuple:
     return DEFAULT_POLYTOPE, "the paper's value; no gain information in the runs"
 
 
+def resolve_calibration(path: Optional[Path], coll: Collection, runs_dir: Path) -> tuple:
+    """(Calibration or None, error text or None). A calibration that reproduce.py reports as
+    failed is an error text, not an exception: the rest of the report still stands."""
+    info = (coll.manifest or {}).get("calibration")
+    if path is None and isinstance(info, dict):
+        if not info.get("ok", True):
+            return None, str(info.get("error") or "lpv_calibrate failed")
+        path = Path(info["file"]) if info.get("file") else None
+    if path is None:
+        guess = runs_dir.parent / "calibration" / "calibration.yaml"
+        if not guess.is_file():
+            return None, None
+        path = guess
+    return load_calibration(path), None
+
+
 def build_report(
     runs_dir: Path,
     out: Path,
@@ -1278,10 +1760,13 @@ def build_report(
     partial: bool = False,
     dpi: int = 110,
     figures: bool = True,
+    calibration: Optional[Path] = None,
 ) -> list:
     """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
-    returns the claims."""
+    returns the claims. `calibration`: the lpv_calibrate YAML of the lpv-comp-kfcal runs
+    (default: the manifest's, else RUNS/../calibration/calibration.yaml when it exists)."""
     coll = collect_runs(runs_dir, partial)
+    cal, cal_error = resolve_calibration(calibration, coll, runs_dir)
     poly, source = resolve_polytope(polytope, coll)
     if not poly[0] < poly[1]:
         raise ReportError(
@@ -1294,7 +1779,7 @@ def build_report(
             r.metrics.update(derived_metrics(r))
     metrics = {s: {n: r.metrics for n, r in runs.items()} for s, runs in coll.runs.items()}
     claims = evaluate_claims(metrics)
-    text = render_report(coll, claims, written, poly, source)
+    text = render_report(coll, claims, written, poly, source, cal, cal_error)
     _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)
     return claims
 
@@ -1333,6 +1818,13 @@ def main(argv=None) -> int:
         help="tolerate missing (failed) runs: list them in the report and mark claims "
         "needing them 'not evaluated' instead of stopping with an error",
     )
+    ap.add_argument(
+        "--calibration",
+        type=Path,
+        default=None,
+        help="calibration YAML (lpv_calibrate) used by the lpv-comp-kfcal runs; default: the "
+        "one in manifest.json, else RUNS/../calibration/calibration.yaml if it exists",
+    )
     ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
     ap.add_argument(
         "--no-figures",
@@ -1344,7 +1836,13 @@ def main(argv=None) -> int:
         ap.error("--dpi must be >= 20")
     try:
         claims = build_report(
-            args.runs, args.out, args.polytope, args.partial, args.dpi, figures=not args.no_figures
+            args.runs,
+            args.out,
+            args.polytope,
+            args.partial,
+            args.dpi,
+            figures=not args.no_figures,
+            calibration=args.calibration,
         )
     except ReportError as exc:
         print(f"plot_report: error: {exc}", file=sys.stderr)

@@ -10,15 +10,23 @@ published gain, tilt compensation on, Kalman pitch estimate). For every scenario
 * the LPV controller with compensation and each other pitch estimator (accel, gyro, truth):
   3 runs;
 * extra: `lpv-ours-comp-kf`, the LPV controller with our synthesised gain (--gains-ours),
-  when that gain file exists.
+  when that gain file exists;
+* calibration: lpv_sim records config/calibration/record_slope.yaml into
+  OUT/calibration/recording/, lpv_calibrate fits the pitch filter to its imu.csv (--skip 2 s,
+  the start-up) into OUT/calibration/calibration.yaml, and the baseline is rerun on every
+  scenario with `--calibration` that file: `lpv-comp-kfcal`. The recording runs in parallel with
+  the matrix; the calibrated runs are queued as soon as the calibration is written.
 
-With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 extra). Run directories:
-OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/; lpv_sim's stdout/stderr go to
-OUT/logs/<scenario stem>/<run>.log; OUT/runs/manifest.json records the commands and outcomes;
-the report goes to OUT/report/.
+With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 lpv-ours + 2 kfcal + the
+recording). Run directories: OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/;
+lpv_sim's stdout/stderr go to OUT/logs/<scenario stem>/<run>.log (the calibration's to
+OUT/logs/calibration/); OUT/runs/manifest.json records the commands and outcomes; the report goes
+to OUT/report/.
 
 A failed run is reported with its stderr; the others still run, the report is still written
-(listing the failed run), and the script exits with status 1.
+(listing the failed run), and the script exits with status 1. A failed recording or calibration
+is reported the same way: the matrix still runs, the calibrated runs are left out (the report
+says why) and the exit status is 1.
 """
 
 from __future__ import annotations
@@ -46,6 +54,11 @@ DEFAULT_SCENARIOS = [
 DEFAULT_GAINS_LPV = REPO / "config/gains/paper.yaml"
 DEFAULT_GAINS_OURS = REPO / "config/gains/paper_lpv.yaml"
 DEFAULT_GAINS_LINEAR = REPO / "config/gains/linear.yaml"
+DEFAULT_CALIBRATION_SCENARIO = REPO / "config/calibration/record_slope.yaml"
+#: Start-up dropped from the recording by lpv_calibrate --skip [s] (README: "Calibrating").
+DEFAULT_CALIBRATION_SKIP = 2.0
+#: Estimator part of the run name of the baseline rerun with the calibrated filter.
+CALIBRATED = "kfcal"
 STDERR_TAIL_LINES = 20
 
 
@@ -56,8 +69,9 @@ class RunSpec:
     label: str  # controller label: lpv, nonlinear, linear, lpv-ours
     controller: str  # lpv_sim --controller
     compensated: bool
-    estimator: str
+    estimator: str  # lpv_sim --estimator
     gains: Optional[Path]
+    calibration: Optional[Path] = None  # lpv_sim --calibration
 
     @property
     def stem(self) -> str:
@@ -116,6 +130,8 @@ def command(lpv_sim: Path, spec: RunSpec, run_dir: Path, args: argparse.Namespac
     ]
     if spec.gains is not None:
         cmd += ["--gains", str(spec.gains)]
+    if spec.calibration is not None:
+        cmd += ["--calibration", str(spec.calibration)]
     if not spec.compensated:
         cmd.append("--no-tilt-compensation")
     if args.pose_source is not None:
@@ -141,6 +157,105 @@ def _atomic_write_text(path: Path, text: str) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def calibrated_specs(scenarios: list, gains_lpv: Path, calibration: Path) -> list:
+    """The baseline (lpv, compensated, kf) with the calibrated filter, on every scenario."""
+    return [
+        RunSpec(sc, run_name("lpv", True, CALIBRATED), "lpv", "lpv", True, "kf", gains_lpv,
+                calibration)  # fmt: skip
+        for sc in scenarios
+    ]
+
+
+@dataclasses.dataclass
+class CalibrationResult:
+    recording: Optional[RunResult]
+    command: list  # lpv_calibrate's
+    returncode: Optional[int]
+    wall_time_s: float
+    stdout: str
+    stderr: str
+    error: Optional[str]  # None when calibration.yaml was written
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    @property
+    def failed_command(self) -> list:
+        """The command that failed: the recording's, or lpv_calibrate's."""
+        if self.recording is not None and not self.recording.ok:
+            return self.recording.command
+        return self.command
+
+    def manifest_entry(self, scenario: Path, skip: float, cal_file: Path, logs: Path) -> dict:
+        rec = self.recording
+        return {
+            "scenario_file": str(scenario),
+            "recording": str(cal_file.parent / "recording"),
+            "recording_command": rec.command if rec else None,
+            "recording_wall_time_s": rec.wall_time_s if rec else None,
+            "skip_s": skip,
+            "command": self.command,
+            "returncode": self.returncode,
+            "wall_time_s": self.wall_time_s,
+            "file": str(cal_file),
+            "ok": self.ok,
+            "summary": self.stdout.strip().splitlines(),
+            "warnings": [ln.strip() for ln in self.stderr.splitlines() if "warning" in ln.lower()],
+            "error": (
+                None
+                if self.ok
+                else f"{self.error}; stderr: " + " | ".join(self.stderr.strip().splitlines()[-3:])
+            ),
+            "logs": [str(logs / "recording.log"), str(logs / "lpv_calibrate.log")],
+        }
+
+
+def calibrate(
+    lpv_sim: Path, lpv_calibrate: Path, scenario: Path, skip: float, out: Path, logs: Path,
+    timeout: float,
+) -> CalibrationResult:  # fmt: skip
+    """Records `scenario` into OUT/recording, then fits OUT/calibration.yaml to its imu.csv. Never
+    raises for a failing tool; a stale calibration.yaml is removed first."""
+    cal_file = out / "calibration.yaml"
+    if cal_file.exists():
+        cal_file.unlink()  # a failed calibration must not leave an old file for the runs
+    rec_dir = out / "recording"
+    spec = RunSpec(scenario, "recording", "lpv", "lpv", True, "kf", None)
+    rec_cmd = [str(lpv_sim), "--scenario", str(scenario), "--out", str(rec_dir)]
+    rec = execute(spec, rec_cmd, rec_dir, logs / "recording.log", timeout)
+    cal_cmd = [str(lpv_calibrate), "--imu", str(rec_dir / "imu.csv"), "--skip", repr(skip),
+               "--out", str(cal_file)]  # fmt: skip
+    if not rec.ok:
+        return CalibrationResult(rec, cal_cmd, None, 0.0, "", rec.stderr,
+                                 f"recording failed: {rec.error}")  # fmt: skip
+    if not (rec_dir / "imu.csv").is_file():
+        return CalibrationResult(rec, cal_cmd, None, 0.0, "", "",
+                                 f"recording wrote no {rec_dir / 'imu.csv'}")  # fmt: skip
+    start = time.monotonic()
+    rc, stdout, stderr, error = None, "", "", None
+    try:
+        proc = subprocess.run(
+            cal_cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout
+        )
+        rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
+        if rc != 0:
+            error = f"lpv_calibrate exited with status {rc}"
+        elif not cal_file.is_file():
+            error = f"lpv_calibrate exited 0 but did not write {cal_file}"
+    except subprocess.TimeoutExpired:
+        error = f"lpv_calibrate timed out after {timeout:g} s"
+    except OSError as exc:
+        stderr, error = str(exc), f"cannot start lpv_calibrate: {exc}"
+    wall = time.monotonic() - start
+    _atomic_write_text(
+        logs / "lpv_calibrate.log",
+        f"$ {' '.join(cal_cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
+        f"## stdout\n{stdout}\n## stderr\n{stderr}\n",
+    )
+    return CalibrationResult(rec, cal_cmd, rc, wall, stdout, stderr, error)
 
 
 def execute(spec: RunSpec, cmd: list, run_dir: Path, log: Path, timeout: float) -> RunResult:
@@ -220,7 +335,8 @@ def read_polytope(gains: Path) -> Optional[list]:
 def parse_args(argv=None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0] + " Runs 2 scenarios x (3 controllers x "
-        "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours).",
+        "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
+        "+ the calibration recording and 2 lpv-comp-kfcal runs).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
@@ -231,10 +347,16 @@ def parse_args(argv=None) -> argparse.Namespace:
         "build*/src/apps/lpv_sim (or build*/**/lpv_sim) in the repository",
     )
     ap.add_argument(
+        "--lpv-calibrate",
+        type=Path,
+        default=None,
+        help="path of the lpv_calibrate executable; default: lpv_calibrate next to lpv_sim",
+    )
+    ap.add_argument(
         "--out",
         type=Path,
         default=REPO / "out",
-        help="output directory: runs/, logs/ and report/ are created in it",
+        help="output directory: runs/, logs/, calibration/ and report/ are created in it",
     )
     ap.add_argument("--jobs", "-j", type=int, default=2, help="simulations run in parallel")
     ap.add_argument(
@@ -265,6 +387,23 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="fixed gain file for the linear controller",
     )
     ap.add_argument(
+        "--calibration-scenario",
+        type=Path,
+        default=DEFAULT_CALIBRATION_SCENARIO,
+        help="scenario recorded (with its own seed and duration) for lpv_calibrate",
+    )
+    ap.add_argument(
+        "--calibration-skip",
+        type=float,
+        default=DEFAULT_CALIBRATION_SKIP,
+        help="start-up dropped from the recording (lpv_calibrate --skip) [s]",
+    )
+    ap.add_argument(
+        "--no-calibration",
+        action="store_true",
+        help="skip the recording, lpv_calibrate and the calibrated lpv-comp-kfcal runs",
+    )
+    ap.add_argument(
         "--pose-source",
         choices=("truth", "odometry", "odometry-tilt"),
         default=None,
@@ -290,6 +429,13 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="write report.md (metrics and verdicts) without the PNG figures",
     )
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
+    ap.add_argument(
+        "--ros",
+        action="store_true",
+        help="also run each scenario's lpv-comp-kf through ROS (sim.launch in lockstep on a real "
+        "roscore; needs the ROS build) and check its bag's metrics against lpv_sim's (1%%): "
+        "OUT/ros/<scenario>/ (tools/bag_metrics.py)",
+    )
     args = ap.parse_args(argv)
     if args.jobs < 1:
         ap.error("--jobs must be >= 1")
@@ -297,6 +443,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--timeout must be > 0")
     if args.duration is not None and args.duration <= 0:
         ap.error("--duration must be > 0")
+    if args.calibration_skip < 0:
+        ap.error("--calibration-skip must be >= 0")
     return args
 
 
@@ -327,6 +475,15 @@ def main(argv=None) -> int:
             gains_ours = None
         else:
             problems.append(f"--gains-ours {gains_ours} does not exist")
+    lpv_calibrate = None
+    if not args.no_calibration:
+        if not args.calibration_scenario.is_file():
+            problems.append(f"--calibration-scenario {args.calibration_scenario} does not exist")
+        if args.lpv_calibrate is not None:
+            lpv_calibrate = args.lpv_calibrate
+        elif lpv_sim is not None:
+            lpv_calibrate = lpv_sim.parent / "lpv_calibrate"
+        # A missing lpv_calibrate is not fatal: the calibration step fails and is reported.
     if problems:
         for p in problems:
             print(f"reproduce: error: {p}", file=sys.stderr)
@@ -341,57 +498,111 @@ def main(argv=None) -> int:
         gains_ours.resolve() if gains_ours else None,
     )
     runs_dir, logs_dir = args.out / "runs", args.out / "logs"
+    cal_dir = args.out / "calibration"
+    cal_file = (cal_dir / "calibration.yaml").resolve()
     jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, args)) for s in specs]
+    cal_specs = (
+        []
+        if args.no_calibration
+        else calibrated_specs(scenarios, args.gains_lpv.resolve(), cal_file)
+    )
+    cal_jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, args)) for s in cal_specs]
     if args.dry_run:
-        for _, cmd in jobs:
+        if not args.no_calibration:
+            print(f"{lpv_sim} --scenario {args.calibration_scenario.resolve()} "
+                  f"--out {(cal_dir / 'recording').resolve()}")  # fmt: skip
+            print(f"{lpv_calibrate} --imu {(cal_dir / 'recording/imu.csv').resolve()} "
+                  f"--skip {args.calibration_skip!r} --out {cal_file}")  # fmt: skip
+        for _, cmd in jobs + cal_jobs:
             print(" ".join(cmd))
         return 0
 
-    print(f"reproduce: {len(jobs)} runs of {lpv_sim} with {args.jobs} in parallel -> {runs_dir}")
+    n_total = len(jobs) + len(cal_jobs)
+    print(
+        f"reproduce: {n_total} runs of {lpv_sim} with {args.jobs} in parallel -> {runs_dir}"
+        + ("" if args.no_calibration else " (+ the calibration recording and lpv_calibrate)")
+    )
     results = []
+    cal_result: Optional[CalibrationResult] = None
     start = time.monotonic()
+
+    def submit_run(pool, s, cmd):
+        return pool.submit(
+            execute, s, cmd, runs_dir / s.stem / s.name, logs_dir / s.stem / f"{s.name}.log",
+            args.timeout,
+        )  # fmt: skip
+
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [
-            pool.submit(
-                execute,
-                s,
-                cmd,
-                runs_dir / s.stem / s.name,
-                logs_dir / s.stem / f"{s.name}.log",
-                args.timeout,
+        pending = set()
+        cal_future = None
+        if not args.no_calibration:
+            # First in the queue: the calibrated runs can only start once it is done.
+            cal_future = pool.submit(
+                calibrate, lpv_sim, lpv_calibrate.resolve(), args.calibration_scenario.resolve(),
+                args.calibration_skip, cal_dir, logs_dir / "calibration", args.timeout,
+            )  # fmt: skip
+            pending.add(cal_future)
+        pending |= {submit_run(pool, s, cmd) for s, cmd in jobs}
+        while pending:
+            done, pending = concurrent.futures.wait(
+                pending, return_when=concurrent.futures.FIRST_COMPLETED
             )
-            for s, cmd in jobs
-        ]
-        for fut in concurrent.futures.as_completed(futures):
-            r = fut.result()
-            results.append(r)
-            tag = "ok    " if r.ok else "FAILED"
-            print(
-                f"[{len(results):2d}/{len(jobs)}] {tag} {r.spec.stem}/{r.spec.name}  ({r.wall_time_s:.1f} s)",
-                flush=True,
-            )
-            if not r.ok:
-                tail = "\n".join(r.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:])
+            for fut in done:
+                if fut is cal_future:
+                    cal_result = fut.result()
+                    rec_wall = cal_result.recording.wall_time_s if cal_result.recording else 0.0
+                    if cal_result.ok:
+                        print(
+                            f"[cal  ] ok     calibration: recording ({rec_wall:.1f} s), "
+                            f"lpv_calibrate ({cal_result.wall_time_s:.2f} s) -> {cal_file}",
+                            flush=True,
+                        )
+                        pending |= {submit_run(pool, s, cmd) for s, cmd in cal_jobs}
+                    else:
+                        tail = "\n".join(
+                            cal_result.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:]
+                        )
+                        print(
+                            f"[cal  ] FAILED calibration: {cal_result.error}; the "
+                            f"{len(cal_jobs)} calibrated runs are skipped\n    command: "
+                            + " ".join(cal_result.failed_command)
+                            + "\n    stderr:\n"
+                            + "\n".join(
+                                f"      {line}" for line in (tail or "(empty)").splitlines()
+                            ),
+                            flush=True,
+                        )
+                    continue
+                r = fut.result()
+                results.append(r)
+                tag = "ok    " if r.ok else "FAILED"
                 print(
-                    f"    {r.error}\n    command: {' '.join(r.command)}\n    stderr:\n"
-                    + "\n".join(f"      {line}" for line in (tail or "(empty)").splitlines()),
+                    f"[{len(results):2d}/{n_total}] {tag} {r.spec.stem}/{r.spec.name}  "
+                    f"({r.wall_time_s:.1f} s)",
                     flush=True,
                 )
+                if not r.ok:
+                    tail = "\n".join(r.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:])
+                    print(
+                        f"    {r.error}\n    command: {' '.join(r.command)}\n    stderr:\n"
+                        + "\n".join(f"      {line}" for line in (tail or "(empty)").splitlines()),
+                        flush=True,
+                    )
     sim_wall = time.monotonic() - start
-    order = {id(s): i for i, s in enumerate(specs)}
+    order = {id(s): i for i, s in enumerate(specs + cal_specs)}
     results.sort(key=lambda r: order[id(r.spec)])
     failed = [r for r in results if not r.ok]
 
     sum_runs = 0.0
-    for r in results:
-        if r.ok:
-            try:
-                with open(
-                    runs_dir / r.spec.stem / r.spec.name / "metrics.json", encoding="utf-8"
-                ) as f:
-                    sum_runs += float(json.load(f).get("wall_time_s") or 0.0)
-            except (OSError, ValueError):
-                pass
+    metric_files = [runs_dir / r.spec.stem / r.spec.name / "metrics.json" for r in results if r.ok]
+    if cal_result is not None and cal_result.recording is not None and cal_result.recording.ok:
+        metric_files.append(cal_dir / "recording" / "metrics.json")
+    for path in metric_files:
+        try:
+            with open(path, encoding="utf-8") as f:
+                sum_runs += float(json.load(f).get("wall_time_s") or 0.0)
+        except (OSError, ValueError):
+            pass
     manifest = {
         "lpv_sim": str(lpv_sim),
         "jobs": args.jobs,
@@ -403,6 +614,14 @@ def main(argv=None) -> int:
             **({"lpv-ours": str(gains_ours)} if gains_ours else {}),
         },
         "polytope": read_polytope(args.gains_lpv),
+        "calibration": (
+            None
+            if cal_result is None
+            else cal_result.manifest_entry(
+                args.calibration_scenario.resolve(), args.calibration_skip, cal_file,
+                logs_dir / "calibration",
+            )  # fmt: skip
+        ),
         "runs": [
             {
                 "scenario": r.spec.stem,
@@ -412,6 +631,7 @@ def main(argv=None) -> int:
                 "tilt_compensation": r.spec.compensated,
                 "estimator": r.spec.estimator,
                 "gains": str(r.spec.gains) if r.spec.gains else None,
+                "calibration": str(r.spec.calibration) if r.spec.calibration else None,
                 "command": r.command,
                 "returncode": r.returncode,
                 "wall_time_s": r.wall_time_s,
@@ -428,8 +648,11 @@ def main(argv=None) -> int:
         ],
     }
     _atomic_write_text(runs_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    cal_failed = cal_result is not None and not cal_result.ok
     print(
-        f"reproduce: simulations finished: {len(results) - len(failed)} ok, {len(failed)} failed; "
+        f"reproduce: simulations finished: {len(results) - len(failed)} ok, {len(failed)} failed"
+        + ("; calibration FAILED" if cal_failed else "")
+        + "; "
         f"wall time {sim_wall:.1f} s ({args.jobs} parallel; sum of lpv_sim loop times {sum_runs:.1f} s)"
     )
 
@@ -439,11 +662,28 @@ def main(argv=None) -> int:
         import plot_report
 
         report_argv = ["--runs", str(runs_dir), "--out", str(args.out / "report")]
-        if failed:
+        if failed or cal_failed:
             report_argv.append("--partial")
         if args.no_figures:
             report_argv.append("--no-figures")
         report_rc = plot_report.main(report_argv)
+    ros_rc = 0
+    if args.ros:  # the same runs through ROS: DESIGN.md section 6, README "ROS 1"
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import bag_metrics
+
+        ros_rc = bag_metrics.reproduce_check(
+            args.out / "ros", lpv_sim.parent.parent.parent / "devel", scenarios, runs_dir,
+            args.seed, args.duration,
+        )  # fmt: skip
+    if cal_failed:
+        print(
+            f"reproduce: error: calibration failed: {cal_result.error} (command: "
+            f"{' '.join(cal_result.failed_command)}; logs: {logs_dir / 'calibration'}); "
+            f"the calibrated runs ({', '.join(s.stem + '/' + s.name for s in cal_specs)}) "
+            "were not run",
+            file=sys.stderr,
+        )
     if failed:
         print(f"reproduce: error: {len(failed)} of {len(results)} runs failed:", file=sys.stderr)
         for r in failed:
@@ -451,8 +691,9 @@ def main(argv=None) -> int:
                 f"  {r.spec.stem}/{r.spec.name}: {r.error} (log: {logs_dir / r.spec.stem / (r.spec.name + '.log')})",
                 file=sys.stderr,
             )
+    if failed or cal_failed:
         return 1
-    return 1 if report_rc else 0
+    return 1 if report_rc or ros_rc else 0
 
 
 if __name__ == "__main__":

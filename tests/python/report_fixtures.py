@@ -56,6 +56,26 @@ FAILS = {
 }
 
 
+#: The pitch filter's tuning logged in metrics.json: the paper's q, R = (0.15 / 9.81)^2 [rad^2].
+DEFAULT_KALMAN = {"q": 0.01, "r": 2.34e-4}
+
+#: A calibration (lpv_calibrate's YAML, see write_calibration) and the lpv-comp-kfcal profiles:
+CALIBRATION = {"q": 5.4e-8, "r": 2.29e-4, "initial_bias": -0.0148,
+               "se": {"q": 3.0e-8, "r": 4.3e-6, "initial_bias": 4.4e-4},
+               "nis_mean": 1.0012, "nis_bounds_95": [0.9639, 1.0367]}  # fmt: skip
+_CAL_KALMAN = {"q": CALIBRATION["q"], "r": CALIBRATION["r"]}
+#: calibrated filter 3x less noisy than the baseline's (0.003 rad), tracking 20 % better: the
+#: calibrated filter is better on every measure.
+CALIBRATED_BETTER = {**HOLDS, "amplitude": {"lpv": 0.8},
+                     "pitch_noise": {"kf": 0.001, "accel": 0.03}, "kalman": _CAL_KALMAN}  # fmt: skip
+#: calibrated filter 3x noisier, tracking 50 % worse: the default filter is better.
+CALIBRATED_WORSE = {**HOLDS, "amplitude": {"lpv": 1.5},
+                    "pitch_noise": {"kf": 0.009, "accel": 0.03}, "kalman": _CAL_KALMAN}  # fmt: skip
+#: less noise but a slowly forgotten start-up error 0.05 exp(-t / 1 s) rad: better from 5 s on,
+#: worse before and over the whole run (0.05 / sqrt(40) = 0.0079 rad > 0.003 rad): mixed.
+CALIBRATED_MIXED = {**CALIBRATED_BETTER, "amplitude": {"lpv": 1.0}, "kf_startup": 0.05}
+
+
 def _amplitude(profile: dict, scenario: str, controller: str) -> float:
     a = profile["amplitude"].get(controller, profile["amplitude"].get("lpv", 1.0))
     return float(a[scenario] if isinstance(a, dict) else a)
@@ -99,6 +119,7 @@ def make_trace(
 
     pn = profile["pitch_noise"]
     theta_kf = theta + pn["kf"] * rng.standard_normal(n)
+    theta_kf = theta_kf + profile.get("kf_startup", 0.0) * np.exp(-t / 1.0)
     theta_accel = theta + pn["accel"] * rng.standard_normal(n)
     theta_gyro = theta + profile["gyro_bias"] * t
     theta_hat = {"kf": theta_kf, "accel": theta_accel, "gyro": theta_gyro, "truth": theta}[
@@ -205,6 +226,8 @@ def write_run(
         "tilt_compensation": compensated,
         "pose_source": "truth",
         "seed": seed,
+        "kalman_q": profile.get("kalman", DEFAULT_KALMAN)["q"],
+        "kalman_r": profile.get("kalman", DEFAULT_KALMAN)["r"],
     }
     metrics = metrics_from_trace(tr, meta)
     cols = [c for c in COLUMNS if c != drop_column]
@@ -247,13 +270,34 @@ def run_name(controller: str, compensated: bool, estimator: str) -> str:
     return f"{controller}-{'comp' if compensated else 'nocomp'}-{estimator}"
 
 
+def write_calibration(path: Path, cal: dict = CALIBRATION) -> Path:
+    """A calibration YAML in lpv_calibrate's format (config/calibration/example.yaml)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lo, hi = cal["nis_bounds_95"]
+    path.write_text(
+        "kalman:\n"
+        f"  q: {cal['q']!r}\n  r: {cal['r']!r}\n  initial_bias: {cal['initial_bias']!r}\n"
+        "standard_errors:\n"
+        + "".join(f"  {k}: {v!r}\n" for k, v in cal["se"].items())
+        + "fit:\n"
+        f"  log_likelihood: 16049.1\n  nis_mean: {cal['nis_mean']!r}\n"
+        f"  nis_bounds_95: [{lo!r}, {hi!r}]\n"
+        f"  nis_consistent: {'true' if lo <= cal['nis_mean'] <= hi else 'false'}\n"
+        "  samples: 5799\n  converged: true\n  identified: true\n"
+    )
+    return path
+
+
 def write_matrix(
     runs_dir: Path,
     profile: dict = HOLDS,
     scenarios=("paper_ramps", "paper_curve"),
     extra_ours: bool = False,
+    calibrated: dict | None = None,
 ) -> list:
-    """The 2 x 9 design (plus lpv-ours-comp-kf); returns [(scenario, run name)]."""
+    """The 2 x 9 design (plus lpv-ours-comp-kf; plus lpv-comp-kfcal with the `calibrated` profile
+    and RUNS/../calibration/calibration.yaml); returns [(scenario, run name)]."""
     written = []
     for s in scenarios:
         design = DESIGN + ([("lpv-ours", True, "kf")] if extra_ours else [])
@@ -261,6 +305,12 @@ def write_matrix(
             name = run_name(c, m, e)
             write_run(Path(runs_dir) / s / name, s, c, m, e, profile, seed=1 + i)
             written.append((s, name))
+        if calibrated is not None:
+            # Same seed as the baseline lpv-comp-kf: only the profile differs.
+            write_run(Path(runs_dir) / s / "lpv-comp-kfcal", s, "lpv", True, "kf", calibrated, 1)
+            written.append((s, "lpv-comp-kfcal"))
+    if calibrated is not None:
+        write_calibration(Path(runs_dir).parent / "calibration" / "calibration.yaml")
     return written
 
 
@@ -272,7 +322,7 @@ import report_fixtures as rf
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--scenario", required=True)
-ap.add_argument("--controller", required=True, choices=["lpv", "nonlinear", "linear"])
+ap.add_argument("--controller", default="lpv", choices=["lpv", "nonlinear", "linear"])
 ap.add_argument("--out", required=True)
 ap.add_argument("--gains")
 ap.add_argument("--estimator", default="kf", choices=["kf", "accel", "gyro", "truth"])
@@ -280,6 +330,7 @@ ap.add_argument("--no-tilt-compensation", action="store_true")
 ap.add_argument("--pose-source", default="truth")
 ap.add_argument("--seed", type=int, default=1)
 ap.add_argument("--duration", type=float)
+ap.add_argument("--calibration")
 a = ap.parse_args()
 name = rf.run_name(a.controller, not a.no_tilt_compensation, a.estimator)
 scenario = os.path.splitext(os.path.basename(a.scenario))[0]
@@ -291,10 +342,49 @@ if os.environ.get("FAKE_SIM_FAIL") == f"{{scenario}}/{{name}}":
 if name == "lpv-comp-gyro":
     print(f"lpv_sim: warning: {{a.scenario}}: fake warning for the report", file=sys.stderr)
 profile = json.loads(os.environ["FAKE_SIM_PROFILE"]) if "FAKE_SIM_PROFILE" in os.environ else rf.HOLDS
+if a.calibration:
+    import yaml
+    with open(a.calibration) as f:
+        k = yaml.safe_load(f)["kalman"]
+    profile = dict(rf.CALIBRATED_BETTER, kalman={{"q": k["q"], "r": k["r"]}})
 rf.write_run(a.out, scenario, a.controller, not a.no_tilt_compensation, a.estimator, profile, a.seed)
 with open(os.path.join(a.out, "argv.json"), "w") as f:
     json.dump(sys.argv[1:], f)
 '''
+
+
+FAKE_CALIBRATE = r'''#!{python}
+"""Fake lpv_calibrate for the reproduce.py tests: writes the fixture calibration, or fails."""
+import argparse, json, os, sys
+sys.path.insert(0, {fixtures_dir!r})
+import report_fixtures as rf
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--imu", required=True)
+ap.add_argument("--out", required=True)
+ap.add_argument("--skip", type=float, default=0.0)
+a = ap.parse_args()
+with open(os.path.join(os.path.dirname(a.out), "lpv_calibrate_argv.json"), "w") as f:
+    json.dump(sys.argv[1:], f)
+if not os.path.isfile(a.imu):
+    sys.exit(f"lpv_calibrate: error: {{a.imu}}: cannot open")
+if os.environ.get("FAKE_CAL_FAIL"):
+    print(f"lpv_calibrate: error: {{a.imu}}: q and R are not separated (fake)", file=sys.stderr)
+    print(f"lpv_calibrate: {{a.out}} not written (--force writes it anyway)", file=sys.stderr)
+    sys.exit(3)
+print(f"{{a.imu}}: 5799 samples, Ts = 0.01 s")
+print(f"lpv_calibrate: warning: {{a.imu}}: fake warning for the report", file=sys.stderr)
+rf.write_calibration(a.out)
+'''
+
+
+def write_fake_calibrate(path: Path, python: str) -> Path:
+    path = Path(path)
+    path.write_text(
+        FAKE_CALIBRATE.format(python=python, fixtures_dir=str(Path(__file__).resolve().parent))
+    )
+    os.chmod(path, 0o755)
+    return path
 
 
 def write_fake_sim(path: Path, python: str) -> Path:

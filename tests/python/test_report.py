@@ -48,7 +48,9 @@ def verdict_in_report(text: str, claim, verdict: str) -> bool:
 @pytest.fixture(scope="module")
 def holds_report(tmp_path_factory):
     root = tmp_path_factory.mktemp("holds")
-    written = rf.write_matrix(root / "runs", rf.HOLDS, extra_ours=True)
+    written = rf.write_matrix(
+        root / "runs", rf.HOLDS, extra_ours=True, calibrated=rf.CALIBRATED_BETTER
+    )
     claims = plot_report.build_report(root / "runs", root / "report")
     return root, written, claims
 
@@ -63,7 +65,7 @@ def png_size(path: Path) -> tuple:
 def test_every_figure_is_a_real_png(holds_report):
     root, _, _ = holds_report
     for scenario in ("paper_ramps", "paper_curve"):
-        for kind in FIGURE_KINDS:
+        for kind in FIGURE_KINDS + ("calibration",):
             path = root / "report" / f"{scenario}_{kind}.png"
             assert path.is_file(), f"missing figure {path}"
             assert path.stat().st_size > MIN_PNG_BYTES, f"{path} is suspiciously small"
@@ -76,12 +78,12 @@ def test_every_figure_is_a_real_png(holds_report):
 def test_report_lists_every_run_and_embeds_figures(holds_report):
     root, written, _ = holds_report
     text = (root / "report" / "report.md").read_text()
-    assert len(written) == 20
+    assert len(written) == 22
     for scenario, name in written:
         assert f"| {scenario} | {name} |" in text, f"no table row for {scenario}/{name}"
     for scenario in ("paper_ramps", "paper_curve"):
-        for kind in FIGURE_KINDS:
-            assert f"]({scenario}_{kind}.png)" in text
+        for kind in FIGURE_KINDS + ("calibration",):
+            assert text.count(f"]({scenario}_{kind}.png)") == 1, (scenario, kind)
     # The numbers in the table are the metrics.json values.
     m = json.loads((root / "runs/paper_ramps/linear-comp-kf/metrics.json").read_text())
     row = next(
@@ -252,9 +254,11 @@ def test_missing_run_fails_naming_directory(tmp_path, capsys):
 @pytest.fixture
 def fake_setup(tmp_path):
     sim = rf.write_fake_sim(tmp_path / "fake_lpv_sim", sys.executable)
+    # Found by the default of --lpv-calibrate: next to lpv_sim.
+    rf.write_fake_calibrate(tmp_path / "lpv_calibrate", sys.executable)
     scen = tmp_path / "scenarios"
     scen.mkdir()
-    for s in ("paper_ramps", "paper_curve"):
+    for s in ("paper_ramps", "paper_curve", "record_slope"):
         (scen / f"{s}.yaml").write_text("# fake scenario\n")
     gains = tmp_path / "gains"
     gains.mkdir()
@@ -276,6 +280,8 @@ def fake_setup(tmp_path):
         str(gains / "linear.yaml"),
         "--gains-ours",
         str(gains / "ours.yaml"),
+        "--calibration-scenario",
+        str(scen / "record_slope.yaml"),
     ]
     return tmp_path, argv, gains
 
@@ -292,7 +298,7 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
         expected = sorted(
             [f"{c}-{m}-kf" for c in ("lpv", "nonlinear", "linear") for m in ("comp", "nocomp")]
             + [f"lpv-comp-{e}" for e in ("accel", "gyro", "truth")]
-            + ["lpv-ours-comp-kf"]
+            + ["lpv-ours-comp-kf", "lpv-comp-kfcal"]
         )
         assert names == expected
     # Each run got the right lpv_sim options.
@@ -310,13 +316,91 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
         gains / "ours.yaml"
     )
     assert "--gains" not in args("paper_ramps", "nonlinear-comp-kf")
+    assert "--calibration" not in args("paper_ramps", "lpv-comp-kf")
+    # The calibration: the recording (its scenario's own seed and duration), lpv_calibrate with
+    # --skip on its imu.csv, and the baseline rerun with --calibration on both scenarios.
+    cal_dir = tmp_path / "out/calibration"
+    rec = json.loads((cal_dir / "recording/argv.json").read_text())
+    assert rec == [
+        "--scenario",
+        str((tmp_path / "scenarios/record_slope.yaml").resolve()),
+        "--out",
+        str(cal_dir / "recording"),
+    ]
+    cal_argv = json.loads((cal_dir / "lpv_calibrate_argv.json").read_text())
+    assert cal_argv[cal_argv.index("--imu") + 1] == str(cal_dir / "recording/imu.csv")
+    assert float(cal_argv[cal_argv.index("--skip") + 1]) == reproduce.DEFAULT_CALIBRATION_SKIP
+    assert cal_argv[cal_argv.index("--out") + 1] == str((cal_dir / "calibration.yaml").resolve())
+    for s in ("paper_ramps", "paper_curve"):
+        a = args(s, "lpv-comp-kfcal")
+        assert a[a.index("--calibration") + 1] == str((cal_dir / "calibration.yaml").resolve())
+        assert a[a.index("--controller") + 1] == "lpv" and a[a.index("--estimator") + 1] == "kf"
+        assert "--no-tilt-compensation" not in a and a[a.index("--seed") + 1] == "7"
     manifest = json.loads((runs / "manifest.json").read_text())
-    assert len(manifest["runs"]) == 20 and all(r["ok"] for r in manifest["runs"])
+    assert len(manifest["runs"]) == 22 and all(r["ok"] for r in manifest["runs"])
+    cal = manifest["calibration"]
+    assert cal["ok"] and cal["error"] is None and cal["file"] == str(cal_dir / "calibration.yaml")
+    assert any("fake warning" in w for w in cal["warnings"])
     assert manifest["polytope"] == [0.2, 0.5]
     text = (tmp_path / "out/report/report.md").read_text()
     assert "| paper_curve | lpv-ours-comp-kf |" in text
     assert "Wall time of all simulations" in text
     assert "paper_curve/lpv-comp-gyro: lpv_sim said: lpv_sim: warning:" in text  # stderr warnings
+    section = text[text.index("## Default vs calibrated pitch filter") :]
+    assert "lpv_calibrate said: lpv_calibrate: warning:" in section
+    assert "* **paper_ramps**: pitch: **the calibrated filter is better**" in section
+    assert "* **paper_curve**: pitch: **the calibrated filter is better**" in section
+
+
+@pytest.mark.parametrize(
+    "env, value, reason",
+    [
+        ("FAKE_CAL_FAIL", "1", "lpv_calibrate exited with status 3"),
+        ("FAKE_SIM_FAIL", "record_slope/lpv-comp-kf", "recording failed: lpv_sim exited"),
+    ],
+)
+def test_reproduce_without_calibration_still_reports_and_exits_nonzero(
+    fake_setup, capsys, monkeypatch, env, value, reason
+):
+    tmp_path, argv, _ = fake_setup
+    monkeypatch.setenv(env, value)
+    one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
+    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-figures"]) == 1
+    cap = capsys.readouterr()
+    assert "FAILED calibration" in cap.out and reason in cap.out
+    assert "calibration failed" in cap.err and reason in cap.err
+    assert "paper_ramps/lpv-comp-kfcal" in cap.err and "were not run" in cap.err
+    runs = tmp_path / "out/runs"
+    # The matrix ran in full; no calibrated run, no (stale) calibration file.
+    done = [d.name for d in (runs / "paper_ramps").iterdir() if (d / "metrics.json").is_file()]
+    assert len(done) == 9 and "lpv-comp-kfcal" not in done
+    assert not (tmp_path / "out/calibration/calibration.yaml").exists()
+    manifest = json.loads((runs / "manifest.json").read_text())
+    assert not manifest["calibration"]["ok"] and reason in manifest["calibration"]["error"]
+    assert all(r["ok"] for r in manifest["runs"])
+    text = (tmp_path / "out/report/report.md").read_text()
+    assert "**Calibration FAILED**: " + reason in text
+    assert "* CALIBRATION FAILED: " + reason in text
+    if env == "FAKE_CAL_FAIL":
+        assert "q and R are not separated (fake)" in text  # lpv_calibrate's stderr
+
+
+def test_reproduce_removes_a_stale_calibration(fake_setup, capsys, monkeypatch):
+    tmp_path, argv, _ = fake_setup
+    stale = rf.write_calibration(tmp_path / "out/calibration/calibration.yaml")
+    monkeypatch.setenv("FAKE_CAL_FAIL", "1")
+    one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
+    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-report"]) == 1
+    assert not stale.exists()
+    assert not (tmp_path / "out/runs/paper_ramps/lpv-comp-kfcal").exists()
+    # --no-calibration: no recording, no lpv_calibrate, no calibrated runs, and success.
+    monkeypatch.delenv("FAKE_CAL_FAIL")
+    out2 = ["--out", str(tmp_path / "out2")]
+    assert reproduce.main(argv + one_scenario + out2 + ["--no-ours", "--no-report",
+                                                        "--no-calibration"]) == 0  # fmt: skip
+    assert not (tmp_path / "out2/calibration").exists()
+    manifest = json.loads((tmp_path / "out2/runs/manifest.json").read_text())
+    assert manifest["calibration"] is None and len(manifest["runs"]) == 9
 
 
 def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, monkeypatch):
@@ -334,7 +418,7 @@ def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, m
     runs = tmp_path / "out/runs"
     # All the other runs finished.
     done = [d for d in (runs / "paper_ramps").iterdir() if (d / "metrics.json").is_file()]
-    assert len(done) == 8
+    assert len(done) == 9  # the 8 other design runs and lpv-comp-kfcal
     assert not (runs / "paper_ramps/linear-nocomp-kf").exists()
     manifest = json.loads((runs / "manifest.json").read_text())
     bad = [r for r in manifest["runs"] if not r["ok"]]
@@ -382,14 +466,144 @@ def test_help_documents_every_option():
                 "--no-report",
                 "--dry-run",
                 "--no-figures",
+                "--lpv-calibrate",
+                "--calibration-scenario",
+                "--calibration-skip",
+                "--no-calibration",
             ],
         ),
         (
             REPO / "tools/plot_report.py",
-            ["--runs", "--out", "--polytope", "--partial", "--dpi", "--no-figures"],
+            ["--runs", "--out", "--polytope", "--partial", "--dpi", "--no-figures",
+             "--calibration"],  # fmt: skip
         ),
     ):
         proc = subprocess.run([sys.executable, str(tool), "--help"], capture_output=True, text=True)
         assert proc.returncode == 0
         for opt in options:
             assert opt in proc.stdout, (tool.name, opt)
+
+
+# ---------------------------------------------------------------------------------------------
+# Default vs calibrated pitch filter
+# ---------------------------------------------------------------------------------------------
+
+
+def calibration_section(text: str) -> str:
+    start = text.index("## Default vs calibrated pitch filter")
+    return text[start : text.index("## Metrics of every run", start)]
+
+
+def calibrated_report(tmp_path, profile) -> str:
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, calibrated=profile)
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    return calibration_section((tmp_path / "report/report.md").read_text())
+
+
+def test_calibration_section_shows_the_estimates_next_to_the_defaults(holds_report):
+    root, _, _ = holds_report
+    sec = calibration_section((root / "report/report.md").read_text())
+    cal = rf.CALIBRATION
+    # Calibrated values with their standard errors, from the YAML; defaults from metrics.json.
+    assert f"| R = Var(eta_a) [rad^2] | {rf.DEFAULT_KALMAN['r']:.3g} " in sec
+    assert f"| {cal['r']:.3g} ± {cal['se']['r']:.3g} |" in sec
+    assert f"| q, eq. (25) | {rf.DEFAULT_KALMAN['q']:.3g} (the paper's) | " in sec
+    assert f"{cal['q']:.3g} ± {cal['se']['q']:.3g}" in sec
+    assert f"{cal['initial_bias']:.4g} ± {cal['se']['initial_bias']:.4g}" in sec
+    lo, hi = cal["nis_bounds_95"]
+    assert f"{cal['nis_mean']:.4f} (chi-square 95 % bounds [{lo:.4f}, {hi:.4f}], consistent)" in sec
+    assert f"{rf.DEFAULT_KALMAN['q'] / cal['q']:.3g}x smaller" in sec
+    assert "(paper_ramps_calibration.png)" in sec and "(paper_curve_calibration.png)" in sec
+
+
+def test_calibration_better_when_built_better(holds_report):
+    root, _, _ = holds_report
+    text = (root / "report/report.md").read_text()
+    sec = calibration_section(text)
+    # The table's numbers are the trace's pitch RMSEs (theta_kf - theta_true), not metrics.json's.
+    for s in ("paper_ramps", "paper_curve"):
+        for name in ("lpv-comp-kf", "lpv-comp-kfcal"):
+            run = plot_report.load_run(s, root / "runs" / s / name)
+            err = run.trace["theta_kf"] - run.trace["theta_true"]
+            late = run.trace["t"] >= plot_report.STARTUP_S
+            assert f"{float(np.sqrt(np.mean(err[late] ** 2))):.4g}" in sec
+        assert (
+            f"* **{s}**: pitch: **the calibrated filter is better** (pitch RMSE, whole run: "
+            "calibrated 0.001" in sec
+        )
+        assert "Tracking: **the calibrated filter is better**" in sec
+    assert "the default filter is better" not in sec and "mixed: neither" not in sec
+
+
+def test_calibration_worse_when_built_worse(tmp_path):
+    sec = calibrated_report(tmp_path, rf.CALIBRATED_WORSE)
+    for s in ("paper_ramps", "paper_curve"):
+        assert f"* **{s}**: pitch: **the default filter is better**" in sec
+    assert sec.count("Tracking: **the default filter is better**") == 2
+    assert "the calibrated filter is better" not in sec
+    # The noise is 3x the baseline's: "3.0x higher" (within the sampling spread).
+    assert "x higher)" in sec
+
+
+def test_calibration_mixed_with_a_slow_start_up(tmp_path):
+    sec = calibrated_report(tmp_path, rf.CALIBRATED_MIXED)
+    for s in ("paper_ramps", "paper_curve"):
+        line = next(ln for ln in sec.splitlines() if ln.startswith(f"* **{s}**"))
+        assert "pitch: **mixed: neither filter is better on every measure**" in line
+        assert "forgets the start-up transient (t < 5 s) more slowly, and that decides" in line
+        # Same amplitude as the baseline: tracking is a tie on every metric.
+        assert "Tracking: **no difference larger than the resolution** (all " in line
+
+
+def test_calibration_comparison_rule():
+    row = lambda d, c: plot_report.compare_calibrated(  # noqa: E731
+        {"pitch_rmse_kf_trace": d}, {"pitch_rmse_kf_trace": c}
+    )["pitch"][0]
+    assert row(0.0300, 0.0200).outcome == "better"
+    assert row(0.0200, 0.0300).outcome == "worse"
+    assert row(0.0300, 0.0290).outcome == "tie"  # 3 % < CALIBRATION_TIE_BAND
+    assert row(0.0010, 0.00108).outcome == "tie"  # 8 % but below 1e-4 rad, the resolution
+    assert row(None, 0.0011).outcome is None
+    verdict = lambda *o: plot_report.calibration_verdict(  # noqa: E731
+        [plot_report.CalibrationRow("k", "k", 1.0, 1.0, x, True) for x in o]
+    )
+    assert verdict("better", "tie") == "better"
+    assert verdict("worse", "tie", None) == "worse"
+    assert verdict("better", "worse") == "mixed"
+    assert verdict("tie", "tie") == "tie"
+    assert verdict(None) == "not evaluated"
+    # A row not counted (the start-up RMSE) does not change the verdict.
+    rows = [plot_report.CalibrationRow("a", "a", 1.0, 0.5, "better", True),
+            plot_report.CalibrationRow("b", "b", 1.0, 2.0, "worse", False)]  # fmt: skip
+    assert plot_report.calibration_verdict(rows) == "better"
+
+
+def test_calibration_file_errors_name_file_and_key(tmp_path):
+    bad = tmp_path / "cal.yaml"
+    bad.write_text("kalman:\n  q: 1.0e-7\n  initial_bias: 0.0\n")
+    with pytest.raises(plot_report.ReportError, match=r"cal\.yaml: kalman: r: missing"):
+        plot_report.load_calibration(bad)
+    bad.write_text("kalman:\n  q: .nan\n  r: 1.0e-4\n  initial_bias: 0.0\n")
+    with pytest.raises(plot_report.ReportError, match=r"kalman: q: missing or not a finite"):
+        plot_report.load_calibration(bad)
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",),
+                    calibrated=rf.CALIBRATED_BETTER)  # fmt: skip
+    rc = plot_report.main(
+        ["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "report"), "--no-figures",
+         "--calibration", str(tmp_path / "nope.yaml")]
+    )  # fmt: skip
+    assert rc == 2 and not (tmp_path / "report/report.md").exists()
+
+
+def test_calibration_section_with_a_missing_calibrated_run(tmp_path):
+    import shutil
+
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, calibrated=rf.CALIBRATED_BETTER)
+    shutil.rmtree(tmp_path / "runs/paper_curve/lpv-comp-kfcal")
+    (tmp_path / "runs/paper_ramps/lpv-comp-kfcal/metrics.json").unlink()
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", partial=True, figures=False)
+    sec = calibration_section((tmp_path / "report/report.md").read_text())
+    # Without a manifest the runs dir tells what exists: paper_ramps' run is listed as missing.
+    assert "* **paper_ramps**: not evaluated (missing run)." in sec
+    assert "lpv-comp-kfcal: missing file" in sec
+    assert "paper_curve" not in sec
