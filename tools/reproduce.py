@@ -223,11 +223,17 @@ def calibrate(
     if cal_file.exists():
         cal_file.unlink()  # a failed calibration must not leave an old file for the runs
     rec_dir = out / "recording"
+    cal_cmd = [str(lpv_calibrate), "--imu", str(rec_dir / "imu.csv"), "--skip", repr(skip),
+               "--out", str(cal_file)]  # fmt: skip
+    if not (lpv_calibrate.is_file() and os.access(lpv_calibrate, os.X_OK)):
+        return CalibrationResult(
+            None, cal_cmd, None, 0.0, "", "",
+            f"lpv_calibrate {lpv_calibrate} is not an executable file (it is built only when "
+            "Ceres is found); pass --lpv-calibrate PATH, or --no-calibration",
+        )  # fmt: skip
     spec = RunSpec(scenario, "recording", "lpv", "lpv", True, "kf", None)
     rec_cmd = [str(lpv_sim), "--scenario", str(scenario), "--out", str(rec_dir)]
     rec = execute(spec, rec_cmd, rec_dir, logs / "recording.log", timeout)
-    cal_cmd = [str(lpv_calibrate), "--imu", str(rec_dir / "imu.csv"), "--skip", repr(skip),
-               "--out", str(cal_file)]  # fmt: skip
     if not rec.ok:
         return CalibrationResult(rec, cal_cmd, None, 0.0, "", rec.stderr,
                                  f"recording failed: {rec.error}")  # fmt: skip

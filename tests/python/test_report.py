@@ -353,19 +353,22 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
 
 
 @pytest.mark.parametrize(
-    "env, value, reason",
+    "env, value, extra, reason",
     [
-        ("FAKE_CAL_FAIL", "1", "lpv_calibrate exited with status 3"),
-        ("FAKE_SIM_FAIL", "record_slope/lpv-comp-kf", "recording failed: lpv_sim exited"),
+        ("FAKE_CAL_FAIL", "1", [], "lpv_calibrate exited with status 3"),
+        ("FAKE_SIM_FAIL", "record_slope/lpv-comp-kf", [], "recording failed: lpv_sim exited"),
+        (None, None, ["--lpv-calibrate", "/nonexistent/lpv_calibrate"],
+         "lpv_calibrate /nonexistent/lpv_calibrate is not an executable file"),
     ],
-)
+)  # fmt: skip
 def test_reproduce_without_calibration_still_reports_and_exits_nonzero(
-    fake_setup, capsys, monkeypatch, env, value, reason
+    fake_setup, capsys, monkeypatch, env, value, extra, reason
 ):
     tmp_path, argv, _ = fake_setup
-    monkeypatch.setenv(env, value)
+    if env:
+        monkeypatch.setenv(env, value)
     one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
-    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-figures"]) == 1
+    assert reproduce.main(argv + one_scenario + extra + ["--no-ours", "--no-figures"]) == 1
     cap = capsys.readouterr()
     assert "FAILED calibration" in cap.out and reason in cap.out
     assert "calibration failed" in cap.err and reason in cap.err
