@@ -14,6 +14,8 @@ apt_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   ros-core-dev libroscpp-dev libtf2-ros-dev librosbag-dev python3-rosbag
   ros-message-generation ros-message-runtime
+  libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev
+  libros-rosgraph-msgs-dev libtf2-msgs-dev python3-roslaunch python3-rostest
   python3-venv python3-dev
 )
 

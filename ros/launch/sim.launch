@@ -1,0 +1,69 @@
+<?xml version="1.0"?>
+<!-- The ODE plant of a scenario and the tracking controller, in simulated time.
+       roslaunch lpv_tracker sim.launch scenario:=config/scenarios/paper_curve.yaml controller:=lpv
+     mode:=lockstep  the plant waits for each cmd_vel (deterministic, faster than real time);
+     mode:=realtime  one control period per wall period.
+     record:=true    rosbag records every topic into bag:=FILE; rviz:=true opens rviz. -->
+<launch>
+  <arg name="scenario" default="$(find lpv_tracker)/config/scenarios/paper_ramps.yaml"/>
+  <arg name="controller" default="lpv"/>
+  <arg name="gains" default=""/>                <!-- empty: paper.yaml (lpv), linear.yaml (linear) -->
+  <arg name="estimator" default="kf"/>
+  <arg name="tilt_mode" default="feedforward"/>
+  <arg name="mode" default="realtime"/>
+  <arg name="seed" default="-1"/>               <!-- -1: the scenario's -->
+  <arg name="duration" default="0"/>            <!-- [s], 0: the scenario's -->
+  <arg name="reference_topic" default=""/>      <!-- nav_msgs/Path with stamps instead of the scenario's reference -->
+  <arg name="record" default="false"/>
+  <arg name="bag" default="/tmp/lpv_tracker.bag"/>
+  <arg name="rviz" default="false"/>
+  <arg name="stats_file" default=""/>
+  <arg name="imu_timeout" default="0.1"/>       <!-- stale IMU: zero cmd_vel (lpv_sim coasts) -->
+  <arg name="odom_timeout" default="0.1"/>
+  <arg name="start_delay" default="$(eval 2.0 if arg('record') else 0.0)"/>
+  <arg name="end_delay" default="$(eval 3.0 if arg('record') else 0.5)"/>
+  <!-- lockstep + record: rosbag's subscriber queues (100 messages) overflow beyond ~5x real time
+       on a loaded machine; 0 = no limit -->
+  <arg name="max_rate_factor" default="$(eval 4.0 if arg('record') else 0.0)"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(find lpv_tracker)/ros/urdf/lpv_robot.urdf"/>
+
+  <node pkg="lpv_tracker" type="lpv_tracker_plant" name="lpv_tracker_plant" output="screen"
+        required="true">
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="mode" value="$(arg mode)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="duration" value="$(arg duration)"/>
+    <param name="start_delay" value="$(arg start_delay)"/>
+    <param name="end_delay" value="$(arg end_delay)"/>
+    <param name="max_rate_factor" value="$(arg max_rate_factor)"/>
+    <param name="stats_file" value="$(arg stats_file)"/>
+  </node>
+
+  <node pkg="lpv_tracker" type="lpv_tracker_controller" name="lpv_tracker_controller"
+        output="screen" required="true">
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="controller" value="$(arg controller)"/>
+    <param name="gains" value="$(arg gains)"/>
+    <param name="estimator" value="$(arg estimator)"/>
+    <param name="tilt_mode" value="$(arg tilt_mode)"/>
+    <!-- one step per odometry message once the IMU sample of that instant is in; the robot
+         starts at rest at the pitch the odometry reports (as lpv_sim's estimators do) -->
+    <param name="trigger" value="odom"/>
+    <param name="sync_imu" value="true"/>
+    <param name="initial_pitch_source" value="odom"/>
+    <param name="queue_size" value="10000"/>  <!-- rosbag lags behind lockstep, loses nothing -->
+    <param name="reference_topic" value="$(arg reference_topic)"/>
+    <param name="imu_timeout" value="$(arg imu_timeout)"/>
+    <param name="odom_timeout" value="$(arg odom_timeout)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
+        args="--all --output-name=$(arg bag)"/>
+
+  <group if="$(arg rviz)">
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+    <node pkg="rviz" type="rviz" name="rviz" args="-d $(find lpv_tracker)/ros/rviz/sim.rviz"/>
+  </group>
+</launch>

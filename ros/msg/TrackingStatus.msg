@@ -1,0 +1,41 @@
+# One control step of lpv_tracker_controller (SI units, angles in radians, DESIGN.md section 2).
+# header.stamp: the odometry stamp the step used; frame_id: the odom frame.
+Header header
+
+# Tracking errors of eq. (6) in the pose the controller sees [m, m, rad].
+float64 e1
+float64 e2
+float64 e3
+# Reference at this instant: pose [m, m, rad], base feedforward speed v_r0 [m/s],
+# feedforward yaw rate [rad/s], time since the reference started [s].
+float64 x_r
+float64 y_r
+float64 psi_r
+float64 v_r0
+float64 omega_r
+float64 reference_time
+# Tilt-compensated feedforward speed, eq. (11) [m/s], and the scheduling parameter used [m/s].
+float64 v_r
+float64 p
+# Command sent on cmd_vel [m/s, rad/s].
+float64 v_cmd
+float64 omega_cmd
+# Pitch fed to the controller (the selected estimator) and the Kalman bias estimate
+# (paper sign, eqs. 23-25) [rad, rad/s]; all three estimators, run side by side [rad].
+float64 pitch
+float64 bias
+float64 pitch_kf
+float64 pitch_accel
+float64 pitch_gyro
+
+# Controller status bit mask (tracking_controller.hpp: 1 invalid input, 2 parameter clamped,
+# 4 tilt clamped) and the node's flags.
+uint32 status
+bool param_clamped
+bool tilt_clamped
+bool outside_polytope      # v_r outside [p_min, p_max] of the polytope while the reference runs
+bool odom_stale            # no odometry within odom_timeout: cmd_vel is zero
+bool imu_stale             # no IMU sample within imu_timeout: cmd_vel is zero
+bool input_invalid         # non-finite odometry or IMU: cmd_vel is zero
+bool reference_finished
+bool no_reference          # ~reference_topic set and no valid path received yet: cmd_vel is zero

@@ -1,0 +1,503 @@
+// lpv_tracker_plant: the ODE plant and IMU model of a scenario file as a ROS 1 node (the same
+// lpv_tracker_plant / lpv_tracker_io pieces, built with the same arguments, as sim::ClosedLoop).
+//
+//   subscribes  cmd_vel (geometry_msgs/Twist)                                    TCP_NODELAY
+//   publishes   odom (nav_msgs/Odometry: true 3D pose, twist in base_link), imu/data_raw
+//               (sensor_msgs/Imu: specific force, rate; no orientation), joint_states, tf
+//               odom -> base_link, static base_link -> imu_link, plant_truth
+//               (lpv_tracker/PlantTruth) and /clock when /use_sim_time is set.
+//
+// Modes:
+//   realtime  one control period per control_dt of wall time (/ rate_factor); the latest
+//             cmd_vel applies, zero wheel speeds when none came within cmd_timeout.
+//   lockstep  publish the sensors of instant t_k, wait for the controller's cmd_vel, apply it,
+//             advance one control period: deterministic and as fast as both nodes allow.
+// Per cycle the IMU samples of the period are published first and plant_truth last; its
+// imu_stamp lets the controller's sync_imu know when all of them are in (messages of
+// different topics may arrive in any order; those of one topic arrive in order). At the end the
+// node prints (and writes to stats_file) the steps, real-time factor and the imu -> cmd_vel
+// latency.
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <lpv_tracker/PlantTruth.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lpv_tracker/diff_drive.hpp"
+#include "lpv_tracker/io/scenario_file.hpp"
+#include "lpv_tracker/sim/imu_model.hpp"
+#include "lpv_tracker/sim/plant.hpp"
+#include "ros_params.hpp"
+
+namespace lt = lpv_tracker;
+using lt::ros_layer::ParamError;
+using lt::ros_layer::require;
+using lt::ros_layer::require_positive;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Params {
+  std::string scenario;            ///< scenario file (required)
+  std::string mode = "realtime";   ///< realtime | lockstep
+  int seed = -1;                   ///< >= 0 overrides the scenario's seed
+  double duration = 0.0;           ///< > 0 overrides the scenario's duration [s]
+  double start_time = 1.0;         ///< ROS time of plant time 0 under /use_sim_time [s]
+  double rate_factor = 1.0;        ///< realtime: simulated seconds per wall second
+  double cmd_timeout = 0.5;        ///< realtime: zero wheel speeds without cmd_vel for this [s]
+  double lockstep_timeout = 10.0;  ///< lockstep: give up after this wall time without cmd_vel [s]
+  double start_delay = 0.0;        ///< wall time to wait once the controller is connected [s]
+  double end_delay = 1.0;          ///< wall time to keep running after the last step [s]
+  double connect_timeout = 30.0;   ///< lockstep: wall time to wait for the controller [s]
+  double pose_variance = 1e-6;     ///< odom pose covariance diagonal (truth) [m^2, rad^2]
+  double twist_variance = 1e-6;    ///< odom twist covariance diagonal [(m/s)^2, (rad/s)^2]
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+  std::string imu_frame = "imu_link";
+  std::string left_joint = "left_wheel_joint";
+  std::string right_joint = "right_wheel_joint";
+  std::string stats_file;  ///< JSON run statistics written here at the end (optional)
+  int queue_size = 10000;  ///< outgoing queue of every publisher [messages]
+  /// lockstep: at most this many simulated seconds per wall second (0: as fast as possible).
+  /// rosbag record drops messages when its subscriber queues (100) overflow.
+  double max_rate_factor = 0.0;
+  bool use_sim_time = false;  ///< the global /use_sim_time: publish /clock
+
+  static Params read(const ros::NodeHandle& pnh) {
+    lt::ros_layer::ParamReader r(pnh);
+    Params p;
+    r.get("scenario", p.scenario);
+    r.get_choice("mode", p.mode, {"realtime", "lockstep"});
+    r.get("seed", p.seed);
+    r.get("duration", p.duration);
+    r.get("start_time", p.start_time);
+    r.get("rate_factor", p.rate_factor);
+    r.get("cmd_timeout", p.cmd_timeout);
+    r.get("lockstep_timeout", p.lockstep_timeout);
+    r.get("start_delay", p.start_delay);
+    r.get("end_delay", p.end_delay);
+    r.get("connect_timeout", p.connect_timeout);
+    r.get("pose_variance", p.pose_variance);
+    r.get("twist_variance", p.twist_variance);
+    r.get("odom_frame", p.odom_frame);
+    r.get("base_frame", p.base_frame);
+    r.get("imu_frame", p.imu_frame);
+    r.get("left_joint", p.left_joint);
+    r.get("right_joint", p.right_joint);
+    r.get("stats_file", p.stats_file);
+    r.get("queue_size", p.queue_size);
+    r.get("max_rate_factor", p.max_rate_factor);
+    r.reject_unknown();
+    ros::param::param("/use_sim_time", p.use_sim_time, false);
+    p.validate();
+    return p;
+  }
+
+  void validate() const {
+    require(!scenario.empty(), "scenario", "is required");
+    require(seed >= -1, "seed", "must be >= 0 (or -1: the scenario's)");
+    require(std::isfinite(duration) && duration >= 0.0, "duration",
+            "must be finite and >= 0 [s] (0: the scenario's)");
+    require(std::isfinite(start_time) && start_time > 0.0, "start_time", "must be > 0 [s]");
+    require_positive(rate_factor, "rate_factor", "");
+    require_positive(cmd_timeout, "cmd_timeout", "[s]");
+    require_positive(lockstep_timeout, "lockstep_timeout", "[s]");
+    require(std::isfinite(start_delay) && start_delay >= 0.0, "start_delay", "must be >= 0 [s]");
+    require(std::isfinite(end_delay) && end_delay >= 0.0, "end_delay", "must be >= 0 [s]");
+    require_positive(connect_timeout, "connect_timeout", "[s]");
+    require(queue_size >= 1, "queue_size", "must be >= 1");
+    require(std::isfinite(max_rate_factor) && max_rate_factor >= 0.0, "max_rate_factor",
+            "must be finite and >= 0 (0: no limit)");
+    require(std::isfinite(pose_variance) && pose_variance >= 0.0, "pose_variance", "must be >= 0");
+    require(std::isfinite(twist_variance) && twist_variance >= 0.0, "twist_variance",
+            "must be >= 0");
+    require(!odom_frame.empty() && !base_frame.empty() && !imu_frame.empty(), "odom_frame",
+            "frame names must not be empty");
+  }
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * double(v.size() - 1);
+  const std::size_t i = std::size_t(pos);
+  const double f = pos - double(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+class PlantNode {
+ public:
+  PlantNode(ros::NodeHandle& nh, const ros::NodeHandle& pnh)
+      : p_(Params::read(pnh)), scenario_(load(p_)) {
+    const lt::io::Scenario& s = scenario_;
+    // As sim::ClosedLoop builds them (same seeds): identical physics and IMU noise.
+    plant_.emplace(s.robot, s.terrain, s.plant_config(), s.robot_start(), s.seed);
+    imu_.emplace(s.imu, plant_->config().gravity, s.seed ^ 0x9E3779B97F4A7C15ull);
+    for (const lt::sim::Disturbance& d : s.disturbances) plant_->schedule(d);
+    diff_drive_.wheel_radius = s.robot.wheel_radius;
+    diff_drive_.track_width = s.robot.track;
+    diff_drive_.max_wheel_speed = s.robot.wheel_max_speed;
+    diff_drive_.validate();
+    duration_ =
+        s.duration > 0 ? s.duration : lt::ReferenceTrajectory<double>(s.reference).duration();
+    const double ratio = s.control_dt * s.imu.rate_hz;
+    if (p_.mode == "lockstep" && std::abs(ratio - std::round(ratio)) > 1e-9)
+      throw ParamError("mode", "lockstep needs an IMU sample at every control instant: " +
+                                   p_.scenario + ": control_dt * imu.rate_hz must be an integer");
+
+    const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+    ros::SubscribeOptions so = ros::SubscribeOptions::create<geometry_msgs::Twist>(
+        "cmd_vel", 10, [this](const geometry_msgs::Twist::ConstPtr& m) { on_cmd(m); },
+        ros::VoidPtr(), &cmd_queue_);
+    so.transport_hints = hints;
+    cmd_sub_ = nh.subscribe(so);
+    // Deep outgoing queues: in lockstep the controller sets the pace, and a slower subscriber
+    // (rosbag record) must lag behind, not lose messages.
+    const int q = p_.queue_size;
+    odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", q);
+    imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data_raw", q);
+    joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", q);
+    truth_pub_ = nh.advertise<lpv_tracker::PlantTruth>("plant_truth", q);
+    tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf", q);  // as tf2_ros's broadcaster, deeper
+    if (p_.use_sim_time) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", q);
+    init_messages();
+    latencies_us_.reserve(std::size_t(duration_ / s.control_dt) + 16);
+    ROS_INFO("lpv_tracker_plant: %s, %s mode, %.2f s at control_dt %.4f s, seed %llu%s",
+             p_.scenario.c_str(), p_.mode.c_str(), duration_, s.control_dt,
+             static_cast<unsigned long long>(s.seed), p_.use_sim_time ? ", publishing /clock" : "");
+  }
+
+  int run() {
+    if (!wait_for_peers()) return 4;
+    const double dt = scenario_.control_dt;
+    const auto wall0 = Clock::now();
+    auto next = wall0;
+    publish_state();
+    while (ros::ok() && !finished()) {
+      if (p_.mode == "lockstep") {
+        if (!wait_for_cmd()) return 5;
+        if (p_.max_rate_factor > 0)  // no faster than a recorder can follow
+          std::this_thread::sleep_until(
+              wall0 + std::chrono::duration_cast<Clock::duration>(
+                          std::chrono::duration<double>(plant_->time() / p_.max_rate_factor)));
+      } else {
+        next += std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(dt / p_.rate_factor));
+        cmd_queue_.callAvailable(ros::WallDuration(0));
+        std::this_thread::sleep_until(next);
+        cmd_queue_.callAvailable(ros::WallDuration(0));
+        if (have_cmd_ &&
+            std::chrono::duration<double>(Clock::now() - last_cmd_wall_).count() > p_.cmd_timeout) {
+          ROS_WARN_THROTTLE(1.0, "lpv_tracker_plant: no cmd_vel for %.2f s: wheels stopped",
+                            p_.cmd_timeout);
+          wheels_ = {};
+          have_cmd_ = false;
+        }
+      }
+      try {
+        plant_->set_wheel_speed_targets(wheels_.left, wheels_.right);
+        plant_->step(dt, &*imu_);
+      } catch (const lt::sim::PhysicsBlowUp& e) {
+        ROS_FATAL("lpv_tracker_plant: physics blew up at t = %.3f s: %s", plant_->time(), e.what());
+        return 3;
+      }
+      ++steps_;
+      if (!finished()) publish_state();  // states t_0 .. t_{N-1}: lpv_sim's trace rows
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+    report(wall);
+    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(p_.end_delay));
+    while (ros::ok() && Clock::now() < end) {
+      publish_clock();  // keep sim time alive for late subscribers (rosbag)
+      cmd_queue_.callAvailable(ros::WallDuration(0.01));
+    }
+    return 0;
+  }
+
+ private:
+  static lt::io::Scenario load(const Params& p) {
+    lt::io::Scenario s;
+    try {
+      s = lt::io::load_scenario_file(p.scenario);
+    } catch (const std::exception& e) {
+      throw ParamError("scenario", e.what());
+    }
+    if (p.seed >= 0) s.seed = std::uint64_t(p.seed);
+    if (p.duration > 0) s.duration = p.duration;
+    return s;
+  }
+
+  bool finished() const { return plant_->time() >= duration_ - 1e-9; }
+
+  /// ROS time of plant time t: start_time + t under sim time, else wall time now.
+  ros::Time stamp_of(double t) const {
+    return p_.use_sim_time ? ros::Time(p_.start_time + t) : ros::Time::now();
+  }
+
+  bool wait_for_peers() {
+    if (p_.mode == "lockstep") {
+      const auto t0 = Clock::now();
+      // The controller's sync_imu also needs plant_truth (see the header comment).
+      while (ros::ok() &&
+             (odom_pub_.getNumSubscribers() == 0 || imu_pub_.getNumSubscribers() == 0 ||
+              truth_pub_.getNumSubscribers() == 0 || cmd_sub_.getNumPublishers() == 0)) {
+        if (std::chrono::duration<double>(Clock::now() - t0).count() > p_.connect_timeout) {
+          ROS_FATAL(
+              "lpv_tracker_plant: lockstep: no controller connected (odom, imu/data_raw, "
+              "plant_truth subscribers -- sync_imu: true -- and a cmd_vel publisher) "
+              "within connect_timeout %.1f s",
+              p_.connect_timeout);
+          return false;
+        }
+        publish_clock();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(p_.start_delay));
+    while (ros::ok() && Clock::now() < end) {
+      publish_clock();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    cmd_queue_.clear();  // anything sent before the first state is not an answer
+    return ros::ok();
+  }
+
+  bool wait_for_cmd() {
+    const auto t0 = Clock::now();
+    while (!got_cmd_) {
+      if (!ros::ok()) return false;
+      cmd_queue_.callAvailable(ros::WallDuration(0.1));
+      if (!got_cmd_ &&
+          std::chrono::duration<double>(Clock::now() - t0).count() > p_.lockstep_timeout) {
+        ROS_FATAL(
+            "lpv_tracker_plant: lockstep: no cmd_vel within lockstep_timeout %.1f s "
+            "at t = %.3f s",
+            p_.lockstep_timeout, plant_->time());
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void on_cmd(const geometry_msgs::Twist::ConstPtr& m) {
+    if (awaiting_answer_) {
+      latencies_us_.push_back(
+          std::chrono::duration<double, std::micro>(Clock::now() - published_wall_).count());
+      awaiting_answer_ = false;
+    }
+    got_cmd_ = true;
+    have_cmd_ = true;
+    last_cmd_wall_ = Clock::now();
+    const double v = m->linear.x, w = m->angular.z;
+    if (!std::isfinite(v) || !std::isfinite(w)) {
+      ++invalid_cmds_;
+      ROS_ERROR_THROTTLE(1.0, "lpv_tracker_plant: non-finite cmd_vel (%g, %g): wheels stopped", v,
+                         w);
+      wheels_ = {};
+      return;
+    }
+    wheels_ = lt::to_wheel_speeds(lt::Command<double>{v, w}, diff_drive_);
+  }
+
+  void init_messages() {
+    odom_.header.frame_id = p_.odom_frame;
+    odom_.child_frame_id = p_.base_frame;
+    for (int i = 0; i < 6; ++i) {
+      odom_.pose.covariance[i * 7] = p_.pose_variance;
+      odom_.twist.covariance[i * 7] = p_.twist_variance;
+    }
+    imu_msg_.header.frame_id = p_.imu_frame;
+    imu_msg_.orientation_covariance[0] = -1.0;  // no orientation (REP-145)
+    const auto& ip = scenario_.imu;
+    for (int i = 0; i < 3; ++i) {
+      imu_msg_.angular_velocity_covariance[i * 4] = ip.gyro_noise_std * ip.gyro_noise_std;
+      imu_msg_.linear_acceleration_covariance[i * 4] = ip.accel_noise_std * ip.accel_noise_std;
+    }
+    joints_.name = {p_.left_joint, p_.right_joint};
+    joints_.position.assign(2, 0.0);
+    joints_.velocity.assign(2, 0.0);
+    joints_.effort.assign(2, 0.0);
+    tf_.header.frame_id = p_.odom_frame;
+    tf_.child_frame_id = p_.base_frame;
+    truth_.header.frame_id = p_.odom_frame;
+
+    geometry_msgs::TransformStamped imu_tf;
+    imu_tf.header.stamp = stamp_of(0.0);
+    imu_tf.header.frame_id = p_.base_frame;
+    imu_tf.child_frame_id = p_.imu_frame;
+    imu_tf.transform.translation.x = ip.position.x();
+    imu_tf.transform.translation.y = ip.position.y();
+    imu_tf.transform.translation.z = ip.position.z();
+    imu_tf.transform.rotation.w = 1.0;  // IMU axes aligned with base_link
+    static_tf_.sendTransform(imu_tf);
+  }
+
+  void publish_clock() {
+    if (!p_.use_sim_time) return;
+    clock_.clock = stamp_of(plant_->time());
+    clock_pub_.publish(clock_);
+  }
+
+  /// Sensors of the current instant: /clock, the period's IMU samples, then odom, tf, joints.
+  void publish_state() {
+    const lt::sim::PlantState& st = plant_->state();
+    const ros::Time stamp = stamp_of(st.time);
+    publish_clock();
+    while (imu_->has_sample()) {
+      const lt::sim::StampedImuSample m = imu_->pop();
+      imu_msg_.header.stamp = p_.use_sim_time
+                                  ? stamp_of(m.time)
+                                  : stamp - ros::Duration(std::max(0.0, st.time - m.time));
+      const auto& f = m.measured.specific_force;
+      const auto& w = m.measured.angular_rate;
+      imu_msg_.linear_acceleration.x = f.x();
+      imu_msg_.linear_acceleration.y = f.y();
+      imu_msg_.linear_acceleration.z = f.z();
+      imu_msg_.angular_velocity.x = w.x();
+      imu_msg_.angular_velocity.y = w.y();
+      imu_msg_.angular_velocity.z = w.z();
+      imu_pub_.publish(imu_msg_);
+      last_imu_stamp_ = imu_msg_.header.stamp;
+      ++imu_published_;
+    }
+    odom_.header.stamp = stamp;
+    auto& pp = odom_.pose.pose;
+    pp.position.x = st.position.x();
+    pp.position.y = st.position.y();
+    pp.position.z = st.position.z();
+    pp.orientation.x = st.orientation.x();
+    pp.orientation.y = st.orientation.y();
+    pp.orientation.z = st.orientation.z();
+    pp.orientation.w = st.orientation.w();
+    auto& tw = odom_.twist.twist;  // in child_frame_id (base_link, FLU)
+    tw.linear.x = st.velocity_body.x();
+    tw.linear.y = st.velocity_body.y();
+    tw.linear.z = st.velocity_body.z();
+    tw.angular.x = st.angular_velocity_body.x();
+    tw.angular.y = st.angular_velocity_body.y();
+    tw.angular.z = st.angular_velocity_body.z();
+
+    published_wall_ = Clock::now();
+    awaiting_answer_ = true;
+    got_cmd_ = false;
+    odom_pub_.publish(odom_);
+
+    tf_.header.stamp = stamp;
+    tf_.transform.translation.x = pp.position.x;
+    tf_.transform.translation.y = pp.position.y;
+    tf_.transform.translation.z = pp.position.z;
+    tf_.transform.rotation = pp.orientation;
+    tf_pub_.publish(tf_msg_);
+
+    joints_.header.stamp = stamp;
+    joints_.position[0] = st.left.angle;
+    joints_.position[1] = st.right.angle;
+    joints_.velocity[0] = st.left.speed;
+    joints_.velocity[1] = st.right.speed;
+    joints_.effort[0] = st.left.torque;
+    joints_.effort[1] = st.right.torque;
+    joint_pub_.publish(joints_);
+
+    truth_.header.stamp = stamp;
+    truth_.pitch = st.pitch;
+    truth_.roll = st.roll;
+    truth_.yaw = st.yaw;
+    truth_.ground_speed = st.ground_speed;
+    truth_.gyro_bias = -imu_->gyro_bias().y();  // paper sign, as sim::ClosedLoop's bias_true
+    truth_.wheel_left_target = st.left.target;
+    truth_.wheel_right_target = st.right.target;
+    truth_.push_active = st.push_active;
+    truth_.physics_steps = plant_->physics_steps();
+    truth_.imu_samples = imu_published_;
+    truth_.imu_stamp = last_imu_stamp_;
+    truth_pub_.publish(truth_);
+    ++states_published_;
+  }
+
+  void report(double wall) {
+    const double sim = plant_->time();
+    const double rtf = wall > 0 ? sim / wall : 0.0;
+    const double med = percentile(latencies_us_, 0.5), p99 = percentile(latencies_us_, 0.99);
+    ROS_INFO(
+        "lpv_tracker_plant: done: %llu steps, %.2f s simulated in %.2f s wall (%.1fx real "
+        "time), odom->cmd_vel latency median %.0f us, p99 %.0f us",
+        static_cast<unsigned long long>(steps_), sim, wall, rtf, med, p99);
+    if (p_.stats_file.empty()) return;
+    const std::string tmp = p_.stats_file + ".tmp";
+    {
+      std::ofstream f(tmp);
+      f << "{\n  \"mode\": \"" << p_.mode << "\",\n  \"steps\": " << steps_
+        << ",\n  \"states_published\": " << states_published_
+        << ",\n  \"imu_published\": " << imu_published_ << ",\n  \"sim_time_s\": " << sim
+        << ",\n  \"wall_time_s\": " << wall << ",\n  \"real_time_factor\": " << rtf
+        << ",\n  \"latency_samples\": " << latencies_us_.size()
+        << ",\n  \"latency_median_us\": " << (std::isfinite(med) ? med : -1)
+        << ",\n  \"latency_p99_us\": " << (std::isfinite(p99) ? p99 : -1)
+        << ",\n  \"invalid_cmds\": " << invalid_cmds_ << "\n}\n";
+    }
+    std::rename(tmp.c_str(), p_.stats_file.c_str());
+  }
+
+  Params p_;
+  lt::io::Scenario scenario_;
+  std::optional<lt::sim::Plant> plant_;
+  std::optional<lt::sim::ImuModel> imu_;
+  lt::DiffDriveConfig<double> diff_drive_;
+  double duration_ = 0;
+
+  ros::CallbackQueue cmd_queue_;
+  ros::Subscriber cmd_sub_;
+  ros::Publisher odom_pub_, imu_pub_, joint_pub_, truth_pub_, clock_pub_, tf_pub_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+
+  lt::WheelSpeeds<double> wheels_{};
+  ros::Time last_imu_stamp_;  ///< of the newest imu/data_raw message (zero before the first)
+  bool got_cmd_ = false, have_cmd_ = false, awaiting_answer_ = false;
+  Clock::time_point last_cmd_wall_, published_wall_;
+  std::vector<double> latencies_us_;
+  std::uint64_t steps_ = 0, states_published_ = 0, imu_published_ = 0, invalid_cmds_ = 0;
+
+  nav_msgs::Odometry odom_;
+  sensor_msgs::Imu imu_msg_;
+  sensor_msgs::JointState joints_;
+  tf2_msgs::TFMessage tf_msg_{};  ///< one transform: odom -> base_link
+  geometry_msgs::TransformStamped& tf_ = tf_msg_.transforms.emplace_back();
+  lpv_tracker::PlantTruth truth_;
+  rosgraph_msgs::Clock clock_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "lpv_tracker_plant");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  try {
+    PlantNode node(nh, pnh);
+    ros::AsyncSpinner spinner(1);  // the global queue (publisher connections, tf, parameters)
+    spinner.start();
+    return node.run();
+  } catch (const std::exception& e) {
+    ROS_FATAL("lpv_tracker_plant: %s", e.what());
+    std::fprintf(stderr, "lpv_tracker_plant: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""A bad parameter stops lpv_tracker_controller / lpv_tracker_plant at start with a non-zero
+exit status and a message naming the parameter."""
+
+import subprocess
+import sys
+import unittest
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ros_harness  # noqa: E402
+
+ARGS, ENV, PORT, WORK = ros_harness.setup(sys.argv[1:] if __name__ == "__main__" else [])
+SCENARIO = str(Path(ARGS.source) / "config/scenarios/short_test.yaml")
+NODE_TIMEOUT = 20.0  # [s] a node refusing its parameters exits long before this
+
+
+def run_node(node: str, params: dict, name: str):
+    exe = Path(ARGS.devel) / "lib/lpv_tracker" / node
+    cmd = [str(exe), f"__name:={name}"] + [f"_{k}:={v}" for k, v in params.items()]
+    return subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=NODE_TIMEOUT)
+
+
+class BadParameters(unittest.TestCase):
+    def expect_refused(self, node, params, needle):
+        name = f"n{abs(hash(needle)) % 100000}"
+        r = run_node(node, params, name)
+        out = r.stdout + r.stderr
+        self.assertNotEqual(r.returncode, 0, out)
+        self.assertIn(needle, out)
+
+    def test_controller(self):
+        ok = {"scenario": SCENARIO}
+        cases = [
+            ({**ok, "control_rate": -5}, "~control_rate: must be in (0, 2000]"),
+            ({**ok, "estimator": "magic"}, "~estimator: 'magic' is not one of kf|accel|gyro"),
+            ({**ok, "controller": "pid"}, "~controller: 'pid' is not one of"),
+            ({**ok, "contoller": "lpv"}, "~contoller: unknown parameter"),
+            ({**ok, "max_tilt_deg": 95}, "~max_tilt_deg: must be in (0, 90)"),
+            ({**ok, "imu_timeout": "soon"}, "~imu_timeout: must be a number"),
+            ({**ok, "gains": "/nonexistent/gains.yaml"}, "~gains: /nonexistent/gains.yaml"),
+            ({**ok, "sync_imu": "true"}, "~sync_imu: needs trigger = odom"),
+            ({}, "~scenario: is required"),
+            ({"scenario": "/nonexistent.yaml"}, "~scenario: /nonexistent.yaml"),
+        ]
+        for params, needle in cases:
+            with self.subTest(needle=needle):
+                self.expect_refused("lpv_tracker_controller", params, needle)
+
+    def test_plant(self):
+        cases = [
+            ({"scenario": SCENARIO, "mode": "fast"}, "~mode: 'fast' is not one of realtime|lockstep"),
+            ({"scenario": SCENARIO, "rate_factor": 0}, "~rate_factor: must be finite and > 0"),
+            ({}, "~scenario: is required"),
+        ]
+        for params, needle in cases:
+            with self.subTest(needle=needle):
+                self.expect_refused("lpv_tracker_plant", params, needle)
+
+
+if __name__ == "__main__":
+    ros_harness.use_env_here(ENV)
+    with ros_harness.roscore(ENV, PORT, WORK):
+        result = unittest.main(argv=[sys.argv[0]] + ARGS.unittest_args, verbosity=2, warnings="ignore", exit=False)
+    sys.exit(0 if result.result.wasSuccessful() else 1)
