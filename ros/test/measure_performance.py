@@ -31,7 +31,7 @@ def cpu_seconds(pid: int) -> float:
 def node_pid(env, name: str, timeout: float = 20.0) -> int:
     deadline = time.time() + timeout
     while time.time() < deadline:
-        r = subprocess.run(["rosnode", "info", "-q", name], env=env, capture_output=True,
+        r = subprocess.run(["rosnode", "info", name], env=env, capture_output=True,
                            text=True)
         for line in r.stdout.splitlines():
             if line.startswith("Pid:"):

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Input faults, in real time: the plant runs short_test.yaml, the controller (trigger timer,
+"""Input faults, in real time: the plant runs paper_ramps.yaml, the controller (trigger timer,
 as on a robot) reads odom and IMU through a relay in this test, which passes, corrupts (NaN) or
 stops them. Each fault must give zero cmd_vel and an ERROR diagnostic naming it; stopping the
 IMU stops the robot within the timeout (plus the motors' speed ramp); good input resumes
@@ -17,7 +17,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import ros_harness  # noqa: E402
 
 ARGS, ENV, PORT, WORK = ros_harness.setup(sys.argv[1:] if __name__ == "__main__" else [])
-SCENARIO = str(Path(ARGS.source) / "config/scenarios/short_test.yaml")
+# paper_ramps: its reference (47 s) outlasts the fault sequence (~12 s)
+SCENARIO = str(Path(ARGS.source) / "config/scenarios/paper_ramps.yaml")
 TIMEOUT = 0.1  # [s] imu_timeout = odom_timeout of the controller
 REACT = 0.25  # [s] allowed for a fault to reach cmd_vel (relay + timer + loaded machine)
 STOP = 0.6  # [s] after the IMU stops the robot is below STOPPED_SPEED (timeout + 3 m/s^2 ramp)
@@ -26,7 +27,7 @@ MOVING_SPEED = 0.1  # [m/s]
 
 
 class Relay:
-    """odom -> relay/odom, imu/data_raw -> relay/imu in mode pass | nan | stop."""
+    """odom -> relay/odom, imu/data_raw -> relay/imu in mode pass | nan | stop (| nan_twist)."""
 
     def __init__(self):
         import rospy
@@ -54,6 +55,8 @@ class Relay:
             mode = self.odom_mode
         if mode == "nan":
             m.pose.pose.position.x = math.nan
+        if mode == "nan_twist":
+            m.twist.twist.angular.z = math.nan
         if mode != "stop":
             self.pub_odom.publish(m)
 
@@ -86,7 +89,7 @@ class InputFaults(unittest.TestCase):
         devel = Path(ARGS.devel) / "lib/lpv_tracker"
         cls.plant = ros_harness.spawn(
             [str(devel / "lpv_tracker_plant"), f"_scenario:={SCENARIO}", "_mode:=realtime",
-             "_duration:=30"], ENV, WORK / "plant.log")
+             "_duration:=40"], ENV, WORK / "plant.log")
         cls.controller = ros_harness.spawn(
             [str(devel / "lpv_tracker_controller"), f"_scenario:={SCENARIO}",
              "_trigger:=timer", f"_imu_timeout:={TIMEOUT}", f"_odom_timeout:={TIMEOUT}",
@@ -145,6 +148,9 @@ class InputFaults(unittest.TestCase):
         self.assert_stopped(*self.phase(odom="nan", seconds=0.6), "non-finite odometry",
                             "NaN odometry")
         self.assert_tracking(*self.phase(seconds=1.0), "after NaN odometry")
+        self.assert_stopped(*self.phase(odom="nan_twist", seconds=0.6), "non-finite odometry",
+                            "NaN odometry twist")
+        self.assert_tracking(*self.phase(seconds=1.0), "after NaN odometry twist")
         self.assert_stopped(*self.phase(odom="stop", seconds=0.6), "odometry stale",
                             "odometry stopped")
         self.assert_tracking(*self.phase(seconds=1.0), "after odometry stop")
