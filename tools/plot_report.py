@@ -15,6 +15,11 @@ Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid
 * when the runs include ``lpv-comp-kfcal`` (the baseline with the pitch filter calibrated by
   ``lpv_calibrate``) and the calibration YAML is found: the section "Default vs calibrated pitch
   filter" (estimates vs the paper's defaults, pitch and tracking errors, one figure per scenario).
+* when reproduce.py's robustness directory is found (OUT/robustness, or --robustness DIR): the
+  section "Robustness" (every fault scenario x controller: finished, non-finite values in
+  trace.csv/metrics.json, key metrics, the expectation quoted from the scenario file; totals;
+  the Monte Carlo campaign's median / 95th percentile / worst table and box plot from
+  tools/lpv_campaign.py; where the malformed-input and fuzz tests are).
 
 Every output is written atomically (temporary file in OUT, then os.replace).
 
@@ -1042,6 +1047,422 @@ def calibration_section(
 
 
 # --------------------------------------------------------------------------------------------
+# Robustness: fault scenarios and the Monte Carlo campaign (reproduce.py's robustness stage)
+# --------------------------------------------------------------------------------------------
+
+REPO = Path(__file__).resolve().parent.parent
+#: Window at the end of a fault run over which max(|e1|, |e2|) says whether it recovered [s].
+END_WINDOW_S = 2.0
+#: Figure of the campaign (lpv_campaign's summary.png), copied next to report.md.
+CAMPAIGN_FIGURE = "robustness_campaign.png"
+#: The bad-input tests (issue 7) that the main job does not run, and what they are.
+BAD_INPUT_TESTS = (
+    ("tests/io/test_malformed_corpus.cpp", "every loader against the malformed-file corpus "
+     "(ctest label unit)"),
+    ("tests/fuzz", "libFuzzer harnesses of the loaders"),
+    ("scripts/fuzz.sh", "builds the harnesses with clang and runs each for a bounded time"),
+    ("tests/unit/test_robustness.cpp", "controller and estimator steps fed random, NaN, inf, "
+     "huge and zero-dt inputs"),
+)  # fmt: skip
+
+
+@dataclasses.dataclass
+class OutputScan:
+    rows: int
+    nonfinite_trace: dict  # column -> number of non-finite or non-numeric cells
+    nonfinite_metrics: list  # metrics.json keys holding a non-finite number
+
+
+def scan_trace(path: Path) -> tuple:
+    """(columns {name: np.array, NaN where unparsable}, rows, {column: bad cells}) of a trace.csv;
+    every column is numeric (docs/outputs.md), so a cell that is not a finite number is bad."""
+    import csv
+
+    if not path.is_file():
+        raise MissingRunFile(f"missing file {path}")
+    with open(path, encoding="utf-8", newline="") as f:
+        reader = csv.reader(f)
+        header = [c.strip() for c in next(reader, [])]
+        if not header or not all(header):
+            raise ReportError(f"{path}: no header row")
+        values = [[] for _ in header]
+        bad = dict.fromkeys(header, 0)
+        for row in reader:
+            if not row:
+                continue
+            for i, name in enumerate(header):
+                try:
+                    v = float(row[i])
+                except (IndexError, ValueError):
+                    v = math.nan
+                if not math.isfinite(v):
+                    bad[name] += 1
+                values[i].append(v)
+    cols = {name: np.asarray(v, dtype=float) for name, v in zip(header, values)}
+    return cols, len(values[0]), {k: n for k, n in bad.items() if n}
+
+
+def _nonfinite_keys(doc, prefix: str = "") -> list:
+    if isinstance(doc, dict):
+        return [k for key, v in doc.items() for k in _nonfinite_keys(v, f"{prefix}{key}.")]
+    if isinstance(doc, list):
+        return [k for i, v in enumerate(doc) for k in _nonfinite_keys(v, f"{prefix}{i}.")]
+    if isinstance(doc, float) and not math.isfinite(doc):
+        return [prefix.rstrip(".")]
+    return []
+
+
+def scan_run_outputs(run_dir: Path) -> OutputScan:
+    """Non-finite values in a run's trace.csv (every column) and metrics.json (every number;
+    Python's json reads NaN and Infinity; a file that is not JSON at all counts as one)."""
+    _, rows, bad = scan_trace(run_dir / "trace.csv")
+    path = run_dir / "metrics.json"
+    if not path.is_file():
+        raise MissingRunFile(f"missing file {path}")
+    try:
+        with open(path, encoding="utf-8") as f:
+            keys = _nonfinite_keys(json.load(f))
+    except json.JSONDecodeError:
+        keys = ["(not valid JSON)"]
+    return OutputScan(rows, bad, keys)
+
+
+def fault_expectation(path: Path) -> tuple:
+    """(fault, expectation) quoted from the comment block at the top of a fault scenario: the
+    text after 'Fault:' up to 'Expectation', and from 'Expectation' to the end of the block."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError:
+        return None, None
+    block = []
+    for ln in lines:
+        if not ln.startswith("#"):
+            break
+        block.append(ln.lstrip("#").strip())
+    text = " ".join(b for b in block if b)
+    fault, expect = text, None
+    i = text.find("Expectation")
+    if i >= 0:
+        fault, expect = text[:i].strip(), text[i:]
+        colon = expect.find(":")
+        if 0 <= colon < 60:  # 'Expectation:' or 'Expectation (tests/sim/test_faults.cpp):'
+            expect = expect[colon + 1 :].strip()
+    if fault.startswith("Fault:"):
+        fault = fault[len("Fault:") :].strip()
+    return fault or None, expect
+
+
+@dataclasses.dataclass
+class FaultRun:
+    scenario: str
+    controller: str
+    scenario_file: Optional[Path]
+    finished: bool
+    error: Optional[str]  # why it did not finish
+    scan: Optional[OutputScan]
+    metrics: dict
+    derived: dict  # max_abs_e1, end_error, has_push
+
+    @property
+    def nonfinite(self) -> bool:
+        return self.scan is not None and bool(self.scan.nonfinite_trace or
+                                               self.scan.nonfinite_metrics)  # fmt: skip
+
+    @property
+    def survived(self) -> bool:
+        return self.finished and self.scan is not None and not self.nonfinite
+
+
+@dataclasses.dataclass
+class Robustness:
+    path: Path
+    manifest: dict
+    faults: list  # FaultRun
+    campaign: Optional[dict]  # lpv_campaign's summary.json
+    campaign_error: Optional[str]
+
+    def totals(self) -> dict:
+        f = self.faults
+        camp = (self.campaign or {}).get("controllers") or {}
+        camp_runs = sum(int(e.get("runs", 0)) for e in camp.values())
+        camp_failed = sum(int(e.get("failed", 0)) for e in camp.values())
+        camp_nonfinite = sum(1 for e in camp.values() for x in e.get("failures") or []
+                             if "non-finite" in str(x.get("error")))  # fmt: skip
+        return {
+            "runs": len(f),
+            "survived": sum(r.survived for r in f),
+            "crashes": sum(not r.finished for r in f),
+            "nonfinite": sum(r.nonfinite for r in f),
+            "campaign_runs": camp_runs,
+            "campaign_ok": camp_runs - camp_failed,
+            "campaign_failed": camp_failed,
+            "campaign_nonfinite": camp_nonfinite,
+        }
+
+    @property
+    def ok(self) -> bool:
+        t = self.totals()
+        return (t["runs"] > 0 and t["survived"] == t["runs"] and self.campaign_error is None
+                and self.campaign is not None and t["campaign_failed"] == 0)  # fmt: skip
+
+
+def _load_fault_run(entry: dict, root: Path) -> FaultRun:
+    scenario, controller = entry["scenario"], entry["controller"]
+    run_dir = Path(entry.get("run_dir") or root / "faults" / scenario / controller)
+    sc_file = entry.get("scenario_file")
+    sc_file = Path(sc_file) if sc_file else REPO / "config/scenarios/faults" / f"{scenario}.yaml"
+    finished = bool(entry.get("finished", True))
+    error = entry.get("error") if not finished else None
+    scan, metrics, derived = None, {}, {}
+    if finished:
+        try:
+            scan = scan_run_outputs(run_dir)
+            cols, _, _ = scan_trace(run_dir / "trace.csv")
+            with open(run_dir / "metrics.json", encoding="utf-8") as f:
+                metrics = json.load(f)
+            if not isinstance(metrics, dict):
+                metrics = {}
+        except MissingRunFile as exc:
+            finished, error = False, f"{exc} (lpv_sim did not write it)"
+        except (ReportError, ValueError) as exc:
+            scan = OutputScan(0, {}, [f"(unreadable: {exc})"])
+        else:
+            t, v = cols.get("t"), cols.get("v_r0")
+            e1, e2 = cols.get("e1"), cols.get("e2")
+            if t is not None and t.size and e1 is not None and e2 is not None:
+                # Over the reference only: once v_r0 drops to 0 the robot stops with an overshoot.
+                moving = np.flatnonzero(v > 0) if v is not None else np.arange(t.size)
+                last = int(moving[-1]) if moving.size else t.size - 1
+                on = np.arange(t.size) <= last
+                end = on & (t >= t[last] - END_WINDOW_S)
+                i = int(np.nanargmax(np.abs(e1[on])))
+                derived["max_abs_e1"], derived["max_abs_e1_t"] = float(abs(e1[i])), float(t[i])
+                derived["end_error"] = float(np.nanmax(np.maximum(np.abs(e1[end]),
+                                                                  np.abs(e2[end]))))  # fmt: skip
+                if last + 1 < t.size:
+                    derived["stop_overshoot_e1"] = float(np.nanmax(np.abs(e1[last + 1 :])))
+                push = cols.get("push_active")
+                derived["has_push"] = bool(push is not None and np.nansum(push) > 0)
+    return FaultRun(scenario, controller, sc_file, finished, error, scan, metrics, derived)
+
+
+def load_robustness(path: Path) -> Robustness:
+    """OUT/robustness as reproduce.py writes it (manifest.json, faults/<scenario>/<controller>/,
+    campaign/summary.json); without a manifest, the run directories found are used."""
+    if not path.is_dir():
+        raise ReportError(f"robustness directory {path} does not exist")
+    manifest = {}
+    mpath = path / "manifest.json"
+    if mpath.is_file():
+        try:
+            with open(mpath, encoding="utf-8") as f:
+                manifest = json.load(f)
+        except json.JSONDecodeError as exc:
+            raise ReportError(f"{mpath}: invalid JSON: {exc}") from exc
+    entries = manifest.get("faults")
+    if entries is None:
+        entries = [{"scenario": s.name, "controller": c.name}
+                   for s in sorted((path / "faults").glob("*")) if s.is_dir()
+                   for c in sorted(s.iterdir()) if c.is_dir()]  # fmt: skip
+    order = {c: i for i, c in enumerate(CONTROLLERS)}
+    entries = sorted(entries, key=lambda e: (e["scenario"], order.get(e["controller"], 9)))
+    faults = [_load_fault_run(e, path) for e in entries]
+    camp_info = manifest.get("campaign") or {}
+    campaign, camp_error = None, None
+    summary = Path(camp_info.get("out") or path / "campaign") / "summary.json"
+    if summary.is_file():
+        try:
+            with open(summary, encoding="utf-8") as f:
+                campaign = json.load(f)
+        except json.JSONDecodeError as exc:
+            camp_error = f"{summary}: invalid JSON: {exc}"
+    if camp_info and not camp_info.get("ok", True):
+        camp_error = camp_info.get("error") or "lpv_campaign failed"
+    elif campaign is None and camp_error is None:
+        camp_error = f"no campaign summary ({summary} does not exist)"
+    return Robustness(path, manifest, faults, campaign, camp_error)
+
+
+def _esc(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def _fault_cells(r: FaultRun) -> list:
+    """finished, non-finite, max |e1|, max |e2|, max Kalman pitch err, re-convergence, push
+    recovery, end error."""
+    if not r.finished:
+        return [f"**no**: {_esc(str(r.error))}"] + ["–"] * 7
+    bad = []
+    if r.scan is not None:
+        bad = [f"{c} ({n})" for c, n in r.scan.nonfinite_trace.items()]
+        bad += [f"metrics.json {k}" for k in r.scan.nonfinite_metrics]
+    m, d = r.metrics, r.derived
+    pitch = _num(m.get("max_abs_pitch_error_kf"))
+    imu_faults = m.get("imu_faults") or 0
+    reconv = _num(m.get("pitch_reconvergence_time"))
+    recovery = _num(m.get("recovery_time"))
+    return [
+        "yes",
+        "**" + ", ".join(bad) + "**" if bad else "0",
+        _cell(d.get("max_abs_e1"), "{:.3g}")
+        + (f" (t = {d['max_abs_e1_t']:.1f} s)" if d.get("max_abs_e1") is not None else ""),
+        _cell(_num(m.get("max_abs_e2")), "{:.3g}"),
+        "–" if pitch is None else f"{pitch * DEG:.1f}",
+        ("never" if reconv is None else f"{reconv:.2f}") if imu_faults else "–",
+        ("**not recovered**" if recovery is None else f"{recovery:.2f}")
+        if d.get("has_push") else "–",
+        _cell(d.get("end_error"), "{:.3g}"),
+    ]  # fmt: skip
+
+
+def _bad_input_sentence() -> str:
+    found = [(p, what) for p, what in BAD_INPUT_TESTS if (REPO / p).exists()]
+    if not found:
+        return ("Malformed inputs and fuzzing: no corpus test or fuzz harness was found in this "
+                "checkout.")  # fmt: skip
+    corpus = REPO / "tests/fuzz/corpus"
+    counts = {}
+    if corpus.is_dir():
+        for d in sorted(p for p in corpus.iterdir() if p.is_dir()):
+            counts[d.name] = sum(1 for f in d.rglob("*") if f.is_file())
+    parts = [f"`{p}` ({what})" for p, what in found]
+    text = ("Malformed inputs and fuzzing are covered by the test suite (`scripts/test.sh`), "
+            "not run by this job: " + "; ".join(parts) + ".")  # fmt: skip
+    if counts:
+        text += (f" The corpus `tests/fuzz/corpus/` holds {sum(counts.values())} files ("
+                 + ", ".join(f"{k} {n}" for k, n in counts.items()) + ").")  # fmt: skip
+    return text
+
+
+def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: Optional[str]) -> list:
+    """The report section "Robustness" (lines of markdown)."""
+    import lpv_campaign as lc  # same directory; its metric labels and number format
+
+    out = ["", "## Robustness", ""]
+    if rob is None:
+        out.append(f"Not run ({error})." if error else
+                   "Not run (`reproduce.py --no-robustness`).")  # fmt: skip
+        out += ["", _bad_input_sentence()]
+        return out
+    m = rob.manifest
+    if m.get("wall_time_s") is not None:
+        out.append(
+            f"Wall time of the robustness stage: {m['wall_time_s']:.1f} s (fault scenarios "
+            f"{m.get('faults_wall_time_s', math.nan):.1f} s, campaign "
+            f"{m.get('campaign_wall_time_s', math.nan):.1f} s; {m.get('jobs', '?')} in parallel), "
+            "apart from the paper simulations above."
+        )
+        out.append("")
+    t = rob.totals()
+    verdict = "PASS" if rob.ok else "FAIL"
+    out.append(
+        f"**Totals ({verdict})**: fault runs survived {t['survived']}/{t['runs']}, crashes "
+        f"{t['crashes']}, NaN outputs {t['nonfinite']}; campaign runs ok "
+        f"{t['campaign_ok']}/{t['campaign_runs']} (failed {t['campaign_failed']}, of which "
+        f"non-finite metrics {t['campaign_nonfinite']})"
+        + (f"; **campaign error**: {rob.campaign_error}" if rob.campaign_error else "") + "."
+    )
+    out += [
+        "",
+        "A run *survived* when lpv_sim finished (exit status 0, `trace.csv` and `metrics.json` "
+        "written) and no value in any column of `trace.csv` or in `metrics.json` is NaN or "
+        "infinite; a *crash* is a run that did not finish (non-zero exit, signal, timeout or "
+        "missing output); a *NaN output* is a finished run with a non-finite value.",
+        "",
+        "### Fault scenarios",
+        "",
+        f"Each `config/scenarios/faults/*.yaml` with each controller (seed "
+        f"{m.get('fault_seed', 1)}, Kalman pitch, tilt compensation). The expectation is "
+        "quoted from the scenario file's comment; `tests/sim/test_faults.cpp` checks it (against "
+        "the same run without the fault where it says so). Here: the run's own metrics. "
+        "max \\|e1\\| and 'end error' = max(\\|e1\\|, \\|e2\\|) over the last "
+        f"{END_WINDOW_S:g} s are taken while the reference runs (v_r0 > 0); 'pitch "
+        "re-convergence' (IMU faults) and 'push recovery' (pushes) as in docs/outputs.md; "
+        "'non-finite' lists the columns with NaN/inf cells (count). The max Kalman pitch error "
+        "is over the whole run: with the paper's q = 0.01 it is dominated by the ramp creases "
+        "(about 0.3 rad = 17 deg without any fault), not by the fault itself.",
+        "",
+    ]
+    stops = [r.derived["stop_overshoot_e1"] for r in rob.faults if "stop_overshoot_e1" in r.derived]
+    if stops:
+        out += [
+            f"(After the reference ends, {len(stops)} run(s) go on with v_r0 = 0; the robot "
+            f"stops with \\|e1\\| up to {max(stops):.3g} m, not counted in the table.)",
+            "",
+        ]
+    header = ["scenario", "expectation (quoted from the YAML)", "controller", "finished",
+              "non-finite values", "max \\|e1\\| [m] (when)", "max \\|e2\\| [m]",
+              "max Kalman pitch error [deg]", "pitch re-convergence [s]", "push recovery [s]",
+              "end error [m]"]  # fmt: skip
+    rows, last = [], None
+    for r in rob.faults:
+        first = r.scenario != last
+        last = r.scenario
+        expect = ""
+        if first:
+            _, e = fault_expectation(r.scenario_file) if r.scenario_file else (None, None)
+            expect = _esc(e) if e else "(no expectation stated in the file)"
+        rows.append([f"`{r.scenario}`" if first else "", expect, r.controller]
+                    + _fault_cells(r))  # fmt: skip
+    out.append(_md_table(header, rows) if rows else "No fault run found.")
+    failed = [r for r in rob.faults if not r.survived]
+    if failed:
+        out += ["", "Did not survive:", ""]
+        for r in failed:
+            why = r.error if not r.finished else (
+                "non-finite values: " + ", ".join(f"{c} ({n})" for c, n in
+                                                   r.scan.nonfinite_trace.items())
+                + (" metrics.json " + ", ".join(r.scan.nonfinite_metrics)
+                   if r.scan.nonfinite_metrics else ""))  # fmt: skip
+            out.append(f"* **{r.scenario}/{r.controller}**: {_esc(str(why))}")
+
+    out += ["", "### Monte Carlo campaign", ""]
+    camp = rob.campaign
+    if camp is None:
+        out.append(f"**Not available**: {rob.campaign_error}.")
+    else:
+        meta = camp.get("meta") or {}
+        ctrls = camp.get("controllers") or {}
+        out.append(
+            f"`tools/lpv_campaign.py` on `{meta.get('scenario', '?')}`, seeds "
+            f"{meta.get('seeds', '?')}, controllers {', '.join(ctrls)} (default gains, Kalman "
+            f"pitch, tilt compensation); perturbations: {meta.get('perturbations') or 'none'}. "
+            "The seed changes the IMU noise. Its full output: `"
+            + str(Path(m.get("campaign", {}).get("out") or rob.path / "campaign") / "summary.md")
+            + "`."
+        )
+        out += ["", _md_table(["controller", "runs", "ok", "failed"],
+                              [[c, e["runs"], e["ok"], e["failed"]] for c, e in ctrls.items()])]  # fmt: skip
+        rows, skipped = [], []
+        for key, (label, unit) in lc.METRICS.items():
+            cells = [(c, (e.get("metrics") or {}).get(key) or {}) for c, e in ctrls.items()]
+            if not any(x.get("n") for _, x in cells):
+                skipped.append(label)
+                continue
+            for c, x in cells:
+                rows.append([f"{label} [{unit}]", c, x.get("n", 0), x.get("missing", 0),
+                             lc._fmt(x.get("median")), lc._fmt(x.get("p95")),
+                             lc._fmt(x.get("worst"))])  # fmt: skip
+        out += ["", "Distribution over the successful runs (lower is better; 'null' counts runs "
+                "whose metric is null, e.g. no recovery within the run):", ""]  # fmt: skip
+        out.append(_md_table(["metric", "controller", "n", "null", "median", "95th pct", "worst"],
+                             rows))  # fmt: skip
+        if skipped:
+            out += ["", "Null in every run here (no such event in the scenario): "
+                    + ", ".join(s.replace("\\", "") for s in skipped) + "."]  # fmt: skip
+        fails = [(c, f) for c, e in ctrls.items() for f in e.get("failures") or []]
+        if fails:
+            out += ["", "Failed campaign runs:", ""]
+            out += [f"* {c} seed {f.get('seed')}: {_esc(str(f.get('error')))}" for c, f in fails]
+        if figure:
+            title = f"Campaign on {meta.get('scenario', '?')}, seeds {meta.get('seeds', '?')}"
+            out += ["", f"![{title}]({figure})", "",
+                    f"*{title}: box = quartiles, whiskers = 5th-95th percentile.*"]  # fmt: skip
+    out += ["", "### Bad input", "", _bad_input_sentence()]
+    return out
+
+
+# --------------------------------------------------------------------------------------------
 # Figures
 # --------------------------------------------------------------------------------------------
 
@@ -1530,6 +1951,9 @@ def render_report(
     polytope_source: str,
     calibration: Optional[Calibration] = None,
     calibration_error: Optional[str] = None,
+    robustness: Optional[Robustness] = None,
+    robustness_error: Optional[str] = None,
+    campaign_figure: Optional[str] = None,
 ) -> str:
     m = coll.manifest or {}
     n_runs = sum(len(r) for r in coll.runs.values())
@@ -1548,6 +1972,9 @@ def render_report(
             f"({m.get('jobs', '?')} in parallel; sum of per-run simulation loops "
             f"{m.get('sum_run_wall_time_s', float('nan')):.1f} s)."
         )
+    rob_wall = (robustness.manifest.get("wall_time_s") if robustness is not None else None)
+    if rob_wall is not None:
+        out.append(f"Wall time of the robustness stage (section \"Robustness\"): {rob_wall:.1f} s.")
     out += ["", "## Run design", ""]
     out.append(
         "One factor at a time around the baseline **lpv-comp-kf** (LPV controller with the "
@@ -1633,6 +2060,7 @@ def render_report(
     out += ["", "## Other comparisons (no verdict)", ""]
     out += informational(coll)
     out += calibration_section(coll, calibration, calibration_error, figures)
+    out += robustness_section(robustness, robustness_error, campaign_figure)
 
     # Metrics table.
     out += ["", "## Metrics of every run", ""]
@@ -1670,6 +2098,17 @@ def render_report(
 
     # Warnings.
     notes = []
+    if robustness is not None:
+        t = robustness.totals()
+        notes.append(
+            f"* Robustness ({'PASS' if robustness.ok else 'FAIL'}): fault runs survived "
+            f"{t['survived']}/{t['runs']}, crashes {t['crashes']}, NaN outputs {t['nonfinite']}; "
+            f"campaign runs ok {t['campaign_ok']}/{t['campaign_runs']}"
+            + (f"; campaign: {robustness.campaign_error}" if robustness.campaign_error else "")
+            + "."
+        )
+    elif robustness_error:
+        notes.append(f"* ROBUSTNESS not reported: {robustness_error}")
     if calibration_error:
         notes.append(f"* CALIBRATION FAILED: {calibration_error}")
     for scenario, missing in coll.missing.items():
@@ -1761,11 +2200,22 @@ def build_report(
     dpi: int = 110,
     figures: bool = True,
     calibration: Optional[Path] = None,
+    robustness: Optional[Path] = None,
+    no_robustness: bool = False,
 ) -> list:
     """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
     returns the claims. `calibration`: the lpv_calibrate YAML of the lpv-comp-kfcal runs
-    (default: the manifest's, else RUNS/../calibration/calibration.yaml when it exists)."""
+    (default: the manifest's, else RUNS/../calibration/calibration.yaml when it exists).
+    `robustness`: reproduce.py's OUT/robustness (default: RUNS/../robustness when it exists)."""
     coll = collect_runs(runs_dir, partial)
+    rob, rob_error = None, None
+    if not no_robustness:
+        if robustness is None and (runs_dir.parent / "robustness").is_dir():
+            robustness = runs_dir.parent / "robustness"
+        if robustness is not None:
+            rob = load_robustness(robustness)
+        else:
+            rob_error = f"no {runs_dir.parent / 'robustness'} (pass --robustness DIR)"
     cal, cal_error = resolve_calibration(calibration, coll, runs_dir)
     poly, source = resolve_polytope(polytope, coll)
     if not poly[0] < poly[1]:
@@ -1779,7 +2229,16 @@ def build_report(
             r.metrics.update(derived_metrics(r))
     metrics = {s: {n: r.metrics for n, r in runs.items()} for s, runs in coll.runs.items()}
     claims = evaluate_claims(metrics)
-    text = render_report(coll, claims, written, poly, source, cal, cal_error)
+    camp_fig = None
+    if rob is not None and figures:
+        png = Path((rob.manifest.get("campaign") or {}).get("out") or rob.path / "campaign")
+        png = png / "summary.png"
+        if png.is_file():
+            data = png.read_bytes()
+            _atomic_write(out / CAMPAIGN_FIGURE, lambda f: f.write(data), binary=True)
+            camp_fig = CAMPAIGN_FIGURE
+    text = render_report(coll, claims, written, poly, source, cal, cal_error, rob, rob_error,
+                         camp_fig)  # fmt: skip
     _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)
     return claims
 
@@ -1825,6 +2284,19 @@ def main(argv=None) -> int:
         help="calibration YAML (lpv_calibrate) used by the lpv-comp-kfcal runs; default: the "
         "one in manifest.json, else RUNS/../calibration/calibration.yaml if it exists",
     )
+    ap.add_argument(
+        "--robustness",
+        type=Path,
+        default=None,
+        help="reproduce.py's robustness directory (manifest.json, faults/<scenario>/<controller>/, "
+        "campaign/ of tools/lpv_campaign.py) for the section 'Robustness'; default: "
+        "RUNS/../robustness if it exists",
+    )
+    ap.add_argument(
+        "--no-robustness",
+        action="store_true",
+        help="write the section 'Robustness' as not run, even if a robustness directory exists",
+    )
     ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
     ap.add_argument(
         "--no-figures",
@@ -1843,6 +2315,8 @@ def main(argv=None) -> int:
             args.dpi,
             figures=not args.no_figures,
             calibration=args.calibration,
+            robustness=args.robustness,
+            no_robustness=args.no_robustness,
         )
     except ReportError as exc:
         print(f"plot_report: error: {exc}", file=sys.stderr)

@@ -17,6 +17,20 @@ published gain, tilt compensation on, Kalman pitch estimate). For every scenario
   scenario with `--calibration` that file: `lpv-comp-kfcal`. The recording runs in parallel with
   the matrix; the calibrated runs are queued as soon as the calibration is written.
 
+Robustness stage (after the paper matrix, timed separately; --no-robustness skips it):
+
+* every fault scenario (config/scenarios/faults/*.yaml, --faults-dir) with the three controllers,
+  seed 1, into OUT/robustness/faults/<scenario>/<controller>/ (trace.csv is scanned for
+  non-finite values in every column);
+* a Monte Carlo campaign of lpv, nonlinear and linear over seeds 1..N (--campaign-seeds, default
+  100) on paper_ramps (--campaign-scenario) by tools/lpv_campaign.py, into
+  OUT/robustness/campaign/ (summary.md, summary.json, summary.png);
+* OUT/robustness/manifest.json records the commands, outcomes and wall times.
+
+It ignores --seed, --duration and --pose-source (each fault scenario states its own expectation).
+On 2 cores it takes about 2-3 minutes (18 fault runs, then 300 campaign runs); the paper matrix
+about 20-30 s.
+
 With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 lpv-ours + 2 kfcal + the
 recording). Run directories: OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/;
 lpv_sim's stdout/stderr go to OUT/logs/<scenario stem>/<run>.log (the calibration's to
@@ -26,7 +40,9 @@ to OUT/report/.
 A failed run is reported with its stderr; the others still run, the report is still written
 (listing the failed run), and the script exits with status 1. A failed recording or calibration
 is reported the same way: the matrix still runs, the calibrated runs are left out (the report
-says why) and the exit status is 1.
+says why) and the exit status is 1. A failed fault run (non-zero exit, timeout, missing
+outputs, or a non-finite value in its trace.csv or metrics.json) or campaign run is counted and
+reported, the others go on, and the exit status is 1.
 """
 
 from __future__ import annotations
@@ -55,6 +71,13 @@ DEFAULT_GAINS_LPV = REPO / "config/gains/paper.yaml"
 DEFAULT_GAINS_OURS = REPO / "config/gains/paper_lpv.yaml"
 DEFAULT_GAINS_LINEAR = REPO / "config/gains/linear.yaml"
 DEFAULT_CALIBRATION_SCENARIO = REPO / "config/calibration/record_slope.yaml"
+DEFAULT_FAULTS_DIR = REPO / "config/scenarios/faults"
+DEFAULT_CAMPAIGN_SCENARIO = REPO / "config/scenarios/paper_ramps.yaml"
+DEFAULT_CAMPAIGN_SEEDS = 100
+#: Seed of every fault-scenario run.
+FAULT_SEED = 1
+#: lpv_campaign progress lines printed every this many runs.
+CAMPAIGN_PROGRESS_EVERY = 50
 #: Start-up dropped from the recording by lpv_calibrate --skip [s] (README: "Calibrating").
 DEFAULT_CALIBRATION_SKIP = 2.0
 #: Estimator part of the run name of the baseline rerun with the calibrated filter.
@@ -309,6 +332,174 @@ def execute(spec: RunSpec, cmd: list, run_dir: Path, log: Path, timeout: float) 
     return RunResult(spec, cmd, rc, wall, stderr, error)
 
 
+# ---- robustness stage: fault scenarios and the Monte Carlo campaign ---------------------------
+
+
+def fault_specs(faults: list, gains_lpv: Path, gains_linear: Path) -> list:
+    """Every fault scenario with every controller (Kalman pitch, tilt compensation)."""
+    return [
+        RunSpec(sc, c, c, c, True, "kf", {"lpv": gains_lpv, "linear": gains_linear}.get(c))
+        for sc in faults
+        for c in CONTROLLERS
+    ]
+
+
+def fault_command(lpv_sim: Path, spec: RunSpec, run_dir: Path) -> list:
+    cmd = [str(lpv_sim), "--scenario", str(spec.scenario), "--controller", spec.controller,
+           "--out", str(run_dir), "--seed", str(FAULT_SEED)]  # fmt: skip
+    if spec.gains is not None:
+        cmd += ["--gains", str(spec.gains)]
+    return cmd
+
+
+def campaign_command(args: argparse.Namespace, lpv_sim: Path, out: Path) -> list:
+    """tools/lpv_campaign.py over seeds 1..--campaign-seeds for the three controllers; a gain
+    file other than lpv_sim's default is passed as NAME:GAINFILE."""
+    ctrls = []
+    for c in CONTROLLERS:
+        gains = {"lpv": args.gains_lpv, "linear": args.gains_linear}.get(c)
+        default = {"lpv": DEFAULT_GAINS_LPV, "linear": DEFAULT_GAINS_LINEAR}.get(c)
+        same = gains is None or gains.resolve() == default.resolve()
+        ctrls.append(c if same else f"{c}:{gains.resolve()}")
+    return [sys.executable, str(REPO / "tools" / "lpv_campaign.py"),
+            "--scenario", str(args.campaign_scenario.resolve()), "--controllers", *ctrls,
+            "--seeds", "1", str(args.campaign_seeds), "--jobs", str(args.jobs),
+            "--out", str(out), "--lpv-sim", str(lpv_sim), "--timeout", repr(args.timeout)]  # fmt: skip
+
+
+def run_campaign(cmd: list, out: Path, log: Path) -> dict:
+    """Runs lpv_campaign, streaming its progress (every CAMPAIGN_PROGRESS_EVERY runs and every
+    failure) and its whole output to `log`. Never raises for a failing tool."""
+    if out.exists():
+        shutil.rmtree(out)  # the summary globs every run file: no stale seeds may survive
+    log.parent.mkdir(parents=True, exist_ok=True)
+    start = time.monotonic()
+    lines, rc, error = [], None, None
+    try:
+        with subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True) as proc:  # fmt: skip
+            for line in proc.stdout:
+                lines.append(line)
+                head = line.split("]", 1)[0]
+                if "run failed" in line:
+                    print(f"[camp ] FAILED {line.strip()}", flush=True)
+                elif head.startswith("[") and "/" in head:
+                    n = head[1:].split("/")[0]
+                    if n.isdigit() and int(n) % CAMPAIGN_PROGRESS_EVERY == 0:
+                        print(f"[camp ] {line.strip()}", flush=True)
+            rc = proc.wait()
+        if rc != 0:
+            error = f"lpv_campaign exited with status {rc}"
+            if not (out / "summary.json").is_file():
+                error += " and wrote no summary.json"
+    except OSError as exc:
+        error = f"cannot start lpv_campaign: {exc}"
+    wall = time.monotonic() - start
+    _atomic_write_text(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
+                            + "".join(lines))  # fmt: skip
+    failed = None
+    try:
+        with open(out / "summary.json", encoding="utf-8") as f:
+            ctrls = json.load(f)["controllers"]
+        failed = sum(int(e["failed"]) for e in ctrls.values())
+        runs = sum(int(e["runs"]) for e in ctrls.values())
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        runs = None
+        if error is None:
+            error = f"lpv_campaign exited 0 but {out / 'summary.json'} is unreadable"
+    return {"command": cmd, "returncode": rc, "wall_time_s": wall, "out": str(out),
+            "log": str(log), "runs": runs, "failed": failed, "ok": error is None,
+            "error": error,
+            "tail": [ln.rstrip() for ln in lines[-STDERR_TAIL_LINES:]]}  # fmt: skip
+
+
+def check_outputs(r: RunResult, run_dir: Path) -> dict:
+    """Non-finite values in a finished fault run's trace.csv (every column) and metrics.json."""
+    import plot_report  # the same scan as the report's
+
+    try:
+        scan = plot_report.scan_run_outputs(run_dir)
+    except plot_report.ReportError as exc:
+        return {"error": str(exc)}
+    return {"nonfinite_trace": scan.nonfinite_trace, "nonfinite_metrics": scan.nonfinite_metrics}
+
+
+def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -> dict:
+    """Runs the fault scenarios (args.jobs in parallel), then the campaign; returns the robustness
+    manifest (also written to OUT/robustness/manifest.json)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    start = time.monotonic()
+    faults_out = out / "faults"
+    if faults_out.exists():
+        shutil.rmtree(faults_out)
+    specs = fault_specs(faults, args.gains_lpv.resolve(), args.gains_linear.resolve())
+    jobs = [(s, fault_command(lpv_sim, s, faults_out / s.stem / s.name)) for s in specs]
+    print(f"reproduce: robustness: {len(jobs)} fault runs ({len(faults)} scenarios x "
+          f"{len(CONTROLLERS)} controllers, seed {FAULT_SEED}), then a campaign of "
+          f"{len(CONTROLLERS)} x {args.campaign_seeds} runs", flush=True)  # fmt: skip
+    results = []
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futs = {pool.submit(execute, s, cmd, faults_out / s.stem / s.name,
+                            logs / s.stem / f"{s.name}.log", args.timeout): s
+                for s, cmd in jobs}  # fmt: skip
+        for fut in concurrent.futures.as_completed(futs):
+            r = fut.result()
+            run_dir = faults_out / r.spec.stem / r.spec.name
+            check = check_outputs(r, run_dir) if r.ok else {}
+            bad = {k: v for k, v in check.items() if v}
+            results.append((r, check))
+            tag = "ok    " if r.ok and not bad else "FAILED"
+            print(f"[fault] {tag} {r.spec.stem}/{r.spec.name}  ({r.wall_time_s:.1f} s)"
+                  + (f"  {r.error}" if r.error else "")
+                  + (f"  non-finite outputs: {bad}" if bad else ""), flush=True)  # fmt: skip
+    faults_wall = time.monotonic() - start
+    order = {id(s): i for i, s in enumerate(specs)}
+    results.sort(key=lambda rc: order[id(rc[0].spec)])
+    camp_out = out / "campaign"
+    camp_cmd = campaign_command(args, lpv_sim, camp_out)
+    print(f"reproduce: robustness: campaign ({len(CONTROLLERS)} x {args.campaign_seeds} runs, "
+          f"{args.jobs} in parallel) -> {camp_out}", flush=True)  # fmt: skip
+    camp = run_campaign(camp_cmd, camp_out, logs / "campaign.log")
+    camp.update(scenario_file=str(args.campaign_scenario.resolve()), seeds=[1, args.campaign_seeds])
+    fault_entries = []
+    for r, check in results:
+        if not r.ok:
+            error = f"{r.error}; stderr: " + " | ".join(r.stderr.strip().splitlines()[-3:])
+        else:
+            error = check.get("error")  # outputs written but unreadable
+        nonfinite = {k: v for k, v in check.items() if k != "error" and v}
+        fault_entries.append({
+            "scenario": r.spec.stem,
+            "scenario_file": str(r.spec.scenario),
+            "controller": r.spec.name,
+            "gains": str(r.spec.gains) if r.spec.gains else None,
+            "seed": FAULT_SEED,
+            "command": r.command,
+            "returncode": r.returncode,
+            "wall_time_s": r.wall_time_s,
+            "finished": r.ok,
+            "ok": error is None and not nonfinite,
+            "error": error,
+            "nonfinite_trace": check.get("nonfinite_trace", {}),
+            "nonfinite_metrics": check.get("nonfinite_metrics", []),
+            "run_dir": str(faults_out / r.spec.stem / r.spec.name),
+            "log": str(logs / r.spec.stem / f"{r.spec.name}.log"),
+        })  # fmt: skip
+    manifest = {
+        "lpv_sim": str(lpv_sim),
+        "jobs": args.jobs,
+        "faults_dir": str(args.faults_dir.resolve()),
+        "fault_seed": FAULT_SEED,
+        "faults_wall_time_s": faults_wall,
+        "campaign_wall_time_s": camp["wall_time_s"],
+        "wall_time_s": time.monotonic() - start,
+        "faults": fault_entries,
+        "campaign": camp,
+    }
+    _atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
 def find_lpv_sim() -> Optional[Path]:
     """$LPV_SIM, else the newest executable lpv_sim under REPO/build*/."""
     env = os.environ.get("LPV_SIM")
@@ -342,7 +533,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0] + " Runs 2 scenarios x (3 controllers x "
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
-        "+ the calibration recording and 2 lpv-comp-kfcal runs).",
+        "+ the calibration recording and 2 lpv-comp-kfcal runs), about 20-30 s on 2 cores; then "
+        "the robustness stage (every fault scenario x 3 controllers, and a 100-seed campaign of "
+        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2-3 min on 2 cores "
+        "(--no-robustness skips it). Both stages are timed separately.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
@@ -434,6 +628,33 @@ def parse_args(argv=None) -> argparse.Namespace:
         action="store_true",
         help="write report.md (metrics and verdicts) without the PNG figures",
     )
+    ap.add_argument(
+        "--no-robustness",
+        action="store_true",
+        help="skip the robustness stage (the fault scenarios and the Monte Carlo campaign, "
+        "~2-3 min on 2 cores)",
+    )
+    ap.add_argument(
+        "--faults-dir",
+        type=Path,
+        default=DEFAULT_FAULTS_DIR,
+        help="robustness stage: every *.yaml in it is run with the three controllers, seed "
+        f"{FAULT_SEED}",
+    )
+    ap.add_argument(
+        "--campaign-seeds",
+        type=int,
+        default=DEFAULT_CAMPAIGN_SEEDS,
+        metavar="N",
+        help="robustness stage: seeds 1..N of the campaign (tools/lpv_campaign.py) of lpv, "
+        "nonlinear and linear on --campaign-scenario",
+    )
+    ap.add_argument(
+        "--campaign-scenario",
+        type=Path,
+        default=DEFAULT_CAMPAIGN_SCENARIO,
+        help="robustness stage: scenario of the campaign",
+    )
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
     ap.add_argument(
         "--ros",
@@ -451,6 +672,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--duration must be > 0")
     if args.calibration_skip < 0:
         ap.error("--calibration-skip must be >= 0")
+    if args.campaign_seeds < 1:
+        ap.error("--campaign-seeds must be >= 1")
     return args
 
 
@@ -490,6 +713,13 @@ def main(argv=None) -> int:
         elif lpv_sim is not None:
             lpv_calibrate = lpv_sim.parent / "lpv_calibrate"
         # A missing lpv_calibrate is not fatal: the calibration step fails and is reported.
+    faults = []
+    if not args.no_robustness:
+        faults = sorted(args.faults_dir.glob("*.yaml")) if args.faults_dir.is_dir() else []
+        if not faults:
+            problems.append(f"--faults-dir {args.faults_dir}: no *.yaml fault scenario in it")
+        if not args.campaign_scenario.is_file():
+            problems.append(f"--campaign-scenario {args.campaign_scenario} does not exist")
     if problems:
         for p in problems:
             print(f"reproduce: error: {p}", file=sys.stderr)
@@ -521,6 +751,12 @@ def main(argv=None) -> int:
                   f"--skip {args.calibration_skip!r} --out {cal_file}")  # fmt: skip
         for _, cmd in jobs + cal_jobs:
             print(" ".join(cmd))
+        if not args.no_robustness:
+            rob = args.out / "robustness"
+            for spec in fault_specs([f.resolve() for f in faults], args.gains_lpv.resolve(),
+                                    args.gains_linear.resolve()):  # fmt: skip
+                print(" ".join(fault_command(lpv_sim, spec, rob / "faults" / spec.stem / spec.name)))
+            print(" ".join(campaign_command(args, lpv_sim, rob / "campaign")))
         return 0
 
     n_total = len(jobs) + len(cal_jobs)
@@ -662,12 +898,48 @@ def main(argv=None) -> int:
         f"wall time {sim_wall:.1f} s ({args.jobs} parallel; sum of lpv_sim loop times {sum_runs:.1f} s)"
     )
 
+    rob_manifest = None
+    rob_failed = []
+    if not args.no_robustness:
+        rob_manifest = robustness_stage(
+            args, lpv_sim, [f.resolve() for f in faults], args.out / "robustness",
+            logs_dir / "robustness",
+        )  # fmt: skip
+        rob_failed = [f"fault run {e['scenario']}/{e['controller']}: "
+                      + (e["error"] or f"non-finite outputs {e['nonfinite_trace'] or ''}"
+                         f"{e['nonfinite_metrics'] or ''}") + f" (log: {e['log']})"
+                      for e in rob_manifest["faults"] if not e["ok"]]  # fmt: skip
+        camp = rob_manifest["campaign"]
+        if not camp["ok"]:
+            rob_failed.append(f"campaign: {camp['error']} ({camp['failed']} of {camp['runs']} "
+                              f"runs failed; log: {camp['log']})")  # fmt: skip
+        n_f = len(rob_manifest["faults"])
+        print(
+            f"reproduce: robustness finished: fault runs {sum(e['ok'] for e in rob_manifest['faults'])}"
+            f"/{n_f} ok; campaign {camp['runs'] if camp['runs'] is not None else '?'} runs, "
+            f"{camp['failed'] if camp['failed'] is not None else '?'} failed"
+        )
+    print(
+        f"reproduce: wall time: paper simulations {sim_wall:.1f} s"
+        + (
+            ""
+            if rob_manifest is None
+            else f"; robustness stage {rob_manifest['wall_time_s']:.1f} s (fault scenarios "
+            f"{rob_manifest['faults_wall_time_s']:.1f} s, campaign "
+            f"{rob_manifest['campaign_wall_time_s']:.1f} s)"
+        )
+    )
+
     report_rc = 0
     if not args.no_report:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         import plot_report
 
         report_argv = ["--runs", str(runs_dir), "--out", str(args.out / "report")]
+        if rob_manifest is not None:
+            report_argv += ["--robustness", str(args.out / "robustness")]
+        else:
+            report_argv.append("--no-robustness")
         if failed or cal_failed:
             report_argv.append("--partial")
         if args.no_figures:
@@ -697,7 +969,11 @@ def main(argv=None) -> int:
                 f"  {r.spec.stem}/{r.spec.name}: {r.error} (log: {logs_dir / r.spec.stem / (r.spec.name + '.log')})",
                 file=sys.stderr,
             )
-    if failed or cal_failed:
+    if rob_failed:
+        print(f"reproduce: error: robustness stage: {len(rob_failed)} failure(s):", file=sys.stderr)
+        for line in rob_failed:
+            print(f"  {line}", file=sys.stderr)
+    if failed or cal_failed or rob_failed:
         return 1
     return 1 if report_rc or ros_rc else 0
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -331,12 +332,14 @@ ap.add_argument("--pose-source", default="truth")
 ap.add_argument("--seed", type=int, default=1)
 ap.add_argument("--duration", type=float)
 ap.add_argument("--calibration")
+ap.add_argument("-q", "--quiet", action="store_true")
 a = ap.parse_args()
 name = rf.run_name(a.controller, not a.no_tilt_compensation, a.estimator)
 scenario = os.path.splitext(os.path.basename(a.scenario))[0]
 if not os.path.isfile(a.scenario):
     sys.exit(f"lpv_sim: cannot open scenario {{a.scenario}}")
-if os.environ.get("FAKE_SIM_FAIL") == f"{{scenario}}/{{name}}":
+if os.environ.get("FAKE_SIM_FAIL") == f"{{scenario}}/{{name}}" or (
+        os.environ.get("FAKE_SIM_FAIL_SEED") == str(a.seed) and a.quiet):  # campaign runs: -q
     print("lpv_sim: physics blow-up at t = 3.25 s (non-finite chassis state)", file=sys.stderr)
     sys.exit(3)
 if name == "lpv-comp-gyro":
@@ -348,6 +351,8 @@ if a.calibration:
         k = yaml.safe_load(f)["kalman"]
     profile = dict(rf.CALIBRATED_BETTER, kalman={{"q": k["q"], "r": k["r"]}})
 rf.write_run(a.out, scenario, a.controller, not a.no_tilt_compensation, a.estimator, profile, a.seed)
+if os.environ.get("FAKE_SIM_NAN") == f"{{scenario}}/{{name}}":
+    rf.set_trace_cell(os.path.join(a.out, "trace.csv"), "wheel_right", 7, "-nan")
 with open(os.path.join(a.out, "argv.json"), "w") as f:
     json.dump(sys.argv[1:], f)
 '''
@@ -394,3 +399,98 @@ def write_fake_sim(path: Path, python: str) -> Path:
     )
     os.chmod(path, 0o755)
     return path
+
+
+# ---------------------------------------------------------------------------------------------
+# The robustness stage: fault runs (OUT/robustness/faults/<scenario>/<controller>/), its
+# manifest and a campaign summary written by tools/lpv_campaign.py itself
+# ---------------------------------------------------------------------------------------------
+
+#: Two fault scenarios: (comment block, metrics.json additions). The dropout has an IMU fault
+#: (pitch re-convergence), the push a disturbance (recovery time, from the trace's push).
+FAULTS = {
+    "imu_dropout": (
+        "# Fault: IMU dropout for 2 s.\n# Expectation: the estimators coast, |e1| < 5 cm, and\n"
+        "# the pitch re-converges within 4 s.\n",
+        {"imu_faults": 1, "imu_gaps": 1, "pitch_reconvergence_time": 0.31,
+         "max_abs_pitch_error_kf": 0.3125},
+    ),
+    "big_push": (
+        "# Fault: a 90 N push.\n# Expectation: no NaN, recovery within 6 s.\n",
+        {"imu_faults": 0, "imu_gaps": 0, "pitch_reconvergence_time": None,
+         "max_abs_pitch_error_kf": 0.6981},
+    ),
+}  # fmt: skip
+FAULT_CONTROLLERS = ("lpv", "nonlinear", "linear")
+
+
+def set_trace_cell(trace: Path, column: str, row: int, text: str) -> None:
+    """Replaces one cell of a trace.csv (row 0 = the first data row) by `text`, e.g. 'nan'."""
+    lines = Path(trace).read_text().splitlines()
+    col = lines[0].split(",").index(column)
+    cells = lines[1 + row].split(",")
+    cells[col] = text
+    lines[1 + row] = ",".join(cells)
+    Path(trace).write_text("\n".join(lines) + "\n")
+
+
+def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
+                     campaign_seeds: int = 4, campaign_fail_seed: int = None) -> Path:
+    """ROOT/robustness as reproduce.py writes it, for FAULTS x FAULT_CONTROLLERS; `nan` =
+    (scenario, controller, column) gets one NaN cell in its trace.csv; `failed` = (scenario,
+    controller) did not finish (no directory, an error in the manifest); the campaign's run
+    files follow the fake of test_campaign.py and its summary is lpv_campaign.write_summary's
+    (a failed run for seed `campaign_fail_seed` of every controller)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
+    import lpv_campaign as lc
+
+    rob = Path(root) / "robustness"
+    scen_dir = Path(root) / "fault_scenarios"
+    scen_dir.mkdir(parents=True, exist_ok=True)
+    entries = []
+    for s, (comment, extra) in FAULTS.items():
+        sc_file = scen_dir / f"{s}.yaml"
+        sc_file.write_text(comment + "robot: robot.yaml\nduration: 20.0\n")
+        for c in FAULT_CONTROLLERS:
+            run_dir = rob / "faults" / s / c
+            entry = {"scenario": s, "scenario_file": str(sc_file), "controller": c, "seed": 1,
+                     "finished": True, "ok": True, "error": None, "run_dir": str(run_dir)}
+            if failed == (s, c):
+                entry.update(finished=False, ok=False, returncode=3,
+                             error="lpv_sim exited with status 3; stderr: lpv_sim: physics "
+                                   "blow-up at t = 3.25 s")  # fmt: skip
+                entries.append(entry)
+                continue
+            write_run(run_dir, s, c, True, "kf")
+            m = json.loads((run_dir / "metrics.json").read_text())
+            m.update(extra)
+            (run_dir / "metrics.json").write_text(json.dumps(m, indent=2))
+            if nan is not None and nan[:2] == (s, c):
+                set_trace_cell(run_dir / "trace.csv", nan[2], 7, "nan")
+                entry["ok"] = False
+            entries.append(entry)
+    camp = rob / "campaign"
+    for seed in range(1, campaign_seeds + 1):
+        for k, c in enumerate(FAULT_CONTROLLERS, 1):
+            res = {"controller": c, "seed": seed, "perturbation": {}, "status": "ok",
+                   "metrics": {"rms_e1": 0.001 * k * seed, "rms_e2": 0.002 * k,
+                               "max_abs_e2": 0.1 * k, "recovery_time": 1.0 + k,
+                               "pitch_reconvergence_time": None}}  # fmt: skip
+            if seed == campaign_fail_seed:
+                res = {"controller": c, "seed": seed, "status": "failed",
+                       "error": "lpv_sim: physics blow-up (fake)"}  # fmt: skip
+            lc.write_atomically(camp / "runs" / c / f"seed_{seed:06d}.json", json.dumps(res))
+    meta = {"scenario": "paper_ramps", "seeds": f"1..{campaign_seeds}",
+            "controllers": list(FAULT_CONTROLLERS), "perturbations": "",
+            "command": "lpv_campaign.py (fixture)"}  # fmt: skip
+    lc.write_summary(camp, meta, no_plot=False)
+    failed_runs = 0 if campaign_fail_seed is None else len(FAULT_CONTROLLERS)
+    manifest = {"jobs": 2, "fault_seed": 1, "faults_wall_time_s": 4.8,
+                "campaign_wall_time_s": 91.5, "wall_time_s": 96.3, "faults": entries,
+                "campaign": {"ok": failed_runs == 0, "out": str(camp), "returncode":
+                             1 if failed_runs else 0, "runs": campaign_seeds * 3,
+                             "failed": failed_runs,
+                             "error": "lpv_campaign exited with status 1" if failed_runs
+                             else None}}  # fmt: skip
+    (rob / "manifest.json").write_text(json.dumps(manifest, indent=2))
+    return rob

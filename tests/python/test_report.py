@@ -51,6 +51,7 @@ def holds_report(tmp_path_factory):
     written = rf.write_matrix(
         root / "runs", rf.HOLDS, extra_ours=True, calibrated=rf.CALIBRATED_BETTER
     )
+    rf.write_robustness(root)  # found as RUNS/../robustness
     claims = plot_report.build_report(root / "runs", root / "report")
     return root, written, claims
 
@@ -259,7 +260,13 @@ def fake_setup(tmp_path):
     scen = tmp_path / "scenarios"
     scen.mkdir()
     for s in ("paper_ramps", "paper_curve", "record_slope"):
-        (scen / f"{s}.yaml").write_text("# fake scenario\n")
+        # (lpv_campaign reads the scenario and its robot file.)
+        (scen / f"{s}.yaml").write_text("# fake scenario\nrobot: robot.yaml\n")
+    (scen / "robot.yaml").write_text("chassis: {mass: 5.0}\n")
+    faults = scen / "faults"
+    faults.mkdir()
+    for s, (comment, _) in rf.FAULTS.items():
+        (faults / f"{s}.yaml").write_text(comment + "robot: ../robot.yaml\n")
     gains = tmp_path / "gains"
     gains.mkdir()
     for g in ("paper", "linear", "ours"):
@@ -282,6 +289,12 @@ def fake_setup(tmp_path):
         str(gains / "ours.yaml"),
         "--calibration-scenario",
         str(scen / "record_slope.yaml"),
+        "--faults-dir",
+        str(faults),
+        "--campaign-scenario",
+        str(scen / "paper_ramps.yaml"),
+        "--campaign-seeds",
+        "2",
     ]
     return tmp_path, argv, gains
 
@@ -350,6 +363,29 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     assert "lpv_calibrate said: lpv_calibrate: warning:" in section
     assert "* **paper_ramps**: pitch: **the calibrated filter is better**" in section
     assert "* **paper_curve**: pitch: **the calibrated filter is better**" in section
+    # The robustness stage: every fault scenario x controller at seed 1 with the run's gains,
+    # then lpv_campaign over seeds 1..2 of the three controllers, timed apart from the matrix.
+    rob = tmp_path / "out/robustness"
+    for s in rf.FAULTS:
+        for c in rf.FAULT_CONTROLLERS:
+            a = json.loads((rob / "faults" / s / c / "argv.json").read_text())
+            assert a[a.index("--controller") + 1] == c and a[a.index("--seed") + 1] == "1"
+            assert a[a.index("--scenario") + 1] == str((tmp_path / f"scenarios/faults/{s}.yaml"))
+            assert "--duration" not in a and "--no-tilt-compensation" not in a
+            if c != "nonlinear":
+                assert a[a.index("--gains") + 1] == str(gains / f"{'paper' if c == 'lpv' else 'linear'}.yaml")
+    rman = json.loads((rob / "manifest.json").read_text())
+    assert len(rman["faults"]) == 6 and all(e["ok"] and e["finished"] for e in rman["faults"])
+    assert all(e["nonfinite_trace"] == {} for e in rman["faults"])
+    camp = rman["campaign"]
+    assert camp["ok"] and camp["runs"] == 6 and camp["failed"] == 0
+    assert camp["command"][camp["command"].index("--seeds") + 1:][:2] == ["1", "2"]
+    summary = json.loads((rob / "campaign/summary.json").read_text())
+    assert sorted(summary["controllers"]) == ["linear-linear", "lpv-paper", "nonlinear"]
+    assert "reproduce: wall time: paper simulations" in out and "robustness stage" in out
+    rob_sec = text[text.index("## Robustness"):text.index("## Metrics of every run")]
+    assert "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign runs ok 6/6" in rob_sec
+    assert "Wall time of the robustness stage" in text
 
 
 @pytest.mark.parametrize(
@@ -368,7 +404,7 @@ def test_reproduce_without_calibration_still_reports_and_exits_nonzero(
     if env:
         monkeypatch.setenv(env, value)
     one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
-    assert reproduce.main(argv + one_scenario + extra + ["--no-ours", "--no-figures"]) == 1
+    assert reproduce.main(argv + one_scenario + extra + ["--no-ours", "--no-robustness", "--no-figures"]) == 1
     cap = capsys.readouterr()
     assert "FAILED calibration" in cap.out and reason in cap.out
     assert "calibration failed" in cap.err and reason in cap.err
@@ -393,14 +429,16 @@ def test_reproduce_removes_a_stale_calibration(fake_setup, capsys, monkeypatch):
     stale = rf.write_calibration(tmp_path / "out/calibration/calibration.yaml")
     monkeypatch.setenv("FAKE_CAL_FAIL", "1")
     one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
-    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-report"]) == 1
+    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-robustness", "--no-report"]) == 1
     assert not stale.exists()
     assert not (tmp_path / "out/runs/paper_ramps/lpv-comp-kfcal").exists()
     # --no-calibration: no recording, no lpv_calibrate, no calibrated runs, and success.
     monkeypatch.delenv("FAKE_CAL_FAIL")
     out2 = ["--out", str(tmp_path / "out2")]
     assert reproduce.main(argv + one_scenario + out2 + ["--no-ours", "--no-report",
-                                                        "--no-calibration"]) == 0  # fmt: skip
+                                                        "--no-calibration",
+                                                        "--no-robustness"]) == 0  # fmt: skip
+    assert not (tmp_path / "out2/robustness").exists()
     assert not (tmp_path / "out2/calibration").exists()
     manifest = json.loads((tmp_path / "out2/runs/manifest.json").read_text())
     assert manifest["calibration"] is None and len(manifest["runs"]) == 9
@@ -413,7 +451,7 @@ def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, m
         "--scenarios",
         str(tmp_path / "scenarios/paper_ramps.yaml"),
     ]  # keeps the test fast
-    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-report"]) == 1
+    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-robustness", "--no-report"]) == 1
     cap = capsys.readouterr()
     assert "FAILED paper_ramps/linear-nocomp-kf" in cap.out
     assert "physics blow-up at t = 3.25 s" in cap.out  # the run's stderr is shown
@@ -473,12 +511,16 @@ def test_help_documents_every_option():
                 "--calibration-scenario",
                 "--calibration-skip",
                 "--no-calibration",
+                "--no-robustness",
+                "--faults-dir",
+                "--campaign-seeds",
+                "--campaign-scenario",
             ],
         ),
         (
             REPO / "tools/plot_report.py",
             ["--runs", "--out", "--polytope", "--partial", "--dpi", "--no-figures",
-             "--calibration"],  # fmt: skip
+             "--calibration", "--robustness", "--no-robustness"],  # fmt: skip
         ),
     ):
         proc = subprocess.run([sys.executable, str(tool), "--help"], capture_output=True, text=True)
@@ -610,3 +652,163 @@ def test_calibration_section_with_a_missing_calibrated_run(tmp_path):
     assert "* **paper_ramps**: not evaluated (missing run)." in sec
     assert "lpv-comp-kfcal: missing file" in sec
     assert "paper_curve" not in sec
+
+
+# ---------------------------------------------------------------------------------------------
+# Robustness: fault scenarios, NaN and crash totals, the campaign
+# ---------------------------------------------------------------------------------------------
+
+
+def robustness_section(text: str) -> str:
+    start = text.index("## Robustness")
+    return text[start : text.index("## Metrics of every run", start)]
+
+
+def fault_row(sec: str, scenario: str, controller: str) -> list:
+    """The cells of the fault table's row of scenario/controller (scenario named on its first
+    row only)."""
+    rows = [ln for ln in sec.splitlines() if ln.startswith("| ")]
+    current = None
+    for ln in rows:
+        cells = [c.strip() for c in ln.strip("|").split(" | ")]
+        if cells[0].startswith("`"):
+            current = cells[0].strip("`")
+        if current == scenario and len(cells) > 2 and cells[2] == controller:
+            return cells
+    raise AssertionError(f"no row {scenario}/{controller}")
+
+
+def test_robustness_section_all_survive(holds_report):
+    root, _, _ = holds_report
+    text = (root / "report/report.md").read_text()
+    sec = robustness_section(text)
+    assert ("**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign "
+            "runs ok 12/12 (failed 0, of which non-finite metrics 0)") in sec  # fmt: skip
+    assert "* Robustness (PASS): fault runs survived 6/6, crashes 0, NaN outputs 0" in text
+    # The expectation is quoted from the scenario file's comment ('|' escaped for the table).
+    assert "| `imu_dropout` | the estimators coast, \\|e1\\| < 5 cm, and the pitch re-converges within 4 s. |" in sec
+    # The metrics in a row are the run's: max |e2| from metrics.json, the pitch error in degrees,
+    # the re-convergence for an IMU fault only, the recovery for a push only, max |e1| from
+    # trace.csv.
+    for s in rf.FAULTS:
+        for c in rf.FAULT_CONTROLLERS:
+            run = root / "robustness/faults" / s / c
+            m = json.loads((run / "metrics.json").read_text())
+            cells = fault_row(sec, s, c)
+            assert cells[3:5] == ["yes", "0"]
+            assert cells[6] == f"{m['max_abs_e2']:.3g}"
+            assert cells[7] == f"{m['max_abs_pitch_error_kf'] * 180 / np.pi:.1f}"
+            e1 = np.loadtxt(run / "trace.csv", delimiter=",", skiprows=1)[:, rf.COLUMNS.index("e1")]
+            assert cells[5].startswith(f"{np.max(np.abs(e1)):.3g} (t = ")
+            # (Every fixture trace has the push at 5 s; only the dropout has an IMU fault.)
+            assert cells[8] == ("0.31" if s == "imu_dropout" else "–")
+            assert cells[9] == f"{m['recovery_time']:.2f}"
+    # The campaign: lpv_campaign's summary (rms_e1 = 0.001 k seed over seeds 1..4, k = 1, 2, 3).
+    assert "| RMS e1 [m] | lpv | 4 | 0 | 0.0025 | 0.00385 | 0.004 |" in sec
+    assert "| RMS e1 [m] | linear | 4 | 0 | 0.0075 | 0.01155 | 0.012 |" in sec
+    assert "pitch re-convergence after an IMU fault" in sec  # null in every run: listed, no rows
+    assert "| pitch re-convergence after an IMU fault" not in sec
+    assert sec.count("](robustness_campaign.png)") == 1
+    png = root / "report/robustness_campaign.png"
+    assert png.read_bytes() == (root / "robustness/campaign/summary.png").read_bytes()
+    # The bad-input tests are pointed to (those that exist in this checkout), not run.
+    bad_input = sec[sec.index("### Bad input"):]
+    for path, _ in plot_report.BAD_INPUT_TESTS:
+        assert (f"`{path}`" in bad_input) == (REPO / path).exists(), path
+    if not any((REPO / p).exists() for p, _ in plot_report.BAD_INPUT_TESTS):
+        assert "no corpus test or fuzz harness" in bad_input
+
+
+def test_robustness_totals_count_a_nan_and_a_crash(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    rf.write_robustness(tmp_path, nan=("imu_dropout", "nonlinear", "wheel_right"),
+                        failed=("big_push", "linear"), campaign_fail_seed=2)  # fmt: skip
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    text = (tmp_path / "report/report.md").read_text()
+    sec = robustness_section(text)
+    assert ("**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs "
+            "ok 9/12 (failed 3, of which non-finite metrics 0); **campaign error**: "
+            "lpv_campaign exited with status 1.") in sec  # fmt: skip
+    # The NaN is in a column nothing else reads: every column is checked.
+    assert fault_row(sec, "imu_dropout", "nonlinear")[3:5] == ["yes", "**wheel_right (1)**"]
+    crash = fault_row(sec, "big_push", "linear")
+    assert crash[3].startswith("**no**: lpv_sim exited with status 3") and "blow-up" in crash[3]
+    assert "* **big_push/linear**: lpv_sim exited with status 3" in sec
+    assert "* **imu_dropout/nonlinear**: non-finite values: wheel_right (1)" in sec
+    assert "* lpv seed 2: lpv_sim: physics blow-up (fake)" in sec
+    assert "* Robustness (FAIL): fault runs survived 4/6, crashes 1, NaN outputs 1" in text
+    # Without a manifest the directories tell what ran; the missing run is then simply absent.
+    (tmp_path / "robustness/manifest.json").unlink()
+    rob = plot_report.load_robustness(tmp_path / "robustness")
+    t = rob.totals()
+    assert (t["runs"], t["survived"], t["nonfinite"], t["campaign_failed"]) == (5, 4, 1, 3)
+    assert not rob.ok
+
+
+def test_scan_trace_counts_every_non_finite_or_non_numeric_cell(tmp_path):
+    rf.write_run(tmp_path / "r", "paper_ramps", "lpv", True, "kf")
+    trace = tmp_path / "r/trace.csv"
+    for row, (col, text) in enumerate([("t", "nan"), ("x", "-nan"), ("status", "inf"),
+                                       ("x", "-Infinity"), ("push_active", ""), ("p", "1e999"),
+                                       ("e3", "abc")]):  # fmt: skip
+        rf.set_trace_cell(trace, col, row, text)
+    cols, rows, bad = plot_report.scan_trace(trace)
+    assert rows == int(rf.DURATION / rf.DT)
+    assert bad == {"t": 1, "x": 2, "status": 1, "push_active": 1, "p": 1, "e3": 1}
+    scan = plot_report.scan_run_outputs(tmp_path / "r")
+    assert scan.nonfinite_metrics == []
+    m = json.loads((tmp_path / "r/metrics.json").read_text())
+    m["rms_e2"] = float("nan")
+    m["polytope"] = [0.2, float("inf")]
+    (tmp_path / "r/metrics.json").write_text(json.dumps(m))  # Python writes NaN / Infinity
+    assert plot_report.scan_run_outputs(tmp_path / "r").nonfinite_metrics == ["rms_e2", "polytope.1"]
+    (tmp_path / "r/metrics.json").write_text('{"rms_e2": nan}')  # not JSON at all
+    assert plot_report.scan_run_outputs(tmp_path / "r").nonfinite_metrics == ["(not valid JSON)"]
+
+
+def test_fault_expectations_are_quoted_from_the_shipped_scenarios():
+    files = sorted((REPO / "config/scenarios/faults").glob("*.yaml"))
+    assert files
+    for f in files:
+        fault, expect = plot_report.fault_expectation(f)
+        assert fault and expect, f
+        assert not expect.startswith(("Expectation", ":", "(")), (f, expect)
+        assert "robot:" not in expect  # the comment block only
+    _, expect = plot_report.fault_expectation(REPO / "config/scenarios/faults/imu_dropout.yaml")
+    assert expect.startswith("the estimators coast (the Kalman pitch is held")
+
+
+def test_robustness_section_not_run(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    rf.write_robustness(tmp_path)
+    assert plot_report.main(["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "rep"),
+                             "--no-figures", "--no-robustness"]) == 0  # fmt: skip
+    sec = robustness_section((tmp_path / "rep/report.md").read_text())
+    assert "Not run (`reproduce.py --no-robustness`)." in sec and "Totals" not in sec
+    assert plot_report.main(["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "rep"),
+                             "--no-figures", "--robustness", str(tmp_path / "nope")]) == 2  # fmt: skip
+
+
+def test_reproduce_robustness_failures_are_counted_not_fatal(fake_setup, capsys, monkeypatch):
+    tmp_path, argv, _ = fake_setup
+    monkeypatch.setenv("FAKE_SIM_FAIL", "big_push/linear-comp-kf")  # a fault run crashes
+    monkeypatch.setenv("FAKE_SIM_NAN", "imu_dropout/lpv-comp-kf")  # one writes a NaN
+    monkeypatch.setenv("FAKE_SIM_FAIL_SEED", "2")  # the campaign's seed 2 fails
+    one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
+    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-calibration",
+                                                 "--no-figures"]) == 1  # fmt: skip
+    cap = capsys.readouterr()
+    assert "[fault] FAILED big_push/linear" in cap.out and "[fault] FAILED imu_dropout/lpv" in cap.out
+    assert "wheel_right" in cap.out
+    assert "robustness stage: 3 failure(s)" in cap.err
+    assert "fault run big_push/linear: lpv_sim exited with status 3" in cap.err
+    assert "campaign: lpv_campaign exited with status 1 (3 of 6 runs failed" in cap.err
+    rman = json.loads((tmp_path / "out/robustness/manifest.json").read_text())
+    by = {(e["scenario"], e["controller"]): e for e in rman["faults"]}
+    assert sum(e["ok"] for e in rman["faults"]) == 4
+    assert by[("imu_dropout", "lpv")]["finished"] and by[("imu_dropout", "lpv")]["nonfinite_trace"] == {"wheel_right": 1}
+    assert not by[("big_push", "linear")]["finished"]
+    # The paper matrix is untouched and the report is written with the failures counted.
+    assert all(r["ok"] for r in json.loads((tmp_path / "out/runs/manifest.json").read_text())["runs"])
+    sec = robustness_section((tmp_path / "out/report/report.md").read_text())
+    assert "**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs ok 3/6" in sec
