@@ -1055,6 +1055,9 @@ REPO = Path(__file__).resolve().parent.parent
 END_WINDOW_S = 2.0
 #: Figure of the campaign (lpv_campaign's summary.png), copied next to report.md.
 CAMPAIGN_FIGURE = "robustness_campaign.png"
+#: The same distributions relative to each controller's median (drawn here: on lpv_campaign's
+#: absolute scale a spread of a fraction of a percent is invisible).
+CAMPAIGN_SPREAD_FIGURE = "robustness_campaign_spread.png"
 #: The bad-input tests (issue 7) that the main job does not run, and what they are.
 BAD_INPUT_TESTS = (
     ("tests/io/test_malformed_corpus.cpp", "every loader against the malformed-file corpus "
@@ -1334,7 +1337,53 @@ def _bad_input_sentence() -> str:
     return text
 
 
-def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: Optional[str]) -> list:
+def campaign_spread(campaign: dict) -> dict:
+    """{metric: {controller: values relative to their median - 1 [%]}} for lpv_campaign's
+    plotted metrics with a positive median."""
+    import lpv_campaign as lc
+
+    out = {}
+    for key in lc.PLOTTED:
+        for ctrl, e in (campaign.get("controllers") or {}).items():
+            m = (e.get("metrics") or {}).get(key) or {}
+            vals, med = m.get("values") or [], m.get("median")
+            if vals and med:
+                out.setdefault(key, {})[ctrl] = [100.0 * (v / med - 1.0) for v in vals]
+    return out
+
+
+def fig_campaign_spread(campaign: dict) -> Optional[plt.Figure]:
+    import lpv_campaign as lc
+
+    spread = campaign_spread(campaign)
+    if not spread:
+        return None
+    meta = campaign.get("meta") or {}
+    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
+    for ax, key in zip(axes.flat, lc.PLOTTED):
+        label = lc.METRICS[key][0].replace("\\", "")
+        data = spread.get(key)
+        if data:
+            ax.boxplot(list(data.values()), whis=(5, 95))
+            ax.set_xticks(range(1, len(data) + 1), list(data))
+            ax.axhline(0.0, color="0.5", lw=0.8)
+            lim = max(max(abs(v) for v in d) for d in data.values())
+            ax.set_ylim(-1.15 * lim - 1e-6, 1.15 * lim + 1e-6)  # symmetric, nothing clipped
+        else:
+            ax.text(0.5, 0.5, "null in every run", ha="center", va="center",
+                    transform=ax.transAxes)  # fmt: skip
+        ax.set_title(label, fontsize=10)
+        ax.set_ylabel("value / median - 1 [%]")
+        ax.grid(True, axis="y", alpha=0.3)
+    fig.suptitle(f"Campaign on {meta.get('scenario', '?')}, seeds {meta.get('seeds', '?')}: "
+                 "spread over the seeds relative to each controller's median\n(box: quartiles, "
+                 "whiskers: 5th-95th percentile, circles: beyond)", fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    return fig
+
+
+def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: Optional[str],
+                       spread_figure: Optional[str] = None) -> list:
     """The report section "Robustness" (lines of markdown)."""
     import lpv_campaign as lc  # same directory; its metric labels and number format
 
@@ -1454,10 +1503,23 @@ def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: 
         if fails:
             out += ["", "Failed campaign runs:", ""]
             out += [f"* {c} seed {f.get('seed')}: {_esc(str(f.get('error')))}" for c, f in fails]
+        spread = campaign_spread(camp)
+        if spread:
+            worst = max((abs(v), k, c) for k, d in spread.items() for c, vs in d.items()
+                        for v in vs)  # fmt: skip
+            out += ["", f"Over the seeds, each of the plotted metrics ("
+                    + ", ".join(lc.METRICS[k][0].replace("\\", "") for k in spread)
+                    + f") stays within {worst[0]:.2g} % of its controller's median (largest: "
+                    f"{lc.METRICS[worst[1]][0].replace(chr(92), '')}, {worst[2]}); the "
+                    "differences between the controllers are what the first figure shows."]  # fmt: skip
         if figure:
             title = f"Campaign on {meta.get('scenario', '?')}, seeds {meta.get('seeds', '?')}"
             out += ["", f"![{title}]({figure})", "",
-                    f"*{title}: box = quartiles, whiskers = 5th-95th percentile.*"]  # fmt: skip
+                    f"*{title} (lpv_campaign's summary.png): absolute values; box = quartiles, "
+                    "whiskers = 5th-95th percentile.*"]  # fmt: skip
+        if spread_figure:
+            title = "Campaign: spread relative to each controller's median"
+            out += ["", f"![{title}]({spread_figure})", "", f"*{title} [%].*"]
     out += ["", "### Bad input", "", _bad_input_sentence()]
     return out
 
@@ -1953,7 +2015,7 @@ def render_report(
     calibration_error: Optional[str] = None,
     robustness: Optional[Robustness] = None,
     robustness_error: Optional[str] = None,
-    campaign_figure: Optional[str] = None,
+    campaign_figures: tuple = (None, None),
 ) -> str:
     m = coll.manifest or {}
     n_runs = sum(len(r) for r in coll.runs.values())
@@ -2060,7 +2122,7 @@ def render_report(
     out += ["", "## Other comparisons (no verdict)", ""]
     out += informational(coll)
     out += calibration_section(coll, calibration, calibration_error, figures)
-    out += robustness_section(robustness, robustness_error, campaign_figure)
+    out += robustness_section(robustness, robustness_error, *campaign_figures)
 
     # Metrics table.
     out += ["", "## Metrics of every run", ""]
@@ -2229,7 +2291,7 @@ def build_report(
             r.metrics.update(derived_metrics(r))
     metrics = {s: {n: r.metrics for n, r in runs.items()} for s, runs in coll.runs.items()}
     claims = evaluate_claims(metrics)
-    camp_fig = None
+    camp_fig = spread_fig = None
     if rob is not None and figures:
         png = Path((rob.manifest.get("campaign") or {}).get("out") or rob.path / "campaign")
         png = png / "summary.png"
@@ -2237,8 +2299,12 @@ def build_report(
             data = png.read_bytes()
             _atomic_write(out / CAMPAIGN_FIGURE, lambda f: f.write(data), binary=True)
             camp_fig = CAMPAIGN_FIGURE
+        spread = fig_campaign_spread(rob.campaign) if rob.campaign else None
+        if spread is not None:
+            save_figure(spread, out / CAMPAIGN_SPREAD_FIGURE, dpi)
+            spread_fig = CAMPAIGN_SPREAD_FIGURE
     text = render_report(coll, claims, written, poly, source, cal, cal_error, rob, rob_error,
-                         camp_fig)  # fmt: skip
+                         (camp_fig, spread_fig))  # fmt: skip
     _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)
     return claims
 

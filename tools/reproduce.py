@@ -28,8 +28,8 @@ Robustness stage (after the paper matrix, timed separately; --no-robustness skip
 * OUT/robustness/manifest.json records the commands, outcomes and wall times.
 
 It ignores --seed, --duration and --pose-source (each fault scenario states its own expectation).
-On 2 cores it takes about 2-3 minutes (18 fault runs, then 300 campaign runs); the paper matrix
-about 20-30 s.
+On 2 shared cores it takes about 2 minutes (18 fault runs ~5 s, then 300 campaign runs ~2 min;
+132 s measured), the paper matrix about 10-20 s.
 
 With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 lpv-ours + 2 kfcal + the
 recording). Run directories: OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/;
@@ -533,9 +533,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0] + " Runs 2 scenarios x (3 controllers x "
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
-        "+ the calibration recording and 2 lpv-comp-kfcal runs), about 20-30 s on 2 cores; then "
+        "+ the calibration recording and 2 lpv-comp-kfcal runs), about 10-20 s on 2 cores; then "
         "the robustness stage (every fault scenario x 3 controllers, and a 100-seed campaign of "
-        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2-3 min on 2 cores "
+        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2 min on 2 cores "
         "(--no-robustness skips it). Both stages are timed separately.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -632,7 +632,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--no-robustness",
         action="store_true",
         help="skip the robustness stage (the fault scenarios and the Monte Carlo campaign, "
-        "~2-3 min on 2 cores)",
+        "~2 min on 2 cores)",
     )
     ap.add_argument(
         "--faults-dir",

@@ -711,6 +711,14 @@ def test_robustness_section_all_survive(holds_report):
     assert sec.count("](robustness_campaign.png)") == 1
     png = root / "report/robustness_campaign.png"
     assert png.read_bytes() == (root / "robustness/campaign/summary.png").read_bytes()
+    # The spread relative to each median: rms_e1 = 0.001 k seed spans 1/2.5 .. 4/2.5 = +-60 %.
+    assert "stays within 60 % of its controller's median (largest: RMS e1," in sec
+    assert sec.count("](robustness_campaign_spread.png)") == 1
+    spread = root / "report/robustness_campaign_spread.png"
+    assert spread.stat().st_size > MIN_PNG_BYTES and png_size(spread)[0] >= 800
+    rel = plot_report.campaign_spread(json.loads(
+        (root / "robustness/campaign/summary.json").read_text()))["rms_e1"]["lpv"]
+    assert rel == pytest.approx([100 * (s / 2.5 - 1) for s in (1, 2, 3, 4)])
     # The bad-input tests are pointed to (those that exist in this checkout), not run.
     bad_input = sec[sec.index("### Bad input"):]
     for path, _ in plot_report.BAD_INPUT_TESTS:
