@@ -2,7 +2,8 @@
 # header.stamp: the odometry stamp the step used; frame_id: the odom frame.
 Header header
 
-# Tracking errors of eq. (6) in the pose the controller sees [m, m, rad].
+# Tracking errors of eq. (6) in the pose the controller sees [m, m, rad] (while cmd_vel is zero:
+# from the last finite odometry pose).
 float64 e1
 float64 e2
 float64 e3

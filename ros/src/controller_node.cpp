@@ -32,6 +32,7 @@
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
 #include "lpv_tracker/tracking_controller.hpp"
+#include "lpv_tracker/tracking_error.hpp"
 #include "path_reference.hpp"
 #include "ros_params.hpp"
 
@@ -337,6 +338,7 @@ class ControllerNode {
       const Eigen::Matrix3d R =
           Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
       pose_ = {pos.x, pos.y, std::atan2(R(1, 0), R(0, 0))};
+      have_good_pose_ = true;
       if (!kalman_) {  // initial_pitch_source = odom: the robot starts at a known pitch
         make_estimators(std::asin(std::max(-1.0, std::min(1.0, R(2, 0)))));
         imu_t_ = odom_t_;  // the pitch is fresh as of this stamp
@@ -449,9 +451,13 @@ class ControllerNode {
     cmd_.angular.z = zero ? 0.0 : u.command.omega;
     cmd_pub_.publish(cmd_);
 
-    s.e1 = u.error(0);
-    s.e2 = u.error(1);
-    s.e3 = u.error(2);
+    // eq. (6) also while the command is zero (stale IMU, no reference yet...), from the last
+    // good pose: the status keeps telling how far the robot is from the reference.
+    const lt::Vector3<double> e =
+        zero && have_good_pose_ ? lt::tracking_error(pose_, ref) : u.error;
+    s.e1 = e(0);
+    s.e2 = e(1);
+    s.e3 = e(2);
     s.x_r = ref.x;
     s.y_r = ref.y;
     s.psi_r = ref.psi;
@@ -581,6 +587,7 @@ class ControllerNode {
   ros::Time origin_, odom_stamp_, last_diag_;
   bool have_origin_ = false, have_odom_ = false, have_imu_ = false, have_ref_start_ = false;
   bool odom_invalid_ = false, imu_invalid_ = false, pending_ = false, have_diag_ = false;
+  bool have_good_pose_ = false;            ///< pose_ holds a finite odometry pose
   ros::Time sync_stamp_, sync_imu_stamp_;  ///< latest plant_truth stamp and its imu_stamp
   ros::Time last_imu_stamp_;               ///< of the newest IMU message received
   double odom_t_ = 0, imu_t_ = 0, ref_t0_ = 0;
