@@ -42,10 +42,11 @@ option(LPV_TRACKER_SIM "Build the ODE plant, loaders and apps (needs ODE, yaml-c
 # catkin is only looked for when the ROS layer exists (its config runs Python: see DESIGN.md 7).
 set(_ros_default OFF)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt AND LPV_TRACKER_SIM)
-  # catkin turns BUILD_SHARED_LIBS ON: keep the libraries as they are without ROS. And
-  # `cmake --install` must not write catkin's setup files into CMAKE_INSTALL_PREFIX's root
-  # (they go to an absolute path, outside a --prefix given at install time).
-  if(NOT DEFINED CATKIN_INSTALL_INTO_PREFIX_ROOT)
+  # catkin turns BUILD_SHARED_LIBS ON: keep the libraries as they are without ROS. And with
+  # the default prefix, `cmake --install` must not write catkin's setup files into /usr/local
+  # (an absolute path, even under a --prefix given at install time); a workspace's own install
+  # prefix keeps them (its setup.bash and .catkin marker find the package).
+  if(NOT DEFINED CATKIN_INSTALL_INTO_PREFIX_ROOT AND CMAKE_INSTALL_PREFIX STREQUAL "/usr/local")
     set(CATKIN_INSTALL_INTO_PREFIX_ROOT FALSE)
   endif()
   if(NOT DEFINED _LPV_SHARED_LIBS)
