@@ -63,12 +63,16 @@ option(LPV_TRACKER_ROS "Build the ROS 1 nodes (needs catkin, roscpp, and LPV_TRA
 option(LPV_TRACKER_TESTS "Build the tests (needs GoogleTest)" ON)
 option(LPV_TRACKER_EXAMPLES "Build the examples (core only)" ON)
 option(LPV_TRACKER_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+option(LPV_TRACKER_FUZZ "Build the libFuzzer harnesses of the loaders (clang only; scripts/fuzz.sh)" OFF)
 
 if(LPV_TRACKER_SIM)
   add_subdirectory(src)
 endif()
 if(LPV_TRACKER_ROS)
   add_subdirectory(ros)
+endif()
+if(LPV_TRACKER_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(LPV_TRACKER_EXAMPLES)

@@ -17,6 +17,7 @@ apt_packages=(
   libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev
   libros-rosgraph-msgs-dev libtf2-msgs-dev python3-roslaunch python3-rostest
   python3-venv python3-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -35,7 +35,7 @@ struct WheelSpeeds {
   Scalar left = Scalar(0);   ///< [rad/s], positive drives the robot forward
   Scalar right = Scalar(0);  ///< [rad/s]
   bool saturated = false;    ///< both wheels were scaled down to max_wheel_speed
-  bool invalid = false;      ///< non-finite command: zero wheel speeds
+  bool invalid = false;      ///< non-finite command (or overflowing speeds): zero wheel speeds
 };
 
 /// (v [m/s], omega [rad/s]) -> wheel speeds [rad/s] with curvature-keeping saturation.
@@ -51,6 +51,11 @@ inline WheelSpeeds<Scalar> to_wheel_speeds(const Command<Scalar>& cmd,
   const Scalar half = cmd.omega * cfg.track_width / Scalar(2);
   w.left = (cmd.v - half) / cfg.wheel_radius;
   w.right = (cmd.v + half) / cfg.wheel_radius;
+  if (!is_finite(w.left) || !is_finite(w.right)) {  // a finite but huge command overflowed
+    w = WheelSpeeds<Scalar>{};
+    w.invalid = true;
+    return w;
+  }
   const Scalar largest = abs(w.left) > abs(w.right) ? abs(w.left) : abs(w.right);
   if (largest > cfg.max_wheel_speed) {
     const Scalar k = cfg.max_wheel_speed / largest;

@@ -31,6 +31,10 @@ struct KalmanPitchConfig {
   /// Innovation gate on the normalised innovation squared nu^2 / S; <= 0 disables (default,
   /// as the paper). A typical value is 9 (3 sigma) or chi2(1, 0.999) = 10.83.
   Scalar innovation_gate = Scalar(0);
+  /// A step longer than this [s] is a time jump (a clock switch, a stale stamp): the filter
+  /// resets and re-initialises, as for dt < 0. Predicting across it would blow P up and wreck
+  /// the bias (the Joseph update loses positive definiteness). +infinity disables.
+  Scalar max_dt = Scalar(1);
 
   void validate() const {
     auto need = [](bool ok, const char* field, const char* why) {
@@ -45,6 +49,7 @@ struct KalmanPitchConfig {
     need(is_finite(min_specific_force) && min_specific_force >= Scalar(0), "min_specific_force",
          "must be finite and >= 0 [m/s^2]");
     need(is_finite(innovation_gate), "innovation_gate", "must be finite");
+    need(max_dt > Scalar(0), "max_dt", "must be > 0 [s] (+infinity disables)");
   }
 };
 
@@ -61,7 +66,7 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
 
   /// One predict (eq. 23) + update (eq. 24) step; rules in pitch_estimator.hpp.
   PitchEstimate<Scalar> update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept override {
-    if (!initialized_ || (is_finite(dt) && dt < Scalar(0))) {
+    if (!initialized_ || (is_finite(dt) && (dt < Scalar(0) || dt > cfg_.max_dt))) {
       const EstimatorStatus st =
           initialized_ ? EstimatorStatus::reset : EstimatorStatus::initialized;
       reset();
@@ -86,6 +91,12 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
       used = correct(accelerometer_pitch(imu.specific_force));
     else
       est_.innovation = est_.innovation_variance = Scalar(0), est_.gain.setZero();
+    if (!finite_state()) {  // a huge dt or rate overflowed: nothing is known, start again
+      reset();
+      initialize(imu);
+      est_.status = EstimatorStatus::reset;
+      return est_;
+    }
     publish();
     est_.measurement_used = used;
     est_.status = used ? EstimatorStatus::ok : EstimatorStatus::measurement_rejected;
@@ -166,6 +177,13 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
       est_.measurement_used = correct(accelerometer_pitch(imu.specific_force));
     }
     publish();
+  }
+
+  bool finite_state() const noexcept {
+    return is_finite(x_(0)) && is_finite(x_(1)) && is_finite(P_(0, 0)) && is_finite(P_(0, 1)) &&
+           is_finite(P_(1, 1)) && is_finite(est_.innovation) &&
+           is_finite(est_.innovation_variance) && is_finite(est_.gain(0)) &&
+           is_finite(est_.gain(1));
   }
 
   void symmetrise() noexcept {

@@ -5,9 +5,12 @@
 //
 // Common update(imu, dt) rules:
 //  - the first sample (or the first after reset()) initialises the estimator, status initialized;
-//  - finite dt < 0 (time jumped backwards): reset() and initialise from this sample, status reset;
+//  - finite dt < 0 (time jumped backwards): reset() and initialise from this sample, status reset
+//    (the Kalman filter also does so for dt > KalmanPitchConfig::max_dt, a jump forwards);
 //  - dt == 0 or non-finite: the estimate is kept, status invalid_dt;
 //  - non-finite gyro rate (estimators that use it): estimate kept, status invalid_input;
+//  - a step that overflows (absurdly large dt or rate): the gyro-only estimator keeps its
+//    estimate (invalid_input), the Kalman filter resets and re-initialises (reset);
 //  - unusable accelerometer sample (non-finite, |a| < min_specific_force, or outside the
 //    innovation gate): no measurement update, status measurement_rejected.
 #pragma once
@@ -22,7 +25,7 @@ namespace lpv_tracker {
 enum class EstimatorStatus {
   ok,                    ///< normal step
   initialized,           ///< first sample: the estimator was initialised from it
-  reset,                 ///< dt < 0: reset and re-initialised from this sample
+  reset,                 ///< time jump (dt < 0, ...): reset and re-initialised from this sample
   invalid_dt,            ///< dt non-finite or zero: previous estimate kept
   invalid_input,         ///< non-finite gyro rate: previous estimate kept
   measurement_rejected,  ///< accelerometer sample not used (prediction only, if any)
@@ -157,9 +160,9 @@ class AccelerometerPitch final : public PitchEstimator<Scalar> {
       est_.pitch = accelerometer_pitch(imu.specific_force);
       est_.measurement_used = true;
       est_.status = st;
-    } else {
+    } else {  // a reset or initialisation is still reported as such
       est_.measurement_used = false;
-      est_.status = EstimatorStatus::measurement_rejected;
+      est_.status = st == EstimatorStatus::ok ? EstimatorStatus::measurement_rejected : st;
     }
     return est_;
   }
@@ -230,8 +233,14 @@ class GyroPitch final : public PitchEstimator<Scalar> {
       est_.status = EstimatorStatus::invalid_input;
       return est_;
     }
-    est_.pitch += dt * (w - cfg_.bias);  // eq. (22)
-    est_.covariance(0, 0) += cfg_.rate_variance * dt * dt;
+    const Scalar pitch = est_.pitch + dt * (w - cfg_.bias);  // eq. (22)
+    const Scalar var = est_.covariance(0, 0) + cfg_.rate_variance * dt * dt;
+    if (!is_finite(pitch) || !is_finite(var)) {  // a huge dt or rate overflowed
+      est_.status = EstimatorStatus::invalid_input;
+      return est_;
+    }
+    est_.pitch = pitch;
+    est_.covariance(0, 0) = var;
     est_.status = EstimatorStatus::ok;
     return est_;
   }

@@ -97,11 +97,12 @@ class TrackingController {
     return pr;
   }
 
-  /// Packs the result; any non-finite output (e.g. from absurd gains) becomes invalid_input.
+  /// Packs the result; any non-finite output (e.g. from absurd gains, or v_r0 / cos(theta_hat)
+  /// overflowing) becomes invalid_input.
   static ControlResult<Scalar> finish(const Prepared& pr, const Scalar& v, const Scalar& omega,
                                       const Scalar& p, bool p_clamped) noexcept {
     ControlResult<Scalar> r;
-    if (!pr.valid || !is_finite(v) || !is_finite(omega)) {
+    if (!pr.valid || !is_finite(v) || !is_finite(omega) || !is_finite(pr.tilt.v_r)) {
       r.status = kInvalidInput;
       return r;
     }

@@ -75,7 +75,8 @@ class WheelOdometry {
   }
 
   /// Update from wheel angle increments [rad] and the inclination estimate theta_hat [rad].
-  /// Non-finite input is ignored (returns false).
+  /// Non-finite input, or an update that would make the pose non-finite (absurd increments),
+  /// is ignored (returns false).
   bool update_increments(const Scalar& d_left, const Scalar& d_right,
                          const Scalar& theta_hat) noexcept {
     using std::cos;
@@ -86,6 +87,7 @@ class WheelOdometry {
     const Scalar dg = r * (d_right - d_left) / config_.track_width;
     Scalar dp = ds;
     Scalar dpsi = dg;
+    TiltedPose<Scalar> next = pose_;
     if (config_.tilt_correction) {
       if (!is_finite(theta_hat)) return false;
       Scalar th = theta_hat;
@@ -94,14 +96,19 @@ class WheelOdometry {
       const Scalar c = cos(th);
       dp = ds * c;
       dpsi = dg / c;
-      pose_.z += ds * sin(th);
+      next.z += ds * sin(th);
     }
     const Scalar half = dpsi / Scalar(2);
     const Scalar chord = dp * sinc(half);
-    pose_.x += chord * cos(pose_.psi + half);
-    pose_.y += chord * sin(pose_.psi + half);
-    pose_.psi = wrap_angle(pose_.psi + dpsi);
-    distance_ += ds;
+    next.x += chord * cos(pose_.psi + half);
+    next.y += chord * sin(pose_.psi + half);
+    next.psi = wrap_angle(pose_.psi + dpsi);
+    const Scalar distance = distance_ + ds;
+    if (!is_finite(next.x) || !is_finite(next.y) || !is_finite(next.z) || !is_finite(next.psi) ||
+        !is_finite(distance))
+      return false;
+    pose_ = next;
+    distance_ = distance;
     return true;
   }
 

@@ -1,7 +1,9 @@
 // Strict loader and writer of pitch-filter calibration files (calibration_file.hpp).
 #include "lpv_tracker/io/calibration_file.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "strict_yaml_reader.hpp"
 
@@ -20,15 +22,27 @@ bool boolean(const detail::StrictReader& rd, const YAML::Node& n, const std::str
 std::string num(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.10g", v);
+  // Near +-DBL_MAX ten digits round up past it and would read back as an overflow.
+  if (!std::isfinite(std::strtod(buf, nullptr))) std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
-// A double-quoted YAML string (escapes backslash and quote).
+// A double-quoted YAML string: backslash, quote and control characters escaped (a raw line
+// break inside double quotes would read back as a space).
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\x%02x", u);
+      out += esc;
+    } else {
+      out += c;
+    }
   }
   return out + "\"";
 }

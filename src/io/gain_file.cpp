@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <set>
@@ -42,6 +43,9 @@ const Keys kTiming = {"solve_s", "verify_s"};
 
 /// K0 W = Y0 must hold to this relative tolerance [-] for a certificate to belong to the gain.
 constexpr double kCertificateRelTol = 1e-6;
+/// Largest re-verification grid a file may ask for (n_p x n_omega points, ~1 us each): a
+/// corrupted verification.n_p must not make the load run for hours.
+constexpr long long kMaxGridPoints = 1000000;
 
 std::string fmt(double x) {
   char buf[32];
@@ -302,6 +306,13 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
     RecordedVerification rec;
     rec.n_p = r.integer(v["n_p"], "verification.n_p", 1);
     rec.n_omega = r.integer(v["n_omega"], "verification.n_omega", 1);
+    if (rec.n_p > kMaxGridPoints)
+      r.fail("verification.n_p",
+             "must be <= " + std::to_string(kMaxGridPoints) + ", got " + std::to_string(rec.n_p));
+    if (static_cast<long long>(rec.n_p) * rec.n_omega > kMaxGridPoints)
+      r.fail("verification.n_omega", "n_p x n_omega must be <= " + std::to_string(kMaxGridPoints) +
+                                         " grid points, got " + std::to_string(rec.n_p) + " x " +
+                                         std::to_string(rec.n_omega));
     rec.worst_real_part = r.number(v["worst_real_part"], "verification.worst_real_part");
     rec.worst_modulus = r.number(v["worst_modulus"], "verification.worst_modulus");
     rec.worst_angle_deg = r.number(v["worst_angle_deg"], "verification.worst_angle_deg");
@@ -361,6 +372,9 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
 }
 
 GainFile load_gain_file(const std::string& path, const GainLoadOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path, "", "is a directory, not a file");
   std::ifstream in(path);
   if (!in) throw ConfigError(path, "", "cannot open the file");
   std::ostringstream text;

@@ -7,7 +7,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <initializer_list>
+#include <ios>
 #include <set>
 #include <string>
 
@@ -44,6 +46,9 @@ class StrictReader {
 
   /// Parses the file; the root must be a mapping.
   YAML::Node load_root() const {
+    // Reading a directory makes the stream throw std::ios_base::failure inside yaml-cpp.
+    std::error_code ec;
+    if (std::filesystem::is_directory(file_, ec)) fail("", "is a directory, not a file");
     YAML::Node root;
     try {
       root = YAML::LoadFile(file_);
@@ -51,6 +56,8 @@ class StrictReader {
       fail("", "cannot open the file");
     } catch (const YAML::ParserException& e) {
       fail("", std::string("YAML syntax error: ") + e.what());
+    } catch (const std::ios_base::failure& e) {
+      fail("", std::string("cannot read the file: ") + e.what());
     }
     if (!root.IsMap()) fail("", "the top level must be a mapping of keys");
     return root;

@@ -1,0 +1,3 @@
+# expect: (file)
+region:
+	strip_h: -1.7

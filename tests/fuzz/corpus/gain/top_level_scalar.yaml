@@ -1,0 +1,2 @@
+# expect: (file)
+just a string

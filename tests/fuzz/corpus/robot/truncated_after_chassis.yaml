@@ -1,0 +1,7 @@
+# expect: wheels
+name: default
+chassis:
+  mass: 6.0
+  size: [0.42, 0.18, 0.07]
+  center: [0.15, 0.0, 0.075]
+  com: [0.0623, 0.0, 0.0603]

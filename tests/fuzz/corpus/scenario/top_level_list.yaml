@@ -1,0 +1,3 @@
+# expect: (file)
+- robot
+- duration
