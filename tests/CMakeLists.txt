@@ -28,9 +28,12 @@ elseif(TARGET lpv_tracker_plant)
   lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_plant)
 endif()
 if(TARGET lpv_tracker_calib AND TARGET lpv_tracker_sim)
-  lpv_add_test_folder(lpv_calib_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calib lpv_tracker_calib
+  # Calibration maths, recordings and the CLI (unit); recordings made on the ODE plant (sim).
+  lpv_add_test_folder(lpv_calib_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/calib lpv_tracker_calib
                       lpv_tracker_sim)
   add_dependencies(lpv_calib_tests lpv_calibrate)  # test_cli.cpp runs it
+  lpv_add_test_folder(lpv_calib_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calib_sim
+                      lpv_tracker_calib lpv_tracker_sim)
 endif()
 
 # A tiny consumer project built against the installed package (find_package(lpv_tracker)).
