@@ -39,9 +39,15 @@ if(ODE_FOUND AND yaml-cpp_FOUND)
 endif()
 option(LPV_TRACKER_SIM "Build the ODE plant, loaders and apps (needs ODE, yaml-cpp)" ${_sim_default})
 
-# catkin is only looked for when the ROS layer exists (its config runs Python: see DESIGN.md 7).
+# catkin is only looked for when the ROS layer exists and was not switched off with
+# -DLPV_TRACKER_ROS=OFF (its config runs Python and needs Debian's python3: DESIGN.md 7).
 set(_ros_default OFF)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt AND LPV_TRACKER_SIM)
+set(_ros_off_by_user OFF)
+if(DEFINED LPV_TRACKER_ROS AND NOT LPV_TRACKER_ROS)
+  set(_ros_off_by_user ON)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt AND LPV_TRACKER_SIM
+   AND NOT _ros_off_by_user)
   # catkin turns BUILD_SHARED_LIBS ON: keep the libraries as they are without ROS. And with
   # the default prefix, `cmake --install` must not write catkin's setup files into /usr/local
   # (an absolute path, even under a --prefix given at install time); a workspace's own install
