@@ -12,6 +12,7 @@ function(lpv_add_test_folder name label dir)
   add_executable(${name} ${_srcs})
   target_link_libraries(${name} PRIVATE lpv_tracker::lpv_tracker GTest::gtest GTest::gtest_main
                         ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     LPV_TRACKER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LPV_TRACKER_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(${name} PRIVATE -Wall -Wextra)

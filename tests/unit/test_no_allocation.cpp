@@ -1,80 +1,8 @@
 // The step functions perform no heap allocation: Eigen's runtime malloc guard
 // (EIGEN_RUNTIME_NO_MALLOC, defined for all unit-test TUs in test_support.hpp) plus a count of
 // global operator new calls, which also catches std containers and strings.
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_news{0};
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_news;
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* counted_aligned_alloc(std::size_t n, std::align_val_t al) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_news;
-  void* p = nullptr;
-  const std::size_t a = std::max(static_cast<std::size_t>(al), sizeof(void*));
-  if (posix_memalign(&p, a, n == 0 ? 1 : n) != 0) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new[](std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_aligned_alloc(n, a);
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_aligned_alloc(n, a);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
 
 namespace lpv_tracker::test {
 namespace {
@@ -84,13 +12,10 @@ template <typename F>
 long allocations_in(F&& f) {
   const int asserts_before = eigen_assert_failures.load();
   Eigen::internal::set_is_malloc_allowed(false);
-  g_news = 0;
-  g_counting = true;
-  f();
-  g_counting = false;
+  const long news = count_allocations(f);
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(eigen_assert_failures.load(), asserts_before) << "Eigen allocated";
-  return g_news.load();
+  return news;
 }
 
 TEST(NoAllocation, CounterAndGuardWork) {
