@@ -46,6 +46,10 @@ class UsageError(Exception):
     pass
 
 
+#: Largest verification grid (N x M points) a gain file may record: src/io/gain_file.cpp.
+MAX_GRID_POINTS = 100000
+
+
 def _finite(text: str) -> float:
     try:
         x = float(text)
@@ -148,6 +152,11 @@ def _validate(ap: argparse.ArgumentParser, args) -> None:
         ap.error(f"argument --grid: N must be >= 2, got {args.grid}")
     if args.grid_omega < 2:
         ap.error(f"argument --grid-omega: M must be >= 2, got {args.grid_omega}")
+    if args.grid * args.grid_omega > MAX_GRID_POINTS:
+        ap.error(
+            f"argument --grid: N x M = {args.grid} x {args.grid_omega} must be <= "
+            f"{MAX_GRID_POINTS} grid points (the C++ gain loader's limit)"
+        )
     if args.ts is not None and not args.ts > 0:
         ap.error(f"argument --ts: SECONDS must be > 0, got {args.ts:g}")
     if args.margin is not None and not args.margin > 0:

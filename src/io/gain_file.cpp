@@ -43,9 +43,10 @@ const Keys kTiming = {"solve_s", "verify_s"};
 
 /// K0 W = Y0 must hold to this relative tolerance [-] for a certificate to belong to the gain.
 constexpr double kCertificateRelTol = 1e-6;
-/// Largest re-verification grid a file may ask for (n_p x n_omega points, ~1 us each): a
-/// corrupted verification.n_p must not make the load run for hours.
-constexpr long long kMaxGridPoints = 1000000;
+/// Largest re-verification grid a file may ask for (n_p x n_omega points, ~1-30 us each, the
+/// latter under sanitizers): a corrupted verification.n_p must not stall the load (a fuzzer found
+/// that 101 x 4096 points take > 10 s under ASan). tools/lpv_synth.py enforces the same limit.
+constexpr long long kMaxGridPoints = 100000;
 
 std::string fmt(double x) {
   char buf[32];

@@ -197,6 +197,9 @@ def cases_gain(b):
         "huge_n_p_overflows_int": ("verification.n_p", sub(b, "n_p: 101", "n_p: 99999999999")),
         "huge_n_p_grid": ("verification.n_p", sub(b, "n_p: 101", "n_p: 2000000000")),
         "huge_n_omega_grid": ("verification.n_omega", sub(b, "n_omega: 1", "n_omega: 100000").replace("omega_range: [0.0, 0.0]", "omega_range: [-0.5, 0.5]")),
+        # Found by fuzz_gain_file (a timeout): 010000 is 4096 in YAML 1.1 octal, and 101 x 4096
+        # grid points took > 10 s under ASan before the grid limit came down to 1e5 points.
+        "octal_n_omega_grid": ("verification.n_omega", sub(b, "n_omega: 1", "n_omega: 010000").replace("omega_range: [0.0, 0.0]", "omega_range: [-0.5, 0.5]")),
         "negative_n_omega": ("verification.n_omega", sub(b, "n_omega: 1", "n_omega: -3")),
         "unknown_top_level_key": ("gain_margin", b + "gain_margin: 3.0\n"),
         "unknown_region_key": ("region.ellipse", sub(b, "  cone_deg: 25.0\n", "  cone_deg: 25.0\n  ellipse: 1.0\n")),

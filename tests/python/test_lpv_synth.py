@@ -380,6 +380,7 @@ def test_solver_failure_is_reported(run, tmp_path):
         ([*PAPER_RANGE], "--strip, --disk, --cone-deg"),
         ([*PAPER_REGION], "--p-range"),
         ([*PAPER_RANGE, *PAPER_REGION, "--grid", "1"], "--grid"),
+        ([*PAPER_RANGE, *PAPER_REGION, "--grid", "10000", "--grid-omega", "11"], "--grid"),
         ([*PAPER_RANGE, *PAPER_REGION, "--ts", "0"], "--ts"),
         ([*PAPER_RANGE, *PAPER_REGION, "--margin", "-1"], "--margin"),
         ([*PAPER_RANGE, *PAPER_REGION, "--solver", "NOSUCH"], "--solver"),
