@@ -5,10 +5,13 @@
 #   scripts/fuzz.sh [SECONDS_PER_HARNESS]      (default 20; build dir: $LPV_FUZZ_BUILD or build-fuzz)
 # Exit 1 on the first crash, leak, timeout or uncaught non-ConfigError exception; the input is
 # left in BUILD/fuzz-run/<loader>/artifacts/. Needs clang and libclang-rt-14-dev (scripts/setup.sh).
+# The fuzzers' random seed is fixed ($LPV_FUZZ_SEED, default 1) so that a test run explores the
+# same inputs every time (a slower machine only fewer of them); set another seed to explore.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${LPV_FUZZ_BUILD:-$root/build-fuzz}
 secs=${1:-20}
+seed=${LPV_FUZZ_SEED:-1}
 export PATH=/usr/bin:$PATH
 
 mkdir -p "$build"
@@ -28,7 +31,7 @@ for loader in gain robot scenario calibration; do
   seeds=$(find "$root/tests/fuzz/corpus/$loader" -type f | wc -l)
   # New inputs go to $work/corpus; the checked-in corpus is only read.
   if ! TMPDIR=$work/tmp ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-    "$build/tests/fuzz/fuzz_${loader}_file" -max_total_time="$secs" -timeout=10 \
+    "$build/tests/fuzz/fuzz_${loader}_file" -max_total_time="$secs" -seed="$seed" -timeout=10 \
     -rss_limit_mb=2048 -max_len=8192 -dict="$root/tests/fuzz/yaml.dict" -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
     "$work/corpus" "$root/tests/fuzz/corpus/$loader" >"$work/log" 2>&1; then
     echo "== fuzz: $loader FAILED; input(s) in $work/artifacts/:"
