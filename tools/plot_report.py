@@ -526,15 +526,21 @@ def claim_lpv_like_nonlinear(metrics: dict) -> Claim:
     )
 
 
-def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
+def _with_vs_without_compensation(metrics: dict, key: str) -> list:
+    """<controller>-comp-kf vs <controller>-nocomp-kf on `key` ('lower' passes), every scenario."""
     comps = []
-    k = "ground_speed_rms_error"
     for s in metrics:
         for c in CONTROLLERS:
             x = _compare(
-                metrics, s, k, f"{c}-comp-kf", f"{c}-nocomp-kf", "with", "without", "lower"
+                metrics, s, key, f"{c}-comp-kf", f"{c}-nocomp-kf", "with", "without", "lower"
             )
             comps.append(dataclasses.replace(x, text=f"{c}: {x.text}"))
+    return comps
+
+
+def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
+    k = "ground_speed_rms_error"
+    comps = _with_vs_without_compensation(metrics, k)
     return Claim(
         "compensation_keeps_ground_speed",
         "Tilt compensation, eq. (11), keeps the ground speed at the base feedforward speed on "
@@ -548,14 +554,8 @@ def claim_compensation_keeps_ground_speed(metrics: dict) -> Claim:
 
 
 def claim_compensation_reduces_lag(metrics: dict) -> Claim:
-    comps = []
     k = "rms_e1"
-    for s in metrics:
-        for c in CONTROLLERS:
-            x = _compare(
-                metrics, s, k, f"{c}-comp-kf", f"{c}-nocomp-kf", "with", "without", "lower"
-            )
-            comps.append(dataclasses.replace(x, text=f"{c}: {x.text}"))
+    comps = _with_vs_without_compensation(metrics, k)
     return Claim(
         "compensation_reduces_lag",
         "Tilt compensation reduces the along-track error e1 (without it the feedback has to make "
