@@ -307,14 +307,33 @@ class PlantNode {
     have_cmd_ = true;
     last_cmd_wall_ = Clock::now();
     const double v = m->linear.x, w = m->angular.z;
-    if (!std::isfinite(v) || !std::isfinite(w)) {
+    // Non-finite, or finite with overflowing wheel speeds (to_wheel_speeds: invalid): zero
+    // wheel speeds. ERROR at the first of a run of bad commands, then every 5 s while it lasts.
+    const lt::WheelSpeeds<double> ws = lt::to_wheel_speeds(lt::Command<double>{v, w}, diff_drive_);
+    if (ws.invalid) {
       ++invalid_cmds_;
-      ROS_ERROR_THROTTLE(1.0, "lpv_tracker_plant: non-finite cmd_vel (%g, %g): wheels stopped", v,
-                         w);
+      if (!cmd_invalid_)
+        ROS_ERROR(
+            "lpv_tracker_plant: non-finite or overflowing cmd_vel (%g m/s, %g rad/s): "
+            "wheels stopped",
+            v, w);
+      else
+        ROS_ERROR_THROTTLE(5.0, "lpv_tracker_plant: cmd_vel still invalid (%g m/s, %g rad/s)", v,
+                           w);
+      cmd_invalid_ = true;
       wheels_ = {};
       return;
     }
-    wheels_ = lt::to_wheel_speeds(lt::Command<double>{v, w}, diff_drive_);
+    if (cmd_invalid_) ROS_INFO("lpv_tracker_plant: cmd_vel valid again");
+    cmd_invalid_ = false;
+    if (ws.saturated) {  // both wheels scaled to wheels.max_speed, curvature kept
+      const lt::Command<double> applied = lt::from_wheel_speeds(ws.left, ws.right, diff_drive_);
+      ROS_WARN_THROTTLE(1.0,
+                        "lpv_tracker_plant: cmd_vel (%g m/s, %g rad/s) beyond the wheel speed "
+                        "limit %g rad/s: scaled to (%g m/s, %g rad/s)",
+                        v, w, diff_drive_.max_wheel_speed, applied.v, applied.omega);
+    }
+    wheels_ = ws;
   }
 
   void init_messages() {
@@ -471,6 +490,7 @@ class PlantNode {
   lt::WheelSpeeds<double> wheels_{};
   ros::Time last_imu_stamp_;  ///< of the newest imu/data_raw message (zero before the first)
   bool got_cmd_ = false, have_cmd_ = false, awaiting_answer_ = false;
+  bool cmd_invalid_ = false;  ///< the last cmd_vel was non-finite or overflowed
   Clock::time_point last_cmd_wall_, published_wall_;
   std::vector<double> latencies_us_;
   std::uint64_t steps_ = 0, states_published_ = 0, imu_published_ = 0, invalid_cmds_ = 0;
