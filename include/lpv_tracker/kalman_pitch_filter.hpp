@@ -7,6 +7,7 @@
 // Joseph-form covariance update; P is kept exactly symmetric.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,9 @@ struct KalmanPitchConfig {
   /// resets and re-initialises, as for dt < 0. Predicting across it would blow P up and wreck
   /// the bias (the Joseph update loses positive definiteness). +infinity disables.
   Scalar max_dt = Scalar(1);
+  /// Standard deviation of the unmeasured pitch rate during an IMU dropout, for coast()
+  /// [rad/s] (0.5: driving onto a 30 deg ramp in about a second).
+  Scalar coast_pitch_rate_std = Scalar(0.5);
 
   void validate() const {
     auto need = [](bool ok, const char* field, const char* why) {
@@ -50,6 +54,8 @@ struct KalmanPitchConfig {
          "must be finite and >= 0 [m/s^2]");
     need(is_finite(innovation_gate), "innovation_gate", "must be finite");
     need(max_dt > Scalar(0), "max_dt", "must be > 0 [s] (+infinity disables)");
+    need(is_finite(coast_pitch_rate_std) && coast_pitch_rate_std >= Scalar(0),
+         "coast_pitch_rate_std", "must be finite and >= 0 [rad/s]");
   }
 };
 
@@ -114,6 +120,26 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     P_(0, 1) = p01_new;
     P_(1, 0) = p01_new;
     P_(1, 1) = p11 + cfg_.q * dt;
+  }
+
+  /// An IMU dropout: `gap` [s] passed with no sample (ImuSampleTiming::next() gives it). No
+  /// rate was measured, so the pitch is held, its variance grows by (coast_pitch_rate_std *
+  /// gap)^2 up to (pi/2)^2 (nothing is known beyond that), and the bias variance by q * gap
+  /// (eq. 25) up to p0_bias (what was known before any data). The pitch-bias covariance is kept:
+  /// the bias acts only on measured rates. Any gap leaves P finite and positive definite (unlike
+  /// predicting across it); a NaN or non-positive gap, or a filter not yet initialised, is
+  /// ignored.
+  void coast(const Scalar& gap) noexcept {
+    if (!initialized_ || !(gap > Scalar(0))) return;  // also NaN
+    using std::max;
+    using std::min;
+    const Scalar max_pitch_variance = Scalar(2.4674011002723395);  // (pi/2)^2 [rad^2]
+    const Scalar spread = cfg_.coast_pitch_rate_std * gap;         // [rad]
+    const bool endless = !is_finite(gap);                          // +inf: nothing is known
+    P_(0, 0) = max(P_(0, 0), endless ? max_pitch_variance
+                                     : min(P_(0, 0) + spread * spread, max_pitch_variance));
+    P_(1, 1) = max(P_(1, 1), endless ? cfg_.p0_bias : min(P_(1, 1) + cfg_.q * gap, cfg_.p0_bias));
+    publish();
   }
 
   /// eq. (24) measurement update with theta_a [rad]. Returns false (state untouched) if theta_a

@@ -4,6 +4,7 @@
 #include "lpv_tracker/angles.hpp"
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
+#include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/kinematics.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"

@@ -26,6 +26,7 @@
 #include <optional>
 #include <string>
 
+#include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/io/gain_file.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
@@ -44,6 +45,8 @@ using lt::ros_layer::require_positive;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+/// The inputs diagnostic stays WARN this long after an out-of-order odometry message [s].
+constexpr double kOutOfOrderWarnHold = 1.0;
 
 /// Every parameter of the node, with its default (README "ROS 1" table).
 struct Params {
@@ -62,10 +65,11 @@ struct Params {
   std::string initial_pitch_source = "accel";  ///< odom | accel | value
   double initial_pitch = 0.0;                  ///< [rad] for initial_pitch_source = value
   std::string scenario;                        ///< scenario file holding the reference
-  std::string reference_topic;    ///< nav_msgs/Path topic of a timed reference (replaces it)
-  double odom_timeout = 0.1;      ///< [s]
-  double imu_timeout = 0.1;       ///< [s]
-  double imu_gap_timeout = 0.05;  ///< [s] IMU dropout: coast as sim::ClosedLoopOptions does
+  std::string reference_topic;          ///< nav_msgs/Path topic of a timed reference (replaces it)
+  double odom_timeout = 0.1;            ///< [s]
+  double imu_timeout = 0.1;             ///< [s]
+  double imu_gap_timeout = 0.05;        ///< [s] IMU dropout: coast as sim::ClosedLoopOptions does
+  double imu_gap_pitch_rate_std = 0.5;  ///< [rad/s] unmeasured pitch rate while coasting
   double control_rate = 100.0;    ///< [Hz]: timer rate (trigger timer) or watchdog rate (odom)
   std::string trigger = "timer";  ///< timer | odom
   /// trigger odom, simulation: wait until the newest IMU sample that plant_truth of the
@@ -105,6 +109,7 @@ struct Params {
     r.get("odom_timeout", p.odom_timeout);
     r.get("imu_timeout", p.imu_timeout);
     r.get("imu_gap_timeout", p.imu_gap_timeout);
+    r.get("imu_gap_pitch_rate_std", p.imu_gap_pitch_rate_std);
     r.get("control_rate", p.control_rate);
     r.get_choice("trigger", p.trigger, {"timer", "odom"});
     r.get("sync_imu", p.sync_imu);
@@ -135,6 +140,8 @@ struct Params {
     require_positive(odom_timeout, "odom_timeout", "[s]");
     require_positive(imu_timeout, "imu_timeout", "[s]");
     require_positive(imu_gap_timeout, "imu_gap_timeout", "[s]");
+    require(std::isfinite(imu_gap_pitch_rate_std) && imu_gap_pitch_rate_std >= 0.0,
+            "imu_gap_pitch_rate_std", "must be finite and >= 0 [rad/s]");
     require(std::isfinite(control_rate) && control_rate > 0.0 && control_rate <= 2000.0,
             "control_rate", "must be in (0, 2000] [Hz]");
     require(!sync_imu || trigger == "odom", "sync_imu", "needs trigger = odom");
@@ -232,6 +239,14 @@ class ControllerNode {
     kalman_r_ = p_.kalman_r > 0.0     ? p_.kalman_r
                 : p_.scenario.empty() ? lt::KalmanPitchConfig<double>{}.r
                                       : std::max(sigma_a * sigma_a / (9.81 * 9.81), 1e-8);
+    // The IMU period until a regular spacing is seen: the scenario's, or 100 Hz.
+    lt::ImuSampleTimingConfig<double> timing;
+    timing.gap_timeout = p_.imu_gap_timeout;
+    timing.nominal_period = p_.scenario.empty() ? 0.01 : 1.0 / scenario.imu.rate_hz;
+    if (!(timing.nominal_period < timing.gap_timeout))
+      throw ParamError("imu_gap_timeout", "must be longer than the IMU period (" +
+                                              std::to_string(timing.nominal_period) + " s)");
+    imu_timing_ = lt::ImuSampleTiming<double>(timing);
     if (p_.initial_pitch_source != "odom") make_estimators(p_.initial_pitch);
   }
 
@@ -241,6 +256,7 @@ class ControllerNode {
     k.q = p_.kalman_q;
     k.r = kalman_r_;
     k.initial_bias = p_.kalman_initial_bias;
+    k.coast_pitch_rate_std = p_.imu_gap_pitch_rate_std;
     k.init_pitch_from_accel = from_accel;
     k.initial_pitch = from_accel ? 0.0 : pitch0;
     lt::GyroPitchConfig<double> g;
@@ -257,10 +273,11 @@ class ControllerNode {
     auto& in = diag_.status[0];
     in.name = "lpv_tracker_controller: inputs";
     in.hardware_id = ros::this_node::getName();
-    in.values.resize(6);
-    const char* in_keys[] = {"odom_age [s]",         "imu_age [s]",   "invalid odom messages",
-                             "invalid imu messages", "zero commands", "imu gaps coasted"};
-    for (int i = 0; i < 6; ++i) in.values[i].key = in_keys[i];
+    in.values.resize(7);
+    const char* in_keys[] = {
+        "odom_age [s]",  "imu_age [s]",      "invalid odom messages",    "invalid imu messages",
+        "zero commands", "imu gaps coasted", "out-of-order odom dropped"};
+    for (int i = 0; i < 7; ++i) in.values[i].key = in_keys[i];
     auto& ct = diag_.status[1];
     ct.name = "lpv_tracker_controller: control";
     ct.hardware_id = in.hardware_id;
@@ -327,7 +344,20 @@ class ControllerNode {
                     finite3(tw.linear.x, tw.linear.y, tw.linear.z) &&
                     finite3(tw.angular.x, tw.angular.y, tw.angular.z) &&
                     (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w) > 1e-12;
-    odom_t_ = rel(m->header.stamp);
+    const double t = rel(m->header.stamp);
+    // Older than the newest message (replayed, re-ordered): dropped, or it would replace the
+    // newer pose. Unless the newest is ahead of the clock by more than odom_timeout: the clock
+    // went back (rosbag loop, restarted simulation) or it was stamped in the future.
+    if (have_odom_ && t < odom_t_ && odom_t_ - rel(ros::Time::now()) <= p_.odom_timeout) {
+      ++odom_out_of_order_;
+      last_out_of_order_ = ros::Time::now();
+      ROS_WARN_THROTTLE(1.0,
+                        "lpv_tracker_controller: odometry stamped %.3f s before the newest "
+                        "one: dropped (out of order)",
+                        odom_t_ - t);
+      return;
+    }
+    odom_t_ = t;
     have_odom_ = true;
     odom_stamp_ = m->header.stamp;
     odom_invalid_ = !ok;
@@ -376,24 +406,13 @@ class ControllerNode {
     if (!kalman_) return;  // waiting for the first odometry (initial_pitch_source = odom)
     sample_.specific_force = {a.x, a.y, a.z};
     sample_.angular_rate = {w.x, w.y, w.z};
-    // dt since the previous sample (0 initialises). After a dropout longer than
-    // imu_gap_timeout the estimators coast, as sim::ClosedLoop does (ClosedLoopOptions::
-    // imu_gap_timeout): the Kalman filter predicts over the gap with omega = b_hat, and the
-    // returning sample's rate is used over one IMU period only.
-    const double dt = have_sample_ ? t - last_sample_t_ : 0.0;
-    double dt_rate = dt;
-    if (dt > p_.imu_gap_timeout) {
-      ++imu_gaps_;
-      dt_rate = imu_period_;
-      kalman_->predict(kalman_->state()(1), dt - dt_rate);  // eq. (23) with omega = b_hat
-    } else if (dt > 0.0) {
-      imu_period_ = dt;  // the sensor's period, from the last regular spacing
-    }
-    last_sample_t_ = t;
-    have_sample_ = true;
-    kalman_->update(sample_, dt_rate);  // eqs. (23)-(25)
-    accel_->update(sample_, dt);        // eq. (21)
-    gyro_->update(sample_, dt_rate);    // eq. (22)
+    // dt since the previous sample; a spacing over imu_gap_timeout is a dropout that the
+    // estimators coast through, as in sim::ClosedLoop (ImuSampleTiming, KalmanPitchFilter::coast).
+    const lt::ImuSampleInterval<double> in = imu_timing_.next(t);
+    kalman_->coast(in.gap);
+    kalman_->update(sample_, in.dt_rate);  // eqs. (23)-(25)
+    accel_->update(sample_, in.dt);        // eq. (21)
+    gyro_->update(sample_, in.dt_rate);    // eq. (22)
     imu_t_ = t;
     have_imu_ = true;
     try_control_on_odom();
@@ -403,8 +422,8 @@ class ControllerNode {
     const ros::Time now = ros::Time::now();
     if (p_.trigger == "timer") {
       control(have_origin_ ? rel(now) : 0.0, now);
-    } else if (have_odom_ && rel(now) - odom_t_ > p_.odom_timeout) {
-      control(rel(now), now);  // watchdog: odometry stopped
+    } else if (have_odom_ && std::abs(rel(now) - odom_t_) > p_.odom_timeout) {
+      control(rel(now), now);  // watchdog: odometry stopped (or stamped ahead of the clock)
     }
   }
 
@@ -421,8 +440,10 @@ class ControllerNode {
   void control(double t_now, const ros::Time& stamp) {
     const double odom_age = have_odom_ ? t_now - odom_t_ : INFINITY;
     const double imu_age = have_imu_ ? t_now - imu_t_ : INFINITY;
-    const bool odom_stale = !have_odom_ || odom_age > p_.odom_timeout;
-    const bool imu_stale = !have_imu_ || imu_age > p_.imu_timeout;
+    // Fresh = stamped within the timeout of t_now, either side: a stamp ahead (clock jumped
+    // back, or a sender's clock ahead) would otherwise count as fresh until t_now catches up.
+    const bool odom_stale = !have_odom_ || std::abs(odom_age) > p_.odom_timeout;
+    const bool imu_stale = !have_imu_ || std::abs(imu_age) > p_.imu_timeout;
     const bool invalid = odom_invalid_ || imu_invalid_;
     ++steps_;
 
@@ -508,16 +529,26 @@ class ControllerNode {
       in_level = DiagnosticStatus::ERROR, in_msg = "non-finite IMU sample: cmd_vel zero";
     } else if (odom_stale) {
       in_level = DiagnosticStatus::ERROR,
-      in_msg = have_odom_ ? "odometry stale (older than odom_timeout): cmd_vel zero"
-                          : "no odometry received yet: cmd_vel zero";
+      in_msg = !have_odom_ ? "no odometry received yet: cmd_vel zero"
+               : odom_age < 0.0
+                   ? "odometry stamped ahead of the clock by more than odom_timeout (time went "
+                     "backwards?): cmd_vel zero"
+                   : "odometry stale (older than odom_timeout): cmd_vel zero";
     } else if (imu_stale) {
       in_level = DiagnosticStatus::ERROR,
-      in_msg = have_imu_ ? "IMU stale (older than imu_timeout): cmd_vel zero"
-                         : "no IMU sample received yet: cmd_vel zero";
+      in_msg = !have_imu_ ? "no IMU sample received yet: cmd_vel zero"
+               : imu_age < 0.0
+                   ? "IMU stamped ahead of the clock by more than imu_timeout (time went "
+                     "backwards?): cmd_vel zero"
+                   : "IMU stale (older than imu_timeout): cmd_vel zero";
     } else if (!reference_ && !path_) {
       in_level = DiagnosticStatus::ERROR, in_msg = "no reference path received yet: cmd_vel zero";
     } else if (zero) {
       in_level = DiagnosticStatus::ERROR, in_msg = "controller rejected its input: cmd_vel zero";
+    } else if (odom_out_of_order_ > 0 &&
+               std::abs((ros::Time::now() - last_out_of_order_).toSec()) < kOutOfOrderWarnHold) {
+      in_level = DiagnosticStatus::WARN,
+      in_msg = "odometry out of order (older than the newest message): dropped";
     }
     (void)invalid;
     std::uint8_t ct_level = DiagnosticStatus::OK;
@@ -547,7 +578,8 @@ class ControllerNode {
     in.values[2].value = std::to_string(invalid_odom_);
     in.values[3].value = std::to_string(invalid_imu_);
     in.values[4].value = std::to_string(zero_commands_);
-    in.values[5].value = std::to_string(imu_gaps_);
+    in.values[6].value = std::to_string(odom_out_of_order_);
+    in.values[5].value = std::to_string(imu_timing_.gaps());
     auto& ct = diag_.status[1];
     ct.level = ct_level;
     ct.message = ct_msg;
@@ -591,9 +623,7 @@ class ControllerNode {
   ros::Time sync_stamp_, sync_imu_stamp_;  ///< latest plant_truth stamp and its imu_stamp
   ros::Time last_imu_stamp_;               ///< of the newest IMU message received
   double odom_t_ = 0, imu_t_ = 0, ref_t0_ = 0;
-  double last_sample_t_ = 0, imu_period_ = 0.01;  ///< [s]
-  bool have_sample_ = false;
-  std::uint64_t imu_gaps_ = 0;
+  lt::ImuSampleTiming<double> imu_timing_;
 
   // preallocated outgoing messages and counters
   geometry_msgs::Twist cmd_;
@@ -603,6 +633,8 @@ class ControllerNode {
   std::uint8_t last_in_level_ = 0;
   std::uint64_t steps_ = 0, invalid_odom_ = 0, invalid_imu_ = 0, zero_commands_ = 0;
   std::uint64_t param_clamped_ = 0, tilt_clamped_ = 0, outside_ = 0;
+  std::uint64_t odom_out_of_order_ = 0;  ///< odometry older than the newest: dropped
+  ros::Time last_out_of_order_;          ///< clock time of the last one
 };
 
 }  // namespace

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "lpv_tracker/diff_drive.hpp"
+#include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/wheel_odometry.hpp"
 
@@ -60,9 +62,6 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument("ClosedLoopOptions.max_tilt: must be in (0, pi/2) [rad]");
   if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
     throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
-  if (!(imu_gap_pitch_rate_std >= 0.0) || !std::isfinite(imu_gap_pitch_rate_std))
-    throw std::invalid_argument(
-        "ClosedLoopOptions.imu_gap_pitch_rate_std: must be finite and >= 0 [rad/s]");
   if (!std::isfinite(polytope_min) || !std::isfinite(polytope_max) || polytope_min > polytope_max)
     throw std::invalid_argument(
         "ClosedLoopOptions.polytope_min/max: must be finite with min <= max [m/s]");
@@ -158,9 +157,7 @@ struct ClosedLoop::Impl {
   TraceRow row;
   double duration = 0;
   std::uint64_t steps = 0;
-  double last_imu_time = 0;  ///< stamp of the previous IMU sample [s]
-  bool have_imu = false;
-  std::uint64_t imu_gaps = 0;
+  ImuSampleTiming<double> imu_timing;
 
   Impl(const io::Scenario& s, const ClosedLoopOptions& o)
       : scenario(s),
@@ -172,7 +169,8 @@ struct ClosedLoop::Impl {
         kalman(kalman_config(o, plant.state().pitch)),
         accel(),
         gyro(gyro_config(o, plant.state().pitch)),
-        odometry(odometry_config(s, o)) {
+        odometry(odometry_config(s, o)),
+        imu_timing(imu_timing_config(o, imu.period())) {
     const PlantState& st = plant.state();
     odometry.reset({st.position.x(), st.position.y(), st.position.z(), st.yaw}, st.left.angle,
                    st.right.angle);
@@ -202,6 +200,19 @@ struct ClosedLoop::Impl {
     return c;
   }
 
+  static ImuSampleTimingConfig<double> imu_timing_config(const ClosedLoopOptions& o,
+                                                         double imu_period) {
+    if (!(imu_period < o.imu_gap_timeout))
+      throw std::invalid_argument(
+          "ClosedLoopOptions.imu_gap_timeout: must be longer than the "
+          "IMU period (" +
+          std::to_string(imu_period) + " s)");
+    ImuSampleTimingConfig<double> c;
+    c.gap_timeout = o.imu_gap_timeout;
+    c.nominal_period = imu_period;
+    return c;
+  }
+
   static WheelOdometryConfig<double> odometry_config(const io::Scenario& s,
                                                      const ClosedLoopOptions& o) {
     WheelOdometryConfig<double> c;
@@ -217,26 +228,11 @@ struct ClosedLoop::Impl {
     while (imu.has_sample() && samples.size() < samples.capacity()) {
       samples.push_back(imu.pop());
       const StampedImuSample& m = samples.back();
-      // dt since the previous sample (0 initialises); after a dropout, coast (see options).
-      const double dt = have_imu ? m.time - last_imu_time : 0.0;
-      double dt_rate = dt;
-      if (dt > options.imu_gap_timeout) {
-        // Coast over the gap: no rate was measured, so the pitch is held with its variance
-        // grown by the unknown pitch rate, the bias variance by eq. (25)'s q, and no pitch-bias
-        // coupling (the bias acts only on measured rates).
-        ++imu_gaps;
-        dt_rate = imu.period();
-        const double gap = dt - dt_rate;  // [s]
-        Matrix2<double> P = kalman.covariance();
-        P(0, 0) += std::pow(options.imu_gap_pitch_rate_std * gap, 2);
-        P(1, 1) += kalman.config().q * gap;
-        kalman.set_state(kalman.state(), P);
-      }
-      last_imu_time = m.time;
-      have_imu = true;
-      kalman.update(m.measured, dt_rate);
-      accel.update(m.measured, dt);
-      gyro.update(m.measured, dt_rate);
+      const ImuSampleInterval<double> in = imu_timing.next(m.time);  // dropouts: coast
+      kalman.coast(in.gap);
+      kalman.update(m.measured, in.dt_rate);  // eqs. (23)-(25)
+      accel.update(m.measured, in.dt);        // eq. (21)
+      gyro.update(m.measured, in.dt_rate);    // eq. (22): held over a gap
     }
     const PlantState& st = plant.state();
     double theta_hat = 0;
@@ -321,7 +317,7 @@ const TraceRow& ClosedLoop::step() {
   return impl_->step();
 }
 std::uint64_t ClosedLoop::imu_gaps() const noexcept {
-  return impl_->imu_gaps;
+  return impl_->imu_timing.gaps();
 }
 const std::vector<StampedImuSample>& ClosedLoop::last_imu_samples() const noexcept {
   return impl_->samples;

@@ -42,15 +42,12 @@ struct ClosedLoopOptions {
   /// its true initial pitch instead of the first accelerometer sample (which, taken as the
   /// robot starts to move, is off by the start-up acceleration: ~17 deg on paper_ramps).
   bool estimators_start_at_known_pitch = true;
-  /// IMU dropout handling [s], > 0: when the time since the previous IMU sample exceeds this,
-  /// the estimators have coasted: the Kalman pitch is held with its variance grown by
-  /// (imu_gap_pitch_rate_std * gap)^2 and the bias variance by q * gap (eq. 25), the gyro-only
-  /// pitch is held, and the returning sample is used over one IMU period only (its rate is not
-  /// integrated over the whole gap). During the gap the controller keeps the last pitch.
+  /// IMU dropout [s], longer than the IMU period: a longer spacing between samples is a gap
+  /// (ImuSampleTiming) that the estimators coast through: the Kalman pitch is held with a
+  /// growing variance (KalmanPitchFilter::coast(), kalman.coast_pitch_rate_std), the gyro-only
+  /// pitch is held, and the returning sample's rate covers one IMU period only. During the gap
+  /// the controller keeps the last pitch.
   double imu_gap_timeout = 0.05;
-  /// Standard deviation of the unmeasured pitch rate during an IMU gap [rad/s] (0.5: driving
-  /// onto a 30 deg ramp in about a second).
-  double imu_gap_pitch_rate_std = 0.5;
   /// Tilt-compensation clamp, eq. (11) [rad], in (0, pi/2).
   double max_tilt = 1.0471975511965976;  // 60 deg
   /// The LPV polytope [m/s] against which `outside_polytope` is judged (for every controller).
