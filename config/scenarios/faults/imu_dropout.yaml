@@ -2,11 +2,11 @@
 # IMU sample for 2 s from t = 2.7 s, while the robot drives onto the 15/30 deg ramp
 # (x 0.95 -> 1.65 m): the pitch changes by ~30 deg during the gap.
 # Expectation (tests/sim/test_faults.cpp): the estimators coast (the Kalman pitch is held, its
-# variance grows by the unknown pitch rate; ClosedLoopOptions::imu_gap_timeout), the controller
+# variance grows by the unknown pitch rate; KalmanPitchFilter::coast()), the controller
 # keeps tracking with the held pitch (finite command within the wheel limits; the along-track
 # error grows only by the missing tilt compensation, |e1| < 5 cm), the first returning sample
 # brings the Kalman pitch back within 2 deg without kicking the bias, and the pitch is within
-# 1 deg for 1 s again within 4 s (seeds 1-20: median 0.32 s, worst 3.4 s).
+# 1 deg for 1 s again within 4 s (seeds 1-20: median 0.33 s, worst 3.4 s).
 robot: ../../robots/default.yaml
 duration: 24.0
 seed: 1
