@@ -45,6 +45,7 @@ void exercise_step_functions() {
   KalmanPitchFilter<S> kf;
   AccelerometerPitch<S> acc;
   GyroPitch<S> gyro;
+  ImuSampleTiming<S> timing;
   const std::vector<PitchEstimator<S>*> ests{&kf, &acc, &gyro};
   const DiffDriveConfig<S> dd{S(0.1), S(0.4), S(8)};
   ImuSample<S> imu;
@@ -67,6 +68,10 @@ void exercise_step_functions() {
       pose = step_tilted(pose, out.command, theta, S(0.02));
       kf.predict(S(0.01), S(0.01));
       kf.correct(S(0.1));
+      // a 0.1 s dropout every 50 samples
+      const ImuSampleInterval<S> in = timing.next(t + (k % 50 == 0 ? S(0.1) : S(0)));
+      kf.coast(in.gap);
+      sink += in.dt_rate;
       sink += compensate_tilt(r.v_r0, theta, TiltCompensationConfig<S>{}).v_r;
       sink += tracking_error(planar(pose), r).norm() + wrap_angle(t * S(5));
       sink += closed_loop_matrix(r.v_r0, r.omega_r, GainSchedule<S>{}.at(r.v_r0).K).trace();
