@@ -19,7 +19,10 @@ Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid
   section "Robustness" (every fault scenario x controller: finished, non-finite values in
   trace.csv/metrics.json, key metrics, the expectation quoted from the scenario file; totals;
   the Monte Carlo campaign's median / 95th percentile / worst table and box plot from
-  tools/lpv_campaign.py; where the malformed-input and fuzz tests are).
+  tools/lpv_campaign.py; the table "Faults, bad input and fuzzing": fault runs survived,
+  malformed files tried and rejected (the corpus test run by reproduce.py), fuzz time and
+  executions per loader (scripts/fuzz.sh's summary.json), crashes and non-finite commands and
+  estimates, each "skipped" when that part did not run).
 
 Every output is written atomically (temporary file in OUT, then os.replace).
 
@@ -1058,7 +1061,15 @@ CAMPAIGN_FIGURE = "robustness_campaign.png"
 #: The same distributions relative to each controller's median (drawn here: on lpv_campaign's
 #: absolute scale a spread of a fraction of a percent is invisible).
 CAMPAIGN_SPREAD_FIGURE = "robustness_campaign_spread.png"
-#: The bad-input tests (issue 7) that the main job does not run, and what they are.
+#: trace.csv columns that are outputs of the controller and the estimators (docs/outputs.md):
+#: the commands and the wheel targets sent to the motors, and every pitch and bias estimate.
+# fmt: off
+OUTPUT_COLUMNS = ("v_cmd", "omega_cmd", "wheel_left", "wheel_right", "theta_hat", "bias_hat",
+                  "theta_kf", "theta_accel", "theta_gyro")
+# fmt: on
+#: The loaders with a malformed-file corpus and a fuzzer (tools/reproduce.py LOADERS).
+LOADERS = ("gain", "robot", "scenario", "calibration")
+#: The bad-input tests (issue 7), and what they are.
 BAD_INPUT_TESTS = (
     ("tests/io/test_malformed_corpus.cpp", "every loader against the malformed-file corpus "
      "(ctest label unit)"),
@@ -1074,6 +1085,21 @@ class OutputScan:
     rows: int
     nonfinite_trace: dict  # column -> number of non-finite or non-numeric cells
     nonfinite_metrics: list  # metrics.json keys holding a non-finite number
+    columns: tuple = ()  # trace.csv's header
+
+    @property
+    def output_columns(self) -> list:
+        """The OUTPUT_COLUMNS in this trace."""
+        return [c for c in OUTPUT_COLUMNS if c in self.columns]
+
+    @property
+    def output_cells(self) -> int:
+        return self.rows * len(self.output_columns)
+
+    @property
+    def nonfinite_outputs(self) -> int:
+        """Non-finite cells in the command and estimate columns."""
+        return sum(self.nonfinite_trace.get(c, 0) for c in self.output_columns)
 
 
 def scan_trace(path: Path) -> tuple:
@@ -1118,7 +1144,7 @@ def _nonfinite_keys(doc, prefix: str = "") -> list:
 def scan_run_outputs(run_dir: Path) -> OutputScan:
     """Non-finite values in a run's trace.csv (every column) and metrics.json (every number;
     Python's json reads NaN and Infinity; a file that is not JSON at all counts as one)."""
-    _, rows, bad = scan_trace(run_dir / "trace.csv")
+    cols, rows, bad = scan_trace(run_dir / "trace.csv")
     path = run_dir / "metrics.json"
     if not path.is_file():
         raise MissingRunFile(f"missing file {path}")
@@ -1127,7 +1153,7 @@ def scan_run_outputs(run_dir: Path) -> OutputScan:
             keys = _nonfinite_keys(json.load(f))
     except json.JSONDecodeError:
         keys = ["(not valid JSON)"]
-    return OutputScan(rows, bad, keys)
+    return OutputScan(rows, bad, keys, tuple(cols))
 
 
 def fault_expectation(path: Path) -> tuple:
@@ -1183,6 +1209,41 @@ class Robustness:
     faults: list  # FaultRun
     campaign: Optional[dict]  # lpv_campaign's summary.json
     campaign_error: Optional[str]
+    fuzz: Optional[dict] = None  # scripts/fuzz.sh's summary.json (None: skipped or failed)
+    fuzz_error: Optional[str] = None  # why there is no usable summary although fuzzing ran
+
+    @property
+    def malformed_info(self) -> Optional[dict]:
+        """reproduce.py's record of the malformed-corpus test (None: not in the manifest)."""
+        return self.manifest.get("malformed")
+
+    @property
+    def fuzz_info(self) -> Optional[dict]:
+        """reproduce.py's record of the fuzzing (None: not in the manifest)."""
+        return self.manifest.get("fuzz")
+
+    def malformed_state(self) -> str:
+        """'not run', 'skipped', 'ok' or 'failed'."""
+        m = self.malformed_info
+        if m is None:
+            return "not run"
+        if m.get("skipped"):
+            return "skipped"
+        return "ok" if m.get("ok") and not m.get("error") else "failed"
+
+    def fuzz_state(self) -> str:
+        """'not run', 'skipped', 'ok' or 'failed' (a crash, a failed build, a bad summary)."""
+        f = self.fuzz_info
+        if f is None:
+            return "not run"
+        if f.get("skipped"):
+            return "skipped"
+        if self.fuzz is None or self.fuzz_error or not f.get("ok", True):
+            return "failed"
+        loaders = self.fuzz.get("loaders") or []
+        bad = self.fuzz.get("status") != "ok" or not loaders or any(
+            e.get("status") != "ok" or int(e.get("crashes") or 0) for e in loaders)  # fmt: skip
+        return "failed" if bad else "ok"
 
     def totals(self) -> dict:
         f = self.faults
@@ -1191,22 +1252,34 @@ class Robustness:
         camp_failed = sum(int(e.get("failed", 0)) for e in camp.values())
         camp_nonfinite = sum(1 for e in camp.values() for x in e.get("failures") or []
                              if "non-finite" in str(x.get("error")))  # fmt: skip
+        scans = [r.scan for r in f if r.finished and r.scan is not None]
+        fuzz_crashes = None
+        if self.fuzz is not None:
+            fuzz_crashes = sum(int(e.get("crashes") or 0) for e in self.fuzz.get("loaders") or [])
+        m = self.malformed_info or {}
         return {
             "runs": len(f),
             "survived": sum(r.survived for r in f),
             "crashes": sum(not r.finished for r in f),
             "nonfinite": sum(r.nonfinite for r in f),
+            "traces": len(scans),
+            "output_cells": sum(sc.output_cells for sc in scans),
+            "nonfinite_outputs": sum(sc.nonfinite_outputs for sc in scans),
             "campaign_runs": camp_runs,
             "campaign_ok": camp_runs - camp_failed,
             "campaign_failed": camp_failed,
             "campaign_nonfinite": camp_nonfinite,
+            "fuzz_crashes": fuzz_crashes,  # None: no fuzz summary
+            "malformed_crashed": bool(m.get("crashed")) if m and not m.get("skipped") else None,
         }
 
     @property
     def ok(self) -> bool:
         t = self.totals()
         return (t["runs"] > 0 and t["survived"] == t["runs"] and self.campaign_error is None
-                and self.campaign is not None and t["campaign_failed"] == 0)  # fmt: skip
+                and self.campaign is not None and t["campaign_failed"] == 0
+                and self.malformed_state() != "failed"
+                and self.fuzz_state() != "failed")  # fmt: skip
 
 
 def _load_fault_run(entry: dict, root: Path) -> FaultRun:
@@ -1283,7 +1356,21 @@ def load_robustness(path: Path) -> Robustness:
         camp_error = camp_info.get("error") or "lpv_campaign failed"
     elif campaign is None and camp_error is None:
         camp_error = f"no campaign summary ({summary} does not exist)"
-    return Robustness(path, manifest, faults, campaign, camp_error)
+    fuzz, fuzz_error = None, None
+    info = manifest.get("fuzz")
+    if isinstance(info, dict) and not info.get("skipped"):
+        summary = Path(info.get("summary_file") or path / "fuzz" / "summary.json")
+        try:
+            with open(summary, encoding="utf-8") as f:
+                fuzz = json.load(f)
+            if not isinstance(fuzz, dict) or not isinstance(fuzz.get("loaders"), list):
+                raise ValueError("no 'loaders' list")
+        except (OSError, ValueError) as exc:
+            fuzz = None
+            fuzz_error = info.get("error") or f"no usable fuzz summary {summary}: {exc}"
+        else:
+            fuzz_error = info.get("error")
+    return Robustness(path, manifest, faults, campaign, camp_error, fuzz, fuzz_error)
 
 
 def _esc(text: str) -> str:
@@ -1318,23 +1405,145 @@ def _fault_cells(r: FaultRun) -> list:
     ]  # fmt: skip
 
 
-def _bad_input_sentence() -> str:
+def _bad_input_sentence(rob: Optional[Robustness] = None) -> str:
     found = [(p, what) for p, what in BAD_INPUT_TESTS if (REPO / p).exists()]
     if not found:
         return ("Malformed inputs and fuzzing: no corpus test or fuzz harness was found in this "
                 "checkout.")  # fmt: skip
-    corpus = REPO / "tests/fuzz/corpus"
-    counts = {}
-    if corpus.is_dir():
-        for d in sorted(p for p in corpus.iterdir() if p.is_dir()):
-            counts[d.name] = sum(1 for f in d.rglob("*") if f.is_file())
     parts = [f"`{p}` ({what})" for p, what in found]
-    text = ("Malformed inputs and fuzzing are covered by the test suite (`scripts/test.sh`), "
+    ran = []
+    if rob is not None and rob.malformed_state() in ("ok", "failed"):
+        ran.append("the malformed-file corpus test")
+    if rob is not None and rob.fuzz_state() in ("ok", "failed"):
+        ran.append("the fuzzers")
+    if ran:
+        return (f"This job ran {' and '.join(ran)} (table \"Faults, bad input and fuzzing\" "
+                "above); the whole test suite (`scripts/test.sh`) runs all of: "
+                + "; ".join(parts) + ".")  # fmt: skip
+    return ("Malformed inputs and fuzzing are covered by the test suite (`scripts/test.sh`), "
             "not run by this job: " + "; ".join(parts) + ".")  # fmt: skip
-    if counts:
-        text += (f" The corpus `tests/fuzz/corpus/` holds {sum(counts.values())} files ("
-                 + ", ".join(f"{k} {n}" for k, n in counts.items()) + ").")  # fmt: skip
-    return text
+
+
+def _n(value) -> str:
+    """An integer with thousands separators, '?' when unknown."""
+    return "?" if value is None else f"{int(value):,}"
+
+
+def _malformed_row(rob: Robustness) -> list:
+    """[check, measured, verdict] of the malformed-file corpus."""
+    name = "malformed files tried / rejected with a named ConfigError"
+    state, m = rob.malformed_state(), rob.malformed_info or {}
+    if state == "not run":
+        return [name, "not run (reproduce.py recorded no malformed-corpus test)", "not run"]
+    if state == "skipped":
+        return [name, f"skipped: {_esc(str(m['skipped']))}", "skipped"]
+    loaders = m.get("loaders") or {}
+    cells, total, rejected = [], 0, 0
+    for lo, e in loaders.items():
+        total += int(e.get("malformed") or 0)
+        if e.get("expected_outcomes"):
+            rejected += int(e.get("malformed") or 0)
+            cells.append(f"{lo} {e['malformed']} / {e['malformed']}")
+        else:
+            why = "; ".join(e.get("failures") or [])[:200] or "its test did not pass"
+            cells.append(f"{lo} {e.get('malformed', '?')} / **?** (**failed**: {_esc(why)})")
+    text = ", ".join(cells) if cells else "no loader"
+    text += f": {rejected} / {total}"
+    valid = sum(int(e.get("valid") or 0) for e in loaders.values())
+    if valid:
+        text += f" (plus {valid} valid file(s) that loaded as required)"
+    cross = [e for e in loaders.values() if e.get("cross_fed") is not None]
+    if cross:
+        n_cross = sum(int(e["cross_fed"]) for e in cross)
+        ok_cross = all(e.get("cross_fed_rejected") for e in cross)
+        text += (f"; every file also fed to the other loaders: {n_cross} loads, "
+                 + ("all ConfigErrors" if ok_cross else "**not all ConfigErrors**"))  # fmt: skip
+    binary = Path(m.get("binary") or "?").name
+    text += f". `{binary} --gtest_filter={m.get('filter', '?')}`, {m.get('wall_time_s', 0):.1f} s"
+    if state == "failed" and m.get("error"):
+        text += f"; **{_esc(str(m['error']))}**"
+    return [name, text, "pass" if state == "ok" else "**FAIL**"]
+
+
+def _fuzz_rows(rob: Robustness) -> list:
+    """[check, measured, verdict] per fuzzed loader (one row when skipped or failed early)."""
+    name = "fuzzing: time and executions"
+    state, info = rob.fuzz_state(), rob.fuzz_info or {}
+    if state == "not run":
+        return [[name, "not run (reproduce.py recorded no fuzzing)", "not run"]]
+    if state == "skipped":
+        return [[name, f"skipped: {_esc(str(info['skipped']))}", "skipped"]]
+    if rob.fuzz is None:
+        return [[name, f"**failed**: {_esc(str(rob.fuzz_error))} (log: `{info.get('log')}`)",
+                 "**FAIL**"]]  # fmt: skip
+    doc = rob.fuzz
+    rows = []
+    for e in doc.get("loaders") or []:
+        ok = e.get("status") == "ok" and not int(e.get("crashes") or 0)
+        secs = e.get("seconds")
+        took = (f"{secs:g} s" if isinstance(secs, (int, float)) else
+                f"{e.get('wall_time_s', 0):.1f} s wall")  # fmt: skip
+        rate = e.get("exec_per_s")
+        text = (f"{took}, {_n(e.get('executions'))} executions"
+                + (f" ({_n(rate)}/s)" if rate is not None else "")
+                + f"; corpus {e.get('seed_corpus_files', '?')} seed files, "
+                f"{e.get('new_corpus_files', '?')} new")  # fmt: skip
+        if not ok:
+            arts = ", ".join(f"`{a}`" for a in e.get("artifacts") or []) or "none"
+            text += f"; **{e.get('status')}** (exit status {e.get('exit_code')}; inputs: {arts})"
+        rows.append([f"fuzzing `{e.get('loader')}` loader", text, "pass" if ok else "**FAIL**"])
+    total = sum(int(e.get("executions") or 0) for e in doc.get("loaders") or [])
+    rows.append([
+        "fuzzing: all loaders",
+        f"{_n(total)} executions, {doc.get('seconds_per_harness', '?')} s per harness, seed "
+        f"{doc.get('seed', '?')}, -fsanitize={doc.get('sanitizers', '?')}; "
+        f"{info.get('wall_time_s', 0):.1f} s with the harnesses' build"
+        + (f"; **{_esc(str(rob.fuzz_error))}**" if rob.fuzz_error else ""),
+        "pass" if state == "ok" else "**FAIL**",
+    ])  # fmt: skip
+    return rows
+
+
+def bad_input_table(rob: Robustness) -> list:
+    """The table "Faults, bad input and fuzzing" (lines of markdown), from measured figures
+    only: what did not run says so."""
+    t = rob.totals()
+    n_scen = len({r.scenario for r in rob.faults})
+    rows = [[
+        "fault scenarios survived",
+        f"{t['survived']} of {t['runs']} runs ({n_scen} scenarios x the controllers)",
+        "pass" if t["runs"] and t["survived"] == t["runs"] else "**FAIL**",
+    ]]  # fmt: skip
+    rows.append(_malformed_row(rob))
+    rows += _fuzz_rows(rob)
+    camp_crashes = t["campaign_failed"] - t["campaign_nonfinite"]
+    parts = [f"fault runs {t['crashes']}", f"campaign runs {camp_crashes}"]
+    crashes = t["crashes"] + camp_crashes
+    if t["fuzz_crashes"] is None:
+        parts.append(f"fuzzing {'skipped' if rob.fuzz_state() == 'skipped' else 'not measured'}")
+    else:
+        parts.append(f"fuzzing {t['fuzz_crashes']} (crashing inputs)")
+        crashes += t["fuzz_crashes"]
+    if t["malformed_crashed"] is None:
+        parts.append(f"malformed corpus {'skipped' if rob.malformed_state() == 'skipped' else 'not run'}")
+    else:
+        parts.append(f"malformed-corpus test {int(t['malformed_crashed'])}")
+        crashes += int(t["malformed_crashed"])
+    fuzz_unknown = rob.fuzz_state() == "failed" and t["fuzz_crashes"] is None
+    rows.append(["crashes (must be 0)", f"{crashes} ({', '.join(parts)})",
+                 "pass" if crashes == 0 and not fuzz_unknown else "**FAIL**"])  # fmt: skip
+    nan_ok = t["nonfinite_outputs"] == 0 and t["nonfinite"] == 0 and t["campaign_nonfinite"] == 0
+    rows.append([
+        "NaN outputs (must be 0)",
+        f"{t['nonfinite_outputs']} non-finite values in the commands and estimates ("
+        + ", ".join(OUTPUT_COLUMNS) + f") of {t['traces']} fault-run trace.csv files "
+        f"({_n(t['output_cells'])} cells); fault runs with a non-finite value in any column or "
+        f"in metrics.json: {t['nonfinite']}; campaign runs with non-finite metrics: "
+        f"{t['campaign_nonfinite']}",
+        "pass" if nan_ok else "**FAIL**",
+    ])  # fmt: skip
+    return ["### Faults, bad input and fuzzing", "",
+            _md_table(["check", "measured", "verdict"], rows)]  # fmt: skip
 
 
 def campaign_spread(campaign: dict) -> dict:
@@ -1395,13 +1604,17 @@ def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: 
         return out
     m = rob.manifest
     if m.get("wall_time_s") is not None:
+        extra = "".join(f", {label} {m[k]:.1f} s" for k, label in (
+            ("malformed_wall_time_s", "malformed-file corpus"),
+            ("fuzz_wall_time_s", "fuzzing with the harnesses' build")) if m.get(k) is not None)  # fmt: skip
         out.append(
             f"Wall time of the robustness stage: {m['wall_time_s']:.1f} s (fault scenarios "
             f"{m.get('faults_wall_time_s', math.nan):.1f} s, campaign "
-            f"{m.get('campaign_wall_time_s', math.nan):.1f} s; {m.get('jobs', '?')} in parallel), "
-            "apart from the paper simulations above."
+            f"{m.get('campaign_wall_time_s', math.nan):.1f} s{extra}; {m.get('jobs', '?')} in "
+            "parallel), apart from the paper simulations above."
         )
         out.append("")
+    out += bad_input_table(rob) + [""]
     t = rob.totals()
     verdict = "PASS" if rob.ok else "FAIL"
     out.append(
@@ -1520,7 +1733,7 @@ def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: 
         if spread_figure:
             title = "Campaign: spread relative to each controller's median"
             out += ["", f"![{title}]({spread_figure})", "", f"*{title} [%].*"]
-    out += ["", "### Bad input", "", _bad_input_sentence()]
+    out += ["", "### Bad input", "", _bad_input_sentence(rob)]
     return out
 
 
@@ -2167,6 +2380,9 @@ def render_report(
             f"{t['survived']}/{t['runs']}, crashes {t['crashes']}, NaN outputs {t['nonfinite']}; "
             f"campaign runs ok {t['campaign_ok']}/{t['campaign_runs']}"
             + (f"; campaign: {robustness.campaign_error}" if robustness.campaign_error else "")
+            + f"; non-finite commands/estimates {t['nonfinite_outputs']}; malformed-file corpus "
+            + robustness.malformed_state() + "; fuzzing " + robustness.fuzz_state()
+            + ("" if t["fuzz_crashes"] is None else f" ({t['fuzz_crashes']} crashes)")
             + "."
         )
     elif robustness_error:

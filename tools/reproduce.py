@@ -25,11 +25,22 @@ Robustness stage (after the paper matrix, timed separately; --no-robustness skip
 * a Monte Carlo campaign of lpv, nonlinear and linear over seeds 1..N (--campaign-seeds, default
   100) on paper_ramps (--campaign-scenario) by tools/lpv_campaign.py, into
   OUT/robustness/campaign/ (summary.md, summary.json, summary.png);
+* bad input: the malformed-file corpus test (tests/io/test_malformed_corpus.cpp, gtest filter
+  MALFORMED_FILTER of lpv_io_tests, --io-tests; default: BUILD/tests/lpv_io_tests next to
+  lpv_sim's build) is run, its gtest JSON read and the corpus files it loads
+  (tests/fuzz/corpus/<loader>/ of the binary's source tree) counted per loader, into
+  OUT/robustness/malformed/; skipped (and the report says so) when the binary is not built;
+* fuzzing: scripts/fuzz.sh --fuzz-seconds S (default 10 per harness, 4 harnesses; 0 skips it,
+  as does a missing clang++) builds the libFuzzer harnesses in --fuzz-build (default
+  $LPV_FUZZ_BUILD, else REPO/build-fuzz; the first build takes a few minutes, later ones are
+  incremental) and runs each; its summary.json, logs and any crashing inputs are copied to
+  OUT/robustness/fuzz/;
 * OUT/robustness/manifest.json records the commands, outcomes and wall times.
 
 It ignores --seed, --duration and --pose-source (each fault scenario states its own expectation).
 On 2 shared cores it takes about 2 minutes (18 fault runs ~5 s, then 300 campaign runs ~2 min;
-132 s measured), the paper matrix about 10-20 s.
+132 s measured) plus the fuzzing (4 x --fuzz-seconds + a few seconds each, plus the harnesses'
+build), the paper matrix about 10-20 s.
 
 With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 lpv-ours + 2 kfcal + the
 recording). Run directories: OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/;
@@ -42,7 +53,8 @@ A failed run is reported with its stderr; the others still run, the report is st
 is reported the same way: the matrix still runs, the calibrated runs are left out (the report
 says why) and the exit status is 1. A failed fault run (non-zero exit, timeout, missing
 outputs, or a non-finite value in its trace.csv or metrics.json) or campaign run is counted and
-reported, the others go on, and the exit status is 1.
+reported, the others go on, and the exit status is 1. So is a malformed-corpus test that fails
+or crashes, and a fuzz run that finds a crash (or whose build or harness fails).
 """
 
 from __future__ import annotations
@@ -53,9 +65,11 @@ import dataclasses
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import Optional
@@ -76,6 +90,19 @@ DEFAULT_CAMPAIGN_SCENARIO = REPO / "config/scenarios/paper_ramps.yaml"
 DEFAULT_CAMPAIGN_SEEDS = 100
 #: Seed of every fault-scenario run.
 FAULT_SEED = 1
+#: The loaders of lpv_tracker_io: each has a malformed-file corpus tests/fuzz/corpus/<loader>/
+#: and a libFuzzer harness tests/fuzz/fuzz_<loader>_file.cpp.
+LOADERS = ("gain", "robot", "scenario", "calibration")
+#: The malformed-corpus tests (tests/io/test_malformed_corpus.cpp) in lpv_io_tests.
+MALFORMED_FILTER = "Loaders/MalformedCorpus.*:MalformedCorpus.*"
+#: Wall-time limit of the malformed-corpus test binary [s].
+MALFORMED_TIMEOUT_S = 300.0
+DEFAULT_FUZZ_SECONDS = 10
+DEFAULT_FUZZ_SCRIPT = REPO / "scripts/fuzz.sh"
+#: fuzz.sh's wall-time limit: building the harnesses (a few minutes from scratch on 2 cores)
+#: plus, per harness, its time and this margin [s].
+FUZZ_BUILD_TIMEOUT_S = 1800.0
+FUZZ_MARGIN_S = 60.0
 #: lpv_campaign progress lines printed every this many runs.
 CAMPAIGN_PROGRESS_EVERY = 50
 #: Start-up dropped from the recording by lpv_calibrate --skip [s] (README: "Calibrating").
@@ -414,21 +441,264 @@ def run_campaign(cmd: list, out: Path, log: Path) -> dict:
 
 
 def check_outputs(r: RunResult, run_dir: Path) -> dict:
-    """Non-finite values in a finished fault run's trace.csv (every column) and metrics.json."""
+    """Non-finite values in a finished fault run's trace.csv (every column) and metrics.json;
+    the trace's rows, and the cells and non-finite cells of its command and estimate columns
+    (plot_report.OUTPUT_COLUMNS present in it)."""
     import plot_report  # the same scan as the report's
 
     try:
         scan = plot_report.scan_run_outputs(run_dir)
     except plot_report.ReportError as exc:
         return {"error": str(exc)}
-    return {"nonfinite_trace": scan.nonfinite_trace, "nonfinite_metrics": scan.nonfinite_metrics}
+    return {"nonfinite_trace": scan.nonfinite_trace, "nonfinite_metrics": scan.nonfinite_metrics,
+            "rows": scan.rows, "output_cells": scan.output_cells,
+            "nonfinite_outputs": scan.nonfinite_outputs}  # fmt: skip
+
+
+# ---- bad input: the malformed-file corpus test and the fuzzers --------------------------------
+
+
+def find_io_tests(lpv_sim: Path) -> Path:
+    """lpv_io_tests of lpv_sim's build tree (BUILD/src/apps/lpv_sim -> BUILD/tests/)."""
+    return lpv_sim.parent.parent.parent / "tests" / "lpv_io_tests"
+
+
+def corpus_dir_of(binary: Path) -> Path:
+    """tests/fuzz/corpus of the source tree `binary` was built from (CMAKE_HOME_DIRECTORY in its
+    build tree's CMakeCache.txt; the test reads the corpus from there), else of REPO."""
+    for d in list(binary.resolve().parents)[:4]:
+        cache = d / "CMakeCache.txt"
+        if cache.is_file():
+            for line in cache.read_text(encoding="utf-8", errors="replace").splitlines():
+                if line.startswith("CMAKE_HOME_DIRECTORY:"):
+                    return Path(line.split("=", 1)[1].strip()) / "tests/fuzz/corpus"
+            break
+    return REPO / "tests/fuzz/corpus"
+
+
+def count_corpus(corpus: Path) -> dict:
+    """{loader: {files, malformed, valid}} of the corpus, read as the test reads it: every
+    regular file directly in corpus/<loader>/; its first line '# expect: ok' marks a valid file
+    (it must load), anything else a malformed one (it must give a ConfigError)."""
+    out = {}
+    for loader in LOADERS:
+        d = corpus / loader
+        files = sorted(f for f in d.iterdir() if f.is_file()) if d.is_dir() else []
+        valid = 0
+        for f in files:
+            with open(f, "rb") as fh:
+                valid += fh.readline().rstrip(b"\r\n") == b"# expect: ok"
+        out[loader] = {"files": len(files), "malformed": len(files) - valid, "valid": valid}
+    return out
+
+
+def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
+    """Runs the malformed-corpus tests of `binary` (lpv_io_tests) with gtest JSON output into
+    OUT/gtest.json; per loader: the corpus counts and whether each test passed. Never raises for a
+    failing binary; a missing one is 'skipped'."""
+    entry = {"binary": str(binary) if binary else None, "filter": MALFORMED_FILTER,
+             "command": None, "returncode": None, "wall_time_s": 0.0, "skipped": None,
+             "ok": False, "crashed": False, "error": None, "corpus": None, "loaders": {},
+             "tests": 0, "failed_tests": [], "log": str(log)}  # fmt: skip
+    if binary is None or not (binary.is_file() and os.access(binary, os.X_OK)):
+        entry["skipped"] = (f"{binary} is not built (the tests are: LPV_TRACKER_TESTS=ON, "
+                            "target lpv_io_tests); pass --io-tests PATH")  # fmt: skip
+        return entry
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    corpus = corpus_dir_of(binary)
+    entry["corpus"] = str(corpus)
+    gtest_json = out / "gtest.json"
+    cmd = [str(binary), f"--gtest_filter={MALFORMED_FILTER}", f"--gtest_output=json:{gtest_json}"]
+    entry["command"] = cmd
+    start = time.monotonic()
+    rc, stdout, stderr, error = None, "", "", None
+    try:
+        proc = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                              timeout=MALFORMED_TIMEOUT_S)  # fmt: skip
+        rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
+    except subprocess.TimeoutExpired:
+        error = f"{binary.name} timed out after {MALFORMED_TIMEOUT_S:g} s"
+    except OSError as exc:
+        error = f"cannot start {binary}: {exc}"
+    entry["wall_time_s"] = wall = time.monotonic() - start
+    entry["returncode"] = rc
+    _atomic_write_text(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
+                            f"## stdout\n{stdout}\n## stderr\n{stderr}\n")  # fmt: skip
+    if rc is not None and rc < 0:
+        entry["crashed"] = True
+        error = f"{binary.name} killed by signal {-rc}"
+    results = {}  # "Suite.Test" -> list of failure messages
+    try:
+        with open(gtest_json, encoding="utf-8") as f:
+            doc = json.load(f)
+        for suite in doc.get("testsuites") or []:
+            for t in suite.get("testsuite") or []:
+                if t.get("result", "COMPLETED") == "SKIPPED" or t.get("status") == "NOTRUN":
+                    continue
+                results[f"{suite['name']}.{t['name']}"] = [
+                    str(x.get("failure", "")).strip().splitlines()[0][:300]
+                    for x in t.get("failures") or [] if str(x.get("failure", "")).strip()
+                ]  # fmt: skip
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        if error is None:
+            error = f"{binary.name} exited with status {rc} and wrote no readable {gtest_json} ({exc})"
+    entry["tests"] = len(results)
+    entry["failed_tests"] = sorted(k for k, v in results.items() if v)
+    counts = count_corpus(corpus)
+    for loader in LOADERS:
+        own = results.get(f"Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/{loader}")
+        cross = results.get(f"Loaders/MalformedCorpus.OtherLoadersGiveOnlyConfigErrors/{loader}")
+        cats = results.get(f"Loaders/MalformedCorpus.CoversEveryCategory/{loader}")
+        c = counts[loader]
+        entry["loaders"][loader] = {
+            **c,
+            # Corpus files of the other loaders fed to this one (each must be a ConfigError).
+            "cross_fed": sum(counts[o]["files"] for o in LOADERS if o != loader),
+            "expected_outcomes": None if own is None else not own,
+            "cross_fed_rejected": None if cross is None else not cross,
+            "categories_covered": None if cats is None else not cats,
+            "failures": (own or []) + (cross or []) + (cats or []),
+        }
+    if error is None:
+        missing = [lo for lo, e in entry["loaders"].items() if e["expected_outcomes"] is None]
+        empty = [lo for lo, e in entry["loaders"].items() if e["files"] == 0]
+        if rc != 0 or entry["failed_tests"]:
+            error = (f"{binary.name} exited with status {rc}; failed: "
+                     + (", ".join(entry["failed_tests"]) or "(none reported)"))  # fmt: skip
+        elif missing:
+            error = f"no malformed-corpus test ran for {', '.join(missing)} (filter {MALFORMED_FILTER})"
+        elif empty:
+            error = f"empty corpus for {', '.join(empty)} in {corpus}"
+    entry["error"] = error
+    entry["ok"] = error is None
+    return entry
+
+
+def find_clang() -> Optional[str]:
+    """clang++ as fuzz.sh finds it (it puts /usr/bin first on PATH)."""
+    return shutil.which("clang++", path=os.pathsep.join(["/usr/bin", os.environ.get("PATH", "")]))
+
+
+def run_fuzz(script: Path, build: Path, seconds: int, out: Path, log: Path) -> dict:
+    """Runs scripts/fuzz.sh SECONDS with LPV_FUZZ_BUILD=build, streaming its table lines; copies
+    BUILD/fuzz-run/summary.json, each loader's log and artifacts into OUT. Never raises for a
+    failing script; skipped for 0 seconds or without clang++."""
+    entry = {"script": str(script), "build": str(build), "seconds_per_harness": seconds,
+             "seed": os.environ.get("LPV_FUZZ_SEED", "1"), "command": None, "returncode": None,
+             "wall_time_s": 0.0, "skipped": None, "ok": False, "error": None,
+             "summary_file": None, "crashes": None, "executions": None, "log": str(log),
+             "tail": []}  # fmt: skip
+    if seconds == 0:
+        entry["skipped"] = "--fuzz-seconds 0"
+        return entry
+    if find_clang() is None:
+        entry["skipped"] = "clang++ not found (scripts/setup.sh installs clang and libclang-rt-14-dev)"
+        return entry
+    if out.exists():
+        shutil.rmtree(out)
+    cmd = [str(script), str(seconds)]
+    entry["command"] = cmd
+    summary = build / "fuzz-run" / "summary.json"
+    if summary.exists():
+        summary.unlink()  # a failed build must not leave the last run's summary to be read
+    env = dict(os.environ, LPV_FUZZ_BUILD=str(build))
+    timeout = FUZZ_BUILD_TIMEOUT_S + len(LOADERS) * (seconds + FUZZ_MARGIN_S)
+    log.parent.mkdir(parents=True, exist_ok=True)
+    start = time.monotonic()
+    lines, rc, error = [], None, None
+    timed_out = threading.Event()
+    try:
+        # Its own process group, so that a timeout also stops the fuzzer or compiler it runs.
+        with subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, env=env,
+                              start_new_session=True) as proc:  # fmt: skip
+
+            def kill():
+                timed_out.set()
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except OSError:
+                    pass
+
+            timer = threading.Timer(timeout, kill)
+            timer.start()
+            try:
+                for line in proc.stdout:
+                    lines.append(line)
+                    words = line.split()
+                    if line.startswith("== fuzz") or (words and words[0] in LOADERS + ("loader",)):
+                        print(f"[fuzz ] {line.rstrip()}", flush=True)
+            finally:
+                rc = proc.wait()
+                timer.cancel()
+        if timed_out.is_set():
+            error = f"fuzz.sh timed out after {timeout:g} s"
+    except OSError as exc:
+        error = f"cannot start {script}: {exc}"
+    entry["wall_time_s"] = wall = time.monotonic() - start
+    entry["returncode"] = rc
+    entry["tail"] = [ln.rstrip() for ln in lines[-STDERR_TAIL_LINES:]]
+    _atomic_write_text(log, f"$ LPV_FUZZ_BUILD={build} {' '.join(cmd)}\n# exit status: {rc}, "
+                            f"wall time {wall:.2f} s\n" + "".join(lines))  # fmt: skip
+    doc = None
+    if summary.is_file():
+        try:
+            with open(summary, encoding="utf-8") as f:
+                doc = json.load(f)
+            loaders = doc["loaders"]
+            entry["crashes"] = sum(int(e["crashes"]) for e in loaders)
+            entry["executions"] = sum(int(e["executions"] or 0) for e in loaders)
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            doc = None
+            error = error or f"{summary} is unreadable: {exc}"
+    if doc is not None:
+        # The report's copy: fuzz.sh's build directory is reused (and cleaned) by the next run.
+        _atomic_write_text(out / "summary.json", json.dumps(doc, indent=2) + "\n")
+        entry["summary_file"] = str(out / "summary.json")
+        for e in doc["loaders"]:
+            src = summary.parent / str(e.get("loader"))
+            if (src / "log").is_file():
+                shutil.copy2(src / "log", out / f"{e['loader']}.log")
+            if e.get("artifacts") and (src / "artifacts").is_dir():
+                shutil.copytree(src / "artifacts", out / "artifacts" / str(e["loader"]))
+    if error is None:
+        if doc is None:
+            error = (f"fuzz.sh exited with status {rc} and wrote no {summary} (the harnesses' "
+                     f"build failed?)")  # fmt: skip
+        else:
+            bad = [f"{e['loader']}: {e['status']}" + (f" ({', '.join(e['artifacts'])})"
+                                                      if e.get("artifacts") else "")
+                   for e in doc["loaders"] if e.get("status") != "ok"]  # fmt: skip
+            if bad or rc != 0 or doc.get("status") != "ok":
+                error = (f"fuzz.sh exited with status {rc}: " + ("; ".join(bad) or "see its log")
+                         + (f"; inputs in {out / 'artifacts'}" if entry["crashes"] else ""))  # fmt: skip
+            elif {e.get("loader") for e in doc["loaders"]} != set(LOADERS):
+                error = f"{summary} lists loaders {[e.get('loader') for e in doc['loaders']]}"
+    entry["error"] = error
+    entry["ok"] = error is None
+    return entry
 
 
 def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -> dict:
-    """Runs the fault scenarios (args.jobs in parallel), then the campaign; returns the robustness
-    manifest (also written to OUT/robustness/manifest.json)."""
+    """Runs the malformed-corpus test, the fault scenarios (args.jobs in parallel), the campaign,
+    then the fuzzers; returns the robustness manifest (also written to
+    OUT/robustness/manifest.json)."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     start = time.monotonic()
+    io_tests = args.io_tests or find_io_tests(lpv_sim)
+    malformed = run_malformed(io_tests, out / "malformed", logs / "malformed_corpus.log")
+    if malformed["skipped"]:
+        print(f"reproduce: robustness: malformed-file corpus skipped: {malformed['skipped']}",
+              flush=True)  # fmt: skip
+    else:
+        files = sum(e["files"] for e in malformed["loaders"].values())
+        bad = sum(e["malformed"] for e in malformed["loaders"].values())
+        print(f"[bad  ] {'ok    ' if malformed['ok'] else 'FAILED'} malformed-file corpus: {files} "
+              f"files ({bad} malformed) through {io_tests.name} ({malformed['wall_time_s']:.1f} s)"
+              + (f"  {malformed['error']}" if malformed["error"] else ""), flush=True)  # fmt: skip
+    faults_start = time.monotonic()
     faults_out = out / "faults"
     if faults_out.exists():
         shutil.rmtree(faults_out)
@@ -446,13 +716,14 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
             r = fut.result()
             run_dir = faults_out / r.spec.stem / r.spec.name
             check = check_outputs(r, run_dir) if r.ok else {}
-            bad = {k: v for k, v in check.items() if v}
+            bad = {k: check[k] for k in ("error", "nonfinite_trace", "nonfinite_metrics")
+                   if check.get(k)}  # fmt: skip
             results.append((r, check))
             tag = "ok    " if r.ok and not bad else "FAILED"
             print(f"[fault] {tag} {r.spec.stem}/{r.spec.name}  ({r.wall_time_s:.1f} s)"
                   + (f"  {r.error}" if r.error else "")
                   + (f"  non-finite outputs: {bad}" if bad else ""), flush=True)  # fmt: skip
-    faults_wall = time.monotonic() - start
+    faults_wall = time.monotonic() - faults_start
     order = {id(s): i for i, s in enumerate(specs)}
     results.sort(key=lambda rc: order[id(rc[0].spec)])
     camp_out = out / "campaign"
@@ -467,7 +738,8 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
             error = f"{r.error}; stderr: " + " | ".join(r.stderr.strip().splitlines()[-3:])
         else:
             error = check.get("error")  # outputs written but unreadable
-        nonfinite = {k: v for k, v in check.items() if k != "error" and v}
+        nonfinite = {k: check.get(k) for k in ("nonfinite_trace", "nonfinite_metrics")
+                     if check.get(k)}  # fmt: skip
         fault_entries.append({
             "scenario": r.spec.stem,
             "scenario_file": str(r.spec.scenario),
@@ -482,9 +754,25 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
             "error": error,
             "nonfinite_trace": check.get("nonfinite_trace", {}),
             "nonfinite_metrics": check.get("nonfinite_metrics", []),
+            # Commands and estimates (plot_report.OUTPUT_COLUMNS): cells, non-finite ones.
+            "rows": check.get("rows"),
+            "output_cells": check.get("output_cells"),
+            "nonfinite_outputs": check.get("nonfinite_outputs"),
             "run_dir": str(faults_out / r.spec.stem / r.spec.name),
             "log": str(logs / r.spec.stem / f"{r.spec.name}.log"),
         })  # fmt: skip
+    if args.fuzz_seconds:
+        print(f"reproduce: robustness: fuzzing every loader for {args.fuzz_seconds} s "
+              f"({args.fuzz_script}, build {args.fuzz_build})", flush=True)  # fmt: skip
+    fuzz = run_fuzz(args.fuzz_script, args.fuzz_build, args.fuzz_seconds, out / "fuzz",
+                    logs / "fuzz.log")  # fmt: skip
+    if fuzz["skipped"]:
+        print(f"reproduce: robustness: fuzzing skipped: {fuzz['skipped']}", flush=True)
+    else:
+        print(f"[fuzz ] {'ok    ' if fuzz['ok'] else 'FAILED'} {fuzz['executions'] or 0} "
+              f"executions, {fuzz['crashes'] if fuzz['crashes'] is not None else '?'} crashes "
+              f"({fuzz['wall_time_s']:.1f} s with the build)"
+              + (f"  {fuzz['error']}" if fuzz["error"] else ""), flush=True)  # fmt: skip
     manifest = {
         "lpv_sim": str(lpv_sim),
         "jobs": args.jobs,
@@ -492,9 +780,14 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
         "fault_seed": FAULT_SEED,
         "faults_wall_time_s": faults_wall,
         "campaign_wall_time_s": camp["wall_time_s"],
+        "malformed_wall_time_s": malformed["wall_time_s"],
+        "fuzz_wall_time_s": fuzz["wall_time_s"],
         "wall_time_s": time.monotonic() - start,
         "faults": fault_entries,
+        "nonfinite_outputs": sum(e["nonfinite_outputs"] or 0 for e in fault_entries),
         "campaign": camp,
+        "malformed": malformed,
+        "fuzz": fuzz,
     }
     _atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
     return manifest
@@ -535,8 +828,9 @@ def parse_args(argv=None) -> argparse.Namespace:
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
         "+ the calibration recording and 2 lpv-comp-kfcal runs), about 10-20 s on 2 cores; then "
         "the robustness stage (every fault scenario x 3 controllers, and a 100-seed campaign of "
-        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2 min on 2 cores "
-        "(--no-robustness skips it). Both stages are timed separately.",
+        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2 min on 2 cores, plus "
+        "the malformed-file corpus test and 4 x --fuzz-seconds of fuzzing (with the harnesses' "
+        "build) (--no-robustness skips it). Both stages are timed separately.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
@@ -631,8 +925,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument(
         "--no-robustness",
         action="store_true",
-        help="skip the robustness stage (the fault scenarios and the Monte Carlo campaign, "
-        "~2 min on 2 cores)",
+        help="skip the robustness stage (the fault scenarios, the Monte Carlo campaign, the "
+        "malformed-file corpus and the fuzzing; ~3 min on 2 cores)",
     )
     ap.add_argument(
         "--faults-dir",
@@ -655,6 +949,38 @@ def parse_args(argv=None) -> argparse.Namespace:
         default=DEFAULT_CAMPAIGN_SCENARIO,
         help="robustness stage: scenario of the campaign",
     )
+    ap.add_argument(
+        "--io-tests",
+        type=Path,
+        default=None,
+        help="robustness stage: the lpv_io_tests binary whose malformed-corpus tests (gtest "
+        f"filter {MALFORMED_FILTER}) are run; default: BUILD/tests/lpv_io_tests of lpv_sim's "
+        "build tree (skipped, and the report says so, when it is not built)",
+    )
+    ap.add_argument(
+        "--fuzz-seconds",
+        type=int,
+        default=DEFAULT_FUZZ_SECONDS,
+        metavar="S",
+        help="robustness stage: scripts/fuzz.sh runs each loader's libFuzzer harness for S s "
+        "(4 harnesses, plus the harnesses' build); 0 skips the fuzzing (so does a missing "
+        "clang++); a crash makes the job exit 1",
+    )
+    ap.add_argument(
+        "--fuzz-build",
+        type=Path,
+        default=Path(os.environ.get("LPV_FUZZ_BUILD") or REPO / "build-fuzz"),
+        help="robustness stage: fuzz.sh's build directory (clang, ASan + UBSan; its fuzz-run/ "
+        "is copied to OUT/robustness/fuzz/); default: $LPV_FUZZ_BUILD, else build-fuzz in the "
+        "repository",
+    )
+    ap.add_argument(
+        "--fuzz-script",
+        type=Path,
+        default=DEFAULT_FUZZ_SCRIPT,
+        help="robustness stage: the fuzzing script, run as SCRIPT S with LPV_FUZZ_BUILD set; it "
+        "writes LPV_FUZZ_BUILD/fuzz-run/summary.json",
+    )
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
     ap.add_argument(
         "--ros",
@@ -674,6 +1000,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--calibration-skip must be >= 0")
     if args.campaign_seeds < 1:
         ap.error("--campaign-seeds must be >= 1")
+    if args.fuzz_seconds < 0:
+        ap.error("--fuzz-seconds must be >= 0")
     return args
 
 
@@ -720,6 +1048,10 @@ def main(argv=None) -> int:
             problems.append(f"--faults-dir {args.faults_dir}: no *.yaml fault scenario in it")
         if not args.campaign_scenario.is_file():
             problems.append(f"--campaign-scenario {args.campaign_scenario} does not exist")
+        if args.io_tests is not None and not args.io_tests.is_file():
+            problems.append(f"--io-tests {args.io_tests} does not exist")
+        if args.fuzz_seconds and not args.fuzz_script.is_file():
+            problems.append(f"--fuzz-script {args.fuzz_script} does not exist")
     if problems:
         for p in problems:
             print(f"reproduce: error: {p}", file=sys.stderr)
@@ -757,6 +1089,11 @@ def main(argv=None) -> int:
                                     args.gains_linear.resolve()):  # fmt: skip
                 print(" ".join(fault_command(lpv_sim, spec, rob / "faults" / spec.stem / spec.name)))
             print(" ".join(campaign_command(args, lpv_sim, rob / "campaign")))
+            io_tests = args.io_tests or find_io_tests(lpv_sim)
+            print(f"{io_tests} --gtest_filter={MALFORMED_FILTER} "
+                  f"--gtest_output=json:{rob / 'malformed/gtest.json'}")  # fmt: skip
+            if args.fuzz_seconds:
+                print(f"LPV_FUZZ_BUILD={args.fuzz_build} {args.fuzz_script} {args.fuzz_seconds}")
         return 0
 
     n_total = len(jobs) + len(cal_jobs)
@@ -913,12 +1250,26 @@ def main(argv=None) -> int:
         if not camp["ok"]:
             rob_failed.append(f"campaign: {camp['error']} ({camp['failed']} of {camp['runs']} "
                               f"runs failed; log: {camp['log']})")  # fmt: skip
+        bad_in, fuzz = rob_manifest["malformed"], rob_manifest["fuzz"]
+        if not bad_in["skipped"] and not bad_in["ok"]:
+            rob_failed.append(f"malformed-file corpus: {bad_in['error']} (log: {bad_in['log']})")
+        if not fuzz["skipped"] and not fuzz["ok"]:
+            rob_failed.append(f"fuzzing: {fuzz['error']} (log: {fuzz['log']})")
         n_f = len(rob_manifest["faults"])
+        files = sum(e["files"] for e in bad_in["loaders"].values())
         print(
             f"reproduce: robustness finished: fault runs {sum(e['ok'] for e in rob_manifest['faults'])}"
-            f"/{n_f} ok; campaign {camp['runs'] if camp['runs'] is not None else '?'} runs, "
-            f"{camp['failed'] if camp['failed'] is not None else '?'} failed"
-        )
+            f"/{n_f} ok, non-finite commands/estimates {rob_manifest['nonfinite_outputs']}; "
+            f"campaign {camp['runs'] if camp['runs'] is not None else '?'} runs, "
+            f"{camp['failed'] if camp['failed'] is not None else '?'} failed; malformed-file "
+            + ("corpus skipped" if bad_in["skipped"] else
+               f"corpus {files} files, {'as expected' if bad_in['ok'] else 'FAILED'}")
+            + "; fuzzing "
+            + ("skipped" if fuzz["skipped"] else
+               f"{fuzz['executions'] if fuzz['executions'] is not None else '?'} executions, "
+               f"{fuzz['crashes'] if fuzz['crashes'] is not None else '?'} crashes"
+               + ("" if fuzz["ok"] else " (FAILED)"))
+        )  # fmt: skip
     print(
         f"reproduce: wall time: paper simulations {sim_wall:.1f} s"
         + (
@@ -926,7 +1277,9 @@ def main(argv=None) -> int:
             if rob_manifest is None
             else f"; robustness stage {rob_manifest['wall_time_s']:.1f} s (fault scenarios "
             f"{rob_manifest['faults_wall_time_s']:.1f} s, campaign "
-            f"{rob_manifest['campaign_wall_time_s']:.1f} s)"
+            f"{rob_manifest['campaign_wall_time_s']:.1f} s, malformed corpus "
+            f"{rob_manifest['malformed_wall_time_s']:.1f} s, fuzzing "
+            f"{rob_manifest['fuzz_wall_time_s']:.1f} s)"
         )
     )
 

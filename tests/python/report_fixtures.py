@@ -435,12 +435,16 @@ def set_trace_cell(trace: Path, column: str, row: int, text: str) -> None:
 
 
 def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
-                     campaign_seeds: int = 4, campaign_fail_seed: int = None) -> Path:
+                     campaign_seeds: int = 4, campaign_fail_seed: int = None,
+                     fuzz: str = "ok", fuzz_crash: str = None, malformed: str = "ok",
+                     malformed_fail: str = None) -> Path:
     """ROOT/robustness as reproduce.py writes it, for FAULTS x FAULT_CONTROLLERS; `nan` =
     (scenario, controller, column) gets one NaN cell in its trace.csv; `failed` = (scenario,
     controller) did not finish (no directory, an error in the manifest); the campaign's run
     files follow the fake of test_campaign.py and its summary is lpv_campaign.write_summary's
-    (a failed run for seed `campaign_fail_seed` of every controller)."""
+    (a failed run for seed `campaign_fail_seed` of every controller). `fuzz` and `malformed`:
+    "ok" (fuzz_summary() in robustness/fuzz/, malformed_entry()), "skipped" or None (no manifest
+    entry); `fuzz_crash` / `malformed_fail`: the loader that crashed / failed."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
     import lpv_campaign as lc
 
@@ -492,5 +496,167 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
                              "failed": failed_runs,
                              "error": "lpv_campaign exited with status 1" if failed_runs
                              else None}}  # fmt: skip
+    if malformed == "skipped":
+        manifest["malformed"] = {"skipped": "/b/tests/lpv_io_tests is not built", "ok": False,
+                                 "loaders": {}, "wall_time_s": 0.0}  # fmt: skip
+    elif malformed is not None:
+        manifest["malformed"] = malformed_entry(malformed_fail)
+    if fuzz == "skipped":
+        manifest["fuzz"] = {"skipped": "--fuzz-seconds 0", "ok": False, "wall_time_s": 0.0}
+    elif fuzz is not None:
+        summary = rob / "fuzz" / "summary.json"
+        summary.parent.mkdir(parents=True, exist_ok=True)
+        summary.write_text(json.dumps(fuzz_summary(10, fuzz_crash), indent=2))
+        manifest["fuzz"] = {"skipped": None, "ok": fuzz_crash is None, "wall_time_s": 47.5,
+                            "summary_file": str(summary), "log": "/x/fuzz.log",
+                            "error": f"fuzz.sh exited with status 1: {fuzz_crash}: crash"
+                            if fuzz_crash else None}  # fmt: skip
     (rob / "manifest.json").write_text(json.dumps(manifest, indent=2))
     return rob
+
+
+# ---------------------------------------------------------------------------------------------
+# Bad input: a fake lpv_io_tests (gtest JSON output of the malformed-corpus tests) and a fake
+# scripts/fuzz.sh (LPV_FUZZ_BUILD/fuzz-run/summary.json in fuzz.sh's format)
+# ---------------------------------------------------------------------------------------------
+
+LOADERS = ("gain", "robot", "scenario", "calibration")
+
+FAKE_IO_TESTS = r'''#!{python}
+"""Fake lpv_io_tests: the malformed-corpus tests in gtest's JSON format. FAKE_IO_FAIL=LOADER
+fails that loader's EveryFileGivesTheExpectedConfigError; FAKE_IO_CRASH=1 aborts."""
+import json, os, sys
+loaders = {loaders!r}
+filt = next(a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("--gtest_filter="))
+out = next(a.split(":", 1)[1] for a in sys.argv[1:] if a.startswith("--gtest_output=json:"))
+with open(os.path.join(os.path.dirname(out), "fake_io_argv.json"), "w") as f:
+    json.dump(sys.argv[1:], f)
+if os.environ.get("FAKE_IO_CRASH"):
+    os.abort()
+fail = os.environ.get("FAKE_IO_FAIL")
+tests = []
+for name in ("EveryFileGivesTheExpectedConfigError", "CoversEveryCategory",
+             "OtherLoadersGiveOnlyConfigErrors"):
+    for lo in loaders:
+        t = {{"name": f"{{name}}/{{lo}}", "value_param": f'"{{lo}}"', "status": "RUN",
+             "result": "COMPLETED", "classname": "Loaders/MalformedCorpus"}}
+        if fail == lo and name.startswith("Every"):
+            t["failures"] = [{{"failure": "test_malformed_corpus.cpp:123\nValue of: failure.empty()"
+                              "\n  Actual: false\nhuge_x.yaml: loaded, expected a ConfigError on "
+                              "'x'", "type": ""}}]
+        tests.append(t)
+doc = {{"tests": len(tests) + 1, "failures": int(bool(fail)), "name": "AllTests", "testsuites": [
+    {{"name": "MalformedCorpus", "testsuite": [{{"name": "MissingFileAndDirectoryAreConfigErrors",
+                                               "status": "RUN", "result": "COMPLETED"}}]}},
+    {{"name": "Loaders/MalformedCorpus", "testsuite": tests}}]}}
+with open(out, "w") as f:
+    json.dump(doc, f)
+print(f"[  PASSED  ] {{len(tests) + 1 - bool(fail)}} tests.")
+sys.exit(1 if fail else 0)
+'''
+
+FAKE_FUZZ = r'''#!{python}
+"""Fake scripts/fuzz.sh SECONDS: LPV_FUZZ_BUILD/fuzz-run/summary.json as fuzz.sh writes it,
+with 1000 x SECONDS executions per loader. FAKE_FUZZ_CRASH=LOADER: that harness crashes (an
+artifact, exit 1); FAKE_FUZZ_BUILD_FAIL=1: no summary, exit 1."""
+import json, os, sys
+loaders = {loaders!r}
+secs = int(sys.argv[1])
+run = os.path.join(os.environ["LPV_FUZZ_BUILD"], "fuzz-run")
+os.makedirs(run, exist_ok=True)
+with open(os.path.join(run, "fake_fuzz_argv.json"), "w") as f:
+    json.dump(sys.argv[1:], f)
+if os.environ.get("FAKE_FUZZ_BUILD_FAIL"):
+    print("FAILED: tests/fuzz/fuzz_gain_file (fake link error)")
+    sys.exit(1)
+print("== fuzz: building the harnesses (fake)")
+print("[3/9] Building CXX object (fake ninja line, not shown)")
+crash = os.environ.get("FAKE_FUZZ_CRASH")
+entries = []
+for i, lo in enumerate(loaders):
+    work = os.path.join(run, lo)
+    os.makedirs(os.path.join(work, "artifacts"), exist_ok=True)
+    with open(os.path.join(work, "log"), "w") as f:
+        f.write(f"fake libFuzzer log of {{lo}}\n")
+    arts = []
+    if crash == lo:
+        arts = ["crash-0123abcd"]
+        with open(os.path.join(work, "artifacts", arts[0]), "w") as f:
+            f.write("gain: [1, 2\n")
+    entries.append({{"loader": lo, "harness": f"fuzz_{{lo}}_file",
+                    "status": "crash" if arts else "ok", "exit_code": 1 if arts else 0,
+                    "seconds": None if arts else secs + 1, "wall_time_s": secs + 0.25,
+                    "executions": 1000 * secs * (i + 1), "exec_per_s": 1000 * (i + 1),
+                    "seed_corpus_files": 10 + i, "new_corpus_files": 3 * i, "crashes": len(arts),
+                    "artifacts": arts, "log": os.path.join(work, "log")}})
+    print(f"{{lo:<12}} {{secs:>8}} {{1000 * secs * (i + 1):>12}}")
+doc = {{"tool": "scripts/fuzz.sh", "status": "failed" if crash else "ok",
+       "seconds_per_harness": secs, "seed": 1, "sanitizers": "fuzzer,address,undefined",
+       "max_len": 8192, "timeout_s": 10, "rss_limit_mb": 2048,
+       "build": os.environ["LPV_FUZZ_BUILD"], "loaders": entries}}
+with open(os.path.join(run, "summary.json"), "w") as f:
+    json.dump(doc, f, indent=2)
+sys.exit(1 if crash else 0)
+'''
+
+
+def write_fake_io_tests(path: Path, python: str) -> Path:
+    path = Path(path)
+    path.write_text(FAKE_IO_TESTS.format(python=python, loaders=LOADERS))
+    os.chmod(path, 0o755)
+    return path
+
+
+def write_fake_fuzz(path: Path, python: str) -> Path:
+    path = Path(path)
+    path.write_text(FAKE_FUZZ.format(python=python, loaders=LOADERS))
+    os.chmod(path, 0o755)
+    return path
+
+
+def corpus_counts(corpus: Path) -> dict:
+    """{loader: (files, valid)} of a corpus, counted here independently of reproduce.py."""
+    out = {}
+    for lo in LOADERS:
+        files = [f for f in (Path(corpus) / lo).iterdir() if f.is_file()]
+        valid = sum(f.read_bytes().split(b"\n", 1)[0] == b"# expect: ok" for f in files)
+        out[lo] = (len(files), valid)
+    return out
+
+
+def fuzz_summary(seconds: int = 10, crash: str = None) -> dict:
+    """fuzz.sh's summary.json for LOADERS (loader i: 1000 (i + 1) exec/s); `crash` = a loader
+    whose harness crashed after 1234 executions."""
+    entries = []
+    for i, lo in enumerate(LOADERS):
+        bad = crash == lo
+        entries.append({"loader": lo, "harness": f"fuzz_{lo}_file", "status": "crash" if bad else "ok",
+                        "exit_code": 1 if bad else 0, "seconds": None if bad else seconds + 1,
+                        "wall_time_s": 0.5 if bad else seconds + 1.3,
+                        "executions": 1234 if bad else 1000 * (i + 1) * (seconds + 1),
+                        "exec_per_s": 1000 * (i + 1), "seed_corpus_files": 10 + i,
+                        "new_corpus_files": 2 * i, "crashes": 1 if bad else 0,
+                        "artifacts": ["crash-deadbeef"] if bad else [], "log": f"/x/{lo}/log"})  # fmt: skip
+    return {"tool": "scripts/fuzz.sh", "status": "failed" if crash else "ok",
+            "seconds_per_harness": seconds, "seed": 1, "sanitizers": "fuzzer,address,undefined",
+            "max_len": 8192, "timeout_s": 10, "rss_limit_mb": 2048, "build": "/x",
+            "loaders": entries}  # fmt: skip
+
+
+def malformed_entry(fail: str = None) -> dict:
+    """reproduce.py's manifest entry of the malformed-corpus test on a corpus of LOADERS with
+    10 + i malformed and 1 valid file each; `fail` = a loader whose test failed."""
+    loaders = {}
+    for i, lo in enumerate(LOADERS):
+        loaders[lo] = {"files": 11 + i, "malformed": 10 + i, "valid": 1,
+                       "cross_fed": sum(11 + j for j in range(len(LOADERS)) if j != i),
+                       "expected_outcomes": fail != lo, "cross_fed_rejected": True,
+                       "categories_covered": True,
+                       "failures": ["huge_x.yaml: loaded, expected a ConfigError on 'x'"]
+                       if fail == lo else []}  # fmt: skip
+    return {"binary": "/b/tests/lpv_io_tests", "filter": "Loaders/MalformedCorpus.*:MalformedCorpus.*",
+            "returncode": 1 if fail else 0, "wall_time_s": 0.4, "skipped": None, "ok": not fail,
+            "crashed": False, "error": f"lpv_io_tests exited with status 1; failed: {fail}" if fail
+            else None, "loaders": loaders, "tests": 13,
+            "failed_tests": [f"Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/{fail}"]
+            if fail else []}  # fmt: skip

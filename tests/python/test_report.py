@@ -271,7 +271,18 @@ def fake_setup(tmp_path):
     gains.mkdir()
     for g in ("paper", "linear", "ours"):
         (gains / f"{g}.yaml").write_text("p_min: 0.2\np_max: 0.5\n")
+    # The bad-input part: fakes of lpv_io_tests and scripts/fuzz.sh (never the real fuzzers).
+    io_tests = rf.write_fake_io_tests(tmp_path / "lpv_io_tests", sys.executable)
+    fuzz = rf.write_fake_fuzz(tmp_path / "fake_fuzz.sh", sys.executable)
     argv = [
+        "--io-tests",
+        str(io_tests),
+        "--fuzz-script",
+        str(fuzz),
+        "--fuzz-build",
+        str(tmp_path / "fuzz-build"),
+        "--fuzz-seconds",
+        "3",
         "--lpv-sim",
         str(sim),
         "--out",
@@ -386,6 +397,34 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     rob_sec = text[text.index("## Robustness"):text.index("## Metrics of every run")]
     assert "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign runs ok 6/6" in rob_sec
     assert "Wall time of the robustness stage" in text
+    # Bad input: the corpus test ran with the malformed-corpus filter, counted on the corpus it
+    # reads (the repository's: the fake has no build tree); fuzz.sh ran 3 s per harness in
+    # --fuzz-build, its summary, logs copied under OUT/robustness/fuzz/.
+    io_argv = json.loads((rob / "malformed/fake_io_argv.json").read_text())
+    assert io_argv == [f"--gtest_filter={reproduce.MALFORMED_FILTER}",
+                       f"--gtest_output=json:{rob / 'malformed/gtest.json'}"]  # fmt: skip
+    bad = rman["malformed"]
+    counts = rf.corpus_counts(REPO / "tests/fuzz/corpus")
+    assert bad["ok"] and bad["skipped"] is None and bad["tests"] == 13
+    assert {lo: (e["files"], e["valid"]) for lo, e in bad["loaders"].items()} == counts
+    assert all(e["expected_outcomes"] and e["cross_fed_rejected"] for e in bad["loaders"].values())
+    assert json.loads((tmp_path / "fuzz-build/fuzz-run/fake_fuzz_argv.json").read_text()) == ["3"]
+    fz = rman["fuzz"]
+    assert fz["ok"] and fz["crashes"] == 0 and fz["executions"] == 3000 * (1 + 2 + 3 + 4)
+    assert fz["summary_file"] == str(rob / "fuzz/summary.json")
+    assert (rob / "fuzz/scenario.log").read_text() == "fake libFuzzer log of scenario\n"
+    assert "[fuzz ] gain" in out and "fake ninja line" not in out
+    assert rman["nonfinite_outputs"] == 0
+    assert all(e["output_cells"] == e["rows"] * n_output_columns()
+               for e in rman["faults"])  # (the fixture's trace has every output column)
+    rows = table_rows(rob_sec)
+    n_bad = sum(f - v for f, v in counts.values())
+    assert rows["malformed files tried / rejected with a named ConfigError"][1] == "pass"
+    assert f": {n_bad} / {n_bad} (plus {sum(v for _, v in counts.values())} valid" in \
+        rows["malformed files tried / rejected with a named ConfigError"][0]
+    assert rows["fuzzing `robot` loader"] == [
+        "4 s, 6,000 executions (2,000/s); corpus 11 seed files, 3 new", "pass"]
+    assert rows["crashes (must be 0)"][1] == "pass" and rows["NaN outputs (must be 0)"][1] == "pass"
 
 
 @pytest.mark.parametrize(
@@ -515,6 +554,10 @@ def test_help_documents_every_option():
                 "--faults-dir",
                 "--campaign-seeds",
                 "--campaign-scenario",
+                "--io-tests",
+                "--fuzz-seconds",
+                "--fuzz-build",
+                "--fuzz-script",
             ],
         ),
         (
@@ -678,10 +721,50 @@ def fault_row(sec: str, scenario: str, controller: str) -> list:
     raise AssertionError(f"no row {scenario}/{controller}")
 
 
+def table_rows(sec: str) -> dict:
+    """{check: [measured, verdict]} of the table "Faults, bad input and fuzzing"."""
+    start = sec.index("### Faults, bad input and fuzzing")
+    rows = {}
+    for ln in sec[start:].splitlines()[2:]:
+        if not ln.startswith("| "):
+            if rows:
+                break
+            continue
+        cells = [c.strip() for c in ln.strip().strip("|").split(" | ")]
+        if cells[0] not in ("check", "---"):
+            rows[cells[0]] = cells[1:]
+    return rows
+
+
 def test_robustness_section_all_survive(holds_report):
     root, _, _ = holds_report
     text = (root / "report/report.md").read_text()
     sec = robustness_section(text)
+    # The summary table: every figure is the manifest's or the fuzz summary's.
+    rows = table_rows(sec)
+    assert list(rows) == [
+        "fault scenarios survived", "malformed files tried / rejected with a named ConfigError",
+        "fuzzing `gain` loader", "fuzzing `robot` loader", "fuzzing `scenario` loader",
+        "fuzzing `calibration` loader", "fuzzing: all loaders", "crashes (must be 0)",
+        "NaN outputs (must be 0)"]  # fmt: skip
+    assert all(v == "pass" for _, v in rows.values())
+    assert rows["fault scenarios survived"][0] == "6 of 6 runs (2 scenarios x the controllers)"
+    bad = rows["malformed files tried / rejected with a named ConfigError"][0]
+    assert bad.startswith("gain 10 / 10, robot 11 / 11, scenario 12 / 12, calibration 13 / 13: "
+                          "46 / 46 (plus 4 valid file(s) that loaded as required); every file "
+                          "also fed to the other loaders: 150 loads, all ConfigErrors.")  # fmt: skip
+    assert rows["fuzzing `calibration` loader"][0] == (
+        "11 s, 44,000 executions (4,000/s); corpus 13 seed files, 6 new")
+    assert rows["fuzzing: all loaders"][0].startswith(
+        "110,000 executions, 10 s per harness, seed 1, -fsanitize=fuzzer,address,undefined; 47.5 s")
+    assert rows["crashes (must be 0)"][0] == ("0 (fault runs 0, campaign runs 0, fuzzing 0 "
+                                              "(crashing inputs), malformed-corpus test 0)")  # fmt: skip
+    n_rows = int(rf.DURATION / rf.DT)
+    assert rows["NaN outputs (must be 0)"][0].startswith(
+        f"0 non-finite values in the commands and estimates (v_cmd, omega_cmd, wheel_left, "
+        f"wheel_right, theta_hat, bias_hat, theta_kf, theta_accel, theta_gyro) of 6 fault-run "
+        f"trace.csv files ({6 * n_rows * n_output_columns():,} cells)")
+    assert "malformed-file corpus ok; fuzzing ok (0 crashes)." in text
     assert ("**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign "
             "runs ok 12/12 (failed 0, of which non-finite metrics 0)") in sec  # fmt: skip
     assert "* Robustness (PASS): fault runs survived 6/6, crashes 0, NaN outputs 0" in text
@@ -745,6 +828,17 @@ def test_robustness_totals_count_a_nan_and_a_crash(tmp_path):
     assert "* **imu_dropout/nonlinear**: non-finite values: wheel_right (1)" in sec
     assert "* lpv seed 2: lpv_sim: physics blow-up (fake)" in sec
     assert "* Robustness (FAIL): fault runs survived 4/6, crashes 1, NaN outputs 1" in text
+    rows = table_rows(sec)
+    assert rows["fault scenarios survived"] == ["4 of 6 runs (2 scenarios x the controllers)",
+                                                "**FAIL**"]  # fmt: skip
+    # (wheel_right, the right motor's target, is a command.)
+    assert rows["NaN outputs (must be 0)"][0].startswith("1 non-finite values in the commands")
+    assert "fault runs with a non-finite value in any column or in metrics.json: 1;" in \
+        rows["NaN outputs (must be 0)"][0]
+    assert rows["NaN outputs (must be 0)"][1] == "**FAIL**"
+    assert rows["crashes (must be 0)"] == [
+        "4 (fault runs 1, campaign runs 3, fuzzing 0 (crashing inputs), malformed-corpus test 0)",
+        "**FAIL**"]
     # Without a manifest the directories tell what ran; the missing run is then simply absent.
     (tmp_path / "robustness/manifest.json").unlink()
     rob = plot_report.load_robustness(tmp_path / "robustness")
@@ -820,3 +914,164 @@ def test_reproduce_robustness_failures_are_counted_not_fatal(fake_setup, capsys,
     assert all(r["ok"] for r in json.loads((tmp_path / "out/runs/manifest.json").read_text())["runs"])
     sec = robustness_section((tmp_path / "out/report/report.md").read_text())
     assert "**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs ok 3/6" in sec
+
+
+def n_output_columns() -> int:
+    return sum(c in rf.COLUMNS for c in plot_report.OUTPUT_COLUMNS)
+
+
+def test_nan_outputs_count_command_and_estimate_cells(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    rob = rf.write_robustness(tmp_path, nan=("big_push", "lpv", "v_cmd"))
+    rf.set_trace_cell(rob / "faults/big_push/lpv/trace.csv", "theta_kf", 3, "inf")
+    rf.set_trace_cell(rob / "faults/big_push/lpv/trace.csv", "e1", 4, "nan")  # not an output
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    text = (tmp_path / "report/report.md").read_text()
+    row = table_rows(robustness_section(text))["NaN outputs (must be 0)"]
+    assert row[0].startswith("2 non-finite values in the commands and estimates") and \
+        row[1] == "**FAIL**"
+    assert "non-finite commands/estimates 2;" in text  # the closing note
+
+
+def test_fuzz_crash_makes_the_verdict_fail(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    rf.write_robustness(tmp_path, fuzz_crash="scenario")
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    text = (tmp_path / "report/report.md").read_text()
+    sec = robustness_section(text)
+    rows = table_rows(sec)
+    assert rows["fuzzing `scenario` loader"] == [
+        "0.5 s wall, 1,234 executions (3,000/s); corpus 12 seed files, 4 new; **crash** (exit "
+        "status 1; inputs: `crash-deadbeef`)", "**FAIL**"]
+    assert rows["fuzzing `gain` loader"][1] == "pass"
+    assert rows["fuzzing: all loaders"][1] == "**FAIL**"
+    assert rows["crashes (must be 0)"] == [
+        "1 (fault runs 0, campaign runs 0, fuzzing 1 (crashing inputs), malformed-corpus test 0)",
+        "**FAIL**"]
+    assert "**Totals (FAIL)**" in sec and "* Robustness (FAIL)" in text
+    assert "fuzzing failed (1 crashes)." in text
+
+
+def test_skipped_fuzzing_and_corpus_are_shown_as_skipped(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    rf.write_robustness(tmp_path, fuzz="skipped", malformed="skipped")
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    text = (tmp_path / "report/report.md").read_text()
+    sec = robustness_section(text)
+    rows = table_rows(sec)
+    assert rows["fuzzing: time and executions"] == ["skipped: --fuzz-seconds 0", "skipped"]
+    assert rows["malformed files tried / rejected with a named ConfigError"] == [
+        "skipped: /b/tests/lpv_io_tests is not built", "skipped"]
+    assert rows["crashes (must be 0)"] == [
+        "0 (fault runs 0, campaign runs 0, fuzzing skipped, malformed corpus skipped)", "pass"]
+    assert "executions" not in "".join(rows["fuzzing: time and executions"])  # no invented figure
+    assert "**Totals (PASS)**" in sec  # skipping is not failing
+    assert "not run by this job" in sec[sec.index("### Bad input"):]
+    # An older manifest without these entries: "not run", never a number.
+    rf.write_robustness(tmp_path, fuzz=None, malformed=None)
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    rows = table_rows(robustness_section((tmp_path / "report/report.md").read_text()))
+    assert rows["fuzzing: time and executions"][1] == "not run"
+    assert rows["malformed files tried / rejected with a named ConfigError"][1] == "not run"
+
+
+def test_failed_malformed_corpus_makes_the_verdict_fail(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    rf.write_robustness(tmp_path, malformed_fail="robot")
+    plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
+    sec = robustness_section((tmp_path / "report/report.md").read_text())
+    row = table_rows(sec)["malformed files tried / rejected with a named ConfigError"]
+    assert row[1] == "**FAIL**"
+    assert "robot 11 / **?** (**failed**: huge_x.yaml: loaded, expected a ConfigError" in row[0]
+    assert ": 35 / 46" in row[0] and "**Totals (FAIL)**" in sec
+
+
+def test_reproduce_fuzz_crash_fails_loudly(fake_setup, capsys, monkeypatch):
+    tmp_path, argv, _ = fake_setup
+    monkeypatch.setenv("FAKE_FUZZ_CRASH", "calibration")
+    one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
+           "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
+    assert reproduce.main(argv + one) == 1
+    cap = capsys.readouterr()
+    rob = tmp_path / "out/robustness"
+    assert "robustness stage: 1 failure(s)" in cap.err
+    assert ("fuzzing: fuzz.sh exited with status 1: calibration: crash (crash-0123abcd); inputs "
+            f"in {rob / 'fuzz/artifacts'}") in cap.err  # fmt: skip
+    assert (rob / "fuzz/artifacts/calibration/crash-0123abcd").read_text() == "gain: [1, 2\n"
+    fz = json.loads((rob / "manifest.json").read_text())["fuzz"]
+    assert not fz["ok"] and fz["crashes"] == 1 and fz["returncode"] == 1
+    rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
+    assert rows["fuzzing `calibration` loader"][1] == "**FAIL**"
+    assert rows["crashes (must be 0)"][0].startswith("1 (")
+    # A build that fails writes no summary: a failure too, never "0 crashes".
+    monkeypatch.delenv("FAKE_FUZZ_CRASH")
+    monkeypatch.setenv("FAKE_FUZZ_BUILD_FAIL", "1")
+    assert reproduce.main(argv + one + ["--no-report"]) == 1
+    assert "fuzzing: fuzz.sh exited with status 1 and wrote no" in capsys.readouterr().err
+
+
+def test_reproduce_skips_fuzzing_and_a_missing_corpus_test(fake_setup, capsys, monkeypatch):
+    tmp_path, argv, _ = fake_setup
+    i = argv.index("--io-tests")
+    argv = argv[:i] + argv[i + 2 :]  # default: next to lpv_sim's build, which has none
+    monkeypatch.setattr(reproduce, "find_io_tests", lambda sim: tmp_path / "no_build/lpv_io_tests")
+    one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
+           "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
+    assert reproduce.main(argv + one + ["--fuzz-seconds", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "fuzzing skipped: --fuzz-seconds 0" in out and "malformed-file corpus skipped" in out
+    assert not (tmp_path / "fuzz-build").exists()
+    rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
+    assert rows["fuzzing: time and executions"] == ["skipped: --fuzz-seconds 0", "skipped"]
+    assert rows["malformed files tried / rejected with a named ConfigError"][1] == "skipped"
+    # Without clang++ the fuzzing is skipped too, and says why.
+    monkeypatch.setattr(reproduce, "find_clang", lambda: None)
+    assert reproduce.main(argv + one + ["--no-report"]) == 0
+    assert "fuzzing skipped: clang++ not found" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("env, expect", [
+    ("FAKE_IO_FAIL", "malformed-file corpus: lpv_io_tests exited with status 1; failed: "
+                     "Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/robot"),
+    ("FAKE_IO_CRASH", "malformed-file corpus: lpv_io_tests killed by signal 6"),
+])  # fmt: skip
+def test_reproduce_malformed_corpus_failure_fails(fake_setup, capsys, monkeypatch, env, expect):
+    tmp_path, argv, _ = fake_setup
+    monkeypatch.setenv(env, "robot")
+    one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
+           "--no-calibration", "--no-figures", "--fuzz-seconds", "0",
+           "--campaign-seeds", "1"]  # fmt: skip
+    assert reproduce.main(argv + one) == 1
+    assert expect in capsys.readouterr().err
+    rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
+    assert rows["malformed files tried / rejected with a named ConfigError"][1] == "**FAIL**"
+
+
+def test_count_corpus_reads_the_corpus_as_the_test_does(tmp_path):
+    for lo in reproduce.LOADERS:
+        (tmp_path / lo).mkdir()
+    (tmp_path / "gain/ok_a.yaml").write_text("# expect: ok\np_min: 0.2\n")
+    (tmp_path / "gain/empty_zero_bytes.yaml").write_bytes(b"")  # expects "(file)"
+    (tmp_path / "gain/nan_x.yaml").write_bytes(b"# expect: p_min\r\np_min: .nan\n")
+    (tmp_path / "gain/not_yaml_bin").write_bytes(b"\x00\xff# expect: ok")
+    (tmp_path / "gain/sub").mkdir()  # not a file: the test's directory_iterator skips it
+    (tmp_path / "robot/ok_b.yaml").write_text("# expect: ok\r\n")
+    c = reproduce.count_corpus(tmp_path)
+    assert c["gain"] == {"files": 4, "malformed": 3, "valid": 1}
+    assert c["robot"] == {"files": 1, "malformed": 0, "valid": 1}
+    assert c["scenario"] == {"files": 0, "malformed": 0, "valid": 0}
+
+
+def test_malformed_corpus_through_the_real_binary(tmp_path):
+    """The gtest JSON of the real lpv_io_tests (when built next to $LPV_SIM or in build*/)."""
+    sim = reproduce.find_lpv_sim()
+    binary = reproduce.find_io_tests(sim) if sim else None
+    if binary is None or not binary.is_file():
+        pytest.skip("lpv_io_tests is not built")
+    e = reproduce.run_malformed(binary, tmp_path / "m", tmp_path / "m.log")
+    assert e["ok"], e["error"]
+    assert e["tests"] >= 13 and not e["failed_tests"]
+    corpus = reproduce.corpus_dir_of(binary)
+    assert {lo: (x["files"], x["valid"]) for lo, x in e["loaders"].items()} == rf.corpus_counts(corpus)
+    assert all(x["expected_outcomes"] and x["cross_fed_rejected"] and x["categories_covered"]
+               for x in e["loaders"].values())  # fmt: skip
