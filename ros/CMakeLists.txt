@@ -46,6 +46,9 @@ target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_io)
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
 target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_plant lpv_tracker_io)
 
+# The rviz helper of sim.launch (rviz:=true), next to the nodes.
+install(PROGRAMS scripts/terrain_markers.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # Into share/lpv_tracker/ros (launch files use $(find lpv_tracker)/ros/...), except into a
 # prefix inside the source tree (tests/install_consumer's): `roslaunch lpv_tracker sim.launch`
 # searches the whole package directory and would find two copies.

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything lpv_tracker needs on Debian 12 and builds it.
 #   scripts/setup.sh [BUILD_DIR]      (default: build)
+#   LPV_WITH_RVIZ=1 scripts/setup.sh  also rviz and robot_state_publisher for
+#                                     `roslaunch lpv_tracker sim.launch rviz:=true` (Qt, OGRE: large)
 # - apt packages (skipped when all are present), run as root or through sudo
 # - the Python venv .venv (made with /usr/bin/python3 so it sees rospy/rosbag), tools/requirements.txt
 # - a Release build with -j2
@@ -19,6 +21,9 @@ apt_packages=(
   python3-venv python3-dev
   clang libclang-rt-14-dev
 )
+if [ "${LPV_WITH_RVIZ:-0}" = 1 ]; then
+  apt_packages+=(rviz ros-robot-state-publisher python3-visualization-msgs)
+fi
 
 missing=()
 for p in "${apt_packages[@]}"; do

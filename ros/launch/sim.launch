@@ -30,7 +30,7 @@
   <param name="robot_description" textfile="$(find lpv_tracker)/ros/urdf/lpv_robot.urdf"/>
 
   <node pkg="lpv_tracker" type="lpv_tracker_plant" name="lpv_tracker_plant" output="screen"
-        required="true">
+        required="$(eval not arg('rviz'))">
     <param name="scenario" value="$(arg scenario)"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -62,8 +62,20 @@
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
         args="--all --output-name=$(arg bag)"/>
 
+  <!-- rviz:=true needs the Debian packages rviz and ros-robot-state-publisher
+       (LPV_WITH_RVIZ=1 scripts/setup.sh) and a display; closing rviz ends the launch, and rviz
+       keeps the last frame up after the run (the plant is then not required). Without a
+       display rviz stops ("could not connect to display") and the launch with it. -->
   <group if="$(arg rviz)">
+    <!-- a missing package stops the launch here ("Resource not found: rviz") instead of
+         leaving it running without its required rviz -->
+    <arg name="rviz_installed" value="$(find rviz)"/>
+    <arg name="robot_state_publisher_installed" value="$(find robot_state_publisher)"/>
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
-    <node pkg="rviz" type="rviz" name="rviz" args="-d $(find lpv_tracker)/ros/rviz/sim.rviz"/>
+    <node pkg="lpv_tracker" type="terrain_markers.py" name="terrain_markers">
+      <param name="scenario" value="$(arg scenario)"/>
+    </node>
+    <node pkg="rviz" type="rviz" name="rviz" required="true" output="screen"
+          args="-d $(find lpv_tracker)/ros/rviz/sim.rviz"/>
   </group>
 </launch>
