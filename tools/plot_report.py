@@ -1525,7 +1525,8 @@ def bad_input_table(rob: Robustness) -> list:
         parts.append(f"fuzzing {t['fuzz_crashes']} (crashing inputs)")
         crashes += t["fuzz_crashes"]
     if t["malformed_crashed"] is None:
-        parts.append(f"malformed corpus {'skipped' if rob.malformed_state() == 'skipped' else 'not run'}")
+        skipped = rob.malformed_state() == "skipped"
+        parts.append(f"malformed corpus {'skipped' if skipped else 'not run'}")
     else:
         parts.append(f"malformed-corpus test {int(t['malformed_crashed'])}")
         crashes += int(t["malformed_crashed"])

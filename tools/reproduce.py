@@ -543,7 +543,8 @@ def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
                 ]  # fmt: skip
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
         if error is None:
-            error = f"{binary.name} exited with status {rc} and wrote no readable {gtest_json} ({exc})"
+            error = (f"{binary.name} exited with status {rc} and wrote no readable {gtest_json} "
+                     f"({exc})")  # fmt: skip
     entry["tests"] = len(results)
     entry["failed_tests"] = sorted(k for k, v in results.items() if v)
     counts = count_corpus(corpus)
@@ -568,7 +569,8 @@ def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
             error = (f"{binary.name} exited with status {rc}; failed: "
                      + (", ".join(entry["failed_tests"]) or "(none reported)"))  # fmt: skip
         elif missing:
-            error = f"no malformed-corpus test ran for {', '.join(missing)} (filter {MALFORMED_FILTER})"
+            error = (f"no malformed-corpus test ran for {', '.join(missing)} (filter "
+                     f"{MALFORMED_FILTER})")  # fmt: skip
         elif empty:
             error = f"empty corpus for {', '.join(empty)} in {corpus}"
     entry["error"] = error
@@ -594,7 +596,8 @@ def run_fuzz(script: Path, build: Path, seconds: int, out: Path, log: Path) -> d
         entry["skipped"] = "--fuzz-seconds 0"
         return entry
     if find_clang() is None:
-        entry["skipped"] = "clang++ not found (scripts/setup.sh installs clang and libclang-rt-14-dev)"
+        entry["skipped"] = ("clang++ not found (scripts/setup.sh installs clang and "
+                            "libclang-rt-14-dev)")  # fmt: skip
         return entry
     if out.exists():
         shutil.rmtree(out)
@@ -828,8 +831,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
         "+ the calibration recording and 2 lpv-comp-kfcal runs), about 10-20 s on 2 cores; then "
         "the robustness stage (every fault scenario x 3 controllers, and a 100-seed campaign of "
-        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2 min on 2 cores, plus "
-        "the malformed-file corpus test and 4 x --fuzz-seconds of fuzzing (with the harnesses' "
+        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2 min on 2 cores, "
+        "plus the malformed-file corpus test and 4 x --fuzz-seconds of fuzzing (with the harnesses' "
         "build) (--no-robustness skips it). Both stages are timed separately.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -970,9 +973,9 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--fuzz-build",
         type=Path,
         default=Path(os.environ.get("LPV_FUZZ_BUILD") or REPO / "build-fuzz"),
-        help="robustness stage: fuzz.sh's build directory (clang, ASan + UBSan; its fuzz-run/ "
-        "is copied to OUT/robustness/fuzz/); default: $LPV_FUZZ_BUILD, else build-fuzz in the "
-        "repository",
+        help="robustness stage: fuzz.sh's build directory (clang, ASan + UBSan; the summary.json, "
+        "logs and crashing inputs of its fuzz-run/ are copied to OUT/robustness/fuzz/); default: "
+        "$LPV_FUZZ_BUILD, else build-fuzz in the repository",
     )
     ap.add_argument(
         "--fuzz-script",
