@@ -35,8 +35,8 @@ uint32 status
 bool param_clamped
 bool tilt_clamped
 bool outside_polytope      # v_r outside [p_min, p_max] of the polytope while the reference runs
-bool odom_stale            # no odometry within odom_timeout: cmd_vel is zero
-bool imu_stale             # no IMU sample within imu_timeout: cmd_vel is zero
+bool odom_stale            # no odometry stamped within odom_timeout of now: cmd_vel is zero
+bool imu_stale             # no IMU sample stamped within imu_timeout of now: cmd_vel is zero
 bool input_invalid         # non-finite odometry or IMU: cmd_vel is zero
 bool reference_finished
 bool no_reference          # ~reference_topic set and no valid path received yet: cmd_vel is zero
