@@ -45,7 +45,7 @@ using lt::ros_layer::require_positive;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-/// The inputs diagnostic stays WARN this long after an out-of-order odometry message [s].
+/// The inputs diagnostic stays WARN this long after an out-of-order odometry / IMU message [s].
 constexpr double kOutOfOrderWarnHold = 1.0;
 
 /// Every parameter of the node, with its default (README "ROS 1" table).
@@ -273,11 +273,16 @@ class ControllerNode {
     auto& in = diag_.status[0];
     in.name = "lpv_tracker_controller: inputs";
     in.hardware_id = ros::this_node::getName();
-    in.values.resize(7);
-    const char* in_keys[] = {
-        "odom_age [s]",  "imu_age [s]",      "invalid odom messages",    "invalid imu messages",
-        "zero commands", "imu gaps coasted", "out-of-order odom dropped"};
-    for (int i = 0; i < 7; ++i) in.values[i].key = in_keys[i];
+    in.values.resize(8);
+    const char* in_keys[] = {"odom_age [s]",
+                             "imu_age [s]",
+                             "invalid odom messages",
+                             "invalid imu messages",
+                             "zero commands",
+                             "imu gaps coasted",
+                             "out-of-order odom dropped",
+                             "out-of-order imu dropped"};
+    for (int i = 0; i < 8; ++i) in.values[i].key = in_keys[i];
     auto& ct = diag_.status[1];
     ct.name = "lpv_tracker_controller: control";
     ct.hardware_id = in.hardware_id;
@@ -350,7 +355,7 @@ class ControllerNode {
     // went back (rosbag loop, restarted simulation) or it was stamped in the future.
     if (have_odom_ && t < odom_t_ && odom_t_ - rel(ros::Time::now()) <= p_.odom_timeout) {
       ++odom_out_of_order_;
-      last_out_of_order_ = ros::Time::now();
+      last_odom_out_of_order_ = ros::Time::now();
       ROS_WARN_THROTTLE(1.0,
                         "lpv_tracker_controller: odometry stamped %.3f s before the newest "
                         "one: dropped (out of order)",
@@ -403,6 +408,22 @@ class ControllerNode {
       return;
     }
     imu_invalid_ = false;
+    // Older than the newest sample (replayed, re-ordered): dropped, as odometry; it would reset
+    // the estimators and, as the newest, make the IMU look stale. Unless the newest is ahead of
+    // the clock by more than imu_timeout (time went back: rosbag loop, restarted simulation; or
+    // stamped in the future): then the estimators reset (dt < 0).
+    if (have_imu_newest_ && t < imu_newest_t_ &&
+        imu_newest_t_ - rel(ros::Time::now()) <= p_.imu_timeout) {
+      ++imu_out_of_order_;
+      last_imu_out_of_order_ = ros::Time::now();
+      ROS_WARN_THROTTLE(1.0,
+                        "lpv_tracker_controller: IMU sample stamped %.3f s before the newest "
+                        "one: dropped (out of order)",
+                        imu_newest_t_ - t);
+      return;
+    }
+    imu_newest_t_ = t;
+    have_imu_newest_ = true;
     if (!kalman_) return;  // waiting for the first odometry (initial_pitch_source = odom)
     sample_.specific_force = {a.x, a.y, a.z};
     sample_.angular_rate = {w.x, w.y, w.z};
@@ -510,6 +531,11 @@ class ControllerNode {
     update_diagnostics(stamp, odom_stale, imu_stale, invalid, odom_age, imu_age, zero, u);
   }
 
+  /// Out-of-order messages were dropped within the last kOutOfOrderWarnHold (clock time).
+  static bool recent(std::uint64_t count, const ros::Time& last) {
+    return count > 0 && std::abs((ros::Time::now() - last).toSec()) < kOutOfOrderWarnHold;
+  }
+
   const lt::PitchEstimate<double>* selected_estimate() const noexcept {
     if (!kalman_) return nullptr;
     if (p_.estimator == "accel") return &accel_->estimate();
@@ -545,10 +571,12 @@ class ControllerNode {
       in_level = DiagnosticStatus::ERROR, in_msg = "no reference path received yet: cmd_vel zero";
     } else if (zero) {
       in_level = DiagnosticStatus::ERROR, in_msg = "controller rejected its input: cmd_vel zero";
-    } else if (odom_out_of_order_ > 0 &&
-               std::abs((ros::Time::now() - last_out_of_order_).toSec()) < kOutOfOrderWarnHold) {
+    } else if (recent(odom_out_of_order_, last_odom_out_of_order_)) {
       in_level = DiagnosticStatus::WARN,
       in_msg = "odometry out of order (older than the newest message): dropped";
+    } else if (recent(imu_out_of_order_, last_imu_out_of_order_)) {
+      in_level = DiagnosticStatus::WARN,
+      in_msg = "IMU out of order (older than the newest sample): dropped";
     }
     (void)invalid;
     std::uint8_t ct_level = DiagnosticStatus::OK;
@@ -579,6 +607,7 @@ class ControllerNode {
     in.values[3].value = std::to_string(invalid_imu_);
     in.values[4].value = std::to_string(zero_commands_);
     in.values[6].value = std::to_string(odom_out_of_order_);
+    in.values[7].value = std::to_string(imu_out_of_order_);
     in.values[5].value = std::to_string(imu_timing_.gaps());
     auto& ct = diag_.status[1];
     ct.level = ct_level;
@@ -634,7 +663,10 @@ class ControllerNode {
   std::uint64_t steps_ = 0, invalid_odom_ = 0, invalid_imu_ = 0, zero_commands_ = 0;
   std::uint64_t param_clamped_ = 0, tilt_clamped_ = 0, outside_ = 0;
   std::uint64_t odom_out_of_order_ = 0;  ///< odometry older than the newest: dropped
-  ros::Time last_out_of_order_;          ///< clock time of the last one
+  std::uint64_t imu_out_of_order_ = 0;   ///< IMU samples older than the newest: dropped
+  ros::Time last_odom_out_of_order_, last_imu_out_of_order_;  ///< clock time of the last ones
+  double imu_newest_t_ = 0;       ///< stamp of the newest IMU sample accepted (rel()) [s]
+  bool have_imu_newest_ = false;  ///< (finite samples; before the estimators exist too)
 };
 
 }  // namespace
