@@ -22,9 +22,14 @@
   <arg name="odom_timeout" default="0.1"/>
   <arg name="start_delay" default="$(eval 2.0 if arg('record') else 0.0)"/>
   <arg name="end_delay" default="$(eval 3.0 if arg('record') else 0.5)"/>
-  <!-- lockstep + record: rosbag's subscriber queues (100 messages) overflow beyond ~5x real time
-       on a loaded machine; 0 = no limit -->
-  <arg name="max_rate_factor" default="$(eval 4.0 if arg('record') else 0.0)"/>
+  <!-- lockstep + record: rosbag record subscribes with a fixed queue of 100 messages per topic
+       (no option of it changes that; its buffsize is the write buffer, never full here) and
+       drops the oldest when a burst outruns its callbacks; with TCP_NODELAY (its tcpnodelay
+       option) the messages arrive one by one instead of coalesced. paper_ramps, 4700 steps, load
+       1.7-4.6: at 12x no message lost in 12 of 12 runs; at 16x 1 of 5 runs lost 13-32 messages a
+       topic (without tcpnodelay 2 of 2 lost 1-11 %); uncapped (12-23x) 3 of 3 lost some.
+       0 = no limit -->
+  <arg name="max_rate_factor" default="$(eval 12.0 if arg('record') else 0.0)"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find lpv_tracker)/ros/urdf/lpv_robot.urdf"/>
@@ -60,7 +65,7 @@
   </node>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
-        args="--all --output-name=$(arg bag)"/>
+        args="--all --tcpnodelay --output-name=$(arg bag)"/>
 
   <!-- rviz:=true needs the Debian packages rviz and ros-robot-state-publisher
        (LPV_WITH_RVIZ=1 scripts/setup.sh) and a display; closing rviz ends the launch, and rviz
