@@ -7,11 +7,11 @@ tracking.
 
 Out-of-order stamps (test_stamps_in_sequence): the relay duplicates messages, replays an old one,
 shifts stamps back (a looping rosbag), forward (a clock ahead), or freezes them. cmd_vel stays
-finite; late or early stamps stop the robot with an ERROR diagnostic, duplicates and a replayed
-old odometry message leave it tracking; the pitch estimate stays near the plant's true pitch
-(plant_truth), an IMU stamp going backwards resets the Kalman filter (its bias estimate restarts
-from kalman_initial_bias) instead of corrupting it, and tracking resumes when stamps are in order
-again."""
+finite; late, early and frozen stamps stop the robot with an ERROR diagnostic; duplicates leave
+it tracking, and so does a replayed old message (dropped, WARN); the pitch estimate stays near
+the plant's true pitch (plant_truth); time going backwards (in order again after stamps ahead of
+the clock) resets the Kalman filter instead of corrupting it; tracking resumes when stamps are
+in order again."""
 
 import collections
 import copy
@@ -38,21 +38,19 @@ SHIFT = 1.0  # [s] stamps shifted back (a looping rosbag) or forward (a clock ah
 FUTURE_LONG = 5.0  # [s] one odometry message this far ahead, then none
 REPLAY_AGE = 1.0  # [s] age of the message replayed after the current one
 REPLAY_PERIOD = 0.5  # [s] between two replayed messages
-REPLAY_SKIP = 2  # IMU messages withheld after one stamped before the previous one
+REPLAY_SKIP = 2  # IMU messages withheld after one stamped before the previous one (the
+#                  controller then steps on that sample alone: a reset shows in its status)
 OUT_OF_ORDER_WARN = 1.0  # [s] the inputs diagnostic stays WARN after out-of-order odometry
-# Kalman pitch vs the plant's true pitch: within PITCH_TOL while cruising on in-order IMU
-# samples (from RECONVERGE after a reset); never beyond PITCH_SANE (the ramps are 30 deg =
-# 0.52 rad). Not checked against the truth for a second after a stop: braking / restarting at
-# 3 m/s^2 on a ramp tilts the measured gravity by up to 0.3 rad (the filter's transient, with
-# or without stamp faults; 0.04-0.11 rad left 1 s after the restart).
+# Kalman pitch vs the plant's true pitch: within PITCH_TOL while cruising with duplicated or
+# replayed IMU messages; never beyond PITCH_SANE (the ramps are 30 deg = 0.52 rad). Not checked
+# against the truth for a second after a stop: braking / restarting at 3 m/s^2 on a ramp tilts
+# the measured gravity by up to 0.3 rad (the filter's transient, with or without stamp faults;
+# 0.04-0.11 rad left 1 s after the restart).
 PITCH_TOL = 0.05  # [rad]
-RECONVERGE = 0.3  # [s]
 PITCH_SANE = 1.0  # [rad]
 RESET_TOL = 1e-9  # [rad/s], [rad]: right after a reset, bias = kalman_initial_bias (0) and the
 #                   Kalman pitch = the accelerometer pitch of the sample it restarted from
 RESET_SEEN = 0.1  # [s] a reset shows in tracking_status within this
-IMU_BLIP = 0.08  # [s] after a replayed IMU message (REPLAY_SKIP samples withheld) cmd_vel may
-#                  be zero this long: the stale replayed stamp is the newest
 
 
 class Relay:
@@ -67,7 +65,6 @@ class Relay:
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
-        from lpv_tracker.msg import PlantTruth, TrackingStatus
         from sensor_msgs.msg import Imu
 
         self.lock = threading.Lock()
@@ -87,6 +84,13 @@ class Relay:
         rospy.Subscriber("imu/data_raw", Imu, self.on_imu, tcp_nodelay=True)
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd, tcp_nodelay=True)
         rospy.Subscriber("diagnostics", DiagnosticArray, self.on_diag)
+
+    def watch_estimates(self):
+        """Subscribes tracking_status and plant_truth (not before: a lighter relay for the
+        first test, whose staleness checks allow 0.25 s of relay lag)."""
+        import rospy
+        from lpv_tracker.msg import PlantTruth, TrackingStatus
+
         rospy.Subscriber("tracking_status", TrackingStatus, self.on_status)
         rospy.Subscriber("plant_truth", PlantTruth, self.on_truth)
 
@@ -113,7 +117,7 @@ class Relay:
         st = self.stamp_state.setdefault(
             topic, {"history": collections.deque(maxlen=400), "replayed": 0.0, "frozen": None,
                     "sent": False, "skip": 0, "last": None})
-        st["history"].append(copy.deepcopy(m))
+        st["history"].append(m)  # as received (the stamp faults below publish a copy)
         if mode != "frozen":
             st["frozen"] = None
         if mode != "future_stop":
@@ -123,6 +127,9 @@ class Relay:
         if st["skip"] > 0:
             st["skip"] -= 1
             return
+        if mode in ("shift", "future", "future_stop", "frozen"):
+            m = copy.copy(m)  # shallow, with its own header
+            m.header = copy.copy(m.header)
         if mode == "shift":
             m.header.stamp -= rospy.Duration(SHIFT)
         elif mode == "future":
@@ -227,24 +234,21 @@ class InputFaults(unittest.TestCase):
         errors = [m for _, level, m in diags if level == 2]
         self.assertTrue(any(needle in m for m in errors), f"{what}: diagnostics {diags}")
 
-    def pitch_errors(self, t0, t1, after_resets=()):
+    def pitch_errors(self, t0, t1):
         """|Kalman pitch - true pitch| [rad] of the tracking_status messages in [t0, t1], each
-        against the newest plant_truth received before it; none within RECONVERGE after one of
-        the after_resets times."""
+        against the newest plant_truth received before it."""
         status = self.relay.window(self.relay.status, t0, t1)
         truth = self.relay.window(self.relay.truth, t0 - 1.0, t1)
         errors, k = [], 0
         for t, s in status:
             while k + 1 < len(truth) and truth[k + 1][0] <= t:
                 k += 1
-            if any(0 <= t - tr < RECONVERGE for tr in after_resets):
-                continue
             if truth and truth[k][0] <= t:
                 errors.append(abs(s.pitch_kf - truth[k][1]))
         return errors
 
-    def assert_pitch_near_truth(self, t0, t1, tol, what, after_resets=()):
-        errors = self.pitch_errors(t0, t1, after_resets)
+    def assert_pitch_near_truth(self, t0, t1, tol, what):
+        errors = self.pitch_errors(t0, t1)
         self.assertGreater(len(errors), 5, what)
         self.assertLess(max(errors), tol, f"{what}: pitch error {max(errors):.4f} rad")
         return max(errors)
@@ -301,8 +305,10 @@ class InputFaults(unittest.TestCase):
         self.assert_tracking(*self.phase(seconds=1.0), "after odometry stop")
 
     def test_stamps_in_sequence(self):
+        self.relay.watch_estimates()
         deadline = time.time() + 20
-        while time.time() < deadline and not any(v > 0.05 for _, v, _ in self.relay.cmds):
+        while time.time() < deadline and not (any(v > 0.05 for _, v, _ in self.relay.cmds) and
+                                              self.relay.status and self.relay.truth):
             time.sleep(0.05)
         t_start = time.time()
         self.addCleanup(self.write_trace, t_start)
@@ -313,28 +319,24 @@ class InputFaults(unittest.TestCase):
         t0, t1 = self.phase(imu="dup", seconds=1.0)
         self.assert_tracking(t0, t1, "duplicated IMU")
         figures["IMU dup"] = self.assert_pitch_near_truth(t0, t1, PITCH_TOL, "duplicated IMU")
-        # after the current IMU message, the one of 1 s ago: the estimators reset (dt < 0) and
-        # re-initialise from that sample; cmd_vel is zero only while its stamp is the newest
+        # after the current IMU message, the one of 1 s ago: older than the newest, dropped
+        # (WARN); no reset, no zero command, the estimate stays near the truth
         t0, t1 = self.phase(imu="replay", seconds=1.5)
-        replays = self.assert_resets(t0, t1, 3, "replayed IMU")
-        figures["IMU replay, reconverged"] = self.assert_pitch_near_truth(
-            t0, t1, PITCH_TOL, "replayed IMU", after_resets=replays)
-        cmds = self.relay.window(self.relay.cmds, t0 + REACT, t1)
-        zeros = [t for t, v, _ in cmds if v == 0.0]
-        self.assertTrue(all(any(0 <= t - tr <= IMU_BLIP for tr in replays) for t in zeros),
-                        "zero cmd_vel away from a replayed IMU message")
+        self.assertGreaterEqual(len([t for t in self.relay.imu_backwards if t0 <= t <= t1]), 2,
+                                "the relay replayed no IMU message")
+        self.assert_tracking(t0, t1, "replayed IMU", level=1, needle="IMU out of order")
+        figures["IMU replay"] = self.assert_pitch_near_truth(t0, t1, PITCH_TOL, "replayed IMU")
         speeds = self.relay.window(self.relay.speeds, t0 + REACT, t1)
         self.assertTrue(speeds and all(v > MOVING_SPEED for _, v in speeds),
                         f"replayed IMU stopped the robot {speeds[:3]}")
-        self.assert_tracking(*self.phase(seconds=1.0), "after replayed IMU")
-        # stamps 1 s late (a looping bag): the first one resets, stale; in order again: a gap
-        # the filter coasts over
-        t0, t1 = self.phase(imu="shift", seconds=0.6)
-        self.assert_stopped(t0, t1, "IMU stale", "IMU 1 s late")
-        self.assert_resets(t0, t1, 1, "IMU 1 s late")
-        self.assert_tracking(*self.phase(seconds=1.0), "after late IMU")
-        # stamps 1 s early (a clock ahead): not fresh either; in order again = time going
-        # backwards: reset
+        self.assert_tracking(*self.phase(seconds=1.6), "after replayed IMU",
+                             diag_react=OUT_OF_ORDER_WARN + REACT)
+        # stamps 1 s late (a looping bag without its clock): dropped, then stale
+        self.assert_stopped(*self.phase(imu="shift", seconds=0.6), "IMU stale", "IMU 1 s late")
+        self.assert_tracking(*self.phase(seconds=1.6), "after late IMU",
+                             diag_react=OUT_OF_ORDER_WARN + REACT)
+        # stamps 1 s early (a clock ahead): not fresh either; in order again, the newest stamp
+        # ahead of the clock = time going backwards: the Kalman filter resets
         self.assert_stopped(*self.phase(imu="future", seconds=0.6), "IMU stamped ahead",
                             "IMU 1 s early")
         t0, t1 = self.phase(seconds=1.0)
