@@ -606,9 +606,9 @@ class ControllerNode {
     in.values[2].value = std::to_string(invalid_odom_);
     in.values[3].value = std::to_string(invalid_imu_);
     in.values[4].value = std::to_string(zero_commands_);
+    in.values[5].value = std::to_string(imu_timing_.gaps());
     in.values[6].value = std::to_string(odom_out_of_order_);
     in.values[7].value = std::to_string(imu_out_of_order_);
-    in.values[5].value = std::to_string(imu_timing_.gaps());
     auto& ct = diag_.status[1];
     ct.level = ct_level;
     ct.message = ct_msg;
