@@ -2,7 +2,9 @@
 """sim.launch headless in lockstep on config/scenarios/short_test.yaml, recording a bag:
 the run ends by itself, every topic is published with the expected message counts and fields,
 the robot tracks within bounds, and the bag's metrics equal lpv_sim's (same scenario and seed)
-within 1 % on the RMS errors."""
+within 1 % on the RMS errors. Then the IMU-dropout fault scenario: the controller node coasts
+over the 2 s gap by the same core rule as lpv_sim (ImuSampleTiming, KalmanPitchFilter::coast),
+so its Kalman pitch equals lpv_sim's at every step."""
 
 import json
 import math
@@ -24,6 +26,13 @@ IMU_SAMPLES = STEPS - 1  # 100 Hz: one sample per period, the first at t = 0.01 
 MAX_ABS_E2 = 0.06  # [m]: the robot starts 3 cm off and gets a 2 N s side push (lpv_sim: 0.032)
 MAX_RMS_E2 = 0.02  # [m]
 RTOL = 0.01  # ROS lockstep vs lpv_sim, relative, on rms_e1..e3
+DROPOUT = Path(ARGS.source) / "config/scenarios/faults/imu_dropout.yaml"  # no IMU 2.7-4.7 s
+DROPOUT_DURATION = 6.0  # [s]: the gap and 1.3 s after it
+DROPOUT_STEPS = 600
+# [rad] ROS vs lpv_sim Kalman pitch: the same arithmetic but for stamp rounding (ns) in the
+# node's dt (measured 5e-10 rad); the node's former rule (a prediction across the gap) was
+# 0.083 rad off.
+PITCH_TOL = 1e-6
 
 
 class SimLockstep(unittest.TestCase):
@@ -135,6 +144,68 @@ class SimLockstep(unittest.TestCase):
             capture_output=True, text=True)
         print(r.stdout)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+
+
+class SimLockstepImuDropout(unittest.TestCase):
+    """imu_timeout above the gap, so that the node coasts as lpv_sim does instead of stopping."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.bag = WORK / "dropout.bag"
+        if cls.bag.exists():
+            cls.bag.unlink()
+        proc = ros_harness.spawn(
+            [
+                "roslaunch", "-p", str(PORT), str(LAUNCH),
+                f"scenario:={DROPOUT}", "mode:=lockstep", "record:=true", f"bag:={cls.bag}",
+                f"duration:={DROPOUT_DURATION}", "imu_timeout:=3.0",
+            ],
+            ENV,
+            WORK / "roslaunch_dropout.log",
+        )
+        try:
+            cls.rc = proc.wait(timeout=55)
+        except subprocess.TimeoutExpired:
+            cls.rc = None
+        finally:
+            ros_harness.stop(proc)
+        cls.log = (WORK / "roslaunch_dropout.log").read_text()
+
+    def test_01_one_gap_coasted(self):
+        import rosbag
+
+        self.assertEqual(self.rc, 0, self.log[-3000:])
+        last = None
+        with rosbag.Bag(str(self.bag)) as bag:
+            for _, msg, _ in bag.read_messages(topics=["/diagnostics"]):
+                last = [s for s in msg.status if s.name.endswith("inputs")][0]
+        values = {v.key: v.value for v in last.values}
+        self.assertEqual(values["imu gaps coasted"], "1")
+
+    def test_02_kalman_pitch_equals_lpv_sim(self):
+        import csv
+
+        lpv_sim = Path(ARGS.devel).parent / "src/apps/lpv_sim"
+        if not lpv_sim.exists():
+            self.skipTest(f"{lpv_sim} not built")
+        out = WORK / "lpv_sim_dropout"
+        subprocess.run([str(lpv_sim), "--scenario", str(DROPOUT), "--controller", "lpv",
+                        "--duration", str(DROPOUT_DURATION), "--out", str(out), "-q"],
+                       check=True)
+        sys.path.insert(0, str(Path(ARGS.source) / "tools"))
+        import bag_metrics
+
+        rows = bag_metrics.read_rows(str(self.bag), "/tracking_status", "/plant_truth")
+        with open(out / "trace.csv") as f:
+            trace = list(csv.DictReader(f))
+        self.assertEqual(len(rows), DROPOUT_STEPS)
+        self.assertEqual(len(trace), DROPOUT_STEPS)
+        worst = max(abs(r.theta_kf - float(t["theta_kf"])) for r, t in zip(rows, trace))
+        print(f"imu_dropout: ROS vs lpv_sim Kalman pitch, max difference {worst:.2e} rad")
+        self.assertLess(worst, PITCH_TOL)
+        # and the pitch did change during the gap, so that holding it was tested
+        gap = [r for r in rows if 2.7 < r.t < 4.7]
+        self.assertGreater(max(abs(r.theta_true - gap[0].theta_true) for r in gap), 0.3)
 
 
 if __name__ == "__main__":
