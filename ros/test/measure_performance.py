@@ -48,25 +48,31 @@ def main() -> int:
     ap.add_argument("--scenario", default=None)
     ap.add_argument("--seconds", type=float, default=20.0, help="real-time run length [s]")
     a = ap.parse_args()
-    work = Path(a.work)
+    work = Path(a.work).resolve()
     work.mkdir(parents=True, exist_ok=True)
-    scenario = a.scenario or str(Path(a.source) / "config/scenarios/paper_ramps.yaml")
+    source = Path(a.source).resolve()
+    # absolute: the nodes run in ROS_HOME, not here
+    scenario = str(Path(a.scenario).resolve()) if a.scenario else str(
+        source / "config/scenarios/paper_ramps.yaml")
     out = {"scenario": scenario}
 
     port = ros_harness.free_port()
-    env = ros_harness.devel_env(a.devel, port, str(work))
+    env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))
     stats = work / "lockstep_stats.json"
-    launch = str(Path(a.source) / "ros/launch/sim.launch")
+    launch = str(source / "ros/launch/sim.launch")
     proc = ros_harness.spawn(["roslaunch", "-p", str(port), launch,
                               f"scenario:={scenario}", "mode:=lockstep",
                               f"stats_file:={stats}"], env, work / "lockstep.log")
-    proc.wait(timeout=600)
+    if proc.wait(timeout=600) != 0 or not stats.exists():
+        print(f"measure_performance: the lockstep run failed; see {work / 'lockstep.log'}",
+              file=sys.stderr)
+        return 1
     out["lockstep"] = json.loads(stats.read_text())
 
     port = ros_harness.free_port()
-    env = ros_harness.devel_env(a.devel, port, str(work))
+    env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))
     stats = work / "realtime_stats.json"
-    launch = str(Path(a.source) / "ros/launch/sim.launch")
+    launch = str(source / "ros/launch/sim.launch")
     proc = ros_harness.spawn(["roslaunch", "-p", str(port), launch,
                               f"scenario:={scenario}", "mode:=realtime",
                               f"stats_file:={stats}"], env, work / "realtime.log")
