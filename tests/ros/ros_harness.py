@@ -80,6 +80,18 @@ def spawn(cmd: List[str], env: Dict[str, str], log: Path) -> subprocess.Popen:
         )
 
 
+def run_to_end(cmd: List[str], env: Dict[str, str], log: Path, timeout: float) -> Optional[int]:
+    """Runs cmd (e.g. a roslaunch that ends by itself); its exit status, or None when it had to
+    be stopped after timeout [s]."""
+    proc = spawn(cmd, env, log)
+    try:
+        return proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    finally:
+        stop(proc)
+
+
 @contextmanager
 def roscore(env: Dict[str, str], port: int, work: Path) -> Iterator[subprocess.Popen]:
     """A private master (roscore -p PORT); stopped on exit."""

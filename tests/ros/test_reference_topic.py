@@ -4,7 +4,6 @@ the scenario's: sim.launch in lockstep with reference_topic set; this test publi
 straight line at 0.3 m/s and checks the robot follows it in time."""
 
 import math
-import subprocess
 import sys
 import threading
 import unittest
@@ -56,16 +55,10 @@ class ReferenceTopic(unittest.TestCase):
 
         rospy.Subscriber("tracking_status", TrackingStatus, on_status)
         rospy.Subscriber("odom", Odometry, on_odom)
-        proc = ros_harness.spawn(
+        rc = ros_harness.run_to_end(
             ["roslaunch", "-p", str(PORT), str(LAUNCH), f"scenario:={SCENARIO}",
              "mode:=lockstep", "reference_topic:=planner/path", f"duration:={DURATION}"],
-            ENV, WORK / "roslaunch.log")
-        try:
-            rc = proc.wait(timeout=50)
-        except subprocess.TimeoutExpired:
-            rc = None
-        finally:
-            ros_harness.stop(proc)
+            ENV, WORK / "roslaunch.log", timeout=50)
         log = (WORK / "roslaunch.log").read_text()
         self.assertEqual(rc, 0, log[-3000:])
         self.assertIn("new reference path, 51 poses over 5.00 s", log)

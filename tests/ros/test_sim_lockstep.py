@@ -44,21 +44,13 @@ class SimLockstep(unittest.TestCase):
             if f.exists():
                 f.unlink()
         t0 = time.time()
-        proc = ros_harness.spawn(
+        cls.rc = ros_harness.run_to_end(
             [
                 "roslaunch", "-p", str(PORT), str(LAUNCH),
                 f"scenario:={SCENARIO}", "mode:=lockstep", "record:=true",
                 f"bag:={cls.bag}", f"stats_file:={cls.stats}",
             ],
-            ENV,
-            WORK / "roslaunch.log",
-        )
-        try:
-            cls.rc = proc.wait(timeout=55)
-        except subprocess.TimeoutExpired:
-            cls.rc = None
-        finally:
-            ros_harness.stop(proc)
+            ENV, WORK / "roslaunch.log", timeout=55)
         cls.wall = time.time() - t0
         cls.log = (WORK / "roslaunch.log").read_text()
 
@@ -154,21 +146,13 @@ class SimLockstepImuDropout(unittest.TestCase):
         cls.bag = WORK / "dropout.bag"
         if cls.bag.exists():
             cls.bag.unlink()
-        proc = ros_harness.spawn(
+        cls.rc = ros_harness.run_to_end(
             [
                 "roslaunch", "-p", str(PORT), str(LAUNCH),
                 f"scenario:={DROPOUT}", "mode:=lockstep", "record:=true", f"bag:={cls.bag}",
                 f"duration:={DROPOUT_DURATION}", "imu_timeout:=3.0",
             ],
-            ENV,
-            WORK / "roslaunch_dropout.log",
-        )
-        try:
-            cls.rc = proc.wait(timeout=55)
-        except subprocess.TimeoutExpired:
-            cls.rc = None
-        finally:
-            ros_harness.stop(proc)
+            ENV, WORK / "roslaunch_dropout.log", timeout=55)
         cls.log = (WORK / "roslaunch_dropout.log").read_text()
 
     def test_01_one_gap_coasted(self):
