@@ -8,10 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "lpv_tracker/io/gain_file.hpp"
+#include "text_file.hpp"
 
 namespace fs = std::filesystem;
 using lpv_tracker::io::ConfigError;
@@ -19,6 +19,8 @@ using lpv_tracker::io::GainFile;
 using lpv_tracker::io::GainLoadOptions;
 using lpv_tracker::io::GainVerificationError;
 using lpv_tracker::io::load_gain_file;
+using lpv_tracker::test::read_text;
+using lpv_tracker::test::replaced;
 
 namespace {
 
@@ -27,21 +29,6 @@ constexpr double kFigureRelTol = 1e-6;
 
 std::string gains_dir() {
   return std::string(LPV_TRACKER_SOURCE_DIR) + "/config/gains/";
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// Replaces the first occurrence of `from` (which must exist) by `to`.
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << "test bug: '" << from << "' not in the text";
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  return text;
 }
 
 // A minimal valid file: the paper's gain and region.
@@ -176,7 +163,7 @@ TEST_F(GainFileTest, ValidMinimalFileLoads) {
 }
 
 TEST_F(GainFileTest, MissingTopLevelKey) {
-  expect_error(replace(kValid, "K1: [[0.0, 0.0, 0.0], [0.0, -4.37, 7.38]]\n", ""), "K1",
+  expect_error(replaced(kValid, "K1: [[0.0, 0.0, 0.0], [0.0, -4.37, 7.38]]\n", ""), "K1",
                "missing key");
 }
 
@@ -186,12 +173,12 @@ TEST_F(GainFileTest, UnknownTopLevelKey) {
 }
 
 TEST_F(GainFileTest, UnknownNestedKey) {
-  expect_error(replace(kValid, "cone_deg: 25.0}", "cone_deg: 25.0, radius: 3}"), "region.radius",
+  expect_error(replaced(kValid, "cone_deg: 25.0}", "cone_deg: 25.0, radius: 3}"), "region.radius",
                "unknown key");
 }
 
 TEST_F(GainFileTest, MissingRegionKey) {
-  expect_error(replace(kValid, "disk_r: 5.0, ", ""), "region.disk_r", "missing key");
+  expect_error(replaced(kValid, "disk_r: 5.0, ", ""), "region.disk_r", "missing key");
 }
 
 TEST_F(GainFileTest, DuplicateKey) {
@@ -200,22 +187,22 @@ TEST_F(GainFileTest, DuplicateKey) {
 
 TEST_F(GainFileTest, WrongNumberOfRows) {
   expect_error(
-      replace(kValid, "K0: [[2.85, 0.0, 0.0], [0.0, 41.54, 4.66]]", "K0: [[2.85, 0.0, 0.0]]"), "K0",
-      "expected a 2x3 nested list");
+      replaced(kValid, "K0: [[2.85, 0.0, 0.0], [0.0, 41.54, 4.66]]", "K0: [[2.85, 0.0, 0.0]]"),
+      "K0", "expected a 2x3 nested list");
 }
 
 TEST_F(GainFileTest, WrongNumberOfColumns) {
-  expect_error(replace(kValid, "[0.0, 41.54, 4.66]", "[0.0, 41.54]"), "K0[1]",
+  expect_error(replaced(kValid, "[0.0, 41.54, 4.66]", "[0.0, 41.54]"), "K0[1]",
                "expected a list of 3 numbers");
 }
 
 TEST_F(GainFileTest, MatrixGivenAsScalar) {
-  expect_error(replace(kValid, "K1: [[0.0, 0.0, 0.0], [0.0, -4.37, 7.38]]", "K1: 0.0"), "K1",
+  expect_error(replaced(kValid, "K1: [[0.0, 0.0, 0.0], [0.0, -4.37, 7.38]]", "K1: 0.0"), "K1",
                "expected a 2x3 nested list");
 }
 
 TEST_F(GainFileTest, NonFiniteNumber) {
-  const std::string text = replace(kValid, "41.54, 4.66", "41.54, .nan");
+  const std::string text = replaced(kValid, "41.54, 4.66", "41.54, .nan");
   const std::string path = write(text);
   try {
     load_gain_file(path);
@@ -223,39 +210,39 @@ TEST_F(GainFileTest, NonFiniteNumber) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": K0[1][2]: not a finite number");
   }
-  expect_error(replace(kValid, "p_max: 0.5", "p_max: .inf"), "p_max", "not a finite number");
+  expect_error(replaced(kValid, "p_max: 0.5", "p_max: .inf"), "p_max", "not a finite number");
 }
 
 TEST_F(GainFileTest, NotANumber) {
-  expect_error(replace(kValid, "K1: [[0.0,", "K1: [[abc,"), "K1[0][0]", "expected a number");
-  expect_error(replace(kValid, "K0: [[2.85,", "K0: [[\"2.85\","), "K0[0][0]", "expected a number");
-  expect_error(replace(kValid, "p_min: 0.2", "p_min: true"), "p_min", "expected a number");
-  expect_error(replace(kValid, "p_min: 0.2", "p_min: null"), "p_min", "expected a number");
+  expect_error(replaced(kValid, "K1: [[0.0,", "K1: [[abc,"), "K1[0][0]", "expected a number");
+  expect_error(replaced(kValid, "K0: [[2.85,", "K0: [[\"2.85\","), "K0[0][0]", "expected a number");
+  expect_error(replaced(kValid, "p_min: 0.2", "p_min: true"), "p_min", "expected a number");
+  expect_error(replaced(kValid, "p_min: 0.2", "p_min: null"), "p_min", "expected a number");
 }
 
 TEST_F(GainFileTest, PminGreaterThanPmax) {
-  expect_error(replace(kValid, "p_min: 0.2", "p_min: 0.6"), "p_max", "p_min = 0.6 > p_max = 0.5");
+  expect_error(replaced(kValid, "p_min: 0.2", "p_min: 0.6"), "p_max", "p_min = 0.6 > p_max = 0.5");
 }
 
 TEST_F(GainFileTest, InvalidRegionValues) {
-  expect_error(replace(kValid, "strip_h: -1.7", "strip_h: 1.7"), "region.strip_h",
+  expect_error(replaced(kValid, "strip_h: -1.7", "strip_h: 1.7"), "region.strip_h",
                "must be finite and < 0");
-  expect_error(replace(kValid, "disk_r: 5.0", "disk_r: 0.0"), "region.disk_r",
+  expect_error(replaced(kValid, "disk_r: 5.0", "disk_r: 0.0"), "region.disk_r",
                "must be finite and > 0");
-  expect_error(replace(kValid, "cone_deg: 25.0", "cone_deg: 90.0"), "region.cone_deg",
+  expect_error(replaced(kValid, "cone_deg: 25.0", "cone_deg: 90.0"), "region.cone_deg",
                "must be in (0, 90)");
 }
 
 TEST_F(GainFileTest, EmptyRegion) {
-  expect_error(replace(kValid, "{strip_h: -1.7, disk_r: 5.0, cone_deg: 25.0}",
-                       "{strip_h: null, disk_r: null, cone_deg: null}"),
+  expect_error(replaced(kValid, "{strip_h: -1.7, disk_r: 5.0, cone_deg: 25.0}",
+                        "{strip_h: null, disk_r: null, cone_deg: null}"),
                "region", "give at least one");
 }
 
 TEST_F(GainFileTest, BadOmegaRange) {
-  expect_error(replace(kValid, "omega_range: [0.0, 0.0]", "omega_range: [0.0]"), "omega_range",
+  expect_error(replaced(kValid, "omega_range: [0.0, 0.0]", "omega_range: [0.0]"), "omega_range",
                "expected a list of 2 numbers");
-  expect_error(replace(kValid, "omega_range: [0.0, 0.0]", "omega_range: [0.5, -0.5]"),
+  expect_error(replaced(kValid, "omega_range: [0.0, 0.0]", "omega_range: [0.5, -0.5]"),
                "omega_range", "min > max");
 }
 
@@ -264,10 +251,10 @@ TEST_F(GainFileTest, BadVerificationBlock) {
       "verification: {n_p: 1.5, n_omega: 1, worst_real_part: -1.9, worst_modulus: 4.4,"
       " worst_angle_deg: 19.7, ts: null, discrete_spectral_radius: null}\n";
   expect_error(std::string(kValid) + ver, "verification.n_p", "expected an integer");
-  expect_error(std::string(kValid) + replace(ver, "n_p: 1.5", "n_p: 0"), "verification.n_p",
+  expect_error(std::string(kValid) + replaced(ver, "n_p: 1.5", "n_p: 0"), "verification.n_p",
                "must be >= 1");
   expect_error(
-      std::string(kValid) + replace(replace(ver, "n_p: 1.5", "n_p: 101"), "ts: null", "ts: 0.02"),
+      std::string(kValid) + replaced(replaced(ver, "n_p: 1.5", "n_p: 101"), "ts: null", "ts: 0.02"),
       "verification.discrete_spectral_radius", "must be given exactly when ts is");
 }
 
@@ -305,18 +292,18 @@ TEST_F(GainFileTest, CertificateThatDoesNotMatchTheGain) {
 
 TEST_F(GainFileTest, CertificateWNotPositiveDefinite) {
   std::string text = kValid;
-  text = replace(text, "certificate: null\n",
-                 "certificate:\n"
-                 "  W: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]\n"
-                 "  Y0: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n"
-                 "  Y1: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n");
+  text = replaced(text, "certificate: null\n",
+                  "certificate:\n"
+                  "  W: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]\n"
+                  "  Y0: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n"
+                  "  Y1: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n");
   expect_error(text, "certificate.W", "not positive definite");
 }
 
 // ------------------------------------------------------------------------ re-verification
 TEST_F(GainFileTest, GainFailingItsRegionIsRefusedUnlessAllowed) {
   // The paper's gain reaches |lambda| = 4.436 1/s at p = 0.5: a disk of radius 4 fails.
-  const std::string path = write(replace(kValid, "disk_r: 5.0", "disk_r: 4.0"));
+  const std::string path = write(replaced(kValid, "disk_r: 5.0", "disk_r: 4.0"));
   try {
     load_gain_file(path);
     FAIL() << "no error";
@@ -337,12 +324,12 @@ TEST_F(GainFileTest, GainFailingItsRegionIsRefusedUnlessAllowed) {
 
 TEST_F(GainFileTest, UnstableGainIsRefusedEvenForADiskOnlyRegion) {
   // K = 0 leaves the poles of A(p, 0) at 0: no disk alone can catch that; neither can K < 0.
-  std::string text = replace(kValid, "K0: [[2.85, 0.0, 0.0], [0.0, 41.54, 4.66]]",
-                             "K0: [[-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]");
-  text = replace(text, "K1: [[0.0, 0.0, 0.0], [0.0, -4.37, 7.38]]",
-                 "K1: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]");
-  text = replace(text, "{strip_h: -1.7, disk_r: 5.0, cone_deg: 25.0}",
-                 "{strip_h: null, disk_r: 100.0, cone_deg: null}");
+  std::string text = replaced(kValid, "K0: [[2.85, 0.0, 0.0], [0.0, 41.54, 4.66]]",
+                              "K0: [[-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]");
+  text = replaced(text, "K1: [[0.0, 0.0, 0.0], [0.0, -4.37, 7.38]]",
+                  "K1: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]");
+  text = replaced(text, "{strip_h: -1.7, disk_r: 5.0, cone_deg: 25.0}",
+                  "{strip_h: null, disk_r: 100.0, cone_deg: null}");
   const std::string path = write(text);
   try {
     load_gain_file(path);
@@ -356,7 +343,7 @@ TEST_F(GainFileTest, CertificateForAnotherRegionIsRefused) {
   // paper_lpv's poles satisfy Re < -1.9 on the grid (worst -1.966), but its certificate was
   // solved for h = -1.7 and does not prove h = -1.9.
   const std::string path =
-      write(replace(read_text(gains_dir() + "paper_lpv.yaml"), "strip_h: -1.7", "strip_h: -1.9"));
+      write(replaced(read_text(gains_dir() + "paper_lpv.yaml"), "strip_h: -1.7", "strip_h: -1.9"));
   try {
     load_gain_file(path);
     FAIL() << "no error";

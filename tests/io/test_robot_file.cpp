@@ -6,24 +6,16 @@
 #include <string>
 
 #include "lpv_tracker/io/robot_file.hpp"
+#include "text_file.hpp"
 
 namespace lpv_tracker {
 namespace io {
 namespace {
 
+using test::read_text;
+using test::replaced;
+
 const std::string kDefault = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/robots/default.yaml";
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the file";
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = std::string(LPV_TRACKER_BINARY_DIR) + "/test_robot_" + name + ".yaml";
@@ -70,7 +62,7 @@ TEST(RobotFile, ShippedDefaultMatchesTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(p.contact_damping, d.contact_damping);
 }
 
-const std::string kText = slurp(kDefault);
+const std::string kText = read_text(kDefault);
 
 TEST(RobotFile, MissingKey) {
   expect_error("missing", replaced(kText, "  max_torque: 3.0\n", ""), "wheels.max_torque",

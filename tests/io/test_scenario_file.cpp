@@ -9,25 +9,17 @@
 #include <string>
 
 #include "lpv_tracker/io/scenario_file.hpp"
+#include "text_file.hpp"
 
 namespace lpv_tracker {
 namespace io {
 namespace {
 
+using test::read_text;
+using test::replaced;
+
 const std::string kScenarios = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/scenarios/";
 constexpr double kPi = 3.14159265358979323846;
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the file";
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 const std::string kRobotLine = "robot: ../robots/default.yaml";
 
@@ -70,7 +62,7 @@ void expect_error(const std::string& name, const std::string& text, const std::s
   EXPECT_NE(e.reason().find(why), std::string::npos) << e.what();
 }
 
-const std::string kText = slurp(kScenarios + "short_test.yaml");
+const std::string kText = read_text(kScenarios + "short_test.yaml");
 
 TEST(ScenarioFile, ShippedScenariosLoad) {
   for (const char* name : {"paper_ramps", "paper_curve", "short_test"}) {

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -20,6 +19,7 @@
 #include "lpv_tracker/sim/imu_model.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
 #include "sim_test_support.hpp"
+#include "text_file.hpp"
 
 namespace lt = lpv_tracker;
 using lt::sim::ClosedLoop;
@@ -177,11 +177,10 @@ TEST(FaultScenarios, AMalformedFaultNamesItsKey) {
   std::filesystem::create_directories(dir);
   const std::string src = kConfig + "scenarios/faults/imu_dropout.yaml";
   const auto try_with = [&](const std::string& faults) -> std::string {
-    std::ifstream in(src);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    text = text.substr(0, text.find("faults:"));
-    const std::string rel = "robot: ../../robots/default.yaml";
-    text.replace(text.find(rel), rel.size(), "robot: " + kConfig + "robots/default.yaml");
+    std::string text = lt::test::read_text(src);
+    text =
+        lt::test::replaced(text.substr(0, text.find("faults:")), "robot: ../../robots/default.yaml",
+                           "robot: " + kConfig + "robots/default.yaml");
     const std::string path = dir + "/bad.yaml";
     std::ofstream(path) << text << "faults:\n" << faults;
     try {
