@@ -23,9 +23,10 @@ import json
 import math
 import os
 import sys
-import tempfile
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence
+
+from lpv_tracker_tools.atomic_file import write_text_atomically
 
 # Same defaults as sim::MetricsOptions (include/lpv_tracker/sim/metrics.hpp).
 SLOPE_THRESHOLD = 0.0349066  # |theta_true| above this counts as a slope [rad] (2 deg)
@@ -174,15 +175,6 @@ def missing_rows(rows: Sequence[Row], control_dt: float) -> int:
     return max(0, int(round((rows[-1].t - rows[0].t) / control_dt)) + 1 - len(rows))
 
 
-def write_atomically(path: str, text: str) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".metrics.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 def record(bag: str, scenario: str, devel: str, controller: str, timeout: float,
            seed: Optional[int] = None, duration: Optional[float] = None) -> int:
     """Records `bag` with sim.launch in lockstep (record:=true) on its own master."""
@@ -304,7 +296,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     doc = {"source": "rosbag", "bag": a.bag, "rows": len(rows), "control_dt": dt, **m}
     text = json.dumps(doc, indent=2) + "\n"
     if a.out:
-        write_atomically(a.out, text)
+        write_text_atomically(a.out, text)
     else:
         sys.stdout.write(text)
     if a.compare:

@@ -17,9 +17,9 @@ Exit status: 0 written, 2 bad arguments or an unreadable bag, 3 the topic is mis
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
+
+from lpv_tracker_tools.atomic_file import atomic_output
 
 
 def convert(bag_path: str, topic: str) -> list:
@@ -48,18 +48,10 @@ def convert(bag_path: str, topic: str) -> list:
 
 def write_csv(path: str, rows: list) -> None:
     """The rows as imu.csv, atomically (temporary file in the same directory, then rename)."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".imu.", suffix=".csv.tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write("t,ax,ay,az,gx,gy,gz\n")
-            for r in rows:
-                f.write(",".join(f"{v:.9g}" for v in r) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_output(path) as f:
+        f.write("t,ax,ay,az,gx,gy,gz\n")
+        for r in rows:
+            f.write(",".join(f"{v:.9g}" for v in r) + "\n")
 
 
 def main(argv=None) -> int:

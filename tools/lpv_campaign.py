@@ -60,6 +60,8 @@ from typing import Optional
 
 import yaml
 
+from lpv_tracker_tools.atomic_file import write_bytes_atomically, write_text_atomically
+
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_LPV_SIM = REPO / "build" / "src" / "apps" / "lpv_sim"
 CONTROLLERS = ("lpv", "nonlinear", "linear")
@@ -81,33 +83,6 @@ PERTURBATIONS = ("slope_scale", "friction_scale", "imu_noise_scale", "mass_scale
 
 
 # ---- files -------------------------------------------------------------------------------------
-
-def write_atomically(path: Path, text: str) -> None:
-    """Writes text to path through a temporary file in the same directory and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_bytes_atomically(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
 
 # ---- perturbations -----------------------------------------------------------------------------
 
@@ -372,8 +347,8 @@ def plot(summary: dict, path: Path, title: str) -> None:
 
 def write_summary(out: Path, meta: dict, no_plot: bool) -> dict:
     summary = summarise(load_results(out), meta.get("controllers"))
-    write_atomically(out / "summary.md", markdown(summary, meta))
-    write_atomically(out / "summary.json", json.dumps(
+    write_text_atomically(out / "summary.md", markdown(summary, meta))
+    write_text_atomically(out / "summary.json", json.dumps(
         {"meta": meta, "controllers": summary}, indent=1) + "\n")
     if not no_plot and summary:
         title = f"{meta['scenario']}, seeds {meta['seeds']}"
@@ -504,7 +479,7 @@ def main(argv=None) -> int:
         for n, fut in enumerate(concurrent.futures.as_completed(futures), 1):
             job = futures[fut]
             res = fut.result()
-            write_atomically(job.result_path(args.out), json.dumps(res, indent=1) + "\n")
+            write_text_atomically(job.result_path(args.out), json.dumps(res, indent=1) + "\n")
             if res["status"] != "ok":
                 failed += 1
                 print(f"lpv_campaign: run failed: {job.controller.label} seed {job.seed}: "

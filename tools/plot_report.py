@@ -35,11 +35,9 @@ import argparse
 import dataclasses
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
-from typing import Callable, Iterable, Optional
+from typing import Iterable, Optional
 
 import numpy as np
 
@@ -48,6 +46,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 import matplotlib.ticker  # noqa: E402
+
+from lpv_tracker_tools.atomic_file import (  # noqa: E402
+    atomic_output,
+    write_bytes_atomically,
+    write_text_atomically,
+)
 
 # --------------------------------------------------------------------------------------------
 # Interface with lpv_sim (docs/outputs.md)
@@ -2135,34 +2139,10 @@ def fig_calibration(scenario: str, default: Run, calibrated: Run) -> plt.Figure:
 # --------------------------------------------------------------------------------------------
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-_FILE_MODE = 0o666 & ~_umask()
-
-
-def _atomic_write(path: Path, write: Callable, binary: bool) -> None:
-    """Writes via a temporary file in the same directory, then os.replace (atomic on POSIX)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, _FILE_MODE)
-        with os.fdopen(
-            fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})
-        ) as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def save_figure(fig: plt.Figure, path: Path, dpi: int) -> None:
     try:
-        _atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=dpi), binary=True)
+        with atomic_output(path, binary=True) as f:
+            fig.savefig(f, format="png", dpi=dpi)
     finally:
         plt.close(fig)
 
@@ -2514,7 +2494,7 @@ def build_report(
         png = png / "summary.png"
         if png.is_file():
             data = png.read_bytes()
-            _atomic_write(out / CAMPAIGN_FIGURE, lambda f: f.write(data), binary=True)
+            write_bytes_atomically(out / CAMPAIGN_FIGURE, data)
             camp_fig = CAMPAIGN_FIGURE
         spread = fig_campaign_spread(rob.campaign) if rob.campaign else None
         if spread is not None:
@@ -2522,7 +2502,7 @@ def build_report(
             spread_fig = CAMPAIGN_SPREAD_FIGURE
     text = render_report(coll, claims, written, poly, source, cal, cal_error, rob, rob_error,
                          (camp_fig, spread_fig))  # fmt: skip
-    _atomic_write(out / "report.md", lambda f: f.write(text), binary=False)
+    write_text_atomically(out / "report.md", text)
     return claims
 
 

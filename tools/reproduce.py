@@ -68,11 +68,12 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
 from typing import Optional
+
+from lpv_tracker_tools.atomic_file import write_text_atomically
 
 REPO = Path(__file__).resolve().parent.parent
 CONTROLLERS = ("lpv", "nonlinear", "linear")
@@ -193,22 +194,6 @@ def command(lpv_sim: Path, spec: RunSpec, run_dir: Path, args: argparse.Namespac
     return cmd
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.fchmod(fd, 0o666 & ~mask)
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def calibrated_specs(scenarios: list, gains_lpv: Path, calibration: Path) -> list:
     """The baseline (lpv, compensated, kf) with the calibrated filter, on every scenario."""
     return [
@@ -306,7 +291,7 @@ def calibrate(
     except OSError as exc:
         stderr, error = str(exc), f"cannot start lpv_calibrate: {exc}"
     wall = time.monotonic() - start
-    _atomic_write_text(
+    write_text_atomically(
         logs / "lpv_calibrate.log",
         f"$ {' '.join(cal_cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
         f"## stdout\n{stdout}\n## stderr\n{stderr}\n",
@@ -349,7 +334,7 @@ def execute(spec: RunSpec, cmd: list, run_dir: Path, log: Path, timeout: float) 
         stdout, stderr = "", str(exc)
         error = f"cannot start lpv_sim: {exc}"
     wall = time.monotonic() - start
-    _atomic_write_text(
+    write_text_atomically(
         log,
         f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
         f"## stdout\n{stdout}\n## stderr\n{stderr}\n",
@@ -422,7 +407,7 @@ def run_campaign(cmd: list, out: Path, log: Path) -> dict:
     except OSError as exc:
         error = f"cannot start lpv_campaign: {exc}"
     wall = time.monotonic() - start
-    _atomic_write_text(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
+    write_text_atomically(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
                             + "".join(lines))  # fmt: skip
     failed = None
     try:
@@ -524,7 +509,7 @@ def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
         error = f"cannot start {binary}: {exc}"
     entry["wall_time_s"] = wall = time.monotonic() - start
     entry["returncode"] = rc
-    _atomic_write_text(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
+    write_text_atomically(log, f"$ {' '.join(cmd)}\n# exit status: {rc}, wall time {wall:.2f} s\n"
                             f"## stdout\n{stdout}\n## stderr\n{stderr}\n")  # fmt: skip
     if rc is not None and rc < 0:
         entry["crashed"] = True
@@ -643,7 +628,7 @@ def run_fuzz(script: Path, build: Path, seconds: int, out: Path, log: Path) -> d
     entry["wall_time_s"] = wall = time.monotonic() - start
     entry["returncode"] = rc
     entry["tail"] = [ln.rstrip() for ln in lines[-STDERR_TAIL_LINES:]]
-    _atomic_write_text(log, f"$ LPV_FUZZ_BUILD={build} {' '.join(cmd)}\n# exit status: {rc}, "
+    write_text_atomically(log, f"$ LPV_FUZZ_BUILD={build} {' '.join(cmd)}\n# exit status: {rc}, "
                             f"wall time {wall:.2f} s\n" + "".join(lines))  # fmt: skip
     doc = None
     if summary.is_file():
@@ -658,7 +643,7 @@ def run_fuzz(script: Path, build: Path, seconds: int, out: Path, log: Path) -> d
             error = error or f"{summary} is unreadable: {exc}"
     if doc is not None:
         # The report's copy: fuzz.sh's build directory is reused (and cleaned) by the next run.
-        _atomic_write_text(out / "summary.json", json.dumps(doc, indent=2) + "\n")
+        write_text_atomically(out / "summary.json", json.dumps(doc, indent=2) + "\n")
         entry["summary_file"] = str(out / "summary.json")
         for e in doc["loaders"]:
             src = summary.parent / str(e.get("loader"))
@@ -792,7 +777,7 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
         "malformed": malformed,
         "fuzz": fuzz,
     }
-    _atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    write_text_atomically(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
     return manifest
 
 
@@ -1229,7 +1214,7 @@ def main(argv=None) -> int:
             for r in results
         ],
     }
-    _atomic_write_text(runs_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    write_text_atomically(runs_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
     cal_failed = cal_result is not None and not cal_result.ok
     print(
         f"reproduce: simulations finished: {len(results) - len(failed)} ok, {len(failed)} failed"

@@ -483,7 +483,7 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
             if seed == campaign_fail_seed:
                 res = {"controller": c, "seed": seed, "status": "failed",
                        "error": "lpv_sim: physics blow-up (fake)"}  # fmt: skip
-            lc.write_atomically(camp / "runs" / c / f"seed_{seed:06d}.json", json.dumps(res))
+            lc.write_text_atomically(camp / "runs" / c / f"seed_{seed:06d}.json", json.dumps(res))
     meta = {"scenario": "paper_ramps", "seeds": f"1..{campaign_seeds}",
             "controllers": list(FAULT_CONTROLLERS), "perturbations": "",
             "command": "lpv_campaign.py (fixture)"}  # fmt: skip

@@ -25,14 +25,13 @@ Unknown keys at any level are errors (they are usually typos).
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 import numpy as np
 import yaml
 
+from .atomic_file import write_text_atomically
 from .model import Region
 
 REQUIRED_KEYS = ("p_min", "p_max", "K0", "K1", "region")
@@ -291,19 +290,5 @@ def dumps(gf: GainFile) -> str:
 
 
 def write_atomic(path: str, text: str) -> None:
-    """Writes text to path via a temporary file in the same directory and os.replace."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".yaml", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Writes text to path atomically and durably (fsync before the rename)."""
+    write_text_atomically(path, text, durable=True)

@@ -40,7 +40,6 @@ import time
 import warnings
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import Optional
 
 import cvxpy as cp
 import numpy as np
