@@ -44,7 +44,8 @@ lpv_ros_node(lpv_tracker_controller_node lpv_tracker_controller src/controller_n
 target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_io)
 
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
-target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_plant lpv_tracker_io)
+target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_plant lpv_tracker_io
+                      lpv_tracker_app_support)
 
 # The rviz helper of sim.launch (rviz:=true), next to the nodes.
 install(PROGRAMS scripts/terrain_markers.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -33,12 +33,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "atomic_file.hpp"
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/imu_model.hpp"
@@ -460,19 +461,20 @@ class PlantNode {
         "time), odom->cmd_vel latency median %.0f us, p99 %.0f us",
         static_cast<unsigned long long>(steps_), sim, wall, rtf, med, p99);
     if (p_.stats_file.empty()) return;
-    const std::string tmp = p_.stats_file + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << "{\n  \"mode\": \"" << p_.mode << "\",\n  \"steps\": " << steps_
-        << ",\n  \"states_published\": " << states_published_
-        << ",\n  \"imu_published\": " << imu_published_ << ",\n  \"sim_time_s\": " << sim
-        << ",\n  \"wall_time_s\": " << wall << ",\n  \"real_time_factor\": " << rtf
-        << ",\n  \"latency_samples\": " << latencies_us_.size()
-        << ",\n  \"latency_median_us\": " << (std::isfinite(med) ? med : -1)
-        << ",\n  \"latency_p99_us\": " << (std::isfinite(p99) ? p99 : -1)
-        << ",\n  \"invalid_cmds\": " << invalid_cmds_ << "\n}\n";
+    std::ostringstream f;
+    f << "{\n  \"mode\": \"" << p_.mode << "\",\n  \"steps\": " << steps_
+      << ",\n  \"states_published\": " << states_published_
+      << ",\n  \"imu_published\": " << imu_published_ << ",\n  \"sim_time_s\": " << sim
+      << ",\n  \"wall_time_s\": " << wall << ",\n  \"real_time_factor\": " << rtf
+      << ",\n  \"latency_samples\": " << latencies_us_.size()
+      << ",\n  \"latency_median_us\": " << (std::isfinite(med) ? med : -1)
+      << ",\n  \"latency_p99_us\": " << (std::isfinite(p99) ? p99 : -1)
+      << ",\n  \"invalid_cmds\": " << invalid_cmds_ << "\n}\n";
+    try {
+      lt::apps::write_file_atomically(p_.stats_file, f.str());
+    } catch (const std::exception& e) {
+      ROS_ERROR("lpv_tracker_plant: ~stats_file: %s", e.what());
     }
-    std::rename(tmp.c_str(), p_.stats_file.c_str());
   }
 
   Params p_;
