@@ -3,40 +3,42 @@
 #   scripts/setup.sh [BUILD_DIR]      (default: build)
 #   LPV_WITH_RVIZ=1 scripts/setup.sh  also rviz and robot_state_publisher for
 #                                     `roslaunch lpv_tracker sim.launch rviz:=true` (Qt, OGRE: large)
-# - apt packages (skipped when all are present), run as root or through sudo
+#   scripts/setup.sh --print-packages only print the Debian packages it installs (one a line)
+# - the Debian packages of scripts/check_install.py's table (skipped when all are present), run
+#   as root or through sudo; then check_install.py checks them (exit 1 naming a missing one)
 # - the Python venv .venv (made with /usr/bin/python3 so it sees rospy/rosbag), tools/requirements.txt
-# - a Release build with -j2
+# - a Release build with -j2 (cmake's output in BUILD_DIR/configure.log)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+print_only=0
+if [ "${1:-}" = --print-packages ]; then print_only=1; shift; fi
 build=${1:-$root/build}
 
-apt_packages=(
-  build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libode-dev libceres-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  ros-core-dev libroscpp-dev libtf2-ros-dev librosbag-dev python3-rosbag
-  ros-message-generation ros-message-runtime
-  libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev
-  libros-rosgraph-msgs-dev libtf2-msgs-dev python3-roslaunch python3-rostest
-  python3-venv python3-dev
-  clang libclang-rt-14-dev
-)
-if [ "${LPV_WITH_RVIZ:-0}" = 1 ]; then
-  apt_packages+=(rviz ros-robot-state-publisher python3-visualization-msgs)
-fi
-
-missing=()
-for p in "${apt_packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
+# The Debian packages: the table of scripts/check_install.py (the one list; with LPV_WITH_RVIZ=1
+# also its rviz set), which needs Debian's python3 itself.
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+apt_updated=0
+apt_install_missing() {
+  local missing=() p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -gt 0 ] || return 0
   echo "== installing ${#missing[@]} Debian packages: ${missing[*]}"
-  sudo_cmd=()
-  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  "${sudo_cmd[@]}" apt-get update -q
+  if [ "$apt_updated" = 0 ]; then
+    "${sudo_cmd[@]}" apt-get update -q
+    apt_updated=1
+  fi
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends \
     "${missing[@]}"
-fi
+}
+check_install=$root/scripts/check_install.py
+[ -x /usr/bin/python3 ] || apt_install_missing python3
+mapfile -t apt_packages < <(/usr/bin/python3 "$check_install" --packages)
+[ ${#apt_packages[@]} -gt 0 ] || { echo "setup: $check_install listed no package" >&2; exit 1; }
+if [ "$print_only" = 1 ]; then printf '%s\n' "${apt_packages[@]}"; exit 0; fi
+apt_install_missing "${apt_packages[@]}"
 
 # ROS's Python tools and catkin's CMake need Debian's interpreter, not a pyenv one.
 export PATH=/usr/bin:$PATH
@@ -53,9 +55,16 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   echo "$want" >"$stamp"
 fi
 
+# Before the build: a missing package is named here, not by a test dying on an import (or by
+# CMake quietly building without ROS).
+echo "== checking the install (scripts/check_install.py)"
+/usr/bin/python3 "$check_install"
+
 echo "== building in $build"
+mkdir -p "$build"
+configure_log=$build/configure.log
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DPython3_EXECUTABLE=/usr/bin/python3 -DPYTHON_EXECUTABLE=/usr/bin/python3 >"$build.configure.log" 2>&1 ||
-  { cat "$build.configure.log"; exit 1; }
-grep -E "lpv_tracker:" "$build.configure.log" || true
+  -DPython3_EXECUTABLE=/usr/bin/python3 -DPYTHON_EXECUTABLE=/usr/bin/python3 >"$configure_log" 2>&1 ||
+  { cat "$configure_log"; exit 1; }
+grep -E "lpv_tracker:" "$configure_log" || true
 cmake --build "$build" -j2
