@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.16)
 project(lpv_tracker VERSION 0.1.0 LANGUAGES CXX)
 
 # Trajectory tracking for differential-drive robots on slopes: LPV gain-scheduled control,
-# tilt compensation and pitch fusion. See README.md and ../shared/DESIGN.md.
+# tilt compensation and pitch fusion. See README.md and docs/design.md.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -40,7 +40,8 @@ endif()
 option(LPV_TRACKER_SIM "Build the ODE plant, loaders and apps (needs ODE, yaml-cpp)" ${_sim_default})
 
 # catkin is only looked for when the ROS layer exists and was not switched off with
-# -DLPV_TRACKER_ROS=OFF (its config runs Python and needs Debian's python3: DESIGN.md 7).
+# -DLPV_TRACKER_ROS=OFF (its config runs Python and needs Debian's python3: docs/design.md
+# section 7).
 set(_ros_default OFF)
 set(_ros_off_by_user OFF)
 if(DEFINED LPV_TRACKER_ROS AND NOT LPV_TRACKER_ROS)

@@ -5,7 +5,7 @@ Designs K(p) = K0 + p K1 for the linearised tracking-error model of eq. (10)/(12
 compensated feedforward speed v_r, so that the closed-loop poles of A(p, omega_r) - B K(p) lie
 in a D-region (strip / disk / cone) for every p in [PMIN, PMAX] (and every omega_r in
 [WMIN, WMAX] with --omega-range); re-verifies the result by eigenvalues on a dense grid; writes
-a gain file (DESIGN.md section 6) atomically. With --check FILE it verifies an existing gain
+a gain file (docs/design.md section 6) atomically. With --check FILE it verifies an existing gain
 file instead. The maths and the objectives are described in tools/lpv_tracker_tools/synthesis.py.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-# The linear baseline (Forte et al. 2018, DESIGN.md section 4): one fixed gain designed at the
+# The linear baseline (Forte et al. 2018, docs/design.md section 4): one fixed gain designed at the
 # single operating point v_r = 0.35 m/s, omega_r = 0, for the paper's D-region (h = -1.7, r = 5,
 # phi = 25 deg); K1 = 0. Why 0.35 m/s: it is the midpoint of the LPV polytope [0.2, 0.5] m/s in
 # which the experiments keep v_r, i.e. the single design point with the smallest worst-case

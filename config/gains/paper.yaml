@@ -1,5 +1,6 @@
-# The paper's published LPV gain (eq. (26), section 5; DESIGN.md section 3), designed there with
-# YALMIP + SeDuMi for the D-region h = -1.7, r = 5, phi = 25 deg and p = v_r in [0.2, 0.5] m/s.
+# The paper's published LPV gain (eq. (26), section 5; docs/design.md section 3), designed
+# there with YALMIP + SeDuMi for the D-region h = -1.7, r = 5, phi = 25 deg and p = v_r in
+# [0.2, 0.5] m/s.
 # Published numbers (2 decimals), no certificate: the paper does not give W, Y0, Y1.
 # The verification figures below are ours (eigenvalues on the grid), stamped with
 #   tools/lpv_synth.py --check config/gains/paper.yaml --ts 0.02 --out config/gains/paper.yaml

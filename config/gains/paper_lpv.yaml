@@ -1,5 +1,5 @@
 # Our LPV design for the paper's problem: D-region h = -1.7, r = 5, phi = 25 deg, p = v_r in
-# [0.2, 0.5] m/s, omega_r = 0 (paper section 3, DESIGN.md section 3), with its certificate.
+# [0.2, 0.5] m/s, omega_r = 0 (paper section 3, docs/design.md section 3), with its certificate.
 # Objective: feasibility, the paper's own formulation (YALMIP + SeDuMi there, cvxpy + Clarabel
 # here). Over the range its K(p) is within 4.3 % of the published K(p) (config/gains/paper.yaml)
 # on the omega row (e2, e3 gains) and within 14 % on the v row (the e1 gain, constant in the

@@ -1,7 +1,8 @@
 // Two-state Kalman filter fusing gyro and accelerometer pitch, eqs. (23)-(25):
 //   x = [theta, b_g],  x_k = F x_{k-1} + G omega,  F = [[1, -Ts], [0, 1]],  G = [Ts, 0]^T,
-//   y_k = H x_k + eta_a,  H = [1, 0],  y_k = theta_a of eq. (21)   (x_k, not x_{k-1}: DESIGN.md),
+//   y_k = H x_k + eta_a,  H = [1, 0],  y_k = theta_a of eq. (21)   (x_k, not x_{k-1}),
 //   Q = q diag(Ts^2 / 2, Ts),  R = Var(eta_a).
+// (The paper's eq. (24) measures x_{k-1}; docs/design.md section 3.8 states the fix.)
 // omega is the paper's pitch rate = -angular_rate.y() (FLU); b_g is its bias [rad/s].
 // Templated all the way (float, double, ceres::Jet): every constant is written Scalar(...).
 // Joseph-form covariance update; P is kept exactly symmetric.

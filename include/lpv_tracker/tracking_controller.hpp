@@ -1,5 +1,5 @@
 // Trajectory-tracking controllers behind one interface: the LPV controller of the paper
-// (eq. 8 with K(p) = K0 + p K1), the nonlinear controller of Klancar et al. 2005 (DESIGN.md
+// (eq. 8 with K(p) = K0 + p K1), the nonlinear controller of Klancar et al. 2005 (docs/design.md
 // section 4) and a fixed-gain linear controller. All use the tilt-compensated feedforward of
 // eq. (11) ("all controllers have the nonlinear portion modified to include (11)").
 //

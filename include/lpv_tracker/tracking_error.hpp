@@ -1,5 +1,5 @@
 // Tracking error in the robot frame, eq. (6), its dynamics eq. (7) and the linearised model
-// eq. (10). Signs as in DESIGN.md section 2.
+// eq. (10). Signs as in docs/design.md section 2.
 #pragma once
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Common types of the lpv_tracker core: Eigen aliases, poses, commands, IMU samples and
-// reference samples. Conventions (DESIGN.md section 2): SI units, world ENU, body FLU,
+// reference samples. Conventions (docs/design.md section 2): SI units, world ENU, body FLU,
 // psi = yaw, theta = inclination positive when climbing (nose up).
 #pragma once
 

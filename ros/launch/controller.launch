@@ -3,7 +3,7 @@
        roslaunch lpv_tracker controller.launch scenario:=/path/to/path.yaml odom:=/wheel/odom
      It needs odometry (nav_msgs/Odometry) and a raw IMU (sensor_msgs/Imu, specific force and
      angular rate in a frame whose axes are aligned with base_link) and drives cmd_vel.
-     The reference is the `reference` section of a scenario file (DESIGN.md section 6); it
+     The reference is the `reference` section of a scenario file (docs/design.md section 6); it
      starts at the first odometry message. -->
 <launch>
   <arg name="scenario"/>

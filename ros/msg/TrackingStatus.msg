@@ -1,4 +1,5 @@
-# One control step of lpv_tracker_controller (SI units, angles in radians, DESIGN.md section 2).
+# One control step of lpv_tracker_controller (SI units, angles in radians; conventions:
+# docs/design.md section 2).
 # header.stamp: the odometry stamp the step used; frame_id: the odom frame.
 Header header
 

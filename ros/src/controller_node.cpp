@@ -1,5 +1,5 @@
 // lpv_tracker_controller: the trajectory-tracking controller as a ROS 1 node. A thin layer over
-// the core (DESIGN.md section 1): messages are converted at the edge, the reference, the three
+// the core (docs/design.md section 1): messages are converted at the edge, the reference, the three
 // pitch estimators (eqs. 21-25) and the controller (eq. 8 with eq. 11) are the core's.
 //
 //   subscribes  odom (nav_msgs/Odometry), imu/data_raw (sensor_msgs/Imu)        TCP_NODELAY

@@ -135,7 +135,8 @@ int run(const Args& a) {
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
   if (a.innovation_gate > 0) opt.kalman.innovation_gate = a.innovation_gate;
 
-  // The plan: v_r0 / cos(slope) along the reference path, against the polytope (DESIGN.md 5).
+  // The plan: v_r0 / cos(slope) along the reference path, against the polytope
+  // (docs/design.md section 5).
   const lt::io::PathTerrainReport plan = lt::io::analyse_path_on_terrain(scenario);
   if (plan.min_compensated_speed < opt.polytope_min ||
       plan.max_compensated_speed > opt.polytope_max)

@@ -21,7 +21,7 @@ G = 9.81
 
 
 def imu_message(t: float, theta: float) -> Imu:
-    """Specific force of a robot at rest nose up by theta (DESIGN.md 2), zero rates."""
+    """Specific force of a robot at rest nose up by theta (docs/design.md section 2), zero rates."""
     m = Imu()
     m.header.stamp = rospy.Time.from_sec(t)
     m.linear_acceleration.x = G * math.sin(theta)

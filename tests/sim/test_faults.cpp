@@ -1,4 +1,4 @@
-// Fault injection (issue 7): the IMU model's faults in isolation, the scenario `faults` list,
+// Fault injection: the IMU model's faults in isolation, the scenario `faults` list,
 // and the six fault scenarios of config/scenarios/faults/ in closed loop, each against the
 // expectation stated in its file. Every tolerance is named with its unit; the measured values
 // are printed (RecordProperty / stdout) for the report.

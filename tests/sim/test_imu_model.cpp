@@ -64,7 +64,7 @@ TEST(ImuModel, ConstantAccelerationGivesRotatedSpecificForce) {
 }
 
 TEST(ImuModel, NoseUpGivesPositiveAx) {
-  // DESIGN.md section 2: nose up by theta -> a_x = +g sin(theta), a_z = g cos(theta).
+  // docs/design.md section 2: nose up by theta -> a_x = +g sin(theta), a_z = g cos(theta).
   const double theta = deg(20);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(-theta, Eigen::Vector3d::UnitY()).toRotationMatrix();
   ImuModel imu(ideal(), kGravity, 1);
@@ -122,7 +122,7 @@ TEST(ImuModel, PlantTurningInPlaceGivesCentripetalAtMount) {
 }
 
 TEST(ImuModel, PitchingUpIsNegativeGyroY) {
-  // Drive onto a 15 deg ramp: theta_dot = -omega_y(FLU) (DESIGN.md section 2), so integrating
+  // Drive onto a 15 deg ramp: theta_dot = -omega_y(FLU) (docs/design.md section 2), so integrating
   // -gyro_y over the transition recovers the pitch change.
   const RobotParams robot;
   Plant plant(robot, test::strip_terrain(0.5, {{1.5, deg(15), 1.0}}), PlantConfig{},

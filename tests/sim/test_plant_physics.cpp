@@ -162,7 +162,7 @@ TEST(PlantPhysics, CommandedWheelSpeedGivesGroundSpeedOnFlat) {
   const PlantState a = plant.state();
   EXPECT_NEAR(a.left.speed, w, 0.01 * w);
   EXPECT_NEAR(a.right.speed, w, 0.01 * w);
-  constexpr double kTolRatio = 0.02;  // the 2 %
+  constexpr double kTolRatio = 0.02;  // 2 % of the commanded ground speed
   EXPECT_NEAR(a.ground_speed, w * robot.wheel_radius, kTolRatio * w * robot.wheel_radius);
   // Over one more second: wheel angle and travelled distance agree (no slip, r_eff = r).
   plant.step(1.0);

@@ -136,7 +136,7 @@ TEST(Controllers, LpvLawByHand) {
   EXPECT_NEAR(rw.command.omega, 0.15 + K0.row(1).dot(e), 1e-12);
 }
 
-// The nonlinear law of DESIGN.md section 4 evaluated by hand, including the e3 = 0 branch.
+// The nonlinear law of docs/design.md section 4 evaluated by hand, including the e3 = 0 branch.
 TEST(Controllers, NonlinearLawByHand) {
   const NonlinearController<double> c;
   ReferenceSample<double> ref;

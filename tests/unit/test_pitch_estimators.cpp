@@ -20,7 +20,7 @@ template <typename S>
 class PitchTest : public ::testing::Test {};
 TYPED_TEST_SUITE(PitchTest, Scalars);
 
-// DESIGN.md section 2: a_x = +g sin(theta) nose up, theta_a = atan2(a_x, sqrt(a_y^2 + a_z^2)).
+// docs/design.md section 2: a_x = +g sin(theta) nose up, theta_a = atan2(a_x, sqrt(a_y^2 + a_z^2)).
 TYPED_TEST(PitchTest, AccelerometerPitchPositiveWhenClimbing) {
   using S = TypeParam;
   EXPECT_GT(accelerometer_pitch(specific_force(S(0.2))), S(0));

@@ -1,4 +1,4 @@
-"""Gain files (DESIGN.md section 6): strict reading and atomic writing.
+"""Gain files (docs/design.md section 6): strict reading and atomic writing.
 
 Layout (all numbers SI; the C++ loader src/io/gain_file.cpp accepts exactly this):
 

@@ -1,4 +1,4 @@
-"""Polytopic D-stability gain synthesis (paper section 3, DESIGN.md section 3).
+"""Polytopic D-stability gain synthesis (paper section 3, docs/design.md section 3).
 
 Find W = W^T > 0, Y0, Y1 (Y(p) = Y0 + p Y1) such that at every vertex (p, omega_r) of the
 box [p_min, p_max] x [omega_min, omega_max], with M = A(p, omega_r) W - B Y(p):

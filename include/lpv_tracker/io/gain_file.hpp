@@ -1,4 +1,4 @@
-// Strict loader of gain files (DESIGN.md section 6) written by tools/lpv_synth.py.
+// Strict loader of gain files (docs/design.md section 6) written by tools/lpv_synth.py.
 //
 // A gain file holds the LPV schedule K(p) = K0 + p K1 on p in [p_min, p_max] (paper section 3),
 // the D-region it was designed for (eqs. 17-19), the omega_r robustness range, and optionally the

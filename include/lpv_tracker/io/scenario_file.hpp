@@ -60,7 +60,7 @@ struct PathTerrainReport {
 };
 
 /// Samples the reference every dt [s] and queries the terrain under the path. The polytope
-/// check of DESIGN.md section 5 is min/max_compensated_speed inside [p_min, p_max].
+/// check of docs/design.md section 5 is min/max_compensated_speed inside [p_min, p_max].
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt = 0.02,
                                           double search_width = 1.0);
 

@@ -1,4 +1,4 @@
-// The closed loop of DESIGN.md section 1 on the ODE plant, one control period per step():
+// The closed loop of docs/design.md section 1 on the ODE plant, one control period per step():
 //   reference -> tilt compensation -> error model -> controller -> wheel speeds -> plant
 //   -> IMU -> pitch fusion -> back into tilt compensation.
 // The accelerometer-only, gyro-only and Kalman estimators all run side by side on every IMU

@@ -5,7 +5,7 @@
 //   v_m = v_base + w x (R r),   a_k = (v_m,k - v_m,k-1) / dt  (finite difference of the mount
 //   point's world velocity; exact for ODE's semi-implicit Euler step),
 //   f_k = R_k^T (a_k - g_world)  (specific force: (0, 0, +g) at rest level; a_x = +g sin(theta)
-//   when nose up by theta, DESIGN.md section 2),   w_k = R_k^T w_world.
+//   when nose up by theta, docs/design.md section 2),   w_k = R_k^T w_world.
 // A sample is the mean of f_k and w_k over its period (a boxcar anti-alias filter, as the
 // digital low-pass of a MEMS IMU) plus errors:
 //   accel = f + accel_bias + N(0, accel_noise_std^2),

@@ -4,8 +4,8 @@
 // dContactApprox1, first friction direction along the wheel's rolling direction).
 // No ODE header here: the implementation hides behind a pimpl (src/plant/plant.cpp).
 //
-// Conventions (DESIGN.md section 2): world ENU, body FLU, base_link on the ground under the axle
-// midpoint; pitch theta > 0 nose up (climbing), i.e. theta = asin(x_body . z_world).
+// Conventions (docs/design.md section 2): world ENU, body FLU, base_link on the ground under
+// the axle midpoint; pitch theta > 0 nose up (climbing), i.e. theta = asin(x_body . z_world).
 #pragma once
 
 #include <Eigen/Core>
