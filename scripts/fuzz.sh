@@ -10,7 +10,9 @@
 # Besides the console table, BUILD/fuzz-run/summary.json (written atomically once every harness
 # has run; removed at the start) gives per loader: status (ok, crash, leak, timeout, oom or
 # error), exit code, libFuzzer's seconds and executions, exec/s, wall time, seed and new corpus
-# files, the artifacts (inputs that failed) and the log; and the seed, sanitizers and limits.
+# files, the artifacts (inputs that failed) and the log; and the seed, sanitizers and limits,
+# when it finished (finished_utc) and the commit it fuzzed. The report of the main job
+# (tools/plot_report.py) quotes the latest one; scripts/test.sh runs this script.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${LPV_FUZZ_BUILD:-$root/build-fuzz}
@@ -97,6 +99,8 @@ done
 tmp=$(mktemp "$runs_dir/.summary.json.XXXXXX")
 {
   printf '{\n  "tool": "scripts/fuzz.sh",\n  "status": %s,\n' "$(json_str "$([ $status -eq 0 ] && echo ok || echo failed)")"
+  printf '  "finished_utc": %s,\n  "commit": %s,\n' "$(json_str "$(date -u +%Y-%m-%dT%H:%M:%SZ)")" \
+    "$(json_str "$(git -C "$root" describe --always --dirty 2>/dev/null || echo unknown)")"
   printf '  "seconds_per_harness": %s,\n  "seed": %s,\n  "sanitizers": %s,\n' \
     "$(json_num "$secs")" "$(json_num "$seed")" "$(json_str "$sanitizers")"
   printf '  "max_len": %d,\n  "timeout_s": %d,\n  "rss_limit_mb": %d,\n  "build": %s,\n' \

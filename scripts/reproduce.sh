@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main job: reproduces the paper's two experiments on the ODE plant and writes out/report/.
 #   scripts/reproduce.sh [extra options of tools/reproduce.py]
+# One build (Release, build/); no fuzzing, which is test-suite work (scripts/test.sh runs
+# scripts/fuzz.sh): the report quotes fuzz.sh's latest summary.json when there is one.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$root/build

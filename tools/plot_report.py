@@ -11,7 +11,7 @@ Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid
   feedforward speeds with and without tilt compensation, control inputs, pose errors, pitch
   estimates;
 * ``report.md``: the run design, a metrics table for every run, and for each claim of the paper
-  (DESIGN.md section 5) a verdict decided by the explicit rules in ``CLAIM_RULES`` below;
+  (docs/design.md section 5) a verdict decided by the explicit rules in ``CLAIM_RULES`` below;
 * when the runs include ``lpv-comp-kfcal`` (the baseline with the pitch filter calibrated by
   ``lpv_calibrate``) and the calibration YAML is found: the section "Default vs calibrated pitch
   filter" (estimates vs the paper's defaults, pitch and tracking errors, one figure per scenario).
@@ -20,9 +20,12 @@ Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid
   trace.csv/metrics.json, key metrics, the expectation quoted from the scenario file; totals;
   the Monte Carlo campaign's median / 95th percentile / worst table and box plot from
   tools/lpv_campaign.py; the table "Faults, bad input and fuzzing": fault runs survived,
-  malformed files tried and rejected (the corpus test run by reproduce.py), fuzz time and
-  executions per loader (scripts/fuzz.sh's summary.json), crashes and non-finite commands and
-  estimates, each "skipped" when that part did not run).
+  malformed files tried and rejected (the corpus test run by reproduce.py), crashes and
+  non-finite commands and estimates, each "skipped" when that part did not run; and the latest
+  fuzzing results, quoted: fuzzing is part of the test suite (scripts/test.sh runs
+  scripts/fuzz.sh), not of reproduce.py, so the table quotes the scripts/fuzz.sh summary.json
+  that reproduce.py's manifest points to, naming the file and when it was written, or says that
+  fuzzing was not run; a quoted crash is shown, but is not a failure of this job).
 
 Every output is written atomically (temporary file in OUT, then os.replace).
 
@@ -33,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import datetime
 import json
 import math
 import sys
@@ -369,7 +373,7 @@ class Claim:
     statement: str
     rule: str
     comparisons: list
-    primary: bool = True  # False: additional check, not one of DESIGN.md section 5's claims
+    primary: bool = True  # False: additional check, not one of docs/design.md section 5's claims
 
     def tally(self) -> str:
         """e.g. '1 pass, 1 fail, 4 ties counted as fail (of 6)'."""
@@ -675,7 +679,7 @@ def claim_lpv_recovers_faster(metrics: dict) -> Claim:
     )
 
 
-#: Every claim of DESIGN.md section 5 (primary) and the additional checks, in report order.
+#: Every claim of docs/design.md section 5 (primary) and the additional checks, in report order.
 CLAIM_RULES: tuple = (
     claim_lpv_beats_linear,
     claim_lpv_like_nonlinear,
@@ -1073,12 +1077,13 @@ OUTPUT_COLUMNS = ("v_cmd", "omega_cmd", "wheel_left", "wheel_right", "theta_hat"
 # fmt: on
 #: The loaders with a malformed-file corpus and a fuzzer (tools/reproduce.py LOADERS).
 LOADERS = ("gain", "robot", "scenario", "calibration")
-#: The bad-input tests (issue 7), and what they are.
+#: The bad-input tests, and what they are.
 BAD_INPUT_TESTS = (
     ("tests/io/test_malformed_corpus.cpp", "every loader against the malformed-file corpus "
      "(ctest label unit)"),
     ("tests/fuzz", "libFuzzer harnesses of the loaders"),
-    ("scripts/fuzz.sh", "builds the harnesses with clang and runs each for a bounded time"),
+    ("scripts/fuzz.sh", "builds the harnesses with clang and runs each for a bounded time "
+     "(run by scripts/test.sh)"),
     ("tests/unit/test_robustness.cpp", "controller and estimator steps fed random, NaN, inf, "
      "huge and zero-dt inputs"),
 )  # fmt: skip
@@ -1213,18 +1218,18 @@ class Robustness:
     faults: list  # FaultRun
     campaign: Optional[dict]  # lpv_campaign's summary.json
     campaign_error: Optional[str]
-    fuzz: Optional[dict] = None  # scripts/fuzz.sh's summary.json (None: skipped or failed)
-    fuzz_error: Optional[str] = None  # why there is no usable summary although fuzzing ran
+    # The latest scripts/fuzz.sh summary.json, quoted (this job does not fuzz): its path as
+    # reproduce.py's manifest gives it (None: no entry), the summary (None: no usable file),
+    # why it is unusable, and when it was written.
+    fuzz_file: Optional[Path] = None
+    fuzz: Optional[dict] = None
+    fuzz_error: Optional[str] = None
+    fuzz_made: Optional[str] = None
 
     @property
     def malformed_info(self) -> Optional[dict]:
         """reproduce.py's record of the malformed-corpus test (None: not in the manifest)."""
         return self.manifest.get("malformed")
-
-    @property
-    def fuzz_info(self) -> Optional[dict]:
-        """reproduce.py's record of the fuzzing (None: not in the manifest)."""
-        return self.manifest.get("fuzz")
 
     def malformed_state(self) -> str:
         """'not run', 'skipped', 'ok' or 'failed'."""
@@ -1236,14 +1241,10 @@ class Robustness:
         return "ok" if m.get("ok") and not m.get("error") else "failed"
 
     def fuzz_state(self) -> str:
-        """'not run', 'skipped', 'ok' or 'failed' (a crash, a failed build, a bad summary)."""
-        f = self.fuzz_info
-        if f is None:
-            return "not run"
-        if f.get("skipped"):
-            return "skipped"
-        if self.fuzz is None or self.fuzz_error or not f.get("ok", True):
-            return "failed"
+        """Of the quoted fuzz summary: 'not run' (none), 'unreadable', 'ok' or 'failed' (a crash,
+        a harness that failed)."""
+        if self.fuzz is None:
+            return "unreadable" if self.fuzz_error else "not run"
         loaders = self.fuzz.get("loaders") or []
         bad = self.fuzz.get("status") != "ok" or not loaders or any(
             e.get("status") != "ok" or int(e.get("crashes") or 0) for e in loaders)  # fmt: skip
@@ -1257,7 +1258,7 @@ class Robustness:
         camp_nonfinite = sum(1 for e in camp.values() for x in e.get("failures") or []
                              if "non-finite" in str(x.get("error")))  # fmt: skip
         scans = [r.scan for r in f if r.finished and r.scan is not None]
-        fuzz_crashes = None
+        fuzz_crashes = None  # of the quoted summary: not counted among this job's crashes
         if self.fuzz is not None:
             fuzz_crashes = sum(int(e.get("crashes") or 0) for e in self.fuzz.get("loaders") or [])
         m = self.malformed_info or {}
@@ -1273,17 +1274,17 @@ class Robustness:
             "campaign_ok": camp_runs - camp_failed,
             "campaign_failed": camp_failed,
             "campaign_nonfinite": camp_nonfinite,
-            "fuzz_crashes": fuzz_crashes,  # None: no fuzz summary
+            "fuzz_crashes": fuzz_crashes,  # None: no fuzz summary quoted
             "malformed_crashed": bool(m.get("crashed")) if m and not m.get("skipped") else None,
         }
 
     @property
     def ok(self) -> bool:
+        """This job's verdict: the quoted fuzz summary is not part of it."""
         t = self.totals()
         return (t["runs"] > 0 and t["survived"] == t["runs"] and self.campaign_error is None
                 and self.campaign is not None and t["campaign_failed"] == 0
-                and self.malformed_state() != "failed"
-                and self.fuzz_state() != "failed")  # fmt: skip
+                and self.malformed_state() != "failed")  # fmt: skip
 
 
 def _load_fault_run(entry: dict, root: Path) -> FaultRun:
@@ -1360,21 +1361,38 @@ def load_robustness(path: Path) -> Robustness:
         camp_error = camp_info.get("error") or "lpv_campaign failed"
     elif campaign is None and camp_error is None:
         camp_error = f"no campaign summary ({summary} does not exist)"
-    fuzz, fuzz_error = None, None
     info = manifest.get("fuzz")
-    if isinstance(info, dict) and not info.get("skipped"):
-        summary = Path(info.get("summary_file") or path / "fuzz" / "summary.json")
-        try:
-            with open(summary, encoding="utf-8") as f:
-                fuzz = json.load(f)
-            if not isinstance(fuzz, dict) or not isinstance(fuzz.get("loaders"), list):
-                raise ValueError("no 'loaders' list")
-        except (OSError, ValueError) as exc:
-            fuzz = None
-            fuzz_error = info.get("error") or f"no usable fuzz summary {summary}: {exc}"
-        else:
-            fuzz_error = info.get("error")
-    return Robustness(path, manifest, faults, campaign, camp_error, fuzz, fuzz_error)
+    fuzz_file = None
+    if isinstance(info, dict) and info.get("summary_file"):
+        fuzz_file = Path(info["summary_file"])
+    fuzz, fuzz_error, fuzz_made = load_fuzz_summary(fuzz_file)
+    return Robustness(path, manifest, faults, campaign, camp_error, fuzz_file, fuzz, fuzz_error,
+                      fuzz_made)
+
+
+def load_fuzz_summary(path: Optional[Path]) -> tuple:
+    """(summary, error, written) of a scripts/fuzz.sh summary.json: (None, None, None) when
+    there is none; `written` is its "finished_utc" (fuzz.sh's timestamp), else the file's
+    modification time, as text."""
+    if path is None or not path.is_file():
+        return None, None, None
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+        if not isinstance(doc, dict) or not isinstance(doc.get("loaders"), list):
+            raise ValueError("no 'loaders' list")
+        mtime = path.stat().st_mtime
+    except (OSError, ValueError) as exc:
+        return None, f"{type(exc).__name__}: {exc}", None
+    stamp = doc.get("finished_utc")
+    if isinstance(stamp, str) and stamp:
+        made = f"finished {stamp}"
+    else:
+        when = datetime.datetime.fromtimestamp(mtime, datetime.timezone.utc)
+        made = f"file modified {when.strftime('%Y-%m-%dT%H:%M:%SZ')}"
+    if doc.get("commit"):
+        made += f", commit {doc['commit']}"
+    return doc, None, made
 
 
 def _esc(text: str) -> str:
@@ -1415,15 +1433,10 @@ def _bad_input_sentence(rob: Optional[Robustness] = None) -> str:
         return ("Malformed inputs and fuzzing: no corpus test or fuzz harness was found in this "
                 "checkout.")  # fmt: skip
     parts = [f"`{p}` ({what})" for p, what in found]
-    ran = []
     if rob is not None and rob.malformed_state() in ("ok", "failed"):
-        ran.append("the malformed-file corpus test")
-    if rob is not None and rob.fuzz_state() in ("ok", "failed"):
-        ran.append("the fuzzers")
-    if ran:
-        return (f"This job ran {' and '.join(ran)} (table \"Faults, bad input and fuzzing\" "
-                "above); the whole test suite (`scripts/test.sh`) runs all of: "
-                + "; ".join(parts) + ".")  # fmt: skip
+        return ("This job ran the malformed-file corpus test (table \"Faults, bad input and "
+                "fuzzing\" above), not the fuzzers; the whole test suite (`scripts/test.sh`) "
+                "runs all of: " + "; ".join(parts) + ".")  # fmt: skip
     return ("Malformed inputs and fuzzing are covered by the test suite (`scripts/test.sh`), "
             "not run by this job: " + "; ".join(parts) + ".")  # fmt: skip
 
@@ -1469,20 +1482,33 @@ def _malformed_row(rob: Robustness) -> list:
     return [name, text, "pass" if state == "ok" else "**FAIL**"]
 
 
+#: Check column of the fuzzing rows: quoted, not run by this job.
+FUZZ_ROW = "fuzzing (scripts/test.sh; not run by this job)"
+
+
 def _fuzz_rows(rob: Robustness) -> list:
-    """[check, measured, verdict] per fuzzed loader (one row when skipped or failed early)."""
-    name = "fuzzing: time and executions"
-    state, info = rob.fuzz_state(), rob.fuzz_info or {}
+    """[check, measured, verdict]: the latest scripts/fuzz.sh summary, quoted with its file and
+    time, then one row per loader; one row when there is none."""
+    state = rob.fuzz_state()
+    where = f"`{rob.fuzz_file}`" if rob.fuzz_file else "(no path in reproduce.py's manifest)"
     if state == "not run":
-        return [[name, "not run (reproduce.py recorded no fuzzing)", "not run"]]
-    if state == "skipped":
-        return [[name, f"skipped: {_esc(str(info['skipped']))}", "skipped"]]
-    if rob.fuzz is None:
-        return [[name, f"**failed**: {_esc(str(rob.fuzz_error))} (log: `{info.get('log')}`)",
-                 "**FAIL**"]]  # fmt: skip
+        return [[FUZZ_ROW, "not run: fuzzing is part of the test suite (`scripts/test.sh` runs "
+                 f"`scripts/fuzz.sh`), and there is no fuzz summary {where}", "not run"]]
+    if state == "unreadable":
+        return [[FUZZ_ROW, f"the latest fuzz summary {where} is unreadable: "
+                 f"{_esc(str(rob.fuzz_error))}", "not run"]]  # fmt: skip
     doc = rob.fuzz
-    rows = []
-    for e in doc.get("loaders") or []:
+    loaders = doc.get("loaders") or []
+    total = sum(int(e.get("executions") or 0) for e in loaders)
+    rows = [[
+        FUZZ_ROW,
+        f"quoted from the latest fuzz summary {where} ({rob.fuzz_made}): {_n(total)} "
+        f"executions, {doc.get('seconds_per_harness', '?')} s per harness, seed "
+        f"{doc.get('seed', '?')}, -fsanitize={doc.get('sanitizers', '?')}; status "
+        f"{_esc(str(doc.get('status', '?')))}",
+        "pass" if state == "ok" else "**FAIL**",
+    ]]  # fmt: skip
+    for e in loaders:
         ok = e.get("status") == "ok" and not int(e.get("crashes") or 0)
         secs = e.get("seconds")
         took = (f"{secs:g} s" if isinstance(secs, (int, float)) else
@@ -1495,16 +1521,8 @@ def _fuzz_rows(rob: Robustness) -> list:
         if not ok:
             arts = ", ".join(f"`{a}`" for a in e.get("artifacts") or []) or "none"
             text += f"; **{e.get('status')}** (exit status {e.get('exit_code')}; inputs: {arts})"
-        rows.append([f"fuzzing `{e.get('loader')}` loader", text, "pass" if ok else "**FAIL**"])
-    total = sum(int(e.get("executions") or 0) for e in doc.get("loaders") or [])
-    rows.append([
-        "fuzzing: all loaders",
-        f"{_n(total)} executions, {doc.get('seconds_per_harness', '?')} s per harness, seed "
-        f"{doc.get('seed', '?')}, -fsanitize={doc.get('sanitizers', '?')}; "
-        f"{info.get('wall_time_s', 0):.1f} s with the harnesses' build"
-        + (f"; **{_esc(str(rob.fuzz_error))}**" if rob.fuzz_error else ""),
-        "pass" if state == "ok" else "**FAIL**",
-    ])  # fmt: skip
+        rows.append([f"fuzzing `{e.get('loader')}` loader (quoted)", text,
+                     "pass" if ok else "**FAIL**"])  # fmt: skip
     return rows
 
 
@@ -1523,20 +1541,17 @@ def bad_input_table(rob: Robustness) -> list:
     camp_crashes = t["campaign_failed"] - t["campaign_nonfinite"]
     parts = [f"fault runs {t['crashes']}", f"campaign runs {camp_crashes}"]
     crashes = t["crashes"] + camp_crashes
-    if t["fuzz_crashes"] is None:
-        parts.append(f"fuzzing {'skipped' if rob.fuzz_state() == 'skipped' else 'not measured'}")
-    else:
-        parts.append(f"fuzzing {t['fuzz_crashes']} (crashing inputs)")
-        crashes += t["fuzz_crashes"]
     if t["malformed_crashed"] is None:
         skipped = rob.malformed_state() == "skipped"
         parts.append(f"malformed corpus {'skipped' if skipped else 'not run'}")
     else:
         parts.append(f"malformed-corpus test {int(t['malformed_crashed'])}")
         crashes += int(t["malformed_crashed"])
-    fuzz_unknown = rob.fuzz_state() == "failed" and t["fuzz_crashes"] is None
+    parts.append("fuzzing not run by this job" + (
+        "" if t["fuzz_crashes"] is None else
+        f" (the quoted summary: {t['fuzz_crashes']} crashing inputs)"))  # fmt: skip
     rows.append(["crashes (must be 0)", f"{crashes} ({', '.join(parts)})",
-                 "pass" if crashes == 0 and not fuzz_unknown else "**FAIL**"])  # fmt: skip
+                 "pass" if crashes == 0 else "**FAIL**"])  # fmt: skip
     nan_ok = t["nonfinite_outputs"] == 0 and t["nonfinite"] == 0 and t["campaign_nonfinite"] == 0
     rows.append([
         "NaN outputs (must be 0)",
@@ -1610,8 +1625,7 @@ def robustness_section(rob: Optional[Robustness], error: Optional[str], figure: 
     m = rob.manifest
     if m.get("wall_time_s") is not None:
         extra = "".join(f", {label} {m[k]:.1f} s" for k, label in (
-            ("malformed_wall_time_s", "malformed-file corpus"),
-            ("fuzz_wall_time_s", "fuzzing with the harnesses' build")) if m.get(k) is not None)  # fmt: skip
+            ("malformed_wall_time_s", "malformed-file corpus"),) if m.get(k) is not None)  # fmt: skip
         out.append(
             f"Wall time of the robustness stage: {m['wall_time_s']:.1f} s (fault scenarios "
             f"{m.get('faults_wall_time_s', math.nan):.1f} s, campaign "
@@ -2362,8 +2376,11 @@ def render_report(
             f"campaign runs ok {t['campaign_ok']}/{t['campaign_runs']}"
             + (f"; campaign: {robustness.campaign_error}" if robustness.campaign_error else "")
             + f"; non-finite commands/estimates {t['nonfinite_outputs']}; malformed-file corpus "
-            + robustness.malformed_state() + "; fuzzing " + robustness.fuzz_state()
-            + ("" if t["fuzz_crashes"] is None else f" ({t['fuzz_crashes']} crashes)")
+            + robustness.malformed_state() + "; fuzzing not run by this job"
+            + ("" if robustness.fuzz_state() == "not run" else
+               f" (latest scripts/fuzz.sh summary, quoted: {robustness.fuzz_state()}"
+               + ("" if t["fuzz_crashes"] is None else f", {t['fuzz_crashes']} crashes")
+               + (f", {robustness.fuzz_made}" if robustness.fuzz_made else "") + ")")
             + "."
         )
     elif robustness_error:

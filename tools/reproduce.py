@@ -30,17 +30,18 @@ Robustness stage (after the paper matrix, timed separately; --no-robustness skip
   lpv_sim's build) is run, its gtest JSON read and the corpus files it loads
   (tests/fuzz/corpus/<loader>/ of the binary's source tree) counted per loader, into
   OUT/robustness/malformed/; skipped (and the report says so) when the binary is not built;
-* fuzzing: scripts/fuzz.sh --fuzz-seconds S (default 10 per harness, 4 harnesses; 0 skips it,
-  as does a missing clang++) builds the libFuzzer harnesses in --fuzz-build (default
-  $LPV_FUZZ_BUILD, else REPO/build-fuzz; the first build takes a few minutes, later ones are
-  incremental) and runs each; its summary.json, logs and any crashing inputs are copied to
-  OUT/robustness/fuzz/;
-* OUT/robustness/manifest.json records the commands, outcomes and wall times.
+* OUT/robustness/manifest.json records the commands, outcomes and wall times, and where the
+  latest fuzz summary is (--fuzz-summary).
+
+Fuzzing is test-suite work, not part of this job: scripts/test.sh runs scripts/fuzz.sh (a clang
+build of the libFuzzer harnesses), which writes BUILD/fuzz-run/summary.json. The report quotes
+the latest one (--fuzz-summary, default $LPV_FUZZ_BUILD/fuzz-run/summary.json, else
+REPO/build-fuzz/fuzz-run/summary.json) with its file and time when it exists, and says that
+fuzzing was not run otherwise; what it quotes never changes this job's exit status.
 
 It ignores --seed, --duration and --pose-source (each fault scenario states its own expectation).
 On 2 shared cores it takes about 2 minutes (18 fault runs ~5 s, then 300 campaign runs ~2 min;
-132 s measured) plus the fuzzing (4 x --fuzz-seconds + a few seconds each, plus the harnesses'
-build), the paper matrix about 10-20 s.
+132 s measured), the paper matrix about 10-20 s.
 
 With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 lpv-ours + 2 kfcal + the
 recording). Run directories: OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/;
@@ -54,7 +55,7 @@ is reported the same way: the matrix still runs, the calibrated runs are left ou
 says why) and the exit status is 1. A failed fault run (non-zero exit, timeout, missing
 outputs, or a non-finite value in its trace.csv or metrics.json) or campaign run is counted and
 reported, the others go on, and the exit status is 1. So is a malformed-corpus test that fails
-or crashes, and a fuzz run that finds a crash (or whose build or harness fails).
+or crashes.
 """
 
 from __future__ import annotations
@@ -65,10 +66,8 @@ import dataclasses
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Optional
@@ -92,18 +91,12 @@ DEFAULT_CAMPAIGN_SEEDS = 100
 #: Seed of every fault-scenario run.
 FAULT_SEED = 1
 #: The loaders of lpv_tracker_io: each has a malformed-file corpus tests/fuzz/corpus/<loader>/
-#: and a libFuzzer harness tests/fuzz/fuzz_<loader>_file.cpp.
+#: (and a libFuzzer harness tests/fuzz/fuzz_<loader>_file.cpp, run by scripts/test.sh).
 LOADERS = ("gain", "robot", "scenario", "calibration")
 #: The malformed-corpus tests (tests/io/test_malformed_corpus.cpp) in lpv_io_tests.
 MALFORMED_FILTER = "Loaders/MalformedCorpus.*:MalformedCorpus.*"
 #: Wall-time limit of the malformed-corpus test binary [s].
 MALFORMED_TIMEOUT_S = 300.0
-DEFAULT_FUZZ_SECONDS = 10
-DEFAULT_FUZZ_SCRIPT = REPO / "scripts/fuzz.sh"
-#: fuzz.sh's wall-time limit: building the harnesses (a few minutes from scratch on 2 cores)
-#: plus, per harness, its time and this margin [s].
-FUZZ_BUILD_TIMEOUT_S = 1800.0
-FUZZ_MARGIN_S = 60.0
 #: lpv_campaign progress lines printed every this many runs.
 CAMPAIGN_PROGRESS_EVERY = 50
 #: Start-up dropped from the recording by lpv_calibrate --skip [s] (README: "Calibrating").
@@ -440,7 +433,7 @@ def check_outputs(r: RunResult, run_dir: Path) -> dict:
             "nonfinite_outputs": scan.nonfinite_outputs}  # fmt: skip
 
 
-# ---- bad input: the malformed-file corpus test and the fuzzers --------------------------------
+# ---- bad input: the malformed-file corpus test ------------------------------------------------
 
 
 def find_io_tests(lpv_sim: Path) -> Path:
@@ -563,116 +556,16 @@ def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
     return entry
 
 
-def find_clang() -> Optional[str]:
-    """clang++ as fuzz.sh finds it (it puts /usr/bin first on PATH)."""
-    return shutil.which("clang++", path=os.pathsep.join(["/usr/bin", os.environ.get("PATH", "")]))
-
-
-def run_fuzz(script: Path, build: Path, seconds: int, out: Path, log: Path) -> dict:
-    """Runs scripts/fuzz.sh SECONDS with LPV_FUZZ_BUILD=build, streaming its table lines; copies
-    BUILD/fuzz-run/summary.json, each loader's log and artifacts into OUT. Never raises for a
-    failing script; skipped for 0 seconds or without clang++."""
-    entry = {"script": str(script), "build": str(build), "seconds_per_harness": seconds,
-             "seed": os.environ.get("LPV_FUZZ_SEED", "1"), "command": None, "returncode": None,
-             "wall_time_s": 0.0, "skipped": None, "ok": False, "error": None,
-             "summary_file": None, "crashes": None, "executions": None, "log": str(log),
-             "tail": []}  # fmt: skip
-    if seconds == 0:
-        entry["skipped"] = "--fuzz-seconds 0"
-        return entry
-    if find_clang() is None:
-        entry["skipped"] = ("clang++ not found (scripts/setup.sh installs clang and "
-                            "libclang-rt-14-dev)")  # fmt: skip
-        return entry
-    if out.exists():
-        shutil.rmtree(out)
-    cmd = [str(script), str(seconds)]
-    entry["command"] = cmd
-    summary = build / "fuzz-run" / "summary.json"
-    if summary.exists():
-        summary.unlink()  # a failed build must not leave the last run's summary to be read
-    env = dict(os.environ, LPV_FUZZ_BUILD=str(build))
-    timeout = FUZZ_BUILD_TIMEOUT_S + len(LOADERS) * (seconds + FUZZ_MARGIN_S)
-    log.parent.mkdir(parents=True, exist_ok=True)
-    start = time.monotonic()
-    lines, rc, error = [], None, None
-    timed_out = threading.Event()
-    try:
-        # Its own process group, so that a timeout also stops the fuzzer or compiler it runs.
-        with subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, text=True, env=env,
-                              start_new_session=True) as proc:  # fmt: skip
-
-            def kill():
-                timed_out.set()
-                try:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except OSError:
-                    pass
-
-            timer = threading.Timer(timeout, kill)
-            timer.start()
-            try:
-                for line in proc.stdout:
-                    lines.append(line)
-                    words = line.split()
-                    if line.startswith("== fuzz") or (words and words[0] in LOADERS + ("loader",)):
-                        print(f"[fuzz ] {line.rstrip()}", flush=True)
-            finally:
-                rc = proc.wait()
-                timer.cancel()
-        if timed_out.is_set():
-            error = f"fuzz.sh timed out after {timeout:g} s"
-    except OSError as exc:
-        error = f"cannot start {script}: {exc}"
-    entry["wall_time_s"] = wall = time.monotonic() - start
-    entry["returncode"] = rc
-    entry["tail"] = [ln.rstrip() for ln in lines[-STDERR_TAIL_LINES:]]
-    write_text_atomically(log, f"$ LPV_FUZZ_BUILD={build} {' '.join(cmd)}\n# exit status: {rc}, "
-                            f"wall time {wall:.2f} s\n" + "".join(lines))  # fmt: skip
-    doc = None
-    if summary.is_file():
-        try:
-            with open(summary, encoding="utf-8") as f:
-                doc = json.load(f)
-            loaders = doc["loaders"]
-            entry["crashes"] = sum(int(e["crashes"]) for e in loaders)
-            entry["executions"] = sum(int(e["executions"] or 0) for e in loaders)
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            doc = None
-            error = error or f"{summary} is unreadable: {exc}"
-    if doc is not None:
-        # The report's copy: fuzz.sh's build directory is reused (and cleaned) by the next run.
-        write_text_atomically(out / "summary.json", json.dumps(doc, indent=2) + "\n")
-        entry["summary_file"] = str(out / "summary.json")
-        for e in doc["loaders"]:
-            src = summary.parent / str(e.get("loader"))
-            if (src / "log").is_file():
-                shutil.copy2(src / "log", out / f"{e['loader']}.log")
-            if e.get("artifacts") and (src / "artifacts").is_dir():
-                shutil.copytree(src / "artifacts", out / "artifacts" / str(e["loader"]))
-    if error is None:
-        if doc is None:
-            error = (f"fuzz.sh exited with status {rc} and wrote no {summary} (the harnesses' "
-                     f"build failed?)")  # fmt: skip
-        else:
-            bad = [f"{e['loader']}: {e['status']}" + (f" ({', '.join(e['artifacts'])})"
-                                                      if e.get("artifacts") else "")
-                   for e in doc["loaders"] if e.get("status") != "ok"]  # fmt: skip
-            if bad or rc != 0 or doc.get("status") != "ok":
-                error = (f"fuzz.sh exited with status {rc}: " + ("; ".join(bad) or "see its log")
-                         + (f"; inputs in {out / 'artifacts'}" if entry["crashes"] else ""))  # fmt: skip
-            elif {e.get("loader") for e in doc["loaders"]} != set(LOADERS):
-                error = f"{summary} lists loaders {[e.get('loader') for e in doc['loaders']]}"
-    entry["error"] = error
-    entry["ok"] = error is None
-    return entry
+def default_fuzz_summary() -> Path:
+    """Where scripts/fuzz.sh (run by scripts/test.sh) leaves its summary: BUILD/fuzz-run/ of its
+    build directory, $LPV_FUZZ_BUILD or REPO/build-fuzz."""
+    return Path(os.environ.get("LPV_FUZZ_BUILD") or REPO / "build-fuzz") / "fuzz-run/summary.json"
 
 
 def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -> dict:
-    """Runs the malformed-corpus test, the fault scenarios (args.jobs in parallel), the campaign,
-    then the fuzzers; returns the robustness manifest (also written to
-    OUT/robustness/manifest.json)."""
+    """Runs the malformed-corpus test, the fault scenarios (args.jobs in parallel), then the
+    campaign; returns the robustness manifest (also written to OUT/robustness/manifest.json),
+    which also says where the latest fuzz summary is (the report quotes it)."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     start = time.monotonic()
     io_tests = args.io_tests or find_io_tests(lpv_sim)
@@ -749,18 +642,13 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
             "run_dir": str(faults_out / r.spec.stem / r.spec.name),
             "log": str(logs / r.spec.stem / f"{r.spec.name}.log"),
         })  # fmt: skip
-    if args.fuzz_seconds:
-        print(f"reproduce: robustness: fuzzing every loader for {args.fuzz_seconds} s "
-              f"({args.fuzz_script}, build {args.fuzz_build})", flush=True)  # fmt: skip
-    fuzz = run_fuzz(args.fuzz_script, args.fuzz_build, args.fuzz_seconds, out / "fuzz",
-                    logs / "fuzz.log")  # fmt: skip
-    if fuzz["skipped"]:
-        print(f"reproduce: robustness: fuzzing skipped: {fuzz['skipped']}", flush=True)
-    else:
-        print(f"[fuzz ] {'ok    ' if fuzz['ok'] else 'FAILED'} {fuzz['executions'] or 0} "
-              f"executions, {fuzz['crashes'] if fuzz['crashes'] is not None else '?'} crashes "
-              f"({fuzz['wall_time_s']:.1f} s with the build)"
-              + (f"  {fuzz['error']}" if fuzz["error"] else ""), flush=True)  # fmt: skip
+    fuzz_summary = args.fuzz_summary.resolve()
+    fuzz = {"run_by_this_job": False, "summary_file": str(fuzz_summary),
+            "exists": fuzz_summary.is_file()}  # fmt: skip
+    print("reproduce: robustness: fuzzing is not part of this job (scripts/test.sh runs "
+          "scripts/fuzz.sh); the report "
+          + (f"quotes the latest summary {fuzz_summary}" if fuzz["exists"] else
+             f"says so (no fuzz summary {fuzz_summary})"), flush=True)  # fmt: skip
     manifest = {
         "lpv_sim": str(lpv_sim),
         "jobs": args.jobs,
@@ -769,7 +657,6 @@ def robustness_stage(args, lpv_sim: Path, faults: list, out: Path, logs: Path) -
         "faults_wall_time_s": faults_wall,
         "campaign_wall_time_s": camp["wall_time_s"],
         "malformed_wall_time_s": malformed["wall_time_s"],
-        "fuzz_wall_time_s": fuzz["wall_time_s"],
         "wall_time_s": time.monotonic() - start,
         "faults": fault_entries,
         "nonfinite_outputs": sum(e["nonfinite_outputs"] or 0 for e in fault_entries),
@@ -797,7 +684,7 @@ def find_lpv_sim() -> Optional[Path]:
 
 
 def read_polytope(gains: Path) -> Optional[list]:
-    """[p_min, p_max] from a gain file (DESIGN.md section 6); None if it cannot be read."""
+    """[p_min, p_max] from a gain file (docs/design.md section 6); None if it cannot be read."""
     try:
         import yaml  # pyyaml, in tools/requirements.txt
     except ImportError:
@@ -816,9 +703,10 @@ def parse_args(argv=None) -> argparse.Namespace:
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
         "+ the calibration recording and 2 lpv-comp-kfcal runs), about 10-20 s on 2 cores; then "
         "the robustness stage (every fault scenario x 3 controllers, and a 100-seed campaign of "
-        "the 3 controllers on paper_ramps with tools/lpv_campaign.py), about 2 min on 2 cores, "
-        "plus the malformed-file corpus test and 4 x --fuzz-seconds of fuzzing (with the harnesses' "
-        "build) (--no-robustness skips it). Both stages are timed separately.",
+        "the 3 controllers on paper_ramps with tools/lpv_campaign.py, and the malformed-file "
+        "corpus test), about 2 min on 2 cores (--no-robustness skips it). Both stages are timed "
+        "separately. Fuzzing is part of scripts/test.sh, not of this job: the report quotes the "
+        "latest scripts/fuzz.sh summary (--fuzz-summary) when there is one.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
@@ -913,8 +801,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument(
         "--no-robustness",
         action="store_true",
-        help="skip the robustness stage (the fault scenarios, the Monte Carlo campaign, the "
-        "malformed-file corpus and the fuzzing; ~3 min on 2 cores)",
+        help="skip the robustness stage (the fault scenarios, the Monte Carlo campaign and the "
+        "malformed-file corpus; ~2 min on 2 cores)",
     )
     ap.add_argument(
         "--faults-dir",
@@ -946,28 +834,13 @@ def parse_args(argv=None) -> argparse.Namespace:
         "build tree (skipped, and the report says so, when it is not built)",
     )
     ap.add_argument(
-        "--fuzz-seconds",
-        type=int,
-        default=DEFAULT_FUZZ_SECONDS,
-        metavar="S",
-        help="robustness stage: scripts/fuzz.sh runs each loader's libFuzzer harness for S s "
-        "(4 harnesses, plus the harnesses' build); 0 skips the fuzzing (so does a missing "
-        "clang++); a crash makes the job exit 1",
-    )
-    ap.add_argument(
-        "--fuzz-build",
+        "--fuzz-summary",
         type=Path,
-        default=Path(os.environ.get("LPV_FUZZ_BUILD") or REPO / "build-fuzz"),
-        help="robustness stage: fuzz.sh's build directory (clang, ASan + UBSan; the summary.json, "
-        "logs and crashing inputs of its fuzz-run/ are copied to OUT/robustness/fuzz/); default: "
-        "$LPV_FUZZ_BUILD, else build-fuzz in the repository",
-    )
-    ap.add_argument(
-        "--fuzz-script",
-        type=Path,
-        default=DEFAULT_FUZZ_SCRIPT,
-        help="robustness stage: the fuzzing script, run as SCRIPT S with LPV_FUZZ_BUILD set; it "
-        "writes LPV_FUZZ_BUILD/fuzz-run/summary.json",
+        default=default_fuzz_summary(),
+        help="robustness stage: the scripts/fuzz.sh summary.json the report quotes (with its file "
+        "and time) when it exists; this job does not fuzz (scripts/test.sh runs scripts/fuzz.sh); "
+        "default: $LPV_FUZZ_BUILD/fuzz-run/summary.json, else build-fuzz/fuzz-run/summary.json in "
+        "the repository",
     )
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
     ap.add_argument(
@@ -988,8 +861,6 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--calibration-skip must be >= 0")
     if args.campaign_seeds < 1:
         ap.error("--campaign-seeds must be >= 1")
-    if args.fuzz_seconds < 0:
-        ap.error("--fuzz-seconds must be >= 0")
     return args
 
 
@@ -1038,8 +909,6 @@ def main(argv=None) -> int:
             problems.append(f"--campaign-scenario {args.campaign_scenario} does not exist")
         if args.io_tests is not None and not args.io_tests.is_file():
             problems.append(f"--io-tests {args.io_tests} does not exist")
-        if args.fuzz_seconds and not args.fuzz_script.is_file():
-            problems.append(f"--fuzz-script {args.fuzz_script} does not exist")
     if problems:
         for p in problems:
             print(f"reproduce: error: {p}", file=sys.stderr)
@@ -1080,8 +949,6 @@ def main(argv=None) -> int:
             io_tests = args.io_tests or find_io_tests(lpv_sim)
             print(f"{io_tests} --gtest_filter={MALFORMED_FILTER} "
                   f"--gtest_output=json:{rob / 'malformed/gtest.json'}")  # fmt: skip
-            if args.fuzz_seconds:
-                print(f"LPV_FUZZ_BUILD={args.fuzz_build} {args.fuzz_script} {args.fuzz_seconds}")
         return 0
 
     n_total = len(jobs) + len(cal_jobs)
@@ -1238,11 +1105,9 @@ def main(argv=None) -> int:
         if not camp["ok"]:
             rob_failed.append(f"campaign: {camp['error']} ({camp['failed']} of {camp['runs']} "
                               f"runs failed; log: {camp['log']})")  # fmt: skip
-        bad_in, fuzz = rob_manifest["malformed"], rob_manifest["fuzz"]
+        bad_in = rob_manifest["malformed"]
         if not bad_in["skipped"] and not bad_in["ok"]:
             rob_failed.append(f"malformed-file corpus: {bad_in['error']} (log: {bad_in['log']})")
-        if not fuzz["skipped"] and not fuzz["ok"]:
-            rob_failed.append(f"fuzzing: {fuzz['error']} (log: {fuzz['log']})")
         n_f = len(rob_manifest["faults"])
         files = sum(e["files"] for e in bad_in["loaders"].values())
         print(
@@ -1252,11 +1117,6 @@ def main(argv=None) -> int:
             f"{camp['failed'] if camp['failed'] is not None else '?'} failed; malformed-file "
             + ("corpus skipped" if bad_in["skipped"] else
                f"corpus {files} files, {'as expected' if bad_in['ok'] else 'FAILED'}")
-            + "; fuzzing "
-            + ("skipped" if fuzz["skipped"] else
-               f"{fuzz['executions'] if fuzz['executions'] is not None else '?'} executions, "
-               f"{fuzz['crashes'] if fuzz['crashes'] is not None else '?'} crashes"
-               + ("" if fuzz["ok"] else " (FAILED)"))
         )  # fmt: skip
     print(
         f"reproduce: wall time: paper simulations {sim_wall:.1f} s"
@@ -1266,8 +1126,7 @@ def main(argv=None) -> int:
             else f"; robustness stage {rob_manifest['wall_time_s']:.1f} s (fault scenarios "
             f"{rob_manifest['faults_wall_time_s']:.1f} s, campaign "
             f"{rob_manifest['campaign_wall_time_s']:.1f} s, malformed corpus "
-            f"{rob_manifest['malformed_wall_time_s']:.1f} s, fuzzing "
-            f"{rob_manifest['fuzz_wall_time_s']:.1f} s)"
+            f"{rob_manifest['malformed_wall_time_s']:.1f} s)"
         )
     )
 
@@ -1287,7 +1146,7 @@ def main(argv=None) -> int:
             report_argv.append("--no-figures")
         report_rc = plot_report.main(report_argv)
     ros_rc = 0
-    if args.ros:  # the same runs through ROS: DESIGN.md section 6, README "ROS 1"
+    if args.ros:  # the same runs through ROS: docs/design.md section 6, README "ROS 1"
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         import bag_metrics
 

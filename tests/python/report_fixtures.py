@@ -442,9 +442,11 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
     (scenario, controller, column) gets one NaN cell in its trace.csv; `failed` = (scenario,
     controller) did not finish (no directory, an error in the manifest); the campaign's run
     files follow the fake of test_campaign.py and its summary is lpv_campaign.write_summary's
-    (a failed run for seed `campaign_fail_seed` of every controller). `fuzz` and `malformed`:
-    "ok" (fuzz_summary() in robustness/fuzz/, malformed_entry()), "skipped" or None (no manifest
-    entry); `fuzz_crash` / `malformed_fail`: the loader that crashed / failed."""
+    (a failed run for seed `campaign_fail_seed` of every controller). `fuzz`: "ok" (the manifest
+    points to ROOT/fuzz-build/fuzz-run/summary.json, fuzz_summary() as scripts/fuzz.sh writes it,
+    finished FUZZ_FINISHED), "missing" (it points there, no file) or None (no manifest entry).
+    `malformed`: "ok" (malformed_entry()), "skipped" or None (no manifest entry); `fuzz_crash` /
+    `malformed_fail`: the loader that crashed / failed."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
     import lpv_campaign as lc
 
@@ -501,23 +503,21 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
                                  "loaders": {}, "wall_time_s": 0.0}  # fmt: skip
     elif malformed is not None:
         manifest["malformed"] = malformed_entry(malformed_fail)
-    if fuzz == "skipped":
-        manifest["fuzz"] = {"skipped": "--fuzz-seconds 0", "ok": False, "wall_time_s": 0.0}
-    elif fuzz is not None:
-        summary = rob / "fuzz" / "summary.json"
-        summary.parent.mkdir(parents=True, exist_ok=True)
-        summary.write_text(json.dumps(fuzz_summary(10, fuzz_crash), indent=2))
-        manifest["fuzz"] = {"skipped": None, "ok": fuzz_crash is None, "wall_time_s": 47.5,
-                            "summary_file": str(summary), "log": "/x/fuzz.log",
-                            "error": f"fuzz.sh exited with status 1: {fuzz_crash}: crash"
-                            if fuzz_crash else None}  # fmt: skip
+    summary = Path(root) / "fuzz-build" / "fuzz-run" / "summary.json"
+    if summary.exists():
+        summary.unlink()
+    if fuzz == "ok":
+        write_fuzz_summary(summary, fuzz_summary(10, fuzz_crash))
+    if fuzz is not None:
+        manifest["fuzz"] = {"run_by_this_job": False, "summary_file": str(summary),
+                            "exists": summary.is_file()}  # fmt: skip
     (rob / "manifest.json").write_text(json.dumps(manifest, indent=2))
     return rob
 
 
 # ---------------------------------------------------------------------------------------------
-# Bad input: a fake lpv_io_tests (gtest JSON output of the malformed-corpus tests) and a fake
-# scripts/fuzz.sh (LPV_FUZZ_BUILD/fuzz-run/summary.json in fuzz.sh's format)
+# Bad input: a fake lpv_io_tests (gtest JSON output of the malformed-corpus tests) and
+# scripts/fuzz.sh's summary.json (BUILD/fuzz-run/summary.json, which the report quotes)
 # ---------------------------------------------------------------------------------------------
 
 LOADERS = ("gain", "robot", "scenario", "calibration")
@@ -555,61 +555,9 @@ print(f"[  PASSED  ] {{len(tests) + 1 - bool(fail)}} tests.")
 sys.exit(1 if fail else 0)
 '''
 
-FAKE_FUZZ = r'''#!{python}
-"""Fake scripts/fuzz.sh SECONDS: LPV_FUZZ_BUILD/fuzz-run/summary.json as fuzz.sh writes it,
-with 1000 x SECONDS executions per loader. FAKE_FUZZ_CRASH=LOADER: that harness crashes (an
-artifact, exit 1); FAKE_FUZZ_BUILD_FAIL=1: no summary, exit 1."""
-import json, os, sys
-loaders = {loaders!r}
-secs = int(sys.argv[1])
-run = os.path.join(os.environ["LPV_FUZZ_BUILD"], "fuzz-run")
-os.makedirs(run, exist_ok=True)
-with open(os.path.join(run, "fake_fuzz_argv.json"), "w") as f:
-    json.dump(sys.argv[1:], f)
-if os.environ.get("FAKE_FUZZ_BUILD_FAIL"):
-    print("FAILED: tests/fuzz/fuzz_gain_file (fake link error)")
-    sys.exit(1)
-print("== fuzz: building the harnesses (fake)")
-print("[3/9] Building CXX object (fake ninja line, not shown)")
-crash = os.environ.get("FAKE_FUZZ_CRASH")
-entries = []
-for i, lo in enumerate(loaders):
-    work = os.path.join(run, lo)
-    os.makedirs(os.path.join(work, "artifacts"), exist_ok=True)
-    with open(os.path.join(work, "log"), "w") as f:
-        f.write(f"fake libFuzzer log of {{lo}}\n")
-    arts = []
-    if crash == lo:
-        arts = ["crash-0123abcd"]
-        with open(os.path.join(work, "artifacts", arts[0]), "w") as f:
-            f.write("gain: [1, 2\n")
-    entries.append({{"loader": lo, "harness": f"fuzz_{{lo}}_file",
-                    "status": "crash" if arts else "ok", "exit_code": 1 if arts else 0,
-                    "seconds": None if arts else secs + 1, "wall_time_s": secs + 0.25,
-                    "executions": 1000 * secs * (i + 1), "exec_per_s": 1000 * (i + 1),
-                    "seed_corpus_files": 10 + i, "new_corpus_files": 3 * i, "crashes": len(arts),
-                    "artifacts": arts, "log": os.path.join(work, "log")}})
-    print(f"{{lo:<12}} {{secs:>8}} {{1000 * secs * (i + 1):>12}}")
-doc = {{"tool": "scripts/fuzz.sh", "status": "failed" if crash else "ok",
-       "seconds_per_harness": secs, "seed": 1, "sanitizers": "fuzzer,address,undefined",
-       "max_len": 8192, "timeout_s": 10, "rss_limit_mb": 2048,
-       "build": os.environ["LPV_FUZZ_BUILD"], "loaders": entries}}
-with open(os.path.join(run, "summary.json"), "w") as f:
-    json.dump(doc, f, indent=2)
-sys.exit(1 if crash else 0)
-'''
-
-
 def write_fake_io_tests(path: Path, python: str) -> Path:
     path = Path(path)
     path.write_text(FAKE_IO_TESTS.format(python=python, loaders=LOADERS))
-    os.chmod(path, 0o755)
-    return path
-
-
-def write_fake_fuzz(path: Path, python: str) -> Path:
-    path = Path(path)
-    path.write_text(FAKE_FUZZ.format(python=python, loaders=LOADERS))
     os.chmod(path, 0o755)
     return path
 
@@ -622,6 +570,17 @@ def corpus_counts(corpus: Path) -> dict:
         valid = sum(f.read_bytes().split(b"\n", 1)[0] == b"# expect: ok" for f in files)
         out[lo] = (len(files), valid)
     return out
+
+
+#: finished_utc of fuzz_summary().
+FUZZ_FINISHED = "2026-03-04T05:06:07Z"
+
+
+def write_fuzz_summary(path: Path, doc: dict) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=2))
+    return path
 
 
 def fuzz_summary(seconds: int = 10, crash: str = None) -> dict:
@@ -638,6 +597,7 @@ def fuzz_summary(seconds: int = 10, crash: str = None) -> dict:
                         "new_corpus_files": 2 * i, "crashes": 1 if bad else 0,
                         "artifacts": ["crash-deadbeef"] if bad else [], "log": f"/x/{lo}/log"})  # fmt: skip
     return {"tool": "scripts/fuzz.sh", "status": "failed" if crash else "ok",
+            "finished_utc": FUZZ_FINISHED, "commit": "abc1234",
             "seconds_per_harness": seconds, "seed": 1, "sanitizers": "fuzzer,address,undefined",
             "max_len": 8192, "timeout_s": 10, "rss_limit_mb": 2048, "build": "/x",
             "loaders": entries}  # fmt: skip

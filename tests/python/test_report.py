@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -271,18 +272,14 @@ def fake_setup(tmp_path):
     gains.mkdir()
     for g in ("paper", "linear", "ours"):
         (gains / f"{g}.yaml").write_text("p_min: 0.2\np_max: 0.5\n")
-    # The bad-input part: fakes of lpv_io_tests and scripts/fuzz.sh (never the real fuzzers).
+    # The bad-input part: a fake of lpv_io_tests; the fuzz summary the report quotes is looked
+    # for in tmp_path/fuzz-build (none unless a test writes one).
     io_tests = rf.write_fake_io_tests(tmp_path / "lpv_io_tests", sys.executable)
-    fuzz = rf.write_fake_fuzz(tmp_path / "fake_fuzz.sh", sys.executable)
     argv = [
         "--io-tests",
         str(io_tests),
-        "--fuzz-script",
-        str(fuzz),
-        "--fuzz-build",
-        str(tmp_path / "fuzz-build"),
-        "--fuzz-seconds",
-        "3",
+        "--fuzz-summary",
+        str(tmp_path / "fuzz-build/fuzz-run/summary.json"),
         "--lpv-sim",
         str(sim),
         "--out",
@@ -398,8 +395,8 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     assert "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign runs ok 6/6" in rob_sec
     assert "Wall time of the robustness stage" in text
     # Bad input: the corpus test ran with the malformed-corpus filter, counted on the corpus it
-    # reads (the repository's: the fake has no build tree); fuzz.sh ran 3 s per harness in
-    # --fuzz-build, its summary, logs copied under OUT/robustness/fuzz/.
+    # reads (the repository's: the fake has no build tree); no fuzzing, and no fuzz summary to
+    # quote.
     io_argv = json.loads((rob / "malformed/fake_io_argv.json").read_text())
     assert io_argv == [f"--gtest_filter={reproduce.MALFORMED_FILTER}",
                        f"--gtest_output=json:{rob / 'malformed/gtest.json'}"]  # fmt: skip
@@ -408,12 +405,13 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     assert bad["ok"] and bad["skipped"] is None and bad["tests"] == 13
     assert {lo: (e["files"], e["valid"]) for lo, e in bad["loaders"].items()} == counts
     assert all(e["expected_outcomes"] and e["cross_fed_rejected"] for e in bad["loaders"].values())
-    assert json.loads((tmp_path / "fuzz-build/fuzz-run/fake_fuzz_argv.json").read_text()) == ["3"]
-    fz = rman["fuzz"]
-    assert fz["ok"] and fz["crashes"] == 0 and fz["executions"] == 3000 * (1 + 2 + 3 + 4)
-    assert fz["summary_file"] == str(rob / "fuzz/summary.json")
-    assert (rob / "fuzz/scenario.log").read_text() == "fake libFuzzer log of scenario\n"
-    assert "[fuzz ] gain" in out and "fake ninja line" not in out
+    summary = tmp_path / "fuzz-build/fuzz-run/summary.json"
+    assert rman["fuzz"] == {"run_by_this_job": False, "summary_file": str(summary),
+                            "exists": False}  # fmt: skip
+    assert not (tmp_path / "fuzz-build").exists() and not (rob / "fuzz").exists()
+    assert "fuzz_wall_time_s" not in rman
+    assert f"fuzzing is not part of this job (scripts/test.sh runs scripts/fuzz.sh); the report " \
+        f"says so (no fuzz summary {summary})" in out
     assert rman["nonfinite_outputs"] == 0
     assert all(e["output_cells"] == e["rows"] * n_output_columns()
                for e in rman["faults"])  # (the fixture's trace has every output column)
@@ -422,9 +420,13 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     assert rows["malformed files tried / rejected with a named ConfigError"][1] == "pass"
     assert f": {n_bad} / {n_bad} (plus {sum(v for _, v in counts.values())} valid" in \
         rows["malformed files tried / rejected with a named ConfigError"][0]
-    assert rows["fuzzing `robot` loader"] == [
-        "4 s, 6,000 executions (2,000/s); corpus 11 seed files, 3 new", "pass"]
-    assert rows["crashes (must be 0)"][1] == "pass" and rows["NaN outputs (must be 0)"][1] == "pass"
+    assert rows[plot_report.FUZZ_ROW] == [
+        "not run: fuzzing is part of the test suite (`scripts/test.sh` runs `scripts/fuzz.sh`), "
+        f"and there is no fuzz summary `{summary}`", "not run"]
+    assert rows["crashes (must be 0)"] == [
+        "0 (fault runs 0, campaign runs 0, malformed-corpus test 0, fuzzing not run by this job)",
+        "pass"]
+    assert rows["NaN outputs (must be 0)"][1] == "pass"
 
 
 @pytest.mark.parametrize(
@@ -555,9 +557,7 @@ def test_help_documents_every_option():
                 "--campaign-seeds",
                 "--campaign-scenario",
                 "--io-tests",
-                "--fuzz-seconds",
-                "--fuzz-build",
-                "--fuzz-script",
+                "--fuzz-summary",
             ],
         ),
         (
@@ -740,31 +740,36 @@ def test_robustness_section_all_survive(holds_report):
     root, _, _ = holds_report
     text = (root / "report/report.md").read_text()
     sec = robustness_section(text)
-    # The summary table: every figure is the manifest's or the fuzz summary's.
+    # The summary table: every figure is the manifest's or the quoted fuzz summary's.
     rows = table_rows(sec)
     assert list(rows) == [
         "fault scenarios survived", "malformed files tried / rejected with a named ConfigError",
-        "fuzzing `gain` loader", "fuzzing `robot` loader", "fuzzing `scenario` loader",
-        "fuzzing `calibration` loader", "fuzzing: all loaders", "crashes (must be 0)",
-        "NaN outputs (must be 0)"]  # fmt: skip
+        plot_report.FUZZ_ROW, "fuzzing `gain` loader (quoted)", "fuzzing `robot` loader (quoted)",
+        "fuzzing `scenario` loader (quoted)", "fuzzing `calibration` loader (quoted)",
+        "crashes (must be 0)", "NaN outputs (must be 0)"]  # fmt: skip
     assert all(v == "pass" for _, v in rows.values())
     assert rows["fault scenarios survived"][0] == "6 of 6 runs (2 scenarios x the controllers)"
     bad = rows["malformed files tried / rejected with a named ConfigError"][0]
     assert bad.startswith("gain 10 / 10, robot 11 / 11, scenario 12 / 12, calibration 13 / 13: "
                           "46 / 46 (plus 4 valid file(s) that loaded as required); every file "
                           "also fed to the other loaders: 150 loads, all ConfigErrors.")  # fmt: skip
-    assert rows["fuzzing `calibration` loader"][0] == (
+    assert rows["fuzzing `calibration` loader (quoted)"][0] == (
         "11 s, 44,000 executions (4,000/s); corpus 13 seed files, 6 new")
-    assert rows["fuzzing: all loaders"][0].startswith(
-        "110,000 executions, 10 s per harness, seed 1, -fsanitize=fuzzer,address,undefined; 47.5 s")
-    assert rows["crashes (must be 0)"][0] == ("0 (fault runs 0, campaign runs 0, fuzzing 0 "
-                                              "(crashing inputs), malformed-corpus test 0)")  # fmt: skip
+    summary = root / "fuzz-build/fuzz-run/summary.json"
+    assert rows[plot_report.FUZZ_ROW][0] == (
+        f"quoted from the latest fuzz summary `{summary}` (finished {rf.FUZZ_FINISHED}, commit "
+        "abc1234): 110,000 executions, 10 s per harness, seed 1, "
+        "-fsanitize=fuzzer,address,undefined; status ok")
+    assert rows["crashes (must be 0)"][0] == (
+        "0 (fault runs 0, campaign runs 0, malformed-corpus test 0, fuzzing not run by this job "
+        "(the quoted summary: 0 crashing inputs))")
     n_rows = int(rf.DURATION / rf.DT)
     assert rows["NaN outputs (must be 0)"][0].startswith(
         f"0 non-finite values in the commands and estimates (v_cmd, omega_cmd, wheel_left, "
         f"wheel_right, theta_hat, bias_hat, theta_kf, theta_accel, theta_gyro) of 6 fault-run "
         f"trace.csv files ({6 * n_rows * n_output_columns():,} cells)")
-    assert "malformed-file corpus ok; fuzzing ok (0 crashes)." in text
+    assert ("malformed-file corpus ok; fuzzing not run by this job (latest scripts/fuzz.sh "
+            f"summary, quoted: ok, 0 crashes, finished {rf.FUZZ_FINISHED}, commit abc1234).") in text
     assert ("**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign "
             "runs ok 12/12 (failed 0, of which non-finite metrics 0)") in sec  # fmt: skip
     assert "* Robustness (PASS): fault runs survived 6/6, crashes 0, NaN outputs 0" in text
@@ -837,8 +842,8 @@ def test_robustness_totals_count_a_nan_and_a_crash(tmp_path):
         rows["NaN outputs (must be 0)"][0]
     assert rows["NaN outputs (must be 0)"][1] == "**FAIL**"
     assert rows["crashes (must be 0)"] == [
-        "4 (fault runs 1, campaign runs 3, fuzzing 0 (crashing inputs), malformed-corpus test 0)",
-        "**FAIL**"]
+        "4 (fault runs 1, campaign runs 3, malformed-corpus test 0, fuzzing not run by this job "
+        "(the quoted summary: 0 crashing inputs))", "**FAIL**"]
     # Without a manifest the directories tell what ran; the missing run is then simply absent.
     (tmp_path / "robustness/manifest.json").unlink()
     rob = plot_report.load_robustness(tmp_path / "robustness")
@@ -933,46 +938,71 @@ def test_nan_outputs_count_command_and_estimate_cells(tmp_path):
     assert "non-finite commands/estimates 2;" in text  # the closing note
 
 
-def test_fuzz_crash_makes_the_verdict_fail(tmp_path):
+def test_a_quoted_fuzz_crash_is_shown_but_is_not_this_jobs_failure(tmp_path):
     rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
     rf.write_robustness(tmp_path, fuzz_crash="scenario")
     plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
     text = (tmp_path / "report/report.md").read_text()
     sec = robustness_section(text)
     rows = table_rows(sec)
-    assert rows["fuzzing `scenario` loader"] == [
+    assert rows["fuzzing `scenario` loader (quoted)"] == [
         "0.5 s wall, 1,234 executions (3,000/s); corpus 12 seed files, 4 new; **crash** (exit "
         "status 1; inputs: `crash-deadbeef`)", "**FAIL**"]
-    assert rows["fuzzing `gain` loader"][1] == "pass"
-    assert rows["fuzzing: all loaders"][1] == "**FAIL**"
+    assert rows["fuzzing `gain` loader (quoted)"][1] == "pass"
+    assert rows[plot_report.FUZZ_ROW][1] == "**FAIL**"
+    assert rows[plot_report.FUZZ_ROW][0].endswith("; status failed")
+    # This job ran no fuzzer: its crash count and verdict are its own runs'.
     assert rows["crashes (must be 0)"] == [
-        "1 (fault runs 0, campaign runs 0, fuzzing 1 (crashing inputs), malformed-corpus test 0)",
-        "**FAIL**"]
-    assert "**Totals (FAIL)**" in sec and "* Robustness (FAIL)" in text
-    assert "fuzzing failed (1 crashes)." in text
+        "0 (fault runs 0, campaign runs 0, malformed-corpus test 0, fuzzing not run by this job "
+        "(the quoted summary: 1 crashing inputs))", "pass"]
+    assert "**Totals (PASS)**" in sec and "* Robustness (PASS)" in text
+    assert "fuzzing not run by this job (latest scripts/fuzz.sh summary, quoted: failed, 1 " \
+        "crashes, finished" in text
 
 
-def test_skipped_fuzzing_and_corpus_are_shown_as_skipped(tmp_path):
+def test_without_a_fuzz_summary_the_report_says_fuzzing_was_not_run(tmp_path):
     rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
-    rf.write_robustness(tmp_path, fuzz="skipped", malformed="skipped")
+    rf.write_robustness(tmp_path, fuzz="missing", malformed="skipped")
     plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
     text = (tmp_path / "report/report.md").read_text()
     sec = robustness_section(text)
     rows = table_rows(sec)
-    assert rows["fuzzing: time and executions"] == ["skipped: --fuzz-seconds 0", "skipped"]
+    summary = tmp_path / "fuzz-build/fuzz-run/summary.json"
+    assert rows[plot_report.FUZZ_ROW] == [
+        "not run: fuzzing is part of the test suite (`scripts/test.sh` runs `scripts/fuzz.sh`), "
+        f"and there is no fuzz summary `{summary}`", "not run"]
+    assert not any(k.startswith("fuzzing `") for k in rows)  # no invented figure
     assert rows["malformed files tried / rejected with a named ConfigError"] == [
         "skipped: /b/tests/lpv_io_tests is not built", "skipped"]
     assert rows["crashes (must be 0)"] == [
-        "0 (fault runs 0, campaign runs 0, fuzzing skipped, malformed corpus skipped)", "pass"]
-    assert "executions" not in "".join(rows["fuzzing: time and executions"])  # no invented figure
+        "0 (fault runs 0, campaign runs 0, malformed corpus skipped, fuzzing not run by this "
+        "job)", "pass"]
     assert "**Totals (PASS)**" in sec  # skipping is not failing
+    assert "malformed-file corpus skipped; fuzzing not run by this job." in text
     assert "not run by this job" in sec[sec.index("### Bad input"):]
     # An older manifest without these entries: "not run", never a number.
     rf.write_robustness(tmp_path, fuzz=None, malformed=None)
     plot_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
     rows = table_rows(robustness_section((tmp_path / "report/report.md").read_text()))
-    assert rows["fuzzing: time and executions"][1] == "not run"
+    assert rows[plot_report.FUZZ_ROW][1] == "not run"
+    assert "(no path in reproduce.py's manifest)" in rows[plot_report.FUZZ_ROW][0]
     assert rows["malformed files tried / rejected with a named ConfigError"][1] == "not run"
+
+
+def test_the_fuzz_summary_time_is_its_timestamp_else_its_mtime(tmp_path):
+    doc = rf.fuzz_summary()
+    path = rf.write_fuzz_summary(tmp_path / "summary.json", doc)
+    _, err, made = plot_report.load_fuzz_summary(path)
+    assert err is None and made == f"finished {rf.FUZZ_FINISHED}, commit abc1234"
+    del doc["finished_utc"], doc["commit"]  # an older fuzz.sh
+    rf.write_fuzz_summary(path, doc)
+    os.utime(path, (1700000000, 1700000000))
+    assert plot_report.load_fuzz_summary(path)[2] == "file modified 2023-11-14T22:13:20Z"
+    path.write_text("{not json")
+    fuzz, err, made = plot_report.load_fuzz_summary(path)
+    assert fuzz is None and made is None and err.startswith("JSONDecodeError")
+    assert plot_report.load_fuzz_summary(tmp_path / "none.json") == (None, None, None)
+    assert plot_report.load_fuzz_summary(None) == (None, None, None)
 
 
 def test_failed_malformed_corpus_makes_the_verdict_fail(tmp_path):
@@ -986,48 +1016,57 @@ def test_failed_malformed_corpus_makes_the_verdict_fail(tmp_path):
     assert ": 35 / 46" in row[0] and "**Totals (FAIL)**" in sec
 
 
-def test_reproduce_fuzz_crash_fails_loudly(fake_setup, capsys, monkeypatch):
+def test_reproduce_quotes_the_latest_fuzz_summary_and_never_fuzzes(fake_setup, capsys):
     tmp_path, argv, _ = fake_setup
-    monkeypatch.setenv("FAKE_FUZZ_CRASH", "calibration")
+    summary = rf.write_fuzz_summary(tmp_path / "fuzz-build/fuzz-run/summary.json",
+                                    rf.fuzz_summary(20, crash="calibration"))  # fmt: skip
     one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
            "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
-    assert reproduce.main(argv + one) == 1
+    # A crash in the test suite's last fuzz run is quoted, not this job's failure.
+    assert reproduce.main(argv + one) == 0
     cap = capsys.readouterr()
+    assert f"the report quotes the latest summary {summary}" in cap.out
+    assert "fuzz" not in cap.err
     rob = tmp_path / "out/robustness"
-    assert "robustness stage: 1 failure(s)" in cap.err
-    assert ("fuzzing: fuzz.sh exited with status 1: calibration: crash (crash-0123abcd); inputs "
-            f"in {rob / 'fuzz/artifacts'}") in cap.err  # fmt: skip
-    assert (rob / "fuzz/artifacts/calibration/crash-0123abcd").read_text() == "gain: [1, 2\n"
-    fz = json.loads((rob / "manifest.json").read_text())["fuzz"]
-    assert not fz["ok"] and fz["crashes"] == 1 and fz["returncode"] == 1
+    assert json.loads((rob / "manifest.json").read_text())["fuzz"] == {
+        "run_by_this_job": False, "summary_file": str(summary), "exists": True}
+    assert sorted(p.name for p in summary.parent.iterdir()) == ["summary.json"]  # untouched
     rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
-    assert rows["fuzzing `calibration` loader"][1] == "**FAIL**"
-    assert rows["crashes (must be 0)"][0].startswith("1 (")
-    # A build that fails writes no summary: a failure too, never "0 crashes".
-    monkeypatch.delenv("FAKE_FUZZ_CRASH")
-    monkeypatch.setenv("FAKE_FUZZ_BUILD_FAIL", "1")
-    assert reproduce.main(argv + one + ["--no-report"]) == 1
-    assert "fuzzing: fuzz.sh exited with status 1 and wrote no" in capsys.readouterr().err
+    assert rows[plot_report.FUZZ_ROW][0].startswith(
+        f"quoted from the latest fuzz summary `{summary}` (finished {rf.FUZZ_FINISHED}, commit "
+        "abc1234): ")
+    assert "20 s per harness" in rows[plot_report.FUZZ_ROW][0]
+    assert rows["fuzzing `calibration` loader (quoted)"][1] == "**FAIL**"
+    assert rows["crashes (must be 0)"][1] == "pass"
 
 
-def test_reproduce_skips_fuzzing_and_a_missing_corpus_test(fake_setup, capsys, monkeypatch):
+def test_reproduce_has_no_fuzzing_options_and_runs_no_fuzzer(fake_setup, capsys):
+    tmp_path, argv, _ = fake_setup
+    for opt in ("--fuzz-seconds", "--fuzz-build", "--fuzz-script"):
+        with pytest.raises(SystemExit) as exc:
+            reproduce.parse_args(argv + [opt, "3"])
+        assert exc.value.code == 2, opt
+    capsys.readouterr()
+    assert reproduce.main(argv + ["--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "lpv_io_tests --gtest_filter=" in out  # the robustness stage is listed...
+    assert "fuzz.sh" not in out and "LPV_FUZZ_BUILD" not in out  # ...with no fuzzing in it
+    assert not hasattr(reproduce, "run_fuzz")
+
+
+def test_reproduce_skips_a_missing_corpus_test(fake_setup, capsys, monkeypatch):
     tmp_path, argv, _ = fake_setup
     i = argv.index("--io-tests")
     argv = argv[:i] + argv[i + 2 :]  # default: next to lpv_sim's build, which has none
     monkeypatch.setattr(reproduce, "find_io_tests", lambda sim: tmp_path / "no_build/lpv_io_tests")
     one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
            "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
-    assert reproduce.main(argv + one + ["--fuzz-seconds", "0"]) == 0
+    assert reproduce.main(argv + one) == 0
     out = capsys.readouterr().out
-    assert "fuzzing skipped: --fuzz-seconds 0" in out and "malformed-file corpus skipped" in out
-    assert not (tmp_path / "fuzz-build").exists()
+    assert "malformed-file corpus skipped" in out
     rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
-    assert rows["fuzzing: time and executions"] == ["skipped: --fuzz-seconds 0", "skipped"]
     assert rows["malformed files tried / rejected with a named ConfigError"][1] == "skipped"
-    # Without clang++ the fuzzing is skipped too, and says why.
-    monkeypatch.setattr(reproduce, "find_clang", lambda: None)
-    assert reproduce.main(argv + one + ["--no-report"]) == 0
-    assert "fuzzing skipped: clang++ not found" in capsys.readouterr().out
+    assert rows[plot_report.FUZZ_ROW][1] == "not run"
 
 
 @pytest.mark.parametrize("env, expect", [
@@ -1039,8 +1078,7 @@ def test_reproduce_malformed_corpus_failure_fails(fake_setup, capsys, monkeypatc
     tmp_path, argv, _ = fake_setup
     monkeypatch.setenv(env, "robot")
     one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
-           "--no-calibration", "--no-figures", "--fuzz-seconds", "0",
-           "--campaign-seeds", "1"]  # fmt: skip
+           "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
     assert reproduce.main(argv + one) == 1
     assert expect in capsys.readouterr().err
     rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
