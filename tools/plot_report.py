@@ -1082,8 +1082,7 @@ BAD_INPUT_TESTS = (
     ("tests/io/test_malformed_corpus.cpp", "every loader against the malformed-file corpus "
      "(ctest label unit)"),
     ("tests/fuzz", "libFuzzer harnesses of the loaders"),
-    ("scripts/fuzz.sh", "builds the harnesses with clang and runs each for a bounded time "
-     "(run by scripts/test.sh)"),
+    ("scripts/fuzz.sh", "builds the harnesses with clang and runs each for a bounded time"),
     ("tests/unit/test_robustness.cpp", "controller and estimator steps fed random, NaN, inf, "
      "huge and zero-dt inputs"),
 )  # fmt: skip
