@@ -1,6 +1,6 @@
-# ROS 1 layer: the nodes lpv_tracker_controller and lpv_tracker_plant, the TrackingStatus and
-# PlantTruth messages, launch files and the real-roscore tests (ctest label ros).
-# Works from the plain top-level CMake (DESIGN.md section 7: executables land in
+# ROS 1 layer: the nodes lpv_tracker_controller and lpv_tracker_plant, the TrackingStatus,
+# PlantTruth and RecordingSummary messages, launch files and the real-roscore tests (label ros).
+# Works from the plain top-level CMake (docs/design.md section 7: executables land in
 # <build>/devel/lib/lpv_tracker/, `source <build>/devel/setup.bash` for rosrun/roslaunch) and
 # inside a catkin workspace through the top-level package.xml.
 find_package(catkin REQUIRED COMPONENTS
@@ -10,7 +10,7 @@ find_package(catkin REQUIRED COMPONENTS
 # The package manifest sits at the project root, not in ros/.
 catkin_package_xml(DIRECTORY ${PROJECT_SOURCE_DIR})
 
-add_message_files(DIRECTORY msg FILES TrackingStatus.msg PlantTruth.msg)
+add_message_files(DIRECTORY msg FILES TrackingStatus.msg PlantTruth.msg RecordingSummary.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 # catkin_package() installs ${CMAKE_CURRENT_SOURCE_DIR}/package.xml: point it at the root's.
@@ -43,9 +43,10 @@ endfunction()
 lpv_ros_node(lpv_tracker_controller_node lpv_tracker_controller src/controller_node.cpp)
 target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_io)
 
+find_package(nlohmann_json 3 REQUIRED)
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
 target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_plant lpv_tracker_io
-                      lpv_tracker_app_support)
+                      lpv_tracker_app_support nlohmann_json::nlohmann_json)
 
 # The rviz helper of sim.launch (rviz:=true), next to the nodes.
 install(PROGRAMS scripts/terrain_markers.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -9,6 +9,11 @@ same scenario and seed can be compared:
     tools/bag_metrics.py run.bag --out metrics.json [--compare lpv_sim/metrics.json --rtol 0.01]
     tools/bag_metrics.py run.bag --record SCENARIO --devel build/devel [--controller lpv] ...
 
+Every run first checks that the bag is complete: each topic's message count against the
+run's own counts, from the bag's last message /lpv_tracker/recording (written by
+lpv_tracker_plant ~bag, i.e. sim.launch record:=true) or from --expect STATS_JSON (the plant's
+~stats_file, for a bag recorded by something else, e.g. `rosbag record`); a missing message is
+an error (exit 2) naming the topic.
 --compare exits 1 when rms_e1, rms_e2 or rms_e3 differ by more than --rtol (relative).
 --record first records the bag: ros/launch/sim.launch in lockstep on a private master (a free
 port), the same run as `lpv_sim --scenario SCENARIO --controller C` (exit 3 if it fails).
@@ -34,6 +39,8 @@ RECOVERY_POSITION_TOL = 0.02  # [m]
 RECOVERY_HEADING_TOL = 0.02  # [rad]
 RECOVERY_HOLD = 2.0  # [s]
 COMPARED = ("rms_e1", "rms_e2", "rms_e3")
+#: The last message of a bag recorded by lpv_tracker_plant (lpv_tracker/RecordingSummary).
+SUMMARY_TOPIC = "/lpv_tracker/recording"
 
 
 @dataclass
@@ -159,6 +166,48 @@ def read_rows(bag_path: str, status_topic: str, truth_topic: str) -> List[Row]:
     return rows
 
 
+def recording_problems(bag_path: str, expected: Optional[Dict[str, int]] = None) -> List[str]:
+    """Topics of the run missing messages in the bag. Against the bag's own summary
+    (SUMMARY_TOPIC) the counts must be equal; against `expected` (topic -> count from the
+    plant's stats_file, for a bag recorded by something else) a topic may have more (a
+    recorder also gets the /clock published while the plant waits, and other publishers).
+    Topics the run does not count (e.g. /rosout) are not checked. [] when nothing is lost."""
+    import rosbag  # Debian's python3-rosbag
+
+    exact = expected is None
+    with rosbag.Bag(bag_path) as bag:
+        info = bag.get_type_and_topic_info().topics
+        counts = {t: i.message_count for t, i in info.items()}
+        if expected is None:
+            summary = None
+            for _, msg, _ in bag.read_messages(topics=[SUMMARY_TOPIC]):
+                summary = msg
+            if summary is None:
+                return [f"{bag_path}: no {SUMMARY_TOPIC} summary: not recorded by "
+                        "lpv_tracker_plant ~bag (sim.launch record:=true), or cut short; "
+                        "--expect STATS_JSON checks a bag recorded otherwise"]
+            expected = dict(zip(summary.topics, summary.counts))
+    problems = []
+    for topic, n in sorted(expected.items()):
+        got = counts.get(topic, 0)
+        if got < n or (exact and got != n):
+            problems.append(f"{bag_path}: {topic}: {got} messages, the run produced {n}"
+                            + (f" ({n - got} lost)" if got < n else ""))
+    return problems
+
+
+def expected_counts(stats_path: str) -> Dict[str, int]:
+    """topic -> count from the plant's ~stats_file ("recorded"). Raises ValueError."""
+    with open(stats_path) as f:
+        doc = json.load(f)
+    rec = doc.get("recorded") if isinstance(doc, dict) else None
+    if not isinstance(rec, dict) or not rec or not all(
+            isinstance(v, int) and v >= 0 for v in rec.values()):
+        raise ValueError(f"{stats_path}: recorded: expected a non-empty mapping topic -> count "
+                         "(the stats_file of a run recorded with ~bag)")
+    return {str(k): int(v) for k, v in rec.items()}
+
+
 def control_period(rows: Sequence[Row]) -> float:
     """Median stamp spacing [s], rounded to 1 us."""
     if len(rows) < 2:
@@ -190,6 +239,8 @@ def record(bag: str, scenario: str, devel: str, controller: str, timeout: float,
                          capture_output=True, check=True).stdout.decode()
     env = dict(kv.split("=", 1) for kv in out.split("\0") if "=" in kv)
     env["ROS_MASTER_URI"] = f"http://127.0.0.1:{port}"
+    if os.path.exists(bag):  # the plant leaves no bag when the run fails: never read an old one
+        os.remove(bag)
     cmd = ["roslaunch", "-p", str(port), os.path.abspath(launch),
            f"scenario:={os.path.abspath(scenario)}", f"controller:={controller}",
            "mode:=lockstep", "record:=true", f"bag:={os.path.abspath(bag)}"]
@@ -269,6 +320,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--control-dt", type=float, help="row spacing [s] (default: from the stamps)")
     ap.add_argument("--compare", help="metrics.json (e.g. lpv_sim's) to compare the RMS errors with")
     ap.add_argument("--rtol", type=float, default=0.01, help="relative tolerance of --compare")
+    ap.add_argument("--expect", metavar="STATS_JSON",
+                    help="the run's counts per topic from the plant's ~stats_file (default: the "
+                         "bag's own /lpv_tracker/recording summary)")
     ap.add_argument("--record", metavar="SCENARIO", help="first record BAG with sim.launch")
     ap.add_argument("--devel", help="<build>/devel of the ROS build (with --record)")
     ap.add_argument("--controller", default="lpv", help="controller of --record")
@@ -283,12 +337,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if rc:
             return rc
     try:
+        problems = recording_problems(a.bag, expected_counts(a.expect) if a.expect else None)
+        if problems:
+            raise ValueError("the recording is incomplete:\n  " + "\n  ".join(problems))
         rows = read_rows(a.bag, a.status_topic, a.truth_topic)
         dt = a.control_dt if a.control_dt else control_period(rows)
         gaps = missing_rows(rows, dt)
         if gaps:
-            raise ValueError(f"{a.bag}: {gaps} control steps missing (rosbag dropped messages? "
-                             "record slower: sim.launch max_rate_factor)")
+            raise ValueError(f"{a.bag}: {gaps} control steps missing between the first and the "
+                             f"last {a.status_topic}")
         m = compute_metrics(rows, dt)
     except (ValueError, OSError) as e:
         print(f"bag_metrics: error: {e}", file=sys.stderr)

@@ -3,7 +3,10 @@
        roslaunch lpv_tracker sim.launch scenario:=config/scenarios/paper_curve.yaml controller:=lpv
      mode:=lockstep  the plant waits for each cmd_vel (deterministic, faster than real time);
      mode:=realtime  one control period per wall period.
-     record:=true    rosbag records every topic into bag:=FILE; rviz:=true opens rviz. -->
+     record:=true    the plant records the run into bag:=FILE (every message of odom, imu/data_raw,
+                     joint_states, tf, tf_static, clock, plant_truth, cmd_vel, tracking_status,
+                     diagnostics, reference_path; lossless at any speed, see
+                     ros/src/run_recorder.hpp); rviz:=true opens rviz. -->
 <launch>
   <arg name="scenario" default="$(find lpv_tracker)/config/scenarios/paper_ramps.yaml"/>
   <arg name="controller" default="lpv"/>
@@ -20,16 +23,11 @@
   <arg name="stats_file" default=""/>
   <arg name="imu_timeout" default="0.1"/>       <!-- stale IMU: zero cmd_vel (lpv_sim coasts) -->
   <arg name="odom_timeout" default="0.1"/>
-  <arg name="start_delay" default="$(eval 2.0 if arg('record') else 0.0)"/>
-  <arg name="end_delay" default="$(eval 3.0 if arg('record') else 0.5)"/>
-  <!-- lockstep + record: rosbag record subscribes with a fixed queue of 100 messages per topic
-       (no option of it changes that; its buffsize is the write buffer, never full here) and
-       drops the oldest when a burst outruns its callbacks; with TCP_NODELAY (its tcpnodelay
-       option) the messages arrive one by one instead of coalesced. paper_ramps, 4700 steps, load
-       1.7-4.6: at 12x no message lost in 12 of 12 runs; at 16x 1 of 5 runs lost 13-32 messages a
-       topic (without tcpnodelay 2 of 2 lost 1-11 %); uncapped (12-23x) 3 of 3 lost some.
-       0 = no limit -->
-  <arg name="max_rate_factor" default="$(eval 12.0 if arg('record') else 0.0)"/>
+  <arg name="start_delay" default="0.0"/>       <!-- [s] wall time before the first state -->
+  <arg name="end_delay" default="0.5"/>         <!-- [s] wall time the plant lingers at the end -->
+  <!-- lockstep: at most this many simulated seconds per wall second, e.g. to watch in rviz;
+       0 = as fast as the nodes go (recording needs no limit) -->
+  <arg name="max_rate_factor" default="0.0"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find lpv_tracker)/ros/urdf/lpv_robot.urdf"/>
@@ -44,6 +42,7 @@
     <param name="end_delay" value="$(arg end_delay)"/>
     <param name="max_rate_factor" value="$(arg max_rate_factor)"/>
     <param name="stats_file" value="$(arg stats_file)"/>
+    <param if="$(arg record)" name="bag" value="$(arg bag)"/>
   </node>
 
   <node pkg="lpv_tracker" type="lpv_tracker_controller" name="lpv_tracker_controller"
@@ -58,14 +57,11 @@
     <param name="trigger" value="odom"/>
     <param name="sync_imu" value="true"/>
     <param name="initial_pitch_source" value="odom"/>
-    <param name="queue_size" value="10000"/>  <!-- rosbag lags behind lockstep, loses nothing -->
+    <param name="queue_size" value="10000"/>
     <param name="reference_topic" value="$(arg reference_topic)"/>
     <param name="imu_timeout" value="$(arg imu_timeout)"/>
     <param name="odom_timeout" value="$(arg odom_timeout)"/>
   </node>
-
-  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
-        args="--all --tcpnodelay --output-name=$(arg bag)"/>
 
   <!-- rviz:=true needs the Debian packages rviz and ros-robot-state-publisher
        (LPV_WITH_RVIZ=1 scripts/setup.sh) and a display; closing rviz ends the launch, and rviz

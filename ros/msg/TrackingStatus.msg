@@ -41,3 +41,9 @@ bool imu_stale             # no IMU sample stamped within imu_timeout of now: cm
 bool input_invalid         # non-finite odometry or IMU: cmd_vel is zero
 bool reference_finished
 bool no_reference          # ~reference_topic set and no valid path received yet: cmd_vel is zero
+
+# Bookkeeping for a lossless recorder (lpv_tracker_plant ~bag): control steps so far, this one
+# included (1, 2, ...; a gap means a tracking_status was lost), and diagnostics messages
+# published so far, those of this step included (they are published before this message).
+uint64 step
+uint64 diagnostics_published

@@ -522,13 +522,16 @@ class ControllerNode {
         !zero && !ref.finished && (u.v_r < polytope_[0] - 1e-9 || u.v_r > polytope_[1] + 1e-9);
     s.reference_finished = ref.finished;
     s.no_reference = no_reference;
-    status_pub_.publish(s);
 
     zero_commands_ += zero ? 1 : 0;
     param_clamped_ += s.param_clamped ? 1 : 0;
     tilt_clamped_ += s.tilt_clamped ? 1 : 0;
     outside_ += s.outside_polytope ? 1 : 0;
     update_diagnostics(stamp, odom_stale, imu_stale, invalid, odom_age, imu_age, zero, u);
+    // Last, so that a recorder that has this status knows how many diagnostics came before it.
+    s.step = steps_;
+    s.diagnostics_published = diagnostics_published_;
+    status_pub_.publish(s);
   }
 
   /// Out-of-order messages were dropped within the last kOutOfOrderWarnHold (clock time).
@@ -618,6 +621,7 @@ class ControllerNode {
     ct.values[4].value = std::to_string(steps_);
     diag_.header.stamp = stamp;
     diag_pub_.publish(diag_);
+    ++diagnostics_published_;
     last_diag_ = stamp;
     have_diag_ = true;
     if (in_level != last_in_level_) {
@@ -662,6 +666,7 @@ class ControllerNode {
   std::uint8_t last_in_level_ = 0;
   std::uint64_t steps_ = 0, invalid_odom_ = 0, invalid_imu_ = 0, zero_commands_ = 0;
   std::uint64_t param_clamped_ = 0, tilt_clamped_ = 0, outside_ = 0;
+  std::uint64_t diagnostics_published_ = 0;  ///< diagnostics messages published so far
   std::uint64_t odom_out_of_order_ = 0;  ///< odometry older than the newest: dropped
   std::uint64_t imu_out_of_order_ = 0;   ///< IMU samples older than the newest: dropped
   ros::Time last_odom_out_of_order_, last_imu_out_of_order_;  ///< clock time of the last ones

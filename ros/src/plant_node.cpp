@@ -17,10 +17,22 @@
 // different topics may arrive in any order; those of one topic arrive in order). At the end the
 // node prints (and writes to stats_file) the steps, real-time factor and the imu -> cmd_vel
 // latency.
+//
+// Recording (~bag): the node writes the run's bag itself (run_recorder.hpp): its own topics as
+// it publishes them, and the controller's cmd_vel, tracking_status, diagnostics and
+// reference_path as it receives them. In lockstep a step is answered only when both cmd_vel and
+// the tracking_status of that instant are in, and the diagnostics the status counts are waited
+// for at the end, so the bag is complete whatever the speed or the load; a lost message (a gap
+// in tracking_status.step, a missing diagnostics message) fails the run (exit 6) and no bag is
+// left. In realtime the plant's topics are complete and gaps in tracking_status are errors too.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <lpv_tracker/PlantTruth.h>
+#include <lpv_tracker/TrackingStatus.h>
 #include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <nlohmann/json.hpp>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
@@ -34,7 +46,6 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,6 +56,7 @@
 #include "lpv_tracker/sim/imu_model.hpp"
 #include "lpv_tracker/sim/plant.hpp"
 #include "ros_params.hpp"
+#include "run_recorder.hpp"
 
 namespace lt = lpv_tracker;
 using lt::ros_layer::ParamError;
@@ -74,9 +86,10 @@ struct Params {
   std::string left_joint = "left_wheel_joint";
   std::string right_joint = "right_wheel_joint";
   std::string stats_file;  ///< JSON run statistics written here at the end (optional)
+  std::string bag;         ///< record the run into this bag (empty: no recording)
   int queue_size = 10000;  ///< outgoing queue of every publisher [messages]
-  /// lockstep: at most this many simulated seconds per wall second (0: as fast as possible).
-  /// rosbag record drops messages when its subscriber queues (100) overflow.
+  /// lockstep: at most this many simulated seconds per wall second (0: as fast as possible),
+  /// e.g. to watch a run in rviz. Recording needs no limit.
   double max_rate_factor = 0.0;
   bool use_sim_time = false;  ///< the global /use_sim_time: publish /clock
 
@@ -102,6 +115,7 @@ struct Params {
     r.get("left_joint", p.left_joint);
     r.get("right_joint", p.right_joint);
     r.get("stats_file", p.stats_file);
+    r.get("bag", p.bag);
     r.get("queue_size", p.queue_size);
     r.get("max_rate_factor", p.max_rate_factor);
     r.reject_unknown();
@@ -168,8 +182,23 @@ class PlantNode {
         ros::VoidPtr(), &cmd_queue_);
     so.transport_hints = hints;
     cmd_sub_ = nh.subscribe(so);
-    // Deep outgoing queues: in lockstep the controller sets the pace, and a slower subscriber
-    // (rosbag record) must lag behind, not lose messages.
+    if (!p_.bag.empty()) {
+      recorder_.emplace(p_.bag);
+      // The controller's other topics, on the same queue as cmd_vel: received (and written)
+      // while this node waits for the answer to a step. At most one of each per step.
+      status_sub_ = subscribe<lpv_tracker::TrackingStatus>(
+          nh, "tracking_status", [this](const auto& m) { on_status(m); });
+      diag_sub_ = subscribe<diagnostic_msgs::DiagnosticArray>(
+          nh, "diagnostics", [this](const auto& m) {
+            record(diag_sub_.getTopic(), *m);
+            ++diags_;
+          });
+      path_sub_ = subscribe<nav_msgs::Path>(nh, "reference_path", [this](const auto& m) {
+        record(path_sub_.getTopic(), *m, /*latched=*/true);
+      });
+    }
+    // Deep outgoing queues: in lockstep the controller sets the pace, and another subscriber
+    // (rviz, a user's rosbag record) should lag behind rather than lose messages here.
     const int q = p_.queue_size;
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", q);
     imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data_raw", q);
@@ -179,9 +208,10 @@ class PlantNode {
     if (p_.use_sim_time) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", q);
     init_messages();
     latencies_us_.reserve(std::size_t(duration_ / s.control_dt) + 16);
-    ROS_INFO("lpv_tracker_plant: %s, %s mode, %.2f s at control_dt %.4f s, seed %llu%s",
+    ROS_INFO("lpv_tracker_plant: %s, %s mode, %.2f s at control_dt %.4f s, seed %llu%s%s%s",
              p_.scenario.c_str(), p_.mode.c_str(), duration_, s.control_dt,
-             static_cast<unsigned long long>(s.seed), p_.use_sim_time ? ", publishing /clock" : "");
+             static_cast<unsigned long long>(s.seed), p_.use_sim_time ? ", publishing /clock" : "",
+             recorder_ ? ", recording " : "", recorder_ ? p_.bag.c_str() : "");
   }
 
   int run() {
@@ -193,7 +223,7 @@ class PlantNode {
     while (ros::ok() && !finished()) {
       if (p_.mode == "lockstep") {
         if (!wait_for_cmd()) return 5;
-        if (p_.max_rate_factor > 0)  // no faster than a recorder can follow
+        if (p_.max_rate_factor > 0)  // no faster than this, e.g. to watch the run
           std::this_thread::sleep_until(
               wall0 + std::chrono::duration_cast<Clock::duration>(
                           std::chrono::duration<double>(plant_->time() / p_.max_rate_factor)));
@@ -222,11 +252,13 @@ class PlantNode {
       if (!finished()) publish_state();  // states t_0 .. t_{N-1}: lpv_sim's trace rows
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+    // SIGINT: no bag (the run is not complete), the statistics as far as it got
+    if (recorder_ && ros::ok() && !finish_recording()) return 6;
     report(wall);
     const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(p_.end_delay));
     while (ros::ok() && Clock::now() < end) {
-      publish_clock();  // keep sim time alive for late subscribers (rosbag)
+      publish_clock(/*record=*/false);  // keep sim time alive for late subscribers
       cmd_queue_.callAvailable(ros::WallDuration(0.01));
     }
     return 0;
@@ -247,6 +279,81 @@ class PlantNode {
 
   bool finished() const { return plant_->time() >= duration_ - 1e-9; }
 
+  template <class M, class F>
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, F&& callback) {
+    ros::SubscribeOptions so = ros::SubscribeOptions::create<M>(
+        topic, p_.queue_size, std::forward<F>(callback), ros::VoidPtr(), &cmd_queue_);
+    so.transport_hints = ros::TransportHints().tcpNoDelay();
+    return nh.subscribe(so);
+  }
+
+  /// Writes msg into the bag (if recording) at the current plant instant.
+  template <class M>
+  void record(const std::string& topic, const M& msg, bool latched = false) {
+    if (recorder_) recorder_->write(topic, stamp_of(plant_->time()), msg, latched);
+  }
+
+  template <class M>
+  void publish(ros::Publisher& pub, const M& msg) {
+    pub.publish(msg);
+    record(pub.getTopic(), msg);
+  }
+
+  void on_status(const lpv_tracker::TrackingStatus::ConstPtr& m) {
+    record(status_sub_.getTopic(), *m);
+    status_stamp_ = m->header.stamp;
+    // Steps count from 1; in lockstep the first status is step 1 (the controller steps only on
+    // this node's odometry, and every connection is up before the first state).
+    const std::uint64_t expected =
+        have_status_ || p_.mode == "lockstep" ? status_step_ + 1 : m->step;
+    if (m->step > expected) status_lost_ += m->step - expected;
+    if (m->step < expected) ++status_out_of_order_;
+    status_step_ = m->step;
+    status_diags_ = m->diagnostics_published;
+    have_status_ = true;
+  }
+
+  /// End of a recorded run: waits (up to lockstep_timeout) for the diagnostics the last
+  /// tracking_status counts, checks that nothing was lost, then commits the bag.
+  bool finish_recording() {
+    const auto t0 = Clock::now();
+    const bool lockstep = p_.mode == "lockstep";
+    while (ros::ok() && lockstep && diags_ < status_diags_ &&
+           std::chrono::duration<double>(Clock::now() - t0).count() < p_.lockstep_timeout)
+      cmd_queue_.callAvailable(ros::WallDuration(0.01));
+    cmd_queue_.callAvailable(ros::WallDuration(0));
+    std::string lost;
+    auto expect = [&lost](const std::string& topic, std::uint64_t got, std::uint64_t want) {
+      if (got != want)
+        lost += " " + topic + ": " + std::to_string(got) + " of " + std::to_string(want) + ";";
+    };
+    if (lockstep) {
+      expect(cmd_sub_.getTopic(), recorder_->count(cmd_sub_.getTopic()), states_published_);
+      expect(status_sub_.getTopic(), recorder_->count(status_sub_.getTopic()), states_published_);
+      expect(diag_sub_.getTopic(), diags_, status_diags_);
+    }
+    if (status_lost_ > 0)
+      lost += " " + status_sub_.getTopic() + ": " + std::to_string(status_lost_) +
+              " lost (gaps in its step count);";
+    if (status_out_of_order_ > 0)
+      lost += " " + status_sub_.getTopic() + ": " + std::to_string(status_out_of_order_) +
+              " out of order;";
+    if (!lost.empty()) {
+      ROS_ERROR("lpv_tracker_plant: recording %s is incomplete, not written:%s", p_.bag.c_str(),
+                lost.c_str());
+      return false;
+    }
+    try {
+      recorder_->commit(stamp_of(plant_->time()), p_.mode, steps_);
+    } catch (const std::exception& e) {
+      ROS_ERROR("lpv_tracker_plant: ~bag: %s", e.what());
+      return false;
+    }
+    ROS_INFO("lpv_tracker_plant: recorded %s: %zu topics, every message of the run",
+             p_.bag.c_str(), recorder_->counts().size());
+    return true;
+  }
+
   /// ROS time of plant time t: start_time + t under sim time, else wall time now.
   ros::Time stamp_of(double t) const {
     return p_.use_sim_time ? ros::Time(p_.start_time + t) : ros::Time::now();
@@ -256,41 +363,55 @@ class PlantNode {
     if (p_.mode == "lockstep") {
       const auto t0 = Clock::now();
       // The controller's sync_imu also needs plant_truth (see the header comment).
+      // Recording: the controller's tracking_status and diagnostics too, so that the bag has
+      // every message from the first state on.
       while (ros::ok() &&
              (odom_pub_.getNumSubscribers() == 0 || imu_pub_.getNumSubscribers() == 0 ||
-              truth_pub_.getNumSubscribers() == 0 || cmd_sub_.getNumPublishers() == 0)) {
+              truth_pub_.getNumSubscribers() == 0 || cmd_sub_.getNumPublishers() == 0 ||
+              (recorder_ && (status_sub_.getNumPublishers() == 0 ||
+                             diag_sub_.getNumPublishers() == 0)))) {
         if (std::chrono::duration<double>(Clock::now() - t0).count() > p_.connect_timeout) {
           ROS_FATAL(
               "lpv_tracker_plant: lockstep: no controller connected (odom, imu/data_raw, "
-              "plant_truth subscribers -- sync_imu: true -- and a cmd_vel publisher) "
+              "plant_truth subscribers -- sync_imu: true -- and a cmd_vel publisher%s) "
               "within connect_timeout %.1f s",
+              recorder_ ? "; recording: tracking_status and diagnostics publishers" : "",
               p_.connect_timeout);
           return false;
         }
-        publish_clock();
+        publish_clock(/*record=*/false);
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
     }
     const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(p_.start_delay));
     while (ros::ok() && Clock::now() < end) {
-      publish_clock();
+      publish_clock(/*record=*/false);
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    cmd_queue_.clear();  // anything sent before the first state is not an answer
+    // Anything sent before the first state is not an answer; the latched reference_path is
+    // kept (it is recorded).
+    cmd_queue_.callAvailable(ros::WallDuration(0));
+    got_cmd_ = have_cmd_ = awaiting_answer_ = false;
+    wheels_ = {};
+    status_stamp_ = ros::Time();
     return ros::ok();
   }
 
+  /// The answer to the state just published: its cmd_vel and, when recording, its
+  /// tracking_status (same stamp), so that both are in the bag before the plant moves on.
+  bool answered() const { return got_cmd_ && (!recorder_ || status_stamp_ == state_stamp_); }
+
   bool wait_for_cmd() {
     const auto t0 = Clock::now();
-    while (!got_cmd_) {
+    while (!answered()) {
       if (!ros::ok()) return false;
       cmd_queue_.callAvailable(ros::WallDuration(0.1));
-      if (!got_cmd_ &&
+      if (!answered() &&
           std::chrono::duration<double>(Clock::now() - t0).count() > p_.lockstep_timeout) {
         ROS_FATAL(
-            "lpv_tracker_plant: lockstep: no cmd_vel within lockstep_timeout %.1f s "
-            "at t = %.3f s",
+            "lpv_tracker_plant: lockstep: no %s within lockstep_timeout %.1f s at t = %.3f s",
+            got_cmd_ ? "tracking_status of this instant (recording)" : "cmd_vel",
             p_.lockstep_timeout, plant_->time());
         return false;
       }
@@ -299,6 +420,7 @@ class PlantNode {
   }
 
   void on_cmd(const geometry_msgs::Twist::ConstPtr& m) {
+    record(cmd_sub_.getTopic(), *m);
     if (awaiting_answer_) {
       latencies_us_.push_back(
           std::chrono::duration<double, std::micro>(Clock::now() - published_wall_).count());
@@ -368,19 +490,25 @@ class PlantNode {
     imu_tf.transform.translation.z = ip.position.z();
     imu_tf.transform.rotation.w = 1.0;  // IMU axes aligned with base_link
     static_tf_.sendTransform(imu_tf);
+    tf2_msgs::TFMessage static_msg;
+    static_msg.transforms.push_back(imu_tf);
+    record("/tf_static", static_msg, /*latched=*/true);
   }
 
-  void publish_clock() {
+  /// /clock at the plant's time; recorded once per state, not while waiting.
+  void publish_clock(bool record_it) {
     if (!p_.use_sim_time) return;
     clock_.clock = stamp_of(plant_->time());
     clock_pub_.publish(clock_);
+    if (record_it) record(clock_pub_.getTopic(), clock_);
   }
 
   /// Sensors of the current instant: /clock, the period's IMU samples, then odom, tf, joints.
   void publish_state() {
     const lt::sim::PlantState& st = plant_->state();
     const ros::Time stamp = stamp_of(st.time);
-    publish_clock();
+    state_stamp_ = stamp;
+    publish_clock(/*record=*/true);
     while (imu_->has_sample()) {
       const lt::sim::StampedImuSample m = imu_->pop();
       imu_msg_.header.stamp = p_.use_sim_time
@@ -394,7 +522,7 @@ class PlantNode {
       imu_msg_.angular_velocity.x = w.x();
       imu_msg_.angular_velocity.y = w.y();
       imu_msg_.angular_velocity.z = w.z();
-      imu_pub_.publish(imu_msg_);
+      publish(imu_pub_, imu_msg_);
       last_imu_stamp_ = imu_msg_.header.stamp;
       ++imu_published_;
     }
@@ -418,14 +546,14 @@ class PlantNode {
     published_wall_ = Clock::now();
     awaiting_answer_ = true;
     got_cmd_ = false;
-    odom_pub_.publish(odom_);
+    publish(odom_pub_, odom_);
 
     tf_.header.stamp = stamp;
     tf_.transform.translation.x = pp.position.x;
     tf_.transform.translation.y = pp.position.y;
     tf_.transform.translation.z = pp.position.z;
     tf_.transform.rotation = pp.orientation;
-    tf_pub_.publish(tf_msg_);
+    publish(tf_pub_, tf_msg_);
 
     joints_.header.stamp = stamp;
     joints_.position[0] = st.left.angle;
@@ -434,7 +562,7 @@ class PlantNode {
     joints_.velocity[1] = st.right.speed;
     joints_.effort[0] = st.left.torque;
     joints_.effort[1] = st.right.torque;
-    joint_pub_.publish(joints_);
+    publish(joint_pub_, joints_);
 
     truth_.header.stamp = stamp;
     truth_.pitch = st.pitch;
@@ -448,7 +576,7 @@ class PlantNode {
     truth_.physics_steps = plant_->physics_steps();
     truth_.imu_samples = imu_published_;
     truth_.imu_stamp = last_imu_stamp_;
-    truth_pub_.publish(truth_);
+    publish(truth_pub_, truth_);
     ++states_published_;
   }
 
@@ -461,17 +589,24 @@ class PlantNode {
         "time), odom->cmd_vel latency median %.0f us, p99 %.0f us",
         static_cast<unsigned long long>(steps_), sim, wall, rtf, med, p99);
     if (p_.stats_file.empty()) return;
-    std::ostringstream f;
-    f << "{\n  \"mode\": \"" << p_.mode << "\",\n  \"steps\": " << steps_
-      << ",\n  \"states_published\": " << states_published_
-      << ",\n  \"imu_published\": " << imu_published_ << ",\n  \"sim_time_s\": " << sim
-      << ",\n  \"wall_time_s\": " << wall << ",\n  \"real_time_factor\": " << rtf
-      << ",\n  \"latency_samples\": " << latencies_us_.size()
-      << ",\n  \"latency_median_us\": " << (std::isfinite(med) ? med : -1)
-      << ",\n  \"latency_p99_us\": " << (std::isfinite(p99) ? p99 : -1)
-      << ",\n  \"invalid_cmds\": " << invalid_cmds_ << "\n}\n";
+    nlohmann::ordered_json j;
+    j["mode"] = p_.mode;
+    j["steps"] = steps_;
+    j["states_published"] = states_published_;
+    j["imu_published"] = imu_published_;
+    j["sim_time_s"] = sim;
+    j["wall_time_s"] = wall;
+    j["real_time_factor"] = rtf;
+    j["latency_samples"] = latencies_us_.size();
+    j["latency_median_us"] = std::isfinite(med) ? med : -1.0;
+    j["latency_p99_us"] = std::isfinite(p99) ? p99 : -1.0;
+    j["invalid_cmds"] = invalid_cmds_;
+    const bool recorded = recorder_ && recorder_->committed();
+    j["bag"] = recorded ? nlohmann::ordered_json(p_.bag) : nlohmann::ordered_json(nullptr);
+    j["recorded"] = recorded ? nlohmann::ordered_json(recorder_->counts())
+                             : nlohmann::ordered_json::object();  // messages per topic in it
     try {
-      lt::apps::write_file_atomically(p_.stats_file, f.str());
+      lt::apps::write_file_atomically(p_.stats_file, j.dump(2) + "\n");
     } catch (const std::exception& e) {
       ROS_ERROR("lpv_tracker_plant: ~stats_file: %s", e.what());
     }
@@ -484,8 +619,14 @@ class PlantNode {
   lt::DiffDriveConfig<double> diff_drive_;
   double duration_ = 0;
 
-  ros::CallbackQueue cmd_queue_;
-  ros::Subscriber cmd_sub_;
+  ros::CallbackQueue cmd_queue_;  ///< cmd_vel and, when recording, the controller's topics
+  ros::Subscriber cmd_sub_, status_sub_, diag_sub_, path_sub_;
+  std::optional<lt::ros_layer::RunRecorder> recorder_;  ///< when ~bag is set
+  ros::Time state_stamp_, status_stamp_;  ///< of the last state published / status received
+  std::uint64_t status_step_ = 0;         ///< step of the last tracking_status
+  std::uint64_t status_diags_ = 0;        ///< its diagnostics_published
+  std::uint64_t status_lost_ = 0, status_out_of_order_ = 0, diags_ = 0;
+  bool have_status_ = false;
   ros::Publisher odom_pub_, imu_pub_, joint_pub_, truth_pub_, clock_pub_, tf_pub_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 

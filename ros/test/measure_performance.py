@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Performance figures of the ROS layer (issue 5), each run on its own master:
-  1. lockstep on a scenario without recording: real-time factor and the odom/imu -> cmd_vel
-     round-trip latency seen by the plant (median, p99);
+"""Performance figures of the ROS layer, each run on its own master:
+  1. lockstep on a scenario without recording, then recording (record:=true): real-time factor
+     and the odom/imu -> cmd_vel round-trip latency seen by the plant (median, p99);
   2. real time at 100 Hz (sim.launch mode:=realtime): CPU share of the controller and of the
      plant process (utime + stime from /proc over the run's wall time).
     /usr/bin/python3 ros/test/measure_performance.py --devel build/devel --source . \
@@ -56,18 +56,21 @@ def main() -> int:
         source / "config/scenarios/paper_ramps.yaml")
     out = {"scenario": scenario}
 
-    port = ros_harness.free_port()
-    env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))
-    stats = work / "lockstep_stats.json"
-    launch = str(source / "ros/launch/sim.launch")
-    proc = ros_harness.spawn(["roslaunch", "-p", str(port), launch,
-                              f"scenario:={scenario}", "mode:=lockstep",
-                              f"stats_file:={stats}"], env, work / "lockstep.log")
-    if proc.wait(timeout=600) != 0 or not stats.exists():
-        print(f"measure_performance: the lockstep run failed; see {work / 'lockstep.log'}",
-              file=sys.stderr)
-        return 1
-    out["lockstep"] = json.loads(stats.read_text())
+    for key, extra in (("lockstep", []), ("lockstep_recording", ["record:=true",
+                                                                 f"bag:={work / 'run.bag'}"])):
+        port = ros_harness.free_port()
+        env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))
+        stats = work / f"{key}_stats.json"
+        stats.unlink(missing_ok=True)
+        launch = str(source / "ros/launch/sim.launch")
+        proc = ros_harness.spawn(["roslaunch", "-p", str(port), launch,
+                                  f"scenario:={scenario}", "mode:=lockstep",
+                                  f"stats_file:={stats}", *extra], env, work / f"{key}.log")
+        if proc.wait(timeout=600) != 0 or not stats.exists():
+            print(f"measure_performance: the {key} run failed; see {work / (key + '.log')}",
+                  file=sys.stderr)
+            return 1
+        out[key] = json.loads(stats.read_text())
 
     port = ros_harness.free_port()
     env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))

@@ -124,7 +124,7 @@ TEST_P(MalformedCorpus, EveryFileGivesTheExpectedConfigError) {
   }
 }
 
-// The corpus covers every kind of malformed input the robustness issue lists, and some valid
+// The corpus covers every kind of malformed input docs/design.md section 10 lists, and some valid
 // files (the fuzzers' best seeds). Categories are file-name prefixes.
 TEST_P(MalformedCorpus, CoversEveryCategory) {
   const std::string kind = GetParam();

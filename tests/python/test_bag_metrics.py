@@ -81,7 +81,27 @@ def bag_path(tmp_path_factory):
         extra.header.stamp = rospy.Time.from_sec(T0 + N * DT)
         extra.e1 = 100.0
         bag.write("/tracking_status", extra, extra.header.stamp)
+        write_summary(bag, {"/tracking_status": N + 1, "/plant_truth": N}, extra.header.stamp)
     return path
+
+
+def write_summary(bag, counts, stamp):
+    """The last message lpv_tracker_plant writes into a bag it records."""
+    summary = message_class("RecordingSummary")()
+    summary.header.stamp = stamp
+    summary.mode = "lockstep"
+    summary.topics, summary.counts = list(counts), list(counts.values())
+    bag.write(bag_metrics.SUMMARY_TOPIC, summary, stamp)
+
+
+def copy_bag(src, dst, keep):
+    """dst: the messages of src for which keep(topic, index on its topic) is true."""
+    seen = {}
+    with rosbag.Bag(str(src)) as a, rosbag.Bag(str(dst), "w") as b:
+        for topic, msg, t, conn in a.read_messages(raw=True, return_connection_header=True):
+            seen[topic] = seen.get(topic, -1) + 1
+            if keep(topic, seen[topic]):
+                b.write(topic, msg, t, raw=True, connection_header=conn)
 
 
 def test_rows_join_on_stamps(bag_path):
@@ -149,3 +169,40 @@ def test_bag_without_status_topic_is_an_error(bag_path):
     r = subprocess.run([sys.executable, str(REPO / "tools/bag_metrics.py"), str(bag_path),
                         "--status-topic", "/nothing"], capture_output=True, text=True)
     assert r.returncode == 2 and "no /nothing messages" in r.stderr
+
+
+def test_complete_bag_has_no_recording_problems(bag_path):
+    assert bag_metrics.recording_problems(str(bag_path)) == []
+
+
+def test_a_dropped_message_is_a_recording_problem(bag_path, tmp_path):
+    cut = tmp_path / "cut.bag"
+    copy_bag(bag_path, cut, lambda topic, k: not (topic == "/plant_truth" and k == 17))
+    assert bag_metrics.recording_problems(str(cut)) == [
+        f"{cut}: /plant_truth: {N - 1} messages, the run produced {N} (1 lost)"]
+    r = subprocess.run([sys.executable, str(REPO / "tools/bag_metrics.py"), str(cut)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "the recording is incomplete" in r.stderr
+    assert "/plant_truth: 599 messages, the run produced 600 (1 lost)" in r.stderr
+
+
+def test_a_bag_without_summary_is_incomplete(bag_path, tmp_path):
+    cut = tmp_path / "nosummary.bag"
+    copy_bag(bag_path, cut, lambda topic, k: topic != bag_metrics.SUMMARY_TOPIC)
+    (problem,) = bag_metrics.recording_problems(str(cut))
+    assert f"no {bag_metrics.SUMMARY_TOPIC} summary" in problem
+
+
+def test_expected_counts_from_a_stats_file(bag_path, tmp_path):
+    """--expect: another recorder's bag against the plant's counts; more is fine, less is not."""
+    stats = tmp_path / "stats.json"
+    stats.write_text(json.dumps({"recorded": {"/plant_truth": N - 5, "/tracking_status": N + 3,
+                                              "/odom": 2}}))
+    expected = bag_metrics.expected_counts(str(stats))
+    problems = bag_metrics.recording_problems(str(bag_path), expected)
+    assert problems == [f"{bag_path}: /odom: 0 messages, the run produced 2 (2 lost)",
+                        f"{bag_path}: /tracking_status: {N + 1} messages, the run produced "
+                        f"{N + 3} (2 lost)"]
+    stats.write_text(json.dumps({"recorded": {}}))
+    with pytest.raises(ValueError, match="recorded: expected a non-empty mapping"):
+        bag_metrics.expected_counts(str(stats))

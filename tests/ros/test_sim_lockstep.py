@@ -76,11 +76,10 @@ class SimLockstep(unittest.TestCase):
         exact = {
             "/odom": STEPS, "/cmd_vel": STEPS, "/tracking_status": STEPS, "/plant_truth": STEPS,
             "/joint_states": STEPS, "/tf": STEPS, "/imu/data_raw": IMU_SAMPLES,
-            "/reference_path": 1, "/tf_static": 1,
+            "/reference_path": 1, "/tf_static": 1, "/clock": STEPS, "/lpv_tracker/recording": 1,
         }
         for topic, n in exact.items():
             self.assertEqual(counts.get(topic), n, f"{topic}: {counts}")
-        self.assertGreaterEqual(counts.get("/clock", 0), STEPS)
         self.assertGreaterEqual(counts.get("/diagnostics", 0), 1)
         self.assertEqual(types["/tracking_status"], "lpv_tracker/TrackingStatus")
         self.assertEqual(types["/imu/data_raw"], "sensor_msgs/Imu")
