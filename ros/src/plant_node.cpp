@@ -578,6 +578,7 @@ class PlantNode {
     truth_.imu_stamp = last_imu_stamp_;
     publish(truth_pub_, truth_);
     ++states_published_;
+    if (recorder_) recorder_->flush();  // written while the controller computes the answer
   }
 
   void report(double wall) {

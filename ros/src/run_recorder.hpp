@@ -13,10 +13,11 @@
 // tools/bag_metrics.py checks the bag against it. Without commit() (an error, SIGINT) the partial
 // file is removed: PATH is a complete recording or it is not there.
 //
-// rosbag::Bag::write makes about six system calls per message (10 us; 80 us per lockstep step of
-// eight messages, a third of the step), so a writer thread does them: write() copies the message
-// into a queue of at most kMaxPending and blocks while it is full (back-pressure: the run slows
-// down, nothing is dropped).
+// rosbag::Bag::write makes several system calls per message (an uncompressed step of eight
+// messages costs 80 us here, LZ4 chunks 50 us), so the bag is LZ4-compressed (`rosbag
+// decompress` undoes it) and a writer thread does the writing: write() copies the message into
+// a queue of at most kMaxPending and blocks while it is full (back-pressure: the run slows down,
+// nothing is dropped); flush() wakes the writer once per step rather than once per message.
 #pragma once
 
 #include <lpv_tracker/RecordingSummary.h>
@@ -51,6 +52,7 @@ class RunRecorder {
   explicit RunRecorder(std::string path) : path_(std::move(path)), partial_(path_ + ".partial") {
     try {
       bag_.open(partial_, rosbag::bagmode::Write);
+      bag_.setCompression(rosbag::compression::LZ4);  // fewer system calls; ~20x smaller
     } catch (const rosbag::BagException& e) {
       throw std::runtime_error(partial_ + ": cannot write the bag: " + e.what());
     }
@@ -84,7 +86,14 @@ class RunRecorder {
         bag_.write(topic, t, msg);
     });
     ++counts_[topic];
-    work_.notify_one();
+    if (pending_.size() >= kMaxPending / 2 && writer_idle_) work_.notify_one();
+  }
+
+  /// Lets the writer thread write what is queued (a wake-up per batch, not per message: call
+  /// it once per step, e.g. before waiting for the step's answer). Does not block.
+  void flush() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (writer_idle_ && !pending_.empty()) work_.notify_one();
   }
 
   /// Messages written on topic so far.
@@ -122,26 +131,31 @@ class RunRecorder {
   }
 
  private:
-  /// The writer thread: runs the queued writes in order until stopped and the queue is empty;
-  /// the first failure is kept in error_ (and the rest dropped: the bag is lost anyway).
+  /// The writer thread: takes all queued writes at once and runs them in order, until stopped
+  /// and the queue is empty; the first failure is kept in error_ (and the rest dropped: the bag
+  /// is lost anyway).
   void write_queued() {
+    std::deque<std::function<void()>> batch;
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
+      writer_idle_ = true;
       work_.wait(lock, [this] { return !pending_.empty() || stopping_; });
+      writer_idle_ = false;
       if (pending_.empty()) return;
-      std::function<void()> job = std::move(pending_.front());
-      pending_.pop_front();
-      space_.notify_one();
-      if (!error_.empty()) continue;
+      batch.swap(pending_);
+      space_.notify_all();
+      const bool failed = !error_.empty();
       lock.unlock();
       std::string failure;
       try {
-        job();
+        if (!failed)
+          for (const auto& job : batch) job();
       } catch (const rosbag::BagException& e) {
         failure = partial_ + ": writing: " + e.what();
       }
+      batch.clear();
       lock.lock();
-      if (!failure.empty()) {
+      if (!failure.empty() && error_.empty()) {
         error_ = failure;
         space_.notify_all();
       }
@@ -172,10 +186,11 @@ class RunRecorder {
   std::map<std::string, std::uint64_t> counts_;  ///< messages queued per topic
   bool committed_ = false;
 
-  std::mutex mutex_;  ///< guards pending_, stopping_, error_
+  std::mutex mutex_;  ///< guards pending_, stopping_, writer_idle_, error_
   std::condition_variable work_, space_;
   std::deque<std::function<void()>> pending_;
   bool stopping_ = false;
+  bool writer_idle_ = false;  ///< the writer waits for work (and needs a notify)
   std::string error_;   ///< the first write failure
   std::thread writer_;  ///< last: started once everything above exists
 };
