@@ -32,10 +32,12 @@ SOURCE = Path(ARGS.source).resolve()
 LAUNCH = str(SOURCE / "ros/launch/sim.launch")
 BAG_METRICS = str(SOURCE / "tools/bag_metrics.py")
 SCENARIO = str(SOURCE / "config/scenarios/paper_ramps.yaml")
-DURATION = 20.0  # [s] of paper_ramps (2000 steps: about 1 s of wall time in lockstep)
-STEPS = 2000
+DURATION = 47.0  # [s]: all of paper_ramps (4700 steps: 2-4 s of wall time in lockstep)
+STEPS = 4700
 STALL = 1.0  # [s] each node is frozen this long
-STALL_AT = (400, 800)  # plant_truth messages seen by this test before freezing plant, controller
+# plant_truth messages seen by this test before it freezes the plant, then the controller: early,
+# so that this test's (Python) subscriber may lag far behind the run and still freeze it mid-run
+STALL_AT = (400, 800)
 SUMMARY = "/lpv_tracker/recording"
 
 
