@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
 #include "lpv_tracker/calibration/pitch_calibration.hpp"
+#include "lpv_tracker/io/bounded_file.hpp"
 
 namespace lpv_tracker {
 namespace calibration {
@@ -99,8 +99,12 @@ void check_recording(ImuRecording& rec, const ImuCsvOptions& options) {
 
 ImuRecording read_imu_csv(const std::string& path, const ImuCsvOptions& options) {
   options.validate();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RecordingError(path, 0, 0, "cannot open the file");
+  std::istringstream in;  // the whole file: a regular file of at most kMaxRecordingFileBytes
+  try {
+    in.str(io::read_bounded_file(path, io::kMaxRecordingFileBytes));
+  } catch (const io::FileRefused& e) {
+    throw RecordingError(path, 0, 0, e.what());
+  }
   ImuRecording rec;
   rec.file = path;
   std::string line;

@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <initializer_list>
 #include <set>
 #include <sstream>
@@ -17,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "lpv_tracker/io/bounded_file.hpp"
 #include "lpv_tracker/tracking_error.hpp"
 
 namespace lpv_tracker {
@@ -373,15 +372,13 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
 }
 
 GainFile load_gain_file(const std::string& path, const GainLoadOptions& options) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ConfigError(path, "", "is a directory, not a file");
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "", "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, "", "cannot read the file");
-  return parse_gain_file(text.str(), path, options);
+  std::string text;
+  try {
+    text = read_bounded_file(path, kMaxConfigFileBytes);
+  } catch (const FileRefused& e) {
+    throw ConfigError(path, "", e.what());
+  }
+  return parse_gain_file(text, path, options);
 }
 
 }  // namespace io

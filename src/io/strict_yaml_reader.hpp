@@ -7,12 +7,11 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
 #include <initializer_list>
-#include <ios>
 #include <set>
 #include <string>
 
+#include "lpv_tracker/io/bounded_file.hpp"
 #include "lpv_tracker/io/config_error.hpp"
 
 namespace lpv_tracker {
@@ -44,20 +43,20 @@ class StrictReader {
     throw ConfigError(file_, key, why);
   }
 
-  /// Parses the file; the root must be a mapping.
+  /// Parses the file (a regular file of at most kMaxConfigFileBytes); the root must be a
+  /// mapping.
   YAML::Node load_root() const {
-    // Reading a directory makes the stream throw std::ios_base::failure inside yaml-cpp.
-    std::error_code ec;
-    if (std::filesystem::is_directory(file_, ec)) fail("", "is a directory, not a file");
+    std::string text;
+    try {
+      text = read_bounded_file(file_, kMaxConfigFileBytes);
+    } catch (const FileRefused& e) {
+      fail("", e.what());
+    }
     YAML::Node root;
     try {
-      root = YAML::LoadFile(file_);
-    } catch (const YAML::BadFile&) {
-      fail("", "cannot open the file");
+      root = YAML::Load(text);
     } catch (const YAML::ParserException& e) {
       fail("", std::string("YAML syntax error: ") + e.what());
-    } catch (const std::ios_base::failure& e) {
-      fail("", std::string("cannot read the file: ") + e.what());
     }
     if (!root.IsMap()) fail("", "the top level must be a mapping of keys");
     return root;

@@ -1,6 +1,7 @@
 // imu.csv reading: the lpv_sim format round-trips, and every bad recording is an error naming
 // the file and the line/sample.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstdio>
@@ -99,6 +100,14 @@ TEST_F(RecordingTest, MissingEmptyHeaderOnlyAndShortFilesAreErrors) {
   EXPECT_EQ(e.line(), 0u);
   expect_error(write("bad_header.csv", "time,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n"),
                "line 1: expected the header 't,ax,ay,az,gx,gy,gz'");
+}
+
+TEST_F(RecordingTest, OnlyRegularFilesAreRead) {  // a FIFO would block, /dev/zero never end
+  const std::string fifo = (dir_ / "fifo.csv").string();
+  fs::remove(fifo);  // from an earlier run
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_error(fifo, "is a FIFO, not a regular file");
+  expect_error("/dev/zero", "is a character device, not a regular file");
 }
 
 TEST_F(RecordingTest, NanAndMalformedValuesNameTheRow) {

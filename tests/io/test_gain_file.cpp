@@ -272,7 +272,7 @@ TEST_F(GainFileTest, MissingFile) {
     load_gain_file(path);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": cannot open the file");
+    EXPECT_EQ(std::string(e.what()), path + ": cannot open the file: No such file or directory");
   }
 }
 
