@@ -443,9 +443,13 @@ class ControllerNode {
     const ros::Time now = ros::Time::now();
     if (p_.trigger == "timer") {
       control(have_origin_ ? rel(now) : 0.0, now);
-    } else if (have_odom_ && std::abs(rel(now) - odom_t_) > p_.odom_timeout) {
+    } else if (!p_.sync_imu && have_odom_ && std::abs(rel(now) - odom_t_) > p_.odom_timeout) {
       control(rel(now), now);  // watchdog: odometry stopped (or stamped ahead of the clock)
     }
+    // No watchdog in lockstep (sync_imu): the plant drives /clock and stops it when it stops,
+    // and /clock (roscpp subscribes to it without TCP_NODELAY) may reach this node well after
+    // the odometry published after it. A watchdog would fire on a late clock, not on late
+    // odometry, and answer the plant's state with a spurious zero command.
   }
 
   /// trigger odom: one control step per odometry message; with sync_imu once plant_truth of
