@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """metrics.json from a rosbag of a ROS run (ros/launch/sim.launch record:=true).
 
 The rows are the control steps: each lpv_tracker/TrackingStatus (tracking_status) joined by
@@ -31,7 +30,8 @@ import sys
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence
 
-from lpv_tracker_tools.atomic_file import write_text_atomically
+from .atomic_file import write_text_atomically
+from .project import REPO
 
 # Same defaults as sim::MetricsOptions (include/lpv_tracker/sim/metrics.hpp).
 SLOPE_THRESHOLD = 0.0349066  # |theta_true| above this counts as a slope [rad] (2 deg)
@@ -233,7 +233,7 @@ def record(bag: str, scenario: str, devel: str, controller: str, timeout: float,
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
-    launch = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "ros/launch/sim.launch")
+    launch = str(REPO / "ros/launch/sim.launch")
     env = {**os.environ, "PATH": "/usr/bin:" + os.environ.get("PATH", "")}
     out = subprocess.run(["bash", "-c", f"source '{devel}/setup.bash' && env -0"], env=env,
                          capture_output=True, check=True).stdout.decode()
