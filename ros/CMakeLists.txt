@@ -45,8 +45,8 @@ target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_io)
 
 find_package(nlohmann_json 3 REQUIRED)
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
-target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_plant lpv_tracker_io
-                      lpv_tracker_app_support nlohmann_json::nlohmann_json)
+target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_sim lpv_tracker_app_support
+                      nlohmann_json::nlohmann_json)
 
 # The rviz helper of sim.launch (rviz:=true), next to the nodes.
 install(PROGRAMS scripts/terrain_markers.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

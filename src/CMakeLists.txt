@@ -17,11 +17,33 @@ if(_plant_srcs)
   target_compile_options(lpv_tracker_plant PRIVATE -Wall -Wextra)
 endif()
 
-# lpv_tracker_sim: the closed loop (plant + IMU + estimators + controller) and its metrics.
+# lpv_tracker_wiring: the controller side of the wiring layer (include/lpv_tracker/sim/wiring.hpp):
+# names parsed into enums, gain files and their defaults, controller and estimators. No ODE, so
+# that the ROS controller node does not depend on the plant.
+if(TARGET lpv_tracker_io)
+  add_library(lpv_tracker_wiring ${CMAKE_CURRENT_SOURCE_DIR}/sim/wiring.cpp)
+  target_link_libraries(lpv_tracker_wiring PUBLIC lpv_tracker_io)
+  target_compile_definitions(lpv_tracker_wiring PRIVATE
+    LPV_TRACKER_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  target_compile_options(lpv_tracker_wiring PRIVATE -Wall -Wextra)
+endif()
+
+# lpv_tracker_node: the ROS-free controller core of lpv_tracker_controller
+# (include/lpv_tracker/node/controller_core.hpp).
+file(GLOB _node_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/node/*.cpp)
+if(_node_srcs AND TARGET lpv_tracker_wiring)
+  add_library(lpv_tracker_node ${_node_srcs})
+  target_link_libraries(lpv_tracker_node PUBLIC lpv_tracker_wiring)
+  target_compile_options(lpv_tracker_node PRIVATE -Wall -Wextra)
+endif()
+
+# lpv_tracker_sim: the closed loop (plant + IMU + estimators + controller), its metrics and the
+# plant side of the wiring layer (include/lpv_tracker/sim/plant_rig.hpp).
 file(GLOB _sim_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-if(_sim_srcs AND TARGET lpv_tracker_plant AND TARGET lpv_tracker_io)
+list(REMOVE_ITEM _sim_srcs ${CMAKE_CURRENT_SOURCE_DIR}/sim/wiring.cpp)
+if(_sim_srcs AND TARGET lpv_tracker_plant AND TARGET lpv_tracker_wiring)
   add_library(lpv_tracker_sim ${_sim_srcs})
-  target_link_libraries(lpv_tracker_sim PUBLIC lpv_tracker_plant lpv_tracker_io)
+  target_link_libraries(lpv_tracker_sim PUBLIC lpv_tracker_plant lpv_tracker_io lpv_tracker_wiring)
   target_compile_options(lpv_tracker_sim PRIVATE -Wall -Wextra)
 endif()
 

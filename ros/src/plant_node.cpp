@@ -1,5 +1,5 @@
-// lpv_tracker_plant: the ODE plant and IMU model of a scenario file as a ROS 1 node (the same
-// lpv_tracker_plant / lpv_tracker_io pieces, built with the same arguments, as sim::ClosedLoop).
+// lpv_tracker_plant: the ODE plant and IMU model of a scenario file as a ROS 1 node, built by
+// the wiring layer's sim::PlantRig (lpv_tracker/sim/plant_rig.hpp), as sim::ClosedLoop builds them.
 //
 //   subscribes  cmd_vel (geometry_msgs/Twist)                                    TCP_NODELAY
 //   publishes   odom (nav_msgs/Odometry: true 3D pose, twist in base_link), imu/data_raw
@@ -55,6 +55,7 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/imu_model.hpp"
 #include "lpv_tracker/sim/plant.hpp"
+#include "lpv_tracker/sim/plant_rig.hpp"
 #include "ros_params.hpp"
 #include "run_recorder.hpp"
 
@@ -159,18 +160,8 @@ double percentile(std::vector<double> v, double q) {
 class PlantNode {
  public:
   PlantNode(ros::NodeHandle& nh, const ros::NodeHandle& pnh)
-      : p_(Params::read(pnh)), scenario_(load(p_)) {
+      : p_(Params::read(pnh)), scenario_(load(p_)), rig_(scenario_) {
     const lt::io::Scenario& s = scenario_;
-    // As sim::ClosedLoop builds them (same seeds): identical physics and IMU noise.
-    plant_.emplace(s.robot, s.terrain, s.plant_config(), s.robot_start(), s.seed);
-    imu_.emplace(s.imu, plant_->config().gravity, s.seed ^ 0x9E3779B97F4A7C15ull);
-    for (const lt::sim::Disturbance& d : s.disturbances) plant_->schedule(d);
-    diff_drive_.wheel_radius = s.robot.wheel_radius;
-    diff_drive_.track_width = s.robot.track;
-    diff_drive_.max_wheel_speed = s.robot.wheel_max_speed;
-    diff_drive_.validate();
-    duration_ =
-        s.duration > 0 ? s.duration : lt::ReferenceTrajectory<double>(s.reference).duration();
     const double ratio = s.control_dt * s.imu.rate_hz;
     if (p_.mode == "lockstep" && std::abs(ratio - std::round(ratio)) > 1e-9)
       throw ParamError("mode", "lockstep needs an IMU sample at every control instant: " +
@@ -615,10 +606,12 @@ class PlantNode {
 
   Params p_;
   lt::io::Scenario scenario_;
-  std::optional<lt::sim::Plant> plant_;
-  std::optional<lt::sim::ImuModel> imu_;
-  lt::DiffDriveConfig<double> diff_drive_;
-  double duration_ = 0;
+  /// Plant, IMU model (seeded as sim::ClosedLoop's), disturbances: the wiring layer's.
+  lt::sim::PlantRig rig_;
+  lt::sim::Plant* const plant_ = &rig_.plant;
+  lt::sim::ImuModel* const imu_ = &rig_.imu;
+  const lt::DiffDriveConfig<double>& diff_drive_ = rig_.diff_drive;
+  const double duration_ = rig_.duration;
 
   ros::CallbackQueue cmd_queue_;  ///< cmd_vel and, when recording, the controller's topics
   ros::Subscriber cmd_sub_, status_sub_, diag_sub_, path_sub_;

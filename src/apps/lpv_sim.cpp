@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -17,10 +16,10 @@
 
 #include "atomic_file.hpp"
 #include "lpv_tracker/io/calibration_file.hpp"
-#include "lpv_tracker/io/gain_file.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
+#include "lpv_tracker/sim/wiring.hpp"
 
 namespace lt = lpv_tracker;
 namespace fs = std::filesystem;
@@ -32,7 +31,7 @@ struct Args {
   std::string controller = "lpv";
   std::string out;
   std::string gains;
-  std::string polytope_gains = std::string(LPV_TRACKER_CONFIG_DIR) + "/gains/paper.yaml";
+  std::string polytope_gains = lpv_tracker::sim::default_polytope_gain_file();
   std::string estimator = "kf";
   std::string tilt_mode = "feedforward";
   bool no_tilt_compensation = false;
@@ -47,11 +46,6 @@ struct Args {
   bool allow_unverified = false;
   bool quiet = false;
 };
-
-std::string default_gains(const std::string& controller) {
-  const std::string dir = std::string(LPV_TRACKER_CONFIG_DIR) + "/gains/";
-  return controller == "linear" ? dir + "linear.yaml" : dir + "paper.yaml";
-}
 
 /// Progress bar on a terminal; nothing when stderr is not one.
 class Progress {
@@ -85,49 +79,22 @@ int run(const Args& a) {
   if (a.seed) scenario.seed = *a.seed;
   if (a.duration) scenario.duration = *a.duration;
 
+  // Names parsed once, files loaded, R set: the wiring layer (lpv_tracker/sim/wiring.hpp).
+  lt::sim::ControllerChoice choice;
+  choice.kind = lt::sim::parse_controller_kind(a.controller);
+  choice.gains = a.gains;
+  choice.polytope_gains = a.polytope_gains;
+  choice.allow_unverified_gains = a.allow_unverified;
+  choice.tilt.mode = a.no_tilt_compensation ? lt::TiltCompensationMode::off
+                                            : lt::sim::parse_tilt_mode(a.tilt_mode);
+  choice.tilt.max_tilt = a.max_tilt_deg * M_PI / 180.0;
+  const lt::sim::ControllerSpec spec = lt::sim::load_controller_spec(choice);
   lt::sim::ClosedLoopOptions opt;
-  const std::map<std::string, lt::sim::ControllerKind> controllers = {
-      {"lpv", lt::sim::ControllerKind::lpv},
-      {"nonlinear", lt::sim::ControllerKind::nonlinear},
-      {"linear", lt::sim::ControllerKind::linear}};
-  const std::map<std::string, lt::sim::EstimatorKind> estimators = {
-      {"kf", lt::sim::EstimatorKind::kalman},
-      {"accel", lt::sim::EstimatorKind::accelerometer},
-      {"gyro", lt::sim::EstimatorKind::gyro},
-      {"truth", lt::sim::EstimatorKind::truth}};
-  const std::map<std::string, lt::sim::PoseSource> poses = {
-      {"truth", lt::sim::PoseSource::truth},
-      {"odometry", lt::sim::PoseSource::odometry},
-      {"odometry-tilt", lt::sim::PoseSource::odometry_tilt}};
-  opt.controller = controllers.at(a.controller);
-  opt.estimator = estimators.at(a.estimator);
-  opt.pose_source = poses.at(a.pose_source);
-  opt.tilt_mode = a.no_tilt_compensation   ? lt::TiltCompensationMode::off
-                  : a.tilt_mode == "whole" ? lt::TiltCompensationMode::whole_command
-                                           : lt::TiltCompensationMode::feedforward_only;
-  opt.max_tilt = a.max_tilt_deg * M_PI / 180.0;
+  opt.set_controller(spec);
+  opt.estimator = lt::sim::parse_estimator_kind(a.estimator);
+  opt.pose_source = lt::sim::parse_pose_source(a.pose_source);
 
-  lt::io::GainLoadOptions gopt;
-  gopt.allow_unverified = a.allow_unverified;
-  std::string gains_path;
-  if (opt.controller != lt::sim::ControllerKind::nonlinear) {
-    gains_path = a.gains.empty() ? default_gains(a.controller) : a.gains;
-    const lt::io::GainFile g = lt::io::load_gain_file(gains_path, gopt);
-    if (opt.controller == lt::sim::ControllerKind::linear && !g.schedule.K1.isZero(0.0))
-      throw std::invalid_argument(gains_path +
-                                  ": K1: must be zero for --controller linear (a fixed gain)");
-    opt.gains = g.schedule;
-  }
-  // The polytope that v_r should stay in: the LPV gain's scheduling range.
-  const lt::io::GainFile poly = lt::io::load_gain_file(
-      opt.controller == lt::sim::ControllerKind::lpv ? gains_path : a.polytope_gains, gopt);
-  opt.polytope_min = poly.schedule.p_min;
-  opt.polytope_max = poly.schedule.p_max;
-
-  // eq. (25): R = Var(eta_a); for white accelerometer noise sigma_a, Var(theta_a) ~ (sigma_a/g)^2.
-  const double g = 9.81;
-  const double sigma_a = scenario.imu.accel_noise_std;
-  opt.kalman.r = std::max(sigma_a * sigma_a / (g * g), 1e-8);
+  opt.kalman.r = lt::sim::kalman_r_from_accel_noise(scenario.imu.accel_noise_std);  // eq. (25)
   // lpv_calibrate's q, R and initial bias; explicit --kalman-q / --kalman-r still win.
   if (!a.calibration.empty())
     opt.kalman = lt::io::load_calibration_file(a.calibration).apply_to(opt.kalman);
@@ -186,13 +153,13 @@ int run(const Args& a) {
   nlohmann::ordered_json j;
   j["scenario"] = scenario.name;
   j["scenario_file"] = a.scenario;
-  j["controller"] = a.controller;
-  j["gains"] =
-      gains_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(gains_path);
-  j["estimator"] = a.estimator;
-  j["tilt_compensation"] = !a.no_tilt_compensation;
-  j["tilt_mode"] = a.no_tilt_compensation ? std::string("off") : a.tilt_mode;
-  j["pose_source"] = a.pose_source;
+  j["controller"] = lt::sim::to_string(opt.controller);
+  j["gains"] = spec.gains_file.empty() ? nlohmann::ordered_json(nullptr)
+                                       : nlohmann::ordered_json(spec.gains_file);
+  j["estimator"] = lt::sim::to_string(opt.estimator);
+  j["tilt_compensation"] = opt.tilt_mode != lt::TiltCompensationMode::off;
+  j["tilt_mode"] = lt::sim::to_string(opt.tilt_mode);
+  j["pose_source"] = lt::sim::to_string(opt.pose_source);
   j["seed"] = scenario.seed;
   j["control_dt"] = scenario.control_dt;
   j["physics_dt"] = scenario.physics_dt;

@@ -8,63 +8,48 @@
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
+#include "lpv_tracker/sim/plant_rig.hpp"
 #include "lpv_tracker/wheel_odometry.hpp"
 
 namespace lpv_tracker {
 namespace sim {
 
-const char* to_string(ControllerKind k) noexcept {
-  switch (k) {
-    case ControllerKind::lpv:
-      return "lpv";
-    case ControllerKind::nonlinear:
-      return "nonlinear";
-    case ControllerKind::linear:
-      return "linear";
-  }
-  return "unknown";
-}
-
-const char* to_string(EstimatorKind k) noexcept {
-  switch (k) {
-    case EstimatorKind::kalman:
-      return "kf";
-    case EstimatorKind::accelerometer:
-      return "accel";
-    case EstimatorKind::gyro:
-      return "gyro";
-    case EstimatorKind::truth:
-      return "truth";
-  }
-  return "unknown";
-}
-
-const char* to_string(PoseSource k) noexcept {
-  switch (k) {
-    case PoseSource::truth:
-      return "truth";
-    case PoseSource::odometry:
-      return "odometry";
-    case PoseSource::odometry_tilt:
-      return "odometry-tilt";
-  }
-  return "unknown";
-}
-
 void ClosedLoopOptions::validate() const {
-  if (controller != ControllerKind::nonlinear) gains.validate();
-  if (controller == ControllerKind::linear && !gains.K1.isZero(0.0))
-    throw std::invalid_argument(
-        "ClosedLoopOptions.gains.K1: must be zero for the fixed-gain linear controller");
-  nonlinear.validate();
-  kalman.validate();
   if (!(max_tilt > 0.0) || !(max_tilt < 1.5707963267948966))
     throw std::invalid_argument("ClosedLoopOptions.max_tilt: must be in (0, pi/2) [rad]");
-  if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
-    throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
   if (!std::isfinite(polytope_min) || !std::isfinite(polytope_max) || polytope_min > polytope_max)
     throw std::invalid_argument(
         "ClosedLoopOptions.polytope_min/max: must be finite with min <= max [m/s]");
+  try {
+    controller_spec().validate();  // gains (K1 = 0 for linear), nonlinear
+  } catch (const SpecError& e) {
+    throw std::invalid_argument(std::string("ClosedLoopOptions.") + e.what());
+  }
+  kalman.validate();
+  if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
+    throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
+}
+
+ControllerSpec ClosedLoopOptions::controller_spec() const {
+  ControllerSpec c;
+  c.kind = controller;
+  c.gains = gains;
+  c.nonlinear = nonlinear;
+  c.tilt.mode = tilt_mode;
+  c.tilt.max_tilt = max_tilt;
+  c.polytope_min = polytope_min;
+  c.polytope_max = polytope_max;
+  return c;
+}
+
+void ClosedLoopOptions::set_controller(const ControllerSpec& c) {
+  controller = c.kind;
+  gains = c.gains;
+  nonlinear = c.nonlinear;
+  tilt_mode = c.tilt.mode;
+  max_tilt = c.tilt.max_tilt;
+  polytope_min = c.polytope_min;
+  polytope_max = c.polytope_max;
 }
 
 const std::vector<std::string>& trace_columns() {
@@ -121,41 +106,18 @@ void append_csv(const TraceRow& r, std::string& out) {
   out += buf;
 }
 
-namespace {
-
-std::unique_ptr<TrackingController<double>> make_controller(const ClosedLoopOptions& o,
-                                                            double max_tilt) {
-  TiltCompensationConfig<double> tilt;
-  tilt.mode = o.tilt_mode;
-  tilt.max_tilt = max_tilt;
-  switch (o.controller) {
-    case ControllerKind::lpv:
-      return std::make_unique<LpvController<double>>(o.gains, tilt);
-    case ControllerKind::nonlinear:
-      return std::make_unique<NonlinearController<double>>(o.nonlinear, tilt);
-    case ControllerKind::linear:
-      return std::make_unique<LinearController<double>>(o.gains.K0, tilt);
-  }
-  throw std::invalid_argument("ClosedLoopOptions.controller: unknown kind");
-}
-
-}  // namespace
-
 struct ClosedLoop::Impl {
   io::Scenario scenario;
   ClosedLoopOptions options;
   ReferenceTrajectory<double> reference;
-  Plant plant;
-  ImuModel imu;
+  PlantRig rig;
+  Plant& plant = rig.plant;
+  ImuModel& imu = rig.imu;
   std::unique_ptr<TrackingController<double>> controller;
-  KalmanPitchFilter<double> kalman;
-  AccelerometerPitch<double> accel;
-  GyroPitch<double> gyro;
+  Estimators estimators;
   WheelOdometry<double> odometry;
-  DiffDriveConfig<double> diff_drive;
   std::vector<StampedImuSample> samples;
   TraceRow row;
-  double duration = 0;
   std::uint64_t steps = 0;
   ImuSampleTiming<double> imu_timing;
 
@@ -163,54 +125,32 @@ struct ClosedLoop::Impl {
       : scenario(s),
         options(o),
         reference(s.reference),
-        plant(s.robot, s.terrain, s.plant_config(), s.robot_start(), s.seed),
-        imu(s.imu, plant.config().gravity, s.seed ^ 0x9E3779B97F4A7C15ull),
-        controller(make_controller(o, o.max_tilt)),
-        kalman(kalman_config(o, plant.state().pitch)),
-        accel(),
-        gyro(gyro_config(o, plant.state().pitch)),
+        rig(s),
+        controller(make_controller(o.controller_spec())),
+        estimators(make_estimators(estimator_spec(o, plant.state().pitch))),
         odometry(odometry_config(s, o)),
-        imu_timing(imu_timing_config(o, imu.period())) {
+        imu_timing(timing_config(o, imu.period())) {
     const PlantState& st = plant.state();
     odometry.reset({st.position.x(), st.position.y(), st.position.z(), st.yaw}, st.left.angle,
                    st.right.angle);
-    diff_drive.wheel_radius = s.robot.wheel_radius;
-    diff_drive.track_width = s.robot.track;
-    diff_drive.max_wheel_speed = s.robot.wheel_max_speed;
-    diff_drive.validate();
-    duration = s.duration > 0 ? s.duration : reference.duration();
     // Enough for every sample of one control period; step() never grows it.
     samples.reserve(ImuModel::kCapacity);
-    for (const Disturbance& d : s.disturbances) plant.schedule(d);
   }
 
-  static KalmanPitchConfig<double> kalman_config(const ClosedLoopOptions& o, double pitch0) {
-    KalmanPitchConfig<double> c = o.kalman;
-    if (o.estimators_start_at_known_pitch) {
-      c.init_pitch_from_accel = false;
-      c.initial_pitch = pitch0;
+  static EstimatorSpec estimator_spec(const ClosedLoopOptions& o, double pitch0) {
+    EstimatorSpec e;
+    e.kalman = o.kalman;
+    if (o.estimators_start_at_known_pitch) e.initial_pitch = pitch0;
+    return e;
+  }
+
+  static ImuSampleTimingConfig<double> timing_config(const ClosedLoopOptions& o,
+                                                     double imu_period) {
+    try {
+      return imu_timing_config(o.imu_gap_timeout, imu_period);
+    } catch (const SpecError& e) {
+      throw std::invalid_argument("ClosedLoopOptions." + e.option() + ": " + e.what());
     }
-    return c;
-  }
-
-  static GyroPitchConfig<double> gyro_config(const ClosedLoopOptions& o, double pitch0) {
-    GyroPitchConfig<double> c;
-    c.init_pitch_from_accel = !o.estimators_start_at_known_pitch;  // eq. (22) needs a start
-    c.initial_pitch = o.estimators_start_at_known_pitch ? pitch0 : 0.0;
-    return c;
-  }
-
-  static ImuSampleTimingConfig<double> imu_timing_config(const ClosedLoopOptions& o,
-                                                         double imu_period) {
-    if (!(imu_period < o.imu_gap_timeout))
-      throw std::invalid_argument(
-          "ClosedLoopOptions.imu_gap_timeout: must be longer than the "
-          "IMU period (" +
-          std::to_string(imu_period) + " s)");
-    ImuSampleTimingConfig<double> c;
-    c.gap_timeout = o.imu_gap_timeout;
-    c.nominal_period = imu_period;
-    return c;
   }
 
   static WheelOdometryConfig<double> odometry_config(const io::Scenario& s,
@@ -228,28 +168,12 @@ struct ClosedLoop::Impl {
     while (imu.has_sample() && samples.size() < samples.capacity()) {
       samples.push_back(imu.pop());
       const StampedImuSample& m = samples.back();
-      const ImuSampleInterval<double> in = imu_timing.next(m.time);  // dropouts: coast
-      kalman.coast(in.gap);
-      kalman.update(m.measured, in.dt_rate);  // eqs. (23)-(25)
-      accel.update(m.measured, in.dt);        // eq. (21)
-      gyro.update(m.measured, in.dt_rate);    // eq. (22): held over a gap
+      // dropouts: the Kalman filter coasts (ImuSampleTiming, KalmanPitchFilter::coast)
+      estimators.update(m.measured, imu_timing.next(m.time));
     }
     const PlantState& st = plant.state();
-    double theta_hat = 0;
-    switch (options.estimator) {
-      case EstimatorKind::kalman:
-        theta_hat = kalman.estimate().pitch;
-        break;
-      case EstimatorKind::accelerometer:
-        theta_hat = accel.estimate().pitch;
-        break;
-      case EstimatorKind::gyro:
-        theta_hat = gyro.estimate().pitch;
-        break;
-      case EstimatorKind::truth:
-        theta_hat = st.pitch;
-        break;
-    }
+    const PitchEstimate<double>* selected = estimators.selected(options.estimator);
+    const double theta_hat = selected ? selected->pitch : st.pitch;  // truth: the plant's
 
     Pose2<double> pose = st.pose2();
     if (options.pose_source != PoseSource::truth) {
@@ -261,7 +185,7 @@ struct ClosedLoop::Impl {
     // Control and actuate.
     const ReferenceSample<double> ref = reference.evaluate(st.time);
     const ControlResult<double> u = controller->compute(pose, ref, theta_hat);
-    const WheelSpeeds<double> w = to_wheel_speeds(u.command, diff_drive);
+    const WheelSpeeds<double> w = to_wheel_speeds(u.command, rig.diff_drive);
     plant.set_wheel_speed_targets(w.left, w.right);
 
     TraceRow& r = row;
@@ -272,11 +196,11 @@ struct ClosedLoop::Impl {
     r.psi = st.yaw;
     r.theta_true = st.pitch;
     r.theta_hat = theta_hat;
-    r.bias_hat = kalman.estimate().bias;
+    r.bias_hat = estimators.kalman.estimate().bias;
     r.bias_true = -imu.gyro_bias().y();  // paper sign: omega_y(paper) = -omega_y(FLU)
-    r.theta_kf = kalman.estimate().pitch;
-    r.theta_accel = accel.estimate().pitch;
-    r.theta_gyro = gyro.estimate().pitch;
+    r.theta_kf = estimators.kalman.estimate().pitch;
+    r.theta_accel = estimators.accel.estimate().pitch;
+    r.theta_gyro = estimators.gyro.estimate().pitch;
     r.x_r = ref.x;
     r.y_r = ref.y;
     r.psi_r = ref.psi;
@@ -326,10 +250,10 @@ double ClosedLoop::time() const noexcept {
   return impl_->plant.time();
 }
 double ClosedLoop::duration() const noexcept {
-  return impl_->duration;
+  return impl_->rig.duration;
 }
 bool ClosedLoop::finished() const noexcept {
-  return impl_->plant.time() >= impl_->duration - 1e-9;
+  return impl_->plant.time() >= impl_->rig.duration - 1e-9;
 }
 std::uint64_t ClosedLoop::steps() const noexcept {
   return impl_->steps;

@@ -3,7 +3,8 @@
 //   -> IMU -> pitch fusion -> back into tilt compensation.
 // The accelerometer-only, gyro-only and Kalman estimators all run side by side on every IMU
 // sample (so a trace can compare them); the one chosen in the options feeds the controller.
-// lpv_sim and the ROS plant node only wire this; it has no I/O of its own.
+// It is built through the wiring layer (wiring.hpp, plant_rig.hpp), as lpv_sim and the ROS nodes
+// are; it has no I/O of its own.
 #pragma once
 
 #include <cstdint>
@@ -14,19 +15,14 @@
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
+#include "lpv_tracker/sim/imu_model.hpp"
+#include "lpv_tracker/sim/plant.hpp"
+#include "lpv_tracker/sim/wiring.hpp"
 #include "lpv_tracker/tilt_compensation.hpp"
 #include "lpv_tracker/tracking_controller.hpp"
 
 namespace lpv_tracker {
 namespace sim {
-
-enum class ControllerKind { lpv, nonlinear, linear };
-enum class EstimatorKind { kalman, accelerometer, gyro, truth };
-enum class PoseSource { truth, odometry, odometry_tilt };
-
-const char* to_string(ControllerKind k) noexcept;
-const char* to_string(EstimatorKind k) noexcept;
-const char* to_string(PoseSource k) noexcept;
 
 struct ClosedLoopOptions {
   ControllerKind controller = ControllerKind::lpv;
@@ -56,6 +52,10 @@ struct ClosedLoopOptions {
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
+
+  /// The controller part as the wiring layer takes it (make_controller), and back.
+  ControllerSpec controller_spec() const;
+  void set_controller(const ControllerSpec& spec);
 };
 
 /// One row of trace.csv (docs/outputs.md), SI units.
