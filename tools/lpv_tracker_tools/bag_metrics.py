@@ -183,16 +183,20 @@ def recording_problems(bag_path: str, expected: Optional[Dict[str, int]] = None)
             for _, msg, _ in bag.read_messages(topics=[SUMMARY_TOPIC]):
                 summary = msg
             if summary is None:
-                return [f"{bag_path}: no {SUMMARY_TOPIC} summary: not recorded by "
-                        "lpv_tracker_plant ~bag (sim.launch record:=true), or cut short; "
-                        "--expect STATS_JSON checks a bag recorded otherwise"]
+                return [
+                    f"{bag_path}: no {SUMMARY_TOPIC} summary: not recorded by "
+                    "lpv_tracker_plant ~bag (sim.launch record:=true), or cut short; "
+                    "--expect STATS_JSON checks a bag recorded otherwise"
+                ]
             expected = dict(zip(summary.topics, summary.counts))
     problems = []
     for topic, n in sorted(expected.items()):
         got = counts.get(topic, 0)
         if got < n or (exact and got != n):
-            problems.append(f"{bag_path}: {topic}: {got} messages, the run produced {n}"
-                            + (f" ({n - got} lost)" if got < n else ""))
+            problems.append(
+                f"{bag_path}: {topic}: {got} messages, the run produced {n}"
+                + (f" ({n - got} lost)" if got < n else "")
+            )
     return problems
 
 
@@ -201,10 +205,15 @@ def expected_counts(stats_path: str) -> Dict[str, int]:
     with open(stats_path) as f:
         doc = json.load(f)
     rec = doc.get("recorded") if isinstance(doc, dict) else None
-    if not isinstance(rec, dict) or not rec or not all(
-            isinstance(v, int) and v >= 0 for v in rec.values()):
-        raise ValueError(f"{stats_path}: recorded: expected a non-empty mapping topic -> count "
-                         "(the stats_file of a run recorded with ~bag)")
+    if (
+        not isinstance(rec, dict)
+        or not rec
+        or not all(isinstance(v, int) and v >= 0 for v in rec.values())
+    ):
+        raise ValueError(
+            f"{stats_path}: recorded: expected a non-empty mapping topic -> count "
+            "(the stats_file of a run recorded with ~bag)"
+        )
     return {str(k): int(v) for k, v in rec.items()}
 
 
@@ -224,8 +233,15 @@ def missing_rows(rows: Sequence[Row], control_dt: float) -> int:
     return max(0, int(round((rows[-1].t - rows[0].t) / control_dt)) + 1 - len(rows))
 
 
-def record(bag: str, scenario: str, devel: str, controller: str, timeout: float,
-           seed: Optional[int] = None, duration: Optional[float] = None) -> int:
+def record(
+    bag: str,
+    scenario: str,
+    devel: str,
+    controller: str,
+    timeout: float,
+    seed: Optional[int] = None,
+    duration: Optional[float] = None,
+) -> int:
     """Records `bag` with sim.launch in lockstep (record:=true) on its own master."""
     import socket
     import subprocess
@@ -235,15 +251,27 @@ def record(bag: str, scenario: str, devel: str, controller: str, timeout: float,
         port = sock.getsockname()[1]
     launch = str(REPO / "ros/launch/sim.launch")
     env = {**os.environ, "PATH": "/usr/bin:" + os.environ.get("PATH", "")}
-    out = subprocess.run(["bash", "-c", f"source '{devel}/setup.bash' && env -0"], env=env,
-                         capture_output=True, check=True).stdout.decode()
+    out = subprocess.run(
+        ["bash", "-c", f"source '{devel}/setup.bash' && env -0"],
+        env=env,
+        capture_output=True,
+        check=True,
+    ).stdout.decode()
     env = dict(kv.split("=", 1) for kv in out.split("\0") if "=" in kv)
     env["ROS_MASTER_URI"] = f"http://127.0.0.1:{port}"
     if os.path.exists(bag):  # the plant leaves no bag when the run fails: never read an old one
         os.remove(bag)
-    cmd = ["roslaunch", "-p", str(port), os.path.abspath(launch),
-           f"scenario:={os.path.abspath(scenario)}", f"controller:={controller}",
-           "mode:=lockstep", "record:=true", f"bag:={os.path.abspath(bag)}"]
+    cmd = [
+        "roslaunch",
+        "-p",
+        str(port),
+        os.path.abspath(launch),
+        f"scenario:={os.path.abspath(scenario)}",
+        f"controller:={controller}",
+        "mode:=lockstep",
+        "record:=true",
+        f"bag:={os.path.abspath(bag)}",
+    ]
     if seed is not None:
         cmd.append(f"seed:={seed}")
     if duration is not None:
@@ -259,8 +287,9 @@ def record(bag: str, scenario: str, devel: str, controller: str, timeout: float,
     return 0
 
 
-def reproduce_check(out_dir, devel, scenarios, runs_dir, seed=None, duration=None,
-                    run_name="lpv-comp-kf", rtol=0.01) -> int:
+def reproduce_check(
+    out_dir, devel, scenarios, runs_dir, seed=None, duration=None, run_name="lpv-comp-kf", rtol=0.01
+) -> int:
     """tools/reproduce.py --ros: each scenario's baseline run again through ROS (sim.launch in
     lockstep, a real roscore), its bag's metrics against lpv_sim's. Writes OUT/ros/<stem>/
     (run.bag, metrics.json, compare.txt). Returns 1 if any run fails or differs, else 0."""
@@ -271,8 +300,19 @@ def reproduce_check(out_dir, devel, scenarios, runs_dir, seed=None, duration=Non
         os.makedirs(d, exist_ok=True)
         bag = os.path.join(d, "run.bag")
         ref = os.path.join(str(runs_dir), stem, run_name, "metrics.json")
-        argv = [bag, "--record", str(sc), "--devel", str(devel), "--out",
-                os.path.join(d, "metrics.json"), "--compare", ref, "--rtol", str(rtol)]
+        argv = [
+            bag,
+            "--record",
+            str(sc),
+            "--devel",
+            str(devel),
+            "--out",
+            os.path.join(d, "metrics.json"),
+            "--compare",
+            ref,
+            "--rtol",
+            str(rtol),
+        ]
         if seed is not None:
             argv += ["--seed", str(seed)]
         if duration is not None:
@@ -291,8 +331,10 @@ def reproduce_check(out_dir, devel, scenarios, runs_dir, seed=None, duration=Non
             f.write(buf.getvalue())
         verdict = "ok    " if rc == 0 else "FAILED"
         print(f"[ros  ] {verdict} {stem}/{run_name} through ROS vs lpv_sim (rtol {rtol}):")
-        print("".join(f"    {line}\n" for line in buf.getvalue().splitlines() if ": bag " in line),
-              end="")
+        print(
+            "".join(f"    {line}\n" for line in buf.getvalue().splitlines() if ": bag " in line),
+            end="",
+        )
         bad |= rc != 0
     return 1 if bad else 0
 
@@ -318,11 +360,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--status-topic", default="/tracking_status")
     ap.add_argument("--truth-topic", default="/plant_truth")
     ap.add_argument("--control-dt", type=float, help="row spacing [s] (default: from the stamps)")
-    ap.add_argument("--compare", help="metrics.json (e.g. lpv_sim's) to compare the RMS errors with")
+    ap.add_argument(
+        "--compare", help="metrics.json (e.g. lpv_sim's) to compare the RMS errors with"
+    )
     ap.add_argument("--rtol", type=float, default=0.01, help="relative tolerance of --compare")
-    ap.add_argument("--expect", metavar="STATS_JSON",
-                    help="the run's counts per topic from the plant's ~stats_file (default: the "
-                         "bag's own /lpv_tracker/recording summary)")
+    ap.add_argument(
+        "--expect",
+        metavar="STATS_JSON",
+        help="the run's counts per topic from the plant's ~stats_file (default: the "
+        "bag's own /lpv_tracker/recording summary)",
+    )
     ap.add_argument("--record", metavar="SCENARIO", help="first record BAG with sim.launch")
     ap.add_argument("--devel", help="<build>/devel of the ROS build (with --record)")
     ap.add_argument("--controller", default="lpv", help="controller of --record")
@@ -344,8 +391,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         dt = a.control_dt if a.control_dt else control_period(rows)
         gaps = missing_rows(rows, dt)
         if gaps:
-            raise ValueError(f"{a.bag}: {gaps} control steps missing between the first and the "
-                             f"last {a.status_topic}")
+            raise ValueError(
+                f"{a.bag}: {gaps} control steps missing between the first and the "
+                f"last {a.status_topic}"
+            )
         m = compute_metrics(rows, dt)
     except (ValueError, OSError) as e:
         print(f"bag_metrics: error: {e}", file=sys.stderr)

@@ -22,6 +22,7 @@ Layout (all numbers SI; the C++ loader src/io/gain_file.cpp accepts exactly this
 
 Unknown keys at any level are errors (they are usually typos).
 """
+
 from __future__ import annotations
 
 import math
@@ -35,14 +36,41 @@ from .atomic_file import write_text_atomically
 from .model import Region
 
 REQUIRED_KEYS = ("p_min", "p_max", "K0", "K1", "region")
-OPTIONAL_KEYS = ("source", "omega_range", "design", "certificate", "verification", "solver", "timing")
-KEY_ORDER = ("source", "p_min", "p_max", "K0", "K1", "region", "omega_range", "design",
-             "certificate", "verification", "solver", "timing")
+OPTIONAL_KEYS = (
+    "source",
+    "omega_range",
+    "design",
+    "certificate",
+    "verification",
+    "solver",
+    "timing",
+)
+KEY_ORDER = (
+    "source",
+    "p_min",
+    "p_max",
+    "K0",
+    "K1",
+    "region",
+    "omega_range",
+    "design",
+    "certificate",
+    "verification",
+    "solver",
+    "timing",
+)
 REGION_KEYS = ("strip_h", "disk_r", "cone_deg")
 DESIGN_KEYS = ("objective", "margin")
 CERTIFICATE_SHAPES = {"W": (3, 3), "Y0": (2, 3), "Y1": (2, 3)}
-VERIFICATION_KEYS = ("n_p", "n_omega", "worst_real_part", "worst_modulus", "worst_angle_deg",
-                     "ts", "discrete_spectral_radius")
+VERIFICATION_KEYS = (
+    "n_p",
+    "n_omega",
+    "worst_real_part",
+    "worst_modulus",
+    "worst_angle_deg",
+    "ts",
+    "discrete_spectral_radius",
+)
 SOLVER_KEYS = ("name", "version")
 TIMING_KEYS = ("solve_s", "verify_s")
 
@@ -119,7 +147,9 @@ class _Reader:
             self.fail(key, f"expected a mapping with keys {', '.join(allowed)}")
         for k in value:
             if k not in allowed:
-                self.fail(f"{key}.{k}" if key else str(k), f"unknown key (allowed: {', '.join(allowed)})")
+                self.fail(
+                    f"{key}.{k}" if key else str(k), f"unknown key (allowed: {', '.join(allowed)})"
+                )
         for k in required:
             if k not in value:
                 self.fail(f"{key}.{k}" if key else k, "missing key")
@@ -173,34 +203,55 @@ def load(path: str) -> GainFile:
         if omega_range[0] > omega_range[1]:
             r.fail("omega_range", "min > max")
 
-    gf = GainFile(p_min=p_min, p_max=p_max, k0=k0, k1=k1, region=region,
-                  omega_range=omega_range, header=read_header(text))
+    gf = GainFile(
+        p_min=p_min,
+        p_max=p_max,
+        k0=k0,
+        k1=k1,
+        region=region,
+        omega_range=omega_range,
+        header=read_header(text),
+    )
     if doc.get("source") is not None:
         gf.source = r.string(doc["source"], "source")
     if doc.get("design") is not None:
         d = r.mapping(doc["design"], "design", DESIGN_KEYS, DESIGN_KEYS)
-        gf.design = {"objective": r.string(d["objective"], "design.objective"),
-                     "margin": r.number(d["margin"], "design.margin")}
+        gf.design = {
+            "objective": r.string(d["objective"], "design.objective"),
+            "margin": r.number(d["margin"], "design.margin"),
+        }
     if doc.get("certificate") is not None:
-        c = r.mapping(doc["certificate"], "certificate", tuple(CERTIFICATE_SHAPES),
-                      tuple(CERTIFICATE_SHAPES))
-        gf.certificate = {k: r.matrix(c[k], f"certificate.{k}", s)
-                          for k, s in CERTIFICATE_SHAPES.items()}
+        c = r.mapping(
+            doc["certificate"], "certificate", tuple(CERTIFICATE_SHAPES), tuple(CERTIFICATE_SHAPES)
+        )
+        gf.certificate = {
+            k: r.matrix(c[k], f"certificate.{k}", s) for k, s in CERTIFICATE_SHAPES.items()
+        }
     if doc.get("verification") is not None:
         v = r.mapping(doc["verification"], "verification", VERIFICATION_KEYS, VERIFICATION_KEYS)
         gf.verification = {
             "n_p": r.integer(v["n_p"], "verification.n_p", 1),
             "n_omega": r.integer(v["n_omega"], "verification.n_omega", 1),
-            **{k: r.number(v[k], f"verification.{k}")
-               for k in ("worst_real_part", "worst_modulus", "worst_angle_deg")},
-            **{k: r.opt_number(v[k], f"verification.{k}")
-               for k in ("ts", "discrete_spectral_radius")},
+            **{
+                k: r.number(v[k], f"verification.{k}")
+                for k in ("worst_real_part", "worst_modulus", "worst_angle_deg")
+            },
+            **{
+                k: r.opt_number(v[k], f"verification.{k}")
+                for k in ("ts", "discrete_spectral_radius")
+            },
         }
     if doc.get("solver") is not None:
         s = r.mapping(doc["solver"], "solver", SOLVER_KEYS, SOLVER_KEYS)
-        gf.solver = {k: r.string(str(s[k]) if k == "version" and isinstance(s[k], (int, float))
-                                 and not isinstance(s[k], bool) else s[k], f"solver.{k}")
-                     for k in SOLVER_KEYS}
+        gf.solver = {
+            k: r.string(
+                str(s[k])
+                if k == "version" and isinstance(s[k], (int, float)) and not isinstance(s[k], bool)
+                else s[k],
+                f"solver.{k}",
+            )
+            for k in SOLVER_KEYS
+        }
     if doc.get("timing") is not None:
         t = r.mapping(doc["timing"], "timing", TIMING_KEYS, TIMING_KEYS)
         gf.timing = {k: r.opt_number(t[k], f"timing.{k}") for k in TIMING_KEYS}
@@ -228,8 +279,11 @@ def fmt_number(x: Optional[float]) -> str:
 
 
 def _fmt_matrix(m) -> str:
-    return "[" + ", ".join("[" + ", ".join(fmt_number(x) for x in row) + "]"
-                           for row in np.asarray(m)) + "]"
+    return (
+        "["
+        + ", ".join("[" + ", ".join(fmt_number(x) for x in row) + "]" for row in np.asarray(m))
+        + "]"
+    )
 
 
 def _fmt_str(s: Optional[str]) -> str:
@@ -250,8 +304,10 @@ def dumps(gf: GainFile) -> str:
     lines.append(f"  strip_h: {fmt_number(reg.strip_h)}  # [1/s] eq. (17)")
     lines.append(f"  disk_r: {fmt_number(reg.disk_r)}  # [1/s] eq. (19)")
     lines.append(f"  cone_deg: {fmt_number(reg.cone_deg)}  # [deg] eq. (18)")
-    lines.append(f"omega_range: [{fmt_number(gf.omega_range[0])}, {fmt_number(gf.omega_range[1])}]"
-                 "  # [rad/s]")
+    lines.append(
+        f"omega_range: [{fmt_number(gf.omega_range[0])}, {fmt_number(gf.omega_range[1])}]"
+        "  # [rad/s]"
+    )
     if gf.design is None:
         lines.append("design: null")
     else:
@@ -268,7 +324,9 @@ def dumps(gf: GainFile) -> str:
         lines.append("verification: null")
     else:
         v = gf.verification
-        lines.append("verification:  # eigenvalues of A(p, omega_r) - B K(p) on an n_p x n_omega grid")
+        lines.append(
+            "verification:  # eigenvalues of A(p, omega_r) - B K(p) on an n_p x n_omega grid"
+        )
         lines.append(f"  n_p: {int(v['n_p'])}")
         lines.append(f"  n_omega: {int(v['n_omega'])}")
         lines.append(f"  worst_real_part: {fmt_number(v['worst_real_part'])}  # [1/s]")
@@ -279,13 +337,17 @@ def dumps(gf: GainFile) -> str:
     if gf.solver is None:
         lines.append("solver: null")
     else:
-        lines.append(f"solver: {{name: {_fmt_str(gf.solver['name'])}, "
-                     f"version: {_fmt_str(gf.solver['version'])}}}")
+        lines.append(
+            f"solver: {{name: {_fmt_str(gf.solver['name'])}, "
+            f"version: {_fmt_str(gf.solver['version'])}}}"
+        )
     if gf.timing is None:
         lines.append("timing: null")
     else:
-        lines.append(f"timing: {{solve_s: {fmt_number(gf.timing['solve_s'])}, "
-                     f"verify_s: {fmt_number(gf.timing['verify_s'])}}}  # [s]")
+        lines.append(
+            f"timing: {{solve_s: {fmt_number(gf.timing['solve_s'])}, "
+            f"verify_s: {fmt_number(gf.timing['verify_s'])}}}  # [s]"
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -1,4 +1,5 @@
 """Linearised tracking-error model, eq. (10)/(12), and the D-region of section 3.1."""
+
 from __future__ import annotations
 
 import math
@@ -67,12 +68,12 @@ class Region:
 
     def obviously_empty(self) -> bool:
         """True when the strip lies entirely outside the disk (no point satisfies both)."""
-        return (
-            self.strip_h is not None and self.disk_r is not None and self.disk_r <= -self.strip_h
-        )
+        return self.strip_h is not None and self.disk_r is not None and self.disk_r <= -self.strip_h
 
 
-def gain_at(k0: np.ndarray, k1: np.ndarray, p_min: float, p_max: float, p: np.ndarray) -> np.ndarray:
+def gain_at(
+    k0: np.ndarray, k1: np.ndarray, p_min: float, p_max: float, p: np.ndarray
+) -> np.ndarray:
     """K(p) = K0 + p_used K1 with p clamped into [p_min, p_max], as the C++ GainSchedule::at
     applies it. p: 1-D array [m/s]; returns shape (n, 2, 3)."""
     p_used = np.clip(np.asarray(p, dtype=float), p_min, p_max)

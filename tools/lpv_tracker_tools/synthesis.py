@@ -33,6 +33,7 @@ Objectives.
     stops when an iteration lowers g by less than 0.1 %. An iterate is kept only if its exact g
     (||K(p)||_2 is convex in p, so its maximum is at p_min or p_max) is lower.
 """
+
 from __future__ import annotations
 
 import math
@@ -174,8 +175,9 @@ def _gain_blocks(w_k, p_values, scheduled):
         w, y0, y1 = _unpack(x, scheduled)
         lin = w_k @ w + w @ w_k - w_k @ w_k
         lin = (lin + lin.T) / 2
-        return [np.block([[np.zeros((2, 2)), y0 + p * y1], [(y0 + p * y1).T, lin]])
-                for p in p_values]
+        return [
+            np.block([[np.zeros((2, 2)), y0 + p * y1], [(y0 + p * y1).T, lin]]) for p in p_values
+        ]
 
     return fun
 
@@ -199,8 +201,9 @@ def synthesise(
     scheduled = p_max > p_min
     n = 18 if scheduled else 12
     x = cp.Variable(n, name="x")
-    region_parts = _affine(_region_blocks(region, vertices((p_min, p_max), omega_range),
-                                          scheduled), n)
+    region_parts = _affine(
+        _region_blocks(region, vertices((p_min, p_max), omega_range), scheduled), n
+    )
     cons = []
     for k, (f_mat, f0, m) in enumerate(region_parts):
         last = k == len(region_parts) - 1  # I - W <= 0, no margin needed
@@ -251,7 +254,9 @@ def synthesise(
             notes.append(f"min-gain stopped after {max_iterations} iterations")
 
     if accepted_status == cp.OPTIMAL_INACCURATE:
-        notes.append("solver reported optimal_inaccurate (the certificate and eigenvalue checks decide)")
+        notes.append(
+            "solver reported optimal_inaccurate (the certificate and eigenvalue checks decide)"
+        )
     w_val, y0_val, y1_val = _unpack(x_val, scheduled)
     w_inv = np.linalg.inv(w_val)
     k0 = y0_val @ w_inv

@@ -15,6 +15,7 @@ K(p) is clamped into the schedule's [p_min, p_max], as GainSchedule::at does.
 The grid matches VerificationGrid: n values spanning [a, b], p_i = a + (b - a) i / (n - 1),
 the last one exactly b; one value when a == b.
 """
+
 from __future__ import annotations
 
 import math
