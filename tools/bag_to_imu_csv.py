@@ -1,83 +1,10 @@
 #!/usr/bin/env python3
-"""imu.csv (docs/outputs.md) from the sensor_msgs/Imu topic of a rosbag, for lpv_calibrate.
+"""tools/bag_to_imu_csv.py: the command lpv-bag-to-imu-csv (lpv_tracker_tools.bag_to_imu_csv),
+kept at this path."""
 
-    tools/bag_to_imu_csv.py run.bag --out imu.csv [--topic imu/data_raw]
-    build/src/apps/lpv_calibrate --imu imu.csv --out calibration.yaml
-
-Each message becomes one row `t, ax, ay, az, gx, gy, gz`: its header stamp [s], the specific
-force linear_acceleration [m/s^2] and the angular_velocity [rad/s] as the message carries them
-(REP-145 / sensor_msgs/Imu: FLU, specific force, (0, 0, +g) at rest). Rows keep the bag's order;
-lpv_calibrate itself checks that the stamps increase regularly and names the row when not.
-The file is written atomically. Needs the rosbag Python module (Debian's python3-rosbag; the
-project venv sees it).
-
-Exit status: 0 written, 2 bad arguments or an unreadable bag, 3 the topic is missing or empty.
-"""
-
-from __future__ import annotations
-
-import argparse
 import sys
 
-from lpv_tracker_tools.atomic_file import atomic_output
-
-
-def convert(bag_path: str, topic: str) -> list:
-    """Rows (t, ax, ay, az, gx, gy, gz) of every sensor_msgs/Imu message on `topic`."""
-    import rosbag  # imported here so that --help works without ROS
-
-    wanted = {topic, "/" + topic.lstrip("/")}
-    rows = []
-    with rosbag.Bag(bag_path, "r") as bag:
-        info = bag.get_type_and_topic_info().topics
-        found = [t for t in wanted if t in info]
-        if not found:
-            raise LookupError(
-                f"{bag_path}: no topic {topic!r} (the bag has: {', '.join(sorted(info)) or 'none'})"
-            )
-        kind = info[found[0]].msg_type
-        if kind != "sensor_msgs/Imu":
-            raise LookupError(f"{bag_path}: topic {found[0]!r} is {kind}, not sensor_msgs/Imu")
-        for _, msg, _ in bag.read_messages(topics=found):
-            a, w = msg.linear_acceleration, msg.angular_velocity
-            rows.append((msg.header.stamp.to_sec(), a.x, a.y, a.z, w.x, w.y, w.z))
-    if not rows:
-        raise LookupError(f"{bag_path}: topic {found[0]!r} holds no message")
-    return rows
-
-
-def write_csv(path: str, rows: list) -> None:
-    """The rows as imu.csv, atomically (temporary file in the same directory, then rename)."""
-    with atomic_output(path) as f:
-        f.write("t,ax,ay,az,gx,gy,gz\n")
-        for r in rows:
-            f.write(",".join(f"{v:.9g}" for v in r) + "\n")
-
-
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(
-        description=__doc__.split("\n\n")[0],
-        epilog="Then: lpv_calibrate --imu OUT --out calibration.yaml (README: Calibrating the "
-        "pitch filter).",
-    )
-    ap.add_argument("bag", help="the rosbag file (e.g. recorded by sim.launch record:=true)")
-    ap.add_argument("--out", required=True, help="imu.csv to write")
-    ap.add_argument(
-        "--topic", default="imu/data_raw", help="sensor_msgs/Imu topic (default: %(default)s)"
-    )
-    args = ap.parse_args(argv)
-    try:
-        rows = convert(args.bag, args.topic)
-    except LookupError as e:
-        print(f"bag_to_imu_csv: {e}", file=sys.stderr)
-        return 3
-    except Exception as e:  # rosbag raises its own types for unreadable files
-        print(f"bag_to_imu_csv: {args.bag}: cannot read the bag: {e}", file=sys.stderr)
-        return 2
-    write_csv(args.out, rows)
-    print(f"bag_to_imu_csv: wrote {len(rows)} samples to {args.out}")
-    return 0
-
+from lpv_tracker_tools.bag_to_imu_csv import main
 
 if __name__ == "__main__":
     sys.exit(main())

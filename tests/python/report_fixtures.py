@@ -447,8 +447,8 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
     finished FUZZ_FINISHED), "missing" (it points there, no file) or None (no manifest entry).
     `malformed`: "ok" (malformed_entry()), "skipped" or None (no manifest entry); `fuzz_crash` /
     `malformed_fail`: the loader that crashed / failed."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-    import lpv_campaign as lc
+    from lpv_tracker_tools import campaign_stats
+    from lpv_tracker_tools.atomic_file import write_text_atomically
 
     rob = Path(root) / "robustness"
     scen_dir = Path(root) / "fault_scenarios"
@@ -485,11 +485,11 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
             if seed == campaign_fail_seed:
                 res = {"controller": c, "seed": seed, "status": "failed",
                        "error": "lpv_sim: physics blow-up (fake)"}  # fmt: skip
-            lc.write_text_atomically(camp / "runs" / c / f"seed_{seed:06d}.json", json.dumps(res))
+            write_text_atomically(camp / "runs" / c / f"seed_{seed:06d}.json", json.dumps(res))
     meta = {"scenario": "paper_ramps", "seeds": f"1..{campaign_seeds}",
             "controllers": list(FAULT_CONTROLLERS), "perturbations": "",
             "command": "lpv_campaign.py (fixture)"}  # fmt: skip
-    lc.write_summary(camp, meta, no_plot=False)
+    campaign_stats.write_summary(camp, meta, no_plot=False)
     failed_runs = 0 if campaign_fail_seed is None else len(FAULT_CONTROLLERS)
     manifest = {"jobs": 2, "fault_seed": 1, "faults_wall_time_s": 4.8,
                 "campaign_wall_time_s": 91.5, "wall_time_s": 96.3, "faults": entries,

@@ -16,9 +16,9 @@ rosbag = pytest.importorskip("rosbag")  # Debian's python3-rosbag (the venv sees
 genpy_dynamic = pytest.importorskip("genpy.dynamic")
 import rospy  # noqa: E402  (rospy.Time; ships with rosbag)
 
+from lpv_tracker_tools import bag_metrics  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "tools"))
-import bag_metrics  # noqa: E402
 
 HEADER = Path("/usr/share/std_msgs/msg/Header.msg")
 DT = 0.01  # [s]

@@ -20,8 +20,7 @@ RAMPS = ROOT / "config" / "scenarios" / "paper_ramps.yaml"
 SHORT = ROOT / "config" / "scenarios" / "short_test.yaml"
 LPV_SIM = Path(os.environ.get("LPV_SIM", ROOT / "build" / "src" / "apps" / "lpv_sim"))
 
-sys.path.insert(0, str(ROOT / "tools"))
-import lpv_campaign as lc  # noqa: E402
+from lpv_tracker_tools import campaign as lc  # noqa: E402
 
 FAKE = textwrap.dedent("""\
     #!{python}
@@ -119,14 +118,6 @@ def test_perturbation_draws_are_per_seed_in_range_and_independent_of_which_are_g
     # Adding another perturbation does not change the draws of the others.
     b = lc.draw_perturbation(5, {**ranges, "friction_scale": (0.5, 1.0)})
     assert b["slope_scale"] == a["slope_scale"] and b["mass_scale"] == a["mass_scale"]
-
-
-def test_percentile_matches_numpy():
-    rng = np.random.default_rng(3)
-    for n in (1, 2, 7, 100):
-        v = list(rng.normal(size=n))
-        for q in (0, 50, 95, 100):
-            assert lc.percentile(v, q) == pytest.approx(np.percentile(v, q), abs=1e-12)
 
 
 def test_a_failed_run_is_counted_and_the_others_are_summarised(tmp_path, fake):

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
+import check_install as ci  # scripts/, put on sys.path by conftest.py
+
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "scripts"))
-import check_install as ci  # noqa: E402
 
 DEBIAN_PYTHON = Path("/usr/bin/python3")
 #: Commands of Debian's essential packages (always installed), not in the table.

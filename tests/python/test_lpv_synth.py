@@ -22,12 +22,11 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 TOOL = REPO / "tools" / "lpv_synth.py"
 GAINS = REPO / "config" / "gains"
-sys.path.insert(0, str(REPO / "tools"))
 
-import lpv_synth  # noqa: E402
-from lpv_tracker_tools import gain_file  # noqa: E402
-from lpv_tracker_tools.model import B, Region, a_matrix  # noqa: E402
-from lpv_tracker_tools.verification import verify  # noqa: E402
+from lpv_tracker_tools import gain_file
+from lpv_tracker_tools import synth_cli as lpv_synth
+from lpv_tracker_tools.model import B, Region, a_matrix
+from lpv_tracker_tools.verification import verify
 
 PAPER_REGION = ["--strip", "-1.7", "--disk", "5", "--cone-deg", "25"]
 PAPER_RANGE = ["--p-range", "0.2", "0.5"]

@@ -1,0 +1,450 @@
+"""Monte Carlo campaigns: run lpv_sim on one scenario over a range of seeds, for several
+controllers, with random perturbations of the scenario and robot, in parallel processes, and
+summarise the distribution of every metric (median, 95th percentile, worst) per controller into
+a markdown table and a box plot.
+
+Example (the three controllers over 100 seeds on the paper's ramp experiment):
+
+    tools/lpv_campaign.py --scenario config/scenarios/paper_ramps.yaml \\
+        --controllers lpv nonlinear linear --seeds 1 100 --jobs 2 --out out/campaign
+
+Perturbations (each optional; a range LO HI draws one factor per run, uniformly, from a
+generator seeded by the run's seed, so the same seed gets the same perturbation for every
+controller):
+
+* --slope-scale LO HI: every terrain section's slope_deg is multiplied by the factor; strips that
+  started where another strip ended (a plateau after a climb) are moved to the new end height;
+* --friction-scale LO HI: every terrain friction coefficient and the tyre friction (a contact
+  uses min(tyre, surface)) are multiplied by the factor;
+* --imu-noise-scale LO HI: imu.accel_noise_std and imu.gyro_noise_std are multiplied (lpv_sim
+  sets the Kalman R from accel_noise_std, so the filter follows the new noise);
+* --mass-scale LO HI: the chassis mass of the robot is multiplied (wheels unchanged);
+* gain files: a controller spec NAME:GAINFILE (e.g. lpv:config/gains/paper_lpv.yaml) runs that
+  controller with that gain file; several specs of one controller compare gains.
+
+Each perturbed run gets a temporary copy of the scenario (and robot) YAML written with PyYAML;
+lpv_sim writes into a temporary directory and only its metrics.json is kept.
+
+Sharding: --shard I/N runs the seeds whose position in the range is I mod N (0 <= I < N), so a
+batch scheduler can split one campaign over N jobs or machines writing to the same (or merged)
+--out directory; or give each job its own --seeds range. --summarize-only (with the
+campaign's other options, which label the summary) then writes the summary from every run file
+found. --resume skips runs whose result file says "ok".
+
+Outputs (each written atomically, temp file + rename):
+  OUT/runs/<controller label>/seed_<seed>.json   one per run: status, command, perturbation,
+                                                metrics (or the error)
+  OUT/summary.md, OUT/summary.json, OUT/summary.png  (unless --no-summary)
+
+A failed run (non-zero exit, timeout, unreadable metrics) is reported and counted in the
+summary; the other runs go on. Exit status: 0 all runs ok, 1 some run failed, 2 bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import copy
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import yaml
+
+from .atomic_file import write_text_atomically
+from .campaign_stats import METRICS, write_summary
+from .project import CONTROLLERS, REPO
+
+DEFAULT_LPV_SIM = REPO / "build" / "src" / "apps" / "lpv_sim"
+PERTURBATIONS = ("slope_scale", "friction_scale", "imu_noise_scale", "mass_scale")
+
+
+def draw_perturbation(seed: int, ranges: dict) -> dict:
+    """One factor per perturbation given, uniform in [lo, hi], from a generator seeded by seed
+    (independent of the controller, so every controller meets the same perturbed world)."""
+    rng = random.Random(f"lpv_campaign:{seed}")
+    out = {}
+    for name in PERTURBATIONS:  # fixed order: the draws do not depend on which are given
+        u = rng.random()
+        if ranges.get(name) is not None:
+            lo, hi = ranges[name]
+            out[name] = lo + (hi - lo) * u
+    return out
+
+
+def _section_rise(sections: list) -> float:
+    return sum(float(s["length"]) * math.tan(math.radians(float(s["slope_deg"]))) for s in sections)
+
+
+def perturb_scenario(scenario: dict, robot: dict, p: dict) -> tuple[dict, dict]:
+    """Returns perturbed deep copies of the scenario and robot mappings (see the module doc)."""
+    sc = copy.deepcopy(scenario)
+    rb = copy.deepcopy(robot)
+    terrain = sc.get("terrain", {})
+    strips = terrain.get("strips") or []
+    if "slope_scale" in p:
+        k = p["slope_scale"]
+        old_ends, new_ends = [], []
+        for s in strips:
+            z_old = float(s["start"][2])
+            end_old = z_old + _section_rise(s["sections"])
+            z_new = z_old
+            for e_old, e_new in zip(old_ends, new_ends):  # chained onto an earlier strip's end
+                if abs(z_old - e_old) < 1e-4:
+                    z_new = e_new
+                    break
+            for sec in s["sections"]:
+                sec["slope_deg"] = float(sec["slope_deg"]) * k
+            s["start"] = [float(s["start"][0]), float(s["start"][1]), z_new]
+            old_ends.append(end_old)
+            new_ends.append(z_new + _section_rise(s["sections"]))
+    if "friction_scale" in p:
+        k = p["friction_scale"]
+        terrain["ground_friction"] = float(terrain["ground_friction"]) * k
+        for s in strips:
+            if "friction" in s:
+                s["friction"] = float(s["friction"]) * k
+            for sec in s["sections"]:
+                if "friction" in sec:
+                    sec["friction"] = float(sec["friction"]) * k
+        rb["wheels"]["friction"] = float(rb["wheels"]["friction"]) * k
+    if "imu_noise_scale" in p:
+        k = p["imu_noise_scale"]
+        sc["imu"]["accel_noise_std"] = float(sc["imu"]["accel_noise_std"]) * k
+        sc["imu"]["gyro_noise_std"] = float(sc["imu"]["gyro_noise_std"]) * k
+    if "mass_scale" in p:
+        rb["chassis"]["mass"] = float(rb["chassis"]["mass"]) * p["mass_scale"]
+    return sc, rb
+
+
+@dataclass
+class ControllerSpec:
+    name: str  # lpv | nonlinear | linear
+    gains: Optional[Path] = None
+
+    @property
+    def label(self) -> str:
+        return self.name if self.gains is None else f"{self.name}-{self.gains.stem}"
+
+
+def parse_controller(text: str) -> ControllerSpec:
+    name, _, gains = text.partition(":")
+    if name not in CONTROLLERS:
+        raise argparse.ArgumentTypeError(
+            f"controller must be one of {', '.join(CONTROLLERS)} (optionally NAME:GAINFILE), "
+            f"got '{text}'"
+        )
+    if gains:
+        if name == "nonlinear":
+            raise argparse.ArgumentTypeError("the nonlinear controller takes no gain file")
+        g = Path(gains)
+        if not g.is_file():
+            raise argparse.ArgumentTypeError(f"gain file not found: {gains}")
+        return ControllerSpec(name, g.resolve())
+    return ControllerSpec(name)
+
+
+@dataclass
+class Job:
+    controller: ControllerSpec
+    seed: int
+    perturbation: dict = field(default_factory=dict)
+
+    def result_path(self, out: Path) -> Path:
+        return out / "runs" / self.controller.label / f"seed_{self.seed:06d}.json"
+
+
+def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
+    """Runs lpv_sim once; never raises: a failure is returned as a result with status 'failed'."""
+    start = time.monotonic()
+    result = {
+        "controller": job.controller.label,
+        "seed": job.seed,
+        "perturbation": job.perturbation,
+        "status": "failed",
+    }
+    try:
+        with tempfile.TemporaryDirectory(prefix="lpv_campaign_") as tmp:
+            tmp = Path(tmp)
+            if job.perturbation:
+                sc, rb = perturb_scenario(scenario, robot, job.perturbation)
+                robot_file = tmp / "robot.yaml"
+                robot_file.write_text(yaml.safe_dump(rb, sort_keys=False))
+                sc["robot"] = str(robot_file)
+                scenario_file = tmp / args.scenario.name
+                scenario_file.write_text(yaml.safe_dump(sc, sort_keys=False))
+            else:
+                scenario_file = args.scenario
+            cmd = [
+                str(args.lpv_sim),
+                "--scenario",
+                str(scenario_file),
+                "--controller",
+                job.controller.name,
+                "--out",
+                str(tmp / "out"),
+                "--seed",
+                str(job.seed),
+                "-q",
+            ]
+            if job.controller.gains is not None:
+                cmd += ["--gains", str(job.controller.gains)]
+            if args.duration is not None:
+                cmd += ["--duration", str(args.duration)]
+            cmd += args.sim_args
+            result["command"] = cmd
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
+            result["returncode"] = p.returncode
+            if p.returncode != 0:
+                result["error"] = (p.stderr.strip().splitlines() or ["(no stderr)"])[-1]
+            else:
+                metrics = json.loads((tmp / "out" / "metrics.json").read_text())
+                result["metrics"] = metrics
+                bad = [
+                    k
+                    for k in METRICS
+                    if isinstance(metrics.get(k), float) and not math.isfinite(metrics[k])
+                ]
+                if bad:
+                    result["error"] = f"non-finite metrics: {', '.join(bad)}"
+                else:
+                    result["status"] = "ok"
+    except subprocess.TimeoutExpired:
+        result["error"] = f"timed out after {args.timeout} s"
+    except (OSError, ValueError, KeyError, yaml.YAMLError) as e:
+        result["error"] = f"{type(e).__name__}: {e}"
+    result["wall_time_s"] = time.monotonic() - start
+    return result
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    try:
+        i, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--shard must be I/N, got '{text}'")
+    if n < 1 or not 0 <= i < n:
+        raise argparse.ArgumentTypeError(f"--shard I/N needs 0 <= I < N, got '{text}'")
+    return i, n
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="lpv_campaign.py",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--scenario", type=Path, required=True, help="scenario YAML file")
+    p.add_argument(
+        "--controllers",
+        nargs="+",
+        type=parse_controller,
+        default=[parse_controller(c) for c in CONTROLLERS],
+        metavar="NAME[:GAINS]",
+        help="controllers to run: lpv, nonlinear, linear, optionally NAME:GAINFILE "
+        "to use that gain file (default: lpv nonlinear linear with lpv_sim's "
+        "default gains)",
+    )
+    p.add_argument(
+        "--seeds",
+        nargs=2,
+        type=int,
+        metavar=("START", "COUNT"),
+        default=[1, 10],
+        help="seed range START .. START+COUNT-1 (default: 1 10)",
+    )
+    p.add_argument(
+        "--shard",
+        type=parse_shard,
+        default=(0, 1),
+        metavar="I/N",
+        help="run only the seeds at positions I, I+N, I+2N, ... of the range (default 0/1: all)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=max(1, (os.cpu_count() or 2) // 2),
+        help="parallel lpv_sim processes (default: half the CPUs)",
+    )
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument(
+        "--lpv-sim",
+        type=Path,
+        default=Path(os.environ.get("LPV_SIM", DEFAULT_LPV_SIM)),
+        help="lpv_sim binary (default: $LPV_SIM or build/src/apps/lpv_sim)",
+    )
+    _add_perturbations(p)
+    _add_run_options(p)
+    return p
+
+
+def _add_perturbations(p: argparse.ArgumentParser) -> None:
+    """--slope-scale, --friction-scale, --imu-noise-scale, --mass-scale."""
+    for name, what in (
+        ("slope-scale", "terrain slopes"),
+        ("friction-scale", "terrain and tyre friction"),
+        ("imu-noise-scale", "IMU accelerometer and gyro noise std"),
+        ("mass-scale", "chassis mass"),
+    ):
+        p.add_argument(
+            f"--{name}",
+            nargs=2,
+            type=float,
+            metavar=("LO", "HI"),
+            help=f"multiply the {what} by a factor drawn per seed, uniform in "
+            f"[LO, HI] (LO = HI: a fixed factor)",
+        )
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    """Each run, resuming, sharded summaries, output."""
+    p.add_argument("--duration", type=float, help="override the scenario duration [s]")
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=600.0,
+        help="a run taking longer than this is killed and counted failed [s] (default 600)",
+    )
+    p.add_argument(
+        "--sim-arg",
+        dest="sim_args",
+        action="append",
+        default=[],
+        metavar="ARG",
+        help="extra argument passed to every lpv_sim run (repeat, e.g. "
+        "--sim-arg=--estimator --sim-arg=accel)",
+    )
+    p.add_argument(
+        "--resume", action="store_true", help="skip runs whose result file exists with status ok"
+    )
+    p.add_argument(
+        "--summarize-only",
+        action="store_true",
+        help="run nothing; write the summary from the run files in --out (e.g. "
+        "after all shards finished)",
+    )
+    p.add_argument(
+        "--no-summary",
+        action="store_true",
+        help="do not write the summary (e.g. in each shard of a split campaign)",
+    )
+    p.add_argument("--no-plot", action="store_true", help="write no summary.png")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+
+
+def _ranges(parser: argparse.ArgumentParser, args) -> dict:
+    """The perturbation ranges given, {name: (lo, hi)}; a bad one is a usage error."""
+    ranges = {}
+    for name in PERTURBATIONS:
+        r = getattr(args, name)
+        if r is not None:
+            if not (math.isfinite(r[0]) and math.isfinite(r[1])) or r[0] <= 0 or r[1] < r[0]:
+                parser.error(f"--{name.replace('_', '-')} needs 0 < LO <= HI, got {r}")
+            ranges[name] = tuple(r)
+    return ranges
+
+
+def _read_scenario(parser: argparse.ArgumentParser, path: Path) -> tuple:
+    """(scenario, robot) mappings of the scenario file and the robot file it names."""
+    try:
+        scenario = yaml.safe_load(path.read_text())
+        robot_path = Path(scenario["robot"])
+        if not robot_path.is_absolute():
+            robot_path = path.parent / robot_path
+        robot = yaml.safe_load(robot_path.read_text())
+    except (OSError, KeyError, TypeError, yaml.YAMLError) as e:
+        parser.error(f"{path}: cannot read the scenario or its robot file: {e}")
+    return scenario, robot
+
+
+def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
+    """Runs the jobs (args.jobs in parallel), writing each result file; returns the failures."""
+    failed = 0
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {pool.submit(run_one, j, args, scenario, robot): j for j in jobs}
+        for n, fut in enumerate(concurrent.futures.as_completed(futures), 1):
+            job = futures[fut]
+            res = fut.result()
+            write_text_atomically(job.result_path(args.out), json.dumps(res, indent=1) + "\n")
+            if res["status"] != "ok":
+                failed += 1
+                print(
+                    f"lpv_campaign: run failed: {job.controller.label} seed {job.seed}: "
+                    f"{res.get('error')}",
+                    file=sys.stderr,
+                )
+            elif not args.quiet:
+                print(
+                    f"[{n}/{len(jobs)}] {job.controller.label} seed {job.seed}: rms e2 "
+                    f"{res['metrics']['rms_e2']:.4f} m ({res['wall_time_s']:.2f} s)"
+                )
+    if not args.quiet:
+        print(f"{len(jobs)} runs ({failed} failed) in {time.monotonic() - t0:.1f} s")
+    return failed
+
+
+def _done(job: Job, out: Path) -> bool:
+    """Whether the job's result file exists with status ok (--resume)."""
+    try:
+        return json.loads(job.result_path(out).read_text()).get("status") == "ok"
+    except (OSError, ValueError):
+        return False
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.seeds[1] < 1:
+        parser.error("--seeds COUNT must be >= 1")
+    if args.seeds[0] < 0:
+        parser.error("--seeds START must be >= 0")
+    if args.jobs < 1:
+        parser.error("--jobs must be >= 1")
+    ranges = _ranges(parser, args)
+    if not args.scenario.is_file():
+        parser.error(f"--scenario: file not found: {args.scenario}")
+
+    start, count = args.seeds
+    shard_i, shard_n = args.shard
+    meta = {
+        "scenario": args.scenario.stem,
+        "scenario_file": str(args.scenario),
+        "seeds": f"{start}..{start + count - 1}",
+        "controllers": [c.label for c in args.controllers],
+        "perturbations": ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in ranges.items()),
+        "command": "lpv_campaign.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+    }
+    if args.summarize_only:
+        summary = write_summary(args.out, meta, args.no_plot)
+        if not args.quiet:
+            print(
+                f"summary of {sum(e['runs'] for e in summary.values())} runs -> "
+                f"{args.out / 'summary.md'}"
+            )
+        return 0 if all(e["failed"] == 0 for e in summary.values()) else 1
+
+    if not args.lpv_sim.exists():
+        parser.error(f"--lpv-sim: not found: {args.lpv_sim} (build it, or set $LPV_SIM)")
+    scenario, robot = _read_scenario(parser, args.scenario)
+    seeds = [s for k, s in enumerate(range(start, start + count)) if k % shard_n == shard_i]
+    jobs = [Job(c, s, draw_perturbation(s, ranges)) for s in seeds for c in args.controllers]
+    if args.resume:
+        jobs = [j for j in jobs if not _done(j, args.out)]
+    failed = _run_jobs(jobs, args, scenario, robot)
+    if not args.no_summary:
+        write_summary(args.out, meta, args.no_plot)
+        if not args.quiet:
+            print(f"summary -> {args.out / 'summary.md'}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
