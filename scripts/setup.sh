@@ -7,6 +7,7 @@
 # - the Debian packages of scripts/check_install.py's table (skipped when all are present), run
 #   as root or through sudo; then check_install.py checks them (exit 1 naming a missing one)
 # - the Python venv .venv (made with /usr/bin/python3 so it sees rospy/rosbag), tools/requirements.txt
+#   and the package tools/ installed editable (pip install -e tools/ --no-deps)
 # - a Release build with -j2 (cmake's output in BUILD_DIR/configure.log)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -47,11 +48,18 @@ if [ ! -x "$venv/bin/python" ]; then
   echo "== creating the Python venv $venv"
   /usr/bin/python3 -m venv --system-site-packages "$venv"
 fi
+# The pinned tools/requirements.txt, then the package tools/ (lpv_tracker_tools, its commands
+# .venv/bin/lpv-synth, lpv-reproduce, ...) editable: skipped when neither file changed and the
+# package is installed (an edit of its modules needs no reinstall).
 stamp=$venv/.requirements.sha
-want=$(sha256sum "$root/tools/requirements.txt" | cut -d' ' -f1)
-if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-  echo "== installing tools/requirements.txt into the venv"
+want=$(cat "$root/tools/requirements.txt" "$root/tools/pyproject.toml" | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] || [ ! -x "$venv/bin/lpv-reproduce" ]; then
+  echo "== installing tools/requirements.txt and the package tools/ (editable) into the venv"
   "$venv/bin/pip" install -q --disable-pip-version-check -r "$root/tools/requirements.txt"
+  # With the venv's own setuptools (offline), else in pip's isolated build environment.
+  "$venv/bin/pip" install -q --disable-pip-version-check --no-deps --no-build-isolation \
+    -e "$root/tools" 2>/dev/null ||
+    "$venv/bin/pip" install -q --disable-pip-version-check --no-deps -e "$root/tools"
   echo "$want" >"$stamp"
 fi
 
