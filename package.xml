@@ -17,12 +17,14 @@
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <depend>roscpp</depend>
+  <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>rosbag</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>diagnostic_msgs</depend>
+  <depend>diagnostic_updater</depend>
   <depend>std_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>tf2_msgs</depend>

@@ -4,8 +4,8 @@
 # <build>/devel/lib/lpv_tracker/, `source <build>/devel/setup.bash` for rosrun/roslaunch) and
 # inside a catkin workspace through the top-level package.xml.
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs diagnostic_msgs
-  rosgraph_msgs message_generation)
+  roscpp rosbag tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs diagnostic_msgs
+  diagnostic_updater rosgraph_msgs message_generation)
 
 # The package manifest sits at the project root, not in ros/.
 catkin_package_xml(DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -17,8 +17,8 @@ generate_messages(DEPENDENCIES std_msgs)
 set(_lpv_ros_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(CMAKE_CURRENT_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 catkin_package(
-  CATKIN_DEPENDS roscpp tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs diagnostic_msgs
-                 rosgraph_msgs message_runtime)
+  CATKIN_DEPENDS roscpp tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs
+                 diagnostic_msgs diagnostic_updater rosgraph_msgs message_runtime)
 set(CMAKE_CURRENT_SOURCE_DIR ${_lpv_ros_dir})
 
 # Launch files refer to $(find lpv_tracker)/ros/... and $(find lpv_tracker)/config/...: the
@@ -41,7 +41,7 @@ function(lpv_ros_node target output)
 endfunction()
 
 lpv_ros_node(lpv_tracker_controller_node lpv_tracker_controller src/controller_node.cpp)
-target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_io)
+target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_node)
 
 find_package(nlohmann_json 3 REQUIRED)
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
@@ -66,14 +66,17 @@ install(CODE "
 # --- Tests with a real master (ctest label ros) -------------------------------------------
 if(LPV_TRACKER_TESTS)
   set(_ros_test_dir ${PROJECT_SOURCE_DIR}/tests/ros)
-  # ROS-free pieces of the layer (GoogleTest, no master): label unit.
+  # ROS-free pieces of the layer and the controller core (GoogleTest, no master): label unit.
   find_package(GTest REQUIRED)
   file(GLOB _ros_unit_srcs CONFIGURE_DEPENDS ${_ros_test_dir}/test_*.cpp)
   if(_ros_unit_srcs)
     add_executable(lpv_ros_unit_tests ${_ros_unit_srcs})
-    target_include_directories(lpv_ros_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-    target_link_libraries(lpv_ros_unit_tests PRIVATE lpv_tracker::lpv_tracker GTest::gtest
+    target_include_directories(lpv_ros_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+                               ${PROJECT_SOURCE_DIR}/tests/support)
+    target_link_libraries(lpv_ros_unit_tests PRIVATE lpv_tracker_node GTest::gtest
                           GTest::gtest_main)
+    target_compile_definitions(lpv_ros_unit_tests PRIVATE
+      LPV_TRACKER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_compile_options(lpv_ros_unit_tests PRIVATE -Wall -Wextra)
     set_target_properties(lpv_ros_unit_tests PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})  # not among the package's nodes

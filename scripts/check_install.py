@@ -99,6 +99,7 @@ TABLE: List[Entry] = [
           "ros/CMakeLists.txt"),
     Entry(B, "file", "/usr/share/diagnostic_msgs/cmake/diagnostic_msgsConfig.cmake",
           "libdiagnostic-msgs-dev", "ros/CMakeLists.txt"),
+    Entry(B, "file", "/usr/lib/*/cmake/diagnostic_updater/diagnostic_updaterConfig.cmake", "libdiagnostic-updater-dev", "ros/CMakeLists.txt (controller diagnostics)"),
     Entry(B, "file", "/usr/share/rosgraph_msgs/cmake/rosgraph_msgsConfig.cmake",
           "libros-rosgraph-msgs-dev", "ros/CMakeLists.txt"),
     Entry(B, "file", "/usr/share/tf2_msgs/cmake/tf2_msgsConfig.cmake", "libtf2-msgs-dev",

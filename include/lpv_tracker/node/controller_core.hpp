@@ -1,0 +1,245 @@
+// The tracking controller as a node, without ROS: it takes stamped samples (odometry, IMU, the
+// plant's sync stamps, timer ticks) and answers with control steps (a command, the tracking
+// status and, when due, the diagnostics), all plain data. lpv_tracker_controller (ROS 1) is a
+// thin adapter around it; its rules are tested here without a master
+// (tests/ros/test_controller_core.cpp).
+//
+// The rules (docs/design.md section 6, README "ROS 1"):
+//   - Freshness: odometry / IMU count as fresh when stamped within odom_timeout / imu_timeout of
+//     the step's time, either side (a stamp ahead of the clock is not fresh). Stale, non-finite or
+//     missing input, or no reference yet, gives a zero command and an ERROR diagnostic.
+//   - Ordering: a message stamped before the newest one of its topic is dropped (WARN for
+//     out_of_order_warn_hold of clock time), unless the newest is ahead of the clock by more than
+//     the timeout (time went backwards: a looping bag, a restarted simulation): then it is taken,
+//     and the estimators reset on the negative dt.
+//   - IMU dropouts: a spacing over the gap timeout is coasted through (ImuSampleTiming,
+//     KalmanPitchFilter::coast), as sim::ClosedLoop does.
+//   - Triggering: timer (a step per tick) or odom (a step per odometry message, the timer being a
+//     watchdog for stopped odometry); with sync_imu, the step waits for the plant's sync stamps
+//     of the odometry's instant and for the IMU sample they name (deterministic lockstep).
+//   - Diagnostics: published when a level or message changes, or every diagnostic_period of
+//     stamp time; at most one per step.
+// Stamps are integer nanoseconds (ros::Time::toNSec()); times are seconds since the first stamp
+// seen, computed as ros::Duration::toSec() does, so the adapter changes no arithmetic.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "lpv_tracker/imu_sample_timing.hpp"
+#include "lpv_tracker/kalman_pitch_filter.hpp"
+#include "lpv_tracker/reference_trajectory.hpp"
+#include "lpv_tracker/sim/wiring.hpp"
+#include "lpv_tracker/tracking_controller.hpp"
+#include "lpv_tracker/types.hpp"
+
+namespace lpv_tracker {
+namespace node {
+
+/// A time stamp [ns] (ros::Time::toNSec()); 0 = none.
+using Stamp = std::int64_t;
+
+/// A duration [ns] in seconds, exactly as ros::Duration::toSec() computes it.
+double to_seconds(std::int64_t ns) noexcept;
+/// t [s] as a Stamp (rounded to the nanosecond), for tests and tools.
+Stamp stamp_from_seconds(double t) noexcept;
+
+enum class Trigger { timer, odom };
+/// Where the estimators' initial pitch comes from: the first odometry (the robot starts at rest
+/// at the pitch it reports: the estimators are built then), the first accelerometer sample, or
+/// a given value.
+enum class InitialPitchSource { odom, accel, value };
+
+/// A reference in stamp time (seconds since the core's first stamp, see seconds()), e.g. a
+/// planner's timed path.
+class TimedReference {
+ public:
+  virtual ~TimedReference() = default;
+  virtual ReferenceSample<double> evaluate(double t) const noexcept = 0;
+  virtual double start_time() const noexcept = 0;
+};
+
+struct ControllerCoreConfig {
+  sim::ControllerSpec controller{};
+  sim::EstimatorKind estimator = sim::EstimatorKind::kalman;  ///< kalman | accelerometer | gyro
+  /// q, R, initial bias, coasting; the initial pitch follows initial_pitch_source.
+  KalmanPitchConfig<double> kalman{};
+  InitialPitchSource initial_pitch_source = InitialPitchSource::accel;
+  double initial_pitch = 0.0;  ///< [rad], for InitialPitchSource::value
+  /// The scenario's reference, time 0 = the first good odometry. Without one the reference is
+  /// the TimedReference given to set_timed_reference().
+  std::optional<ReferenceTrajectoryConfig<double>> reference;
+  double odom_timeout = 0.1;  ///< [s]
+  double imu_timeout = 0.1;   ///< [s]
+  ImuSampleTimingConfig<double> imu_timing{};
+  Trigger trigger = Trigger::timer;
+  bool sync_imu = false;                ///< needs Trigger::odom
+  double diagnostic_period = 1.0;       ///< [s] of stamp time
+  double out_of_order_warn_hold = 1.0;  ///< [s] of clock time
+
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// An odometry message as the core needs it. `finite`: every number of the message (pose,
+/// orientation, twist) is finite and the quaternion is not zero; pose and pitch are only read
+/// then.
+struct OdometrySample {
+  Stamp stamp = 0;
+  bool finite = true;
+  Pose2<double> pose{};  ///< x, y [m], yaw psi [rad]
+  double pitch = 0.0;    ///< theta = asin(x_b . z_world) [rad], paper sign
+};
+
+struct StampedImu {
+  Stamp stamp = 0;
+  ImuSample<double> sample{};  ///< FLU specific force [m/s^2], rate [rad/s]
+};
+
+/// The fields of lpv_tracker/TrackingStatus.msg, same names and meaning.
+struct TrackingStatusData {
+  Stamp stamp = 0;  ///< the odometry stamp the step used (the clock's for a watchdog/timer step)
+  double e1 = 0, e2 = 0, e3 = 0;
+  double x_r = 0, y_r = 0, psi_r = 0, v_r0 = 0, omega_r = 0, reference_time = 0;
+  double v_r = 0, p = 0;
+  double v_cmd = 0, omega_cmd = 0;
+  double pitch = 0, bias = 0, pitch_kf = 0, pitch_accel = 0, pitch_gyro = 0;
+  std::uint32_t status = 0;
+  bool param_clamped = false, tilt_clamped = false, outside_polytope = false;
+  bool odom_stale = false, imu_stale = false, input_invalid = false;
+  bool reference_finished = false, no_reference = false;
+  std::uint64_t step = 0;                   ///< control steps so far, this one included
+  std::uint64_t diagnostics_published = 0;  ///< diagnostics so far, this step's included
+};
+
+/// diagnostic_msgs/DiagnosticStatus levels.
+enum class DiagnosticLevel : std::uint8_t { ok = 0, warn = 1, error = 2 };
+
+/// "lpv_tracker_controller: inputs".
+struct InputsDiagnostic {
+  DiagnosticLevel level = DiagnosticLevel::ok;
+  const char* message = "";
+  double odom_age = 0, imu_age = 0;  ///< [s] (infinite before the first message)
+  std::uint64_t invalid_odom = 0, invalid_imu = 0, zero_commands = 0, imu_gaps = 0;
+  std::uint64_t odom_out_of_order = 0, imu_out_of_order = 0;  ///< dropped
+};
+
+/// "lpv_tracker_controller: control".
+struct ControlDiagnostic {
+  DiagnosticLevel level = DiagnosticLevel::ok;
+  const char* message = "";
+  std::uint64_t param_clamped = 0, tilt_clamped = 0, outside_polytope = 0, steps = 0;
+};
+
+/// How the inputs diagnostic changed with a published diagnostics message, for a log line.
+enum class InputsTransition { none, to_error, recovered };
+
+/// One control step, to publish in this order: cmd, diagnostics (if publish_diagnostics),
+/// status (its diagnostics_published counts this step's).
+struct ControlStep {
+  Command<double> cmd{};  ///< zero unless the controller ran on good input
+  TrackingStatusData status{};
+  bool publish_diagnostics = false;
+  InputsDiagnostic inputs{};    ///< valid when publish_diagnostics
+  ControlDiagnostic control{};  ///< valid when publish_diagnostics
+  InputsTransition transition = InputsTransition::none;
+};
+
+enum class InputVerdict {
+  used,          ///< taken (also a timer tick or sync stamps)
+  invalid,       ///< non-finite: recorded as such (zero command)
+  out_of_order,  ///< older than the newest of its topic: dropped
+  waiting,       ///< an IMU sample before the estimators exist (initial pitch from odometry)
+};
+
+/// The answer to one input: what became of it, and the control step it triggered, if any
+/// (valid until the next call).
+struct Reaction {
+  InputVerdict input = InputVerdict::used;
+  double behind = 0.0;  ///< out_of_order: how much older than the newest [s]
+  const ControlStep* step = nullptr;
+};
+
+class ControllerCore {
+ public:
+  /// Validates config (std::invalid_argument) and builds the controller, the reference and,
+  /// unless the initial pitch comes from the odometry, the estimators.
+  explicit ControllerCore(ControllerCoreConfig config);
+  ~ControllerCore();
+  ControllerCore(const ControllerCore&) = delete;
+  ControllerCore& operator=(const ControllerCore&) = delete;
+
+  /// `now` is the clock (ros::Time::now()) at the call.
+  Reaction on_odometry(const OdometrySample& m, Stamp now);
+  Reaction on_imu(const StampedImu& m, Stamp now);
+  /// The plant's truth of instant `state_stamp`, whose newest IMU sample is stamped imu_stamp.
+  Reaction on_plant_truth(Stamp state_stamp, Stamp imu_stamp, Stamp now);
+  Reaction on_timer(Stamp now);
+
+  /// Replaces the timed reference (used when the config has no scenario reference).
+  void set_timed_reference(std::shared_ptr<const TimedReference> reference);
+  /// Seconds since the first stamp the core saw; the first call fixes that origin.
+  double seconds(Stamp t) noexcept;
+
+  const ControllerCoreConfig& config() const noexcept { return cfg_; }
+  const TrackingController<double>& controller() const noexcept { return *controller_; }
+  /// The scenario's reference, or nullptr.
+  const ReferenceTrajectory<double>* reference() const noexcept {
+    return reference_ ? &*reference_ : nullptr;
+  }
+  /// The estimators (nullptr until built).
+  const sim::Estimators* estimators() const noexcept {
+    return estimators_ ? &*estimators_ : nullptr;
+  }
+  std::uint64_t steps() const noexcept { return steps_; }
+
+ private:
+  void build_estimators(double pitch0);
+  Reaction try_control_on_odom(InputVerdict verdict);
+  const ControlStep& control(double t_now, Stamp stamp);
+  void fill_status(const ControlResult<double>& u, const ReferenceSample<double>& ref, double tr);
+  void update_diagnostics(double odom_age, double imu_age, bool odom_stale, bool imu_stale,
+                          bool zero, const ControlResult<double>& u, Stamp stamp);
+  InputsDiagnostic inputs_level(double odom_age, double imu_age, bool odom_stale, bool imu_stale,
+                                bool zero) const noexcept;
+  ControlDiagnostic control_level(const ControlResult<double>& u) const noexcept;
+  bool recent(std::uint64_t count, Stamp last) const noexcept;
+
+  ControllerCoreConfig cfg_;
+  std::unique_ptr<TrackingController<double>> controller_;
+  std::optional<ReferenceTrajectory<double>> reference_;
+  std::shared_ptr<const TimedReference> timed_;
+  std::optional<sim::Estimators> estimators_;
+  ImuSampleTiming<double> imu_timing_;
+  ControlStep out_{};
+
+  // the latest inputs
+  Pose2<double> pose_{};
+  Stamp origin_ = 0, odom_stamp_ = 0, now_ = 0;
+  bool have_origin_ = false, have_odom_ = false, have_imu_ = false, have_ref_start_ = false;
+  bool odom_invalid_ = false, imu_invalid_ = false, pending_ = false;
+  bool have_good_pose_ = false;   ///< pose_ holds a finite odometry pose
+  Stamp sync_stamp_ = 0, sync_imu_stamp_ = 0;  ///< the latest plant truth's stamps
+  Stamp last_imu_stamp_ = 0;      ///< of the newest IMU message received (any)
+  double odom_t_ = 0, imu_t_ = 0, ref_t0_ = 0;
+  double imu_newest_t_ = 0;       ///< stamp of the newest finite IMU sample accepted [s]
+  bool have_imu_newest_ = false;
+
+  // counters and diagnostics state
+  std::uint64_t steps_ = 0, invalid_odom_ = 0, invalid_imu_ = 0, zero_commands_ = 0;
+  std::uint64_t param_clamped_ = 0, tilt_clamped_ = 0, outside_ = 0;
+  std::uint64_t diagnostics_published_ = 0;
+  std::uint64_t odom_out_of_order_ = 0, imu_out_of_order_ = 0;
+  Stamp last_odom_out_of_order_ = 0, last_imu_out_of_order_ = 0;  ///< clock stamps
+  Stamp last_diag_ = 0;
+  bool have_diag_ = false;
+  DiagnosticLevel published_in_level_ = DiagnosticLevel::ok;
+  DiagnosticLevel published_ct_level_ = DiagnosticLevel::ok;
+  const char* published_in_msg_ = "";
+  const char* published_ct_msg_ = "";
+  DiagnosticLevel logged_in_level_ = DiagnosticLevel::ok;
+};
+
+}  // namespace node
+}  // namespace lpv_tracker

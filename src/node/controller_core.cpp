@@ -1,0 +1,370 @@
+#include "lpv_tracker/node/controller_core.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include "lpv_tracker/tracking_error.hpp"
+
+namespace lpv_tracker {
+namespace node {
+
+namespace {
+
+constexpr std::int64_t kNsPerSec = 1000000000;
+
+bool finite3(const Vector3<double>& v) noexcept {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+}  // namespace
+
+double to_seconds(std::int64_t ns) noexcept {
+  std::int64_t sec = ns / kNsPerSec, nsec = ns % kNsPerSec;
+  if (nsec < 0) {  // normalised as ros::Duration: 0 <= nsec < 1e9
+    nsec += kNsPerSec;
+    --sec;
+  }
+  return static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
+}
+
+Stamp stamp_from_seconds(double t) noexcept {
+  return static_cast<Stamp>(std::llround(t * 1e9));
+}
+
+void ControllerCoreConfig::validate() const {
+  auto need = [](bool ok, const char* field, const char* why) {
+    if (!ok) throw std::invalid_argument(std::string("ControllerCoreConfig.") + field + ": " + why);
+  };
+  controller.validate();
+  need(estimator != sim::EstimatorKind::truth, "estimator",
+       "must be kalman, accelerometer or gyro");
+  kalman.validate();
+  need(std::isfinite(initial_pitch) && std::abs(initial_pitch) < 1.5707963267948966,
+       "initial_pitch", "must be finite and within (-pi/2, pi/2) [rad]");
+  need(std::isfinite(odom_timeout) && odom_timeout > 0, "odom_timeout",
+       "must be finite and > 0 [s]");
+  need(std::isfinite(imu_timeout) && imu_timeout > 0, "imu_timeout", "must be finite and > 0 [s]");
+  imu_timing.validate();
+  need(!sync_imu || trigger == Trigger::odom, "sync_imu", "needs trigger odom");
+  need(std::isfinite(diagnostic_period) && diagnostic_period > 0, "diagnostic_period",
+       "must be finite and > 0 [s]");
+  need(std::isfinite(out_of_order_warn_hold) && out_of_order_warn_hold >= 0,
+       "out_of_order_warn_hold", "must be finite and >= 0 [s]");
+}
+
+ControllerCore::ControllerCore(ControllerCoreConfig config)
+    : cfg_((config.validate(), std::move(config))),
+      controller_(sim::make_controller(cfg_.controller)),
+      imu_timing_(cfg_.imu_timing) {
+  if (cfg_.reference) reference_.emplace(*cfg_.reference);
+  if (cfg_.initial_pitch_source != InitialPitchSource::odom) build_estimators(cfg_.initial_pitch);
+}
+
+ControllerCore::~ControllerCore() = default;
+
+void ControllerCore::build_estimators(double pitch0) {
+  sim::EstimatorSpec e;
+  e.kalman = cfg_.kalman;
+  if (cfg_.initial_pitch_source == InitialPitchSource::accel) {
+    e.kalman.init_pitch_from_accel = true;  // both from the first usable accelerometer sample
+    e.kalman.initial_pitch = 0.0;
+  } else {
+    e.initial_pitch = pitch0;
+  }
+  estimators_ = sim::make_estimators(e);
+}
+
+void ControllerCore::set_timed_reference(std::shared_ptr<const TimedReference> reference) {
+  timed_ = std::move(reference);
+}
+
+double ControllerCore::seconds(Stamp t) noexcept {
+  if (!have_origin_) {
+    origin_ = t;
+    have_origin_ = true;
+  }
+  return to_seconds(t - origin_);
+}
+
+bool ControllerCore::recent(std::uint64_t count, Stamp last) const noexcept {
+  return count > 0 && std::abs(to_seconds(now_ - last)) < cfg_.out_of_order_warn_hold;
+}
+
+// --- inputs ---------------------------------------------------------------------------------
+
+Reaction ControllerCore::on_odometry(const OdometrySample& m, Stamp now) {
+  now_ = now;
+  const double t = seconds(m.stamp);
+  // Older than the newest message (replayed, re-ordered): dropped, or it would replace the
+  // newer pose. Unless the newest is ahead of the clock by more than odom_timeout: the clock
+  // went back (rosbag loop, restarted simulation) or it was stamped in the future.
+  if (have_odom_ && t < odom_t_ && odom_t_ - seconds(now) <= cfg_.odom_timeout) {
+    ++odom_out_of_order_;
+    last_odom_out_of_order_ = now;
+    return {InputVerdict::out_of_order, odom_t_ - t, nullptr};
+  }
+  odom_t_ = t;
+  have_odom_ = true;
+  odom_stamp_ = m.stamp;
+  odom_invalid_ = !m.finite;
+  if (!m.finite) {
+    ++invalid_odom_;
+  } else {
+    pose_ = m.pose;
+    have_good_pose_ = true;
+    if (!estimators_) {  // initial pitch from odometry: the robot starts at a known pitch
+      build_estimators(m.pitch);
+      imu_t_ = odom_t_;  // the pitch is fresh as of this stamp
+      have_imu_ = true;
+    }
+  }
+  if (!have_ref_start_ && m.finite) {
+    ref_t0_ = odom_t_;
+    have_ref_start_ = true;
+  }
+  if (cfg_.trigger == Trigger::odom) pending_ = true;
+  return try_control_on_odom(m.finite ? InputVerdict::used : InputVerdict::invalid);
+}
+
+Reaction ControllerCore::on_plant_truth(Stamp state_stamp, Stamp imu_stamp, Stamp now) {
+  now_ = now;
+  sync_stamp_ = state_stamp;
+  sync_imu_stamp_ = imu_stamp;
+  return try_control_on_odom(InputVerdict::used);
+}
+
+Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
+  now_ = now;
+  last_imu_stamp_ = m.stamp;
+  const double t = seconds(m.stamp);
+  if (!finite3(m.sample.specific_force) || !finite3(m.sample.angular_rate) || !std::isfinite(t)) {
+    imu_invalid_ = true;
+    ++invalid_imu_;
+    return try_control_on_odom(InputVerdict::invalid);
+  }
+  imu_invalid_ = false;
+  // Older than the newest sample (replayed, re-ordered): dropped, as odometry; it would reset
+  // the estimators and, as the newest, make the IMU look stale. Unless the newest is ahead of
+  // the clock by more than imu_timeout (time went back: rosbag loop, restarted simulation; or
+  // stamped in the future): then the estimators reset (dt < 0).
+  if (have_imu_newest_ && t < imu_newest_t_ && imu_newest_t_ - seconds(now) <= cfg_.imu_timeout) {
+    ++imu_out_of_order_;
+    last_imu_out_of_order_ = now;
+    return {InputVerdict::out_of_order, imu_newest_t_ - t, nullptr};
+  }
+  imu_newest_t_ = t;
+  have_imu_newest_ = true;
+  if (!estimators_) return {InputVerdict::waiting, 0.0, nullptr};  // until the first odometry
+  // dt since the previous sample; a spacing over the gap timeout is a dropout that the
+  // estimators coast through, as in sim::ClosedLoop (ImuSampleTiming, KalmanPitchFilter::coast).
+  estimators_->update(m.sample, imu_timing_.next(t));
+  imu_t_ = t;
+  have_imu_ = true;
+  return try_control_on_odom(InputVerdict::used);
+}
+
+Reaction ControllerCore::on_timer(Stamp now) {
+  now_ = now;
+  if (cfg_.trigger == Trigger::timer)
+    return {InputVerdict::used, 0.0, &control(have_origin_ ? seconds(now) : 0.0, now)};
+  // Watchdog: odometry stopped (or stamped ahead of the clock). Not in lockstep (sync_imu): the
+  // plant drives the clock and stops it when it stops, and the clock may reach the node well
+  // after the odometry sent after it (roscpp subscribes to /clock without TCP_NODELAY): a
+  // watchdog would fire on a late clock and answer the plant's state with a spurious zero.
+  if (!cfg_.sync_imu && have_odom_ && std::abs(seconds(now) - odom_t_) > cfg_.odom_timeout)
+    return {InputVerdict::used, 0.0, &control(seconds(now), now)};
+  return {};
+}
+
+/// trigger odom: one control step per odometry message; with sync_imu once the plant's truth of
+/// the same stamp came and the IMU sample it names is in (deterministic lockstep).
+Reaction ControllerCore::try_control_on_odom(InputVerdict verdict) {
+  if (cfg_.trigger != Trigger::odom || !pending_) return {verdict, 0.0, nullptr};
+  if (cfg_.sync_imu && (sync_stamp_ != odom_stamp_ || last_imu_stamp_ < sync_imu_stamp_))
+    return {verdict, 0.0, nullptr};
+  pending_ = false;
+  return {verdict, 0.0, &control(odom_t_, odom_stamp_)};
+}
+
+// --- control step (no allocation) -----------------------------------------------------------
+
+const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
+  const double odom_age = have_odom_ ? t_now - odom_t_ : INFINITY;
+  const double imu_age = have_imu_ ? t_now - imu_t_ : INFINITY;
+  // Fresh = stamped within the timeout of t_now, either side: a stamp ahead (clock jumped
+  // back, or a sender's clock ahead) would otherwise count as fresh until t_now catches up.
+  const bool odom_stale = !have_odom_ || std::abs(odom_age) > cfg_.odom_timeout;
+  const bool imu_stale = !have_imu_ || std::abs(imu_age) > cfg_.imu_timeout;
+  const bool invalid = odom_invalid_ || imu_invalid_;
+  ++steps_;
+
+  ControlResult<double> u;
+  u.status = kInvalidInput;
+  ReferenceSample<double> ref;
+  double tr = 0.0;
+  if (reference_) {  // the scenario's: time 0 = the first good odometry
+    tr = have_ref_start_ ? odom_t_ - ref_t0_ : 0.0;
+    ref = reference_->evaluate(tr);
+  } else if (timed_) {  // a planner's: absolute stamps
+    tr = odom_t_ - timed_->start_time();
+    ref = timed_->evaluate(odom_t_);
+  }
+  const bool no_reference = !reference_ && !timed_;
+  const PitchEstimate<double>* est =
+      estimators_ ? estimators_->selected(cfg_.estimator) : nullptr;
+  if (!odom_stale && !imu_stale && !invalid && !no_reference && est)
+    u = controller_->compute(pose_, ref, est->pitch);
+  const bool zero = !u.valid();
+  out_.cmd.v = zero ? 0.0 : u.command.v;
+  out_.cmd.omega = zero ? 0.0 : u.command.omega;
+
+  TrackingStatusData& s = out_.status;
+  s.stamp = stamp;
+  s.odom_stale = odom_stale;
+  s.imu_stale = imu_stale;
+  s.input_invalid = invalid;
+  s.no_reference = no_reference;
+  fill_status(u, ref, tr);
+
+  zero_commands_ += zero ? 1 : 0;
+  param_clamped_ += s.param_clamped ? 1 : 0;
+  tilt_clamped_ += s.tilt_clamped ? 1 : 0;
+  outside_ += s.outside_polytope ? 1 : 0;
+  update_diagnostics(odom_age, imu_age, odom_stale, imu_stale, zero, u, stamp);
+  s.step = steps_;
+  s.diagnostics_published = diagnostics_published_;
+  return out_;
+}
+
+void ControllerCore::fill_status(const ControlResult<double>& u, const ReferenceSample<double>& ref,
+                                 double tr) {
+  TrackingStatusData& s = out_.status;
+  const bool zero = !u.valid();
+  // eq. (6) also while the command is zero (stale IMU, no reference yet...), from the last
+  // good pose: the status keeps telling how far the robot is from the reference.
+  const Vector3<double> e = zero && have_good_pose_ ? tracking_error(pose_, ref) : u.error;
+  s.e1 = e(0);
+  s.e2 = e(1);
+  s.e3 = e(2);
+  s.x_r = ref.x;
+  s.y_r = ref.y;
+  s.psi_r = ref.psi;
+  s.v_r0 = ref.v_r0;
+  s.omega_r = ref.omega_r;
+  s.reference_time = tr;
+  s.v_r = u.v_r;
+  s.p = u.p;
+  s.v_cmd = out_.cmd.v;
+  s.omega_cmd = out_.cmd.omega;
+  const PitchEstimate<double>* est =
+      estimators_ ? estimators_->selected(cfg_.estimator) : nullptr;
+  s.pitch = est ? est->pitch : NAN;
+  s.bias = estimators_ ? estimators_->kalman.estimate().bias : NAN;
+  s.pitch_kf = estimators_ ? estimators_->kalman.estimate().pitch : NAN;
+  s.pitch_accel = estimators_ ? estimators_->accel.estimate().pitch : NAN;
+  s.pitch_gyro = estimators_ ? estimators_->gyro.estimate().pitch : NAN;
+  s.status = u.status;
+  s.param_clamped = u.has(kParameterClamped);
+  s.tilt_clamped = u.has(kTiltClamped);
+  const sim::ControllerSpec& c = cfg_.controller;
+  s.outside_polytope = !zero && !ref.finished &&
+                       (u.v_r < c.polytope_min - 1e-9 || u.v_r > c.polytope_max + 1e-9);
+  s.reference_finished = ref.finished;
+}
+
+// --- diagnostics ----------------------------------------------------------------------------
+
+InputsDiagnostic ControllerCore::inputs_level(double odom_age, double imu_age, bool odom_stale,
+                                              bool imu_stale, bool zero) const noexcept {
+  InputsDiagnostic d;
+  const DiagnosticLevel error = DiagnosticLevel::error, warn = DiagnosticLevel::warn;
+  d.message = "inputs fresh and finite";
+  if (odom_invalid_) {
+    d.level = error, d.message = "non-finite odometry: cmd_vel zero";
+  } else if (imu_invalid_) {
+    d.level = error, d.message = "non-finite IMU sample: cmd_vel zero";
+  } else if (odom_stale) {
+    d.level = error;
+    d.message = !have_odom_ ? "no odometry received yet: cmd_vel zero"
+                : odom_age < 0.0
+                    ? "odometry stamped ahead of the clock by more than odom_timeout (time went "
+                      "backwards?): cmd_vel zero"
+                    : "odometry stale (older than odom_timeout): cmd_vel zero";
+  } else if (imu_stale) {
+    d.level = error;
+    d.message = !have_imu_ ? "no IMU sample received yet: cmd_vel zero"
+                : imu_age < 0.0
+                    ? "IMU stamped ahead of the clock by more than imu_timeout (time went "
+                      "backwards?): cmd_vel zero"
+                    : "IMU stale (older than imu_timeout): cmd_vel zero";
+  } else if (!reference_ && !timed_) {
+    d.level = error, d.message = "no reference path received yet: cmd_vel zero";
+  } else if (zero) {
+    d.level = error, d.message = "controller rejected its input: cmd_vel zero";
+  } else if (recent(odom_out_of_order_, last_odom_out_of_order_)) {
+    d.level = warn, d.message = "odometry out of order (older than the newest message): dropped";
+  } else if (recent(imu_out_of_order_, last_imu_out_of_order_)) {
+    d.level = warn, d.message = "IMU out of order (older than the newest sample): dropped";
+  }
+  return d;
+}
+
+ControlDiagnostic ControllerCore::control_level(const ControlResult<double>& u) const noexcept {
+  ControlDiagnostic d;
+  d.message = "tracking";
+  if (u.has(kTiltClamped)) {
+    d.level = DiagnosticLevel::warn, d.message = "pitch estimate clamped at max_tilt_deg";
+  } else if (u.has(kParameterClamped)) {
+    d.level = DiagnosticLevel::warn, d.message = "scheduling parameter clamped to [p_min, p_max]";
+  } else if (out_.status.outside_polytope) {
+    d.level = DiagnosticLevel::warn, d.message = "compensated speed v_r outside the polytope";
+  }
+  return d;
+}
+
+void ControllerCore::update_diagnostics(double odom_age, double imu_age, bool odom_stale,
+                                        bool imu_stale, bool zero, const ControlResult<double>& u,
+                                        Stamp stamp) {
+  InputsDiagnostic in = inputs_level(odom_age, imu_age, odom_stale, imu_stale, zero);
+  ControlDiagnostic ct = control_level(u);
+  const bool changed = in.level != published_in_level_ || ct.level != published_ct_level_ ||
+                       std::strcmp(in.message, published_in_msg_) != 0 ||
+                       std::strcmp(ct.message, published_ct_msg_) != 0;
+  const double since = to_seconds(stamp - last_diag_);
+  const bool due = !have_diag_ || since >= cfg_.diagnostic_period || since < 0.0;
+  out_.publish_diagnostics = changed || due;
+  out_.transition = InputsTransition::none;
+  if (!out_.publish_diagnostics) return;
+  in.odom_age = odom_age;
+  in.imu_age = imu_age;
+  in.invalid_odom = invalid_odom_;
+  in.invalid_imu = invalid_imu_;
+  in.zero_commands = zero_commands_;
+  in.imu_gaps = imu_timing_.gaps();
+  in.odom_out_of_order = odom_out_of_order_;
+  in.imu_out_of_order = imu_out_of_order_;
+  ct.param_clamped = param_clamped_;
+  ct.tilt_clamped = tilt_clamped_;
+  ct.outside_polytope = outside_;
+  ct.steps = steps_;
+  out_.inputs = in;
+  out_.control = ct;
+  published_in_level_ = in.level;
+  published_ct_level_ = ct.level;
+  published_in_msg_ = in.message;
+  published_ct_msg_ = ct.message;
+  ++diagnostics_published_;
+  last_diag_ = stamp;
+  have_diag_ = true;
+  if (in.level != logged_in_level_) {
+    if (in.level == DiagnosticLevel::error) out_.transition = InputsTransition::to_error;
+    if (in.level == DiagnosticLevel::ok && steps_ > 1)
+      out_.transition = InputsTransition::recovered;
+    logged_in_level_ = in.level;
+  }
+}
+
+}  // namespace node
+}  // namespace lpv_tracker
