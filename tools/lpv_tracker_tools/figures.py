@@ -11,17 +11,17 @@ from typing import Iterable, Optional
 import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
-import matplotlib.ticker  # noqa: E402
+from . import campaign_stats
+from .atomic_file import atomic_output
+from .claims import DISTURBANCE_WINDOW_AFTER, STARTUP_S
+from .markdown import figure_title
+from .project import CONTROLLERS
+from .robustness import campaign_spread
+from .runs import BASELINE, CALIBRATED_RUN, DEG, ESTIMATOR_LABEL, Collection, Run, intervals
 
-from . import campaign_stats  # noqa: E402
-from .atomic_file import atomic_output  # noqa: E402
-from .claims import DISTURBANCE_WINDOW_AFTER, STARTUP_S  # noqa: E402
-from .markdown import figure_title  # noqa: E402
-from .project import CONTROLLERS  # noqa: E402
-from .robustness import campaign_spread  # noqa: E402
-from .runs import BASELINE, CALIBRATED_RUN, DEG, ESTIMATOR_LABEL, Collection, Run, intervals  # noqa: E402
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import matplotlib.ticker  # noqa: E402
 
 #: Figure of the campaign (lpv_campaign's summary.png), copied next to report.md.
 CAMPAIGN_FIGURE = "robustness_campaign.png"

@@ -8,18 +8,21 @@ from typing import Optional
 
 
 def md_table(header: list, rows: list) -> str:
+    """A markdown table: the header, then one line per row (cells as str())."""
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
 def cell(value, fmt: str) -> str:
+    """`value` formatted by `fmt`, or '–' when it is null or not finite."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "–"
     return fmt.format(value)
 
 
 def esc(text: str) -> str:
+    """`text` inside a table cell (its | escaped)."""
     return text.replace("|", "\\|")
 
 
