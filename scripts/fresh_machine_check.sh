@@ -17,9 +17,11 @@
 #   ca-certificates (--no-install-recommends). None of the project's dependencies: installing them
 #   is what the check checks. DIR/.lpv-fresh-base-complete marks a finished base, and a snapshot of
 #   it is kept in DIR.base.tar; a DIR without both is made again from scratch.
-# - for the run: /etc/resolv.conf and /etc/hosts copied in (the chroot shares this machine's
-#   network and host name); /proc, /sys, /dev, /dev/pts bind-mounted and a tmpfs on /dev/shm,
-#   unmounted on exit (also on an error or SIGINT), after ending any process left in the chroot.
+# - for the run: /etc/resolv.conf, /etc/hosts and the CA certificates of
+#   /usr/local/share/ca-certificates copied in (the chroot shares this machine's network, host name
+#   and any TLS-intercepting egress proxy that this machine trusts: without its CA, pip fails);
+#   /proc, /sys, /dev, /dev/pts bind-mounted and a tmpfs on /dev/shm, unmounted on exit (also on
+#   an error or SIGINT), after ending any process left in the chroot.
 # - a clone of this repository's committed HEAD (`git clone --no-local`, like CI's clean clone:
 #   uncommitted changes are not part of the check) in DIR/work/lpv_tracker, always a new one.
 # - each COMMAND as `chroot DIR /bin/bash -lc 'cd /work/lpv_tracker && COMMAND'` with a clean
@@ -36,8 +38,9 @@
 #   installed in it (it names the packages beyond the base): a way to continue after working
 #   around a problem by hand inside the chroot. A workaround inside the clone has to be part of the
 #   command instead, e.g. -- 'sed -i ... scripts/setup.sh && scripts/reproduce.sh --ros'.
-# Time: about 5-10 min for the base, then the commands (a first reproduce.sh --ros about 6-10 min
-# and a first test.sh 15-25 min on 2 cores, since they install and build everything).
+# Time, measured on 2 cores: the base 1 min; reproduce.sh --ros 15 min (it installs and builds
+# everything), again 4 min; then test.sh 27.5 min (two more builds), again 10 min; restoring the
+# base a few minutes (removing the build trees). Run nothing else heavy meanwhile.
 set -euo pipefail
 
 usage() { sed -n '5,6p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,3\}//' >&2; exit 2; }
@@ -219,6 +222,13 @@ EOF
 fi
 
 mount_all
+# This machine's own CA certificates (those of a TLS-intercepting egress proxy, say) are part of
+# its network, like resolv.conf: without them HTTPS (pip's downloads) fails in the chroot.
+if [ -n "$(ls -A /usr/local/share/ca-certificates 2>/dev/null)" ]; then
+  mkdir -p "$root_dir/usr/local/share/ca-certificates"
+  cp -rL /usr/local/share/ca-certificates/. "$root_dir/usr/local/share/ca-certificates/"
+  in_root update-ca-certificates >/dev/null 2>&1 || die "update-ca-certificates failed in the chroot"
+fi
 mapfile -t extra < <(comm -13 "$base_packages" <(installed_packages))
 if [ ${#extra[@]} -gt 0 ]; then
   echo "== NOTE: not a fresh machine: ${#extra[@]} packages beyond the base are installed in the" \
