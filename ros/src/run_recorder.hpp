@@ -96,7 +96,7 @@ class RunRecorder {
     if (writer_idle_ && !pending_.empty()) work_.notify_one();
   }
 
-  /// Messages written on topic so far.
+  /// Messages of topic queued so far (all of them are in the bag once commit() returns).
   std::uint64_t count(const std::string& topic) const {
     const auto it = counts_.find(topic);
     return it == counts_.end() ? 0 : it->second;
@@ -150,7 +150,7 @@ class RunRecorder {
       try {
         if (!failed)
           for (const auto& job : batch) job();
-      } catch (const rosbag::BagException& e) {
+      } catch (const std::exception& e) {  // rosbag::BagException, std::bad_alloc
         failure = partial_ + ": writing: " + e.what();
       }
       batch.clear();
