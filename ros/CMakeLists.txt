@@ -66,24 +66,6 @@ install(CODE "
 # --- Tests with a real master (ctest label ros) -------------------------------------------
 if(LPV_TRACKER_TESTS)
   set(_ros_test_dir ${PROJECT_SOURCE_DIR}/tests/ros)
-  # ROS-free pieces of the layer and the controller core (GoogleTest, no master): label unit.
-  find_package(GTest REQUIRED)
-  file(GLOB _ros_unit_srcs CONFIGURE_DEPENDS ${_ros_test_dir}/test_*.cpp)
-  if(_ros_unit_srcs)
-    add_executable(lpv_ros_unit_tests ${_ros_unit_srcs})
-    target_include_directories(lpv_ros_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
-                               ${PROJECT_SOURCE_DIR}/tests/support)
-    target_link_libraries(lpv_ros_unit_tests PRIVATE lpv_tracker_node GTest::gtest
-                          GTest::gtest_main)
-    target_compile_definitions(lpv_ros_unit_tests PRIVATE
-      LPV_TRACKER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_compile_options(lpv_ros_unit_tests PRIVATE -Wall -Wextra)
-    set_target_properties(lpv_ros_unit_tests PROPERTIES
-      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})  # not among the package's nodes
-    include(GoogleTest)
-    gtest_discover_tests(lpv_ros_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-  endif()
-
   file(GLOB _ros_tests CONFIGURE_DEPENDS ${_ros_test_dir}/test_*.py)
   foreach(_t ${_ros_tests})
     get_filename_component(_name ${_t} NAME_WE)

@@ -9,14 +9,6 @@ if(_io_srcs)
   target_compile_options(lpv_tracker_io PRIVATE -Wall -Wextra)
 endif()
 
-# lpv_tracker_plant: the ODE rigid-body robot, terrain and IMU models.
-file(GLOB _plant_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plant/*.cpp)
-if(_plant_srcs)
-  add_library(lpv_tracker_plant ${_plant_srcs})
-  target_link_libraries(lpv_tracker_plant PUBLIC lpv_tracker::lpv_tracker PRIVATE PkgConfig::ODE)
-  target_compile_options(lpv_tracker_plant PRIVATE -Wall -Wextra)
-endif()
-
 # lpv_tracker_wiring: the controller side of the wiring layer (include/lpv_tracker/sim/wiring.hpp):
 # names parsed into enums, gain files and their defaults, controller and estimators. No ODE, so
 # that the ROS controller node does not depend on the plant.
@@ -37,24 +29,26 @@ if(_node_srcs AND TARGET lpv_tracker_wiring)
   target_compile_options(lpv_tracker_node PRIVATE -Wall -Wextra)
 endif()
 
-# lpv_tracker_sim: the closed loop (plant + IMU + estimators + controller), its metrics and the
-# plant side of the wiring layer (include/lpv_tracker/sim/plant_rig.hpp).
+# lpv_tracker_sim: the ODE rigid-body robot, terrain and IMU models, the closed loop (plant + IMU
+# + estimators + controller), its metrics and the plant side of the wiring layer
+# (include/lpv_tracker/sim/plant_rig.hpp).
 file(GLOB _sim_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 list(REMOVE_ITEM _sim_srcs ${CMAKE_CURRENT_SOURCE_DIR}/sim/wiring.cpp)
-if(_sim_srcs AND TARGET lpv_tracker_plant AND TARGET lpv_tracker_wiring)
+if(_sim_srcs AND TARGET lpv_tracker_wiring)
   add_library(lpv_tracker_sim ${_sim_srcs})
-  target_link_libraries(lpv_tracker_sim PUBLIC lpv_tracker_plant lpv_tracker_io lpv_tracker_wiring)
+  target_link_libraries(lpv_tracker_sim PUBLIC lpv_tracker_io lpv_tracker_wiring
+                        PRIVATE PkgConfig::ODE)
   target_compile_options(lpv_tracker_sim PRIVATE -Wall -Wextra)
 endif()
 
-# lpv_tracker_calib: pitch-filter calibration with Ceres (lpv_calibrate); ON when Ceres is found.
+# lpv_tracker_calibration: pitch-filter calibration with Ceres (lpv_calibrate); ON when Ceres is found.
 find_package(Ceres QUIET)
 option(LPV_TRACKER_CALIB "Build the pitch-filter calibration (needs Ceres)" ${Ceres_FOUND})
-file(GLOB _calib_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calib/*.cpp)
+file(GLOB _calib_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calibration/*.cpp)
 if(_calib_srcs AND LPV_TRACKER_CALIB AND Ceres_FOUND AND TARGET lpv_tracker_io)
-  add_library(lpv_tracker_calib ${_calib_srcs})
-  target_link_libraries(lpv_tracker_calib PUBLIC lpv_tracker_io PRIVATE Ceres::ceres)
-  target_compile_options(lpv_tracker_calib PRIVATE -Wall -Wextra)
+  add_library(lpv_tracker_calibration ${_calib_srcs})
+  target_link_libraries(lpv_tracker_calibration PUBLIC lpv_tracker_io PRIVATE Ceres::ceres)
+  target_compile_options(lpv_tracker_calibration PRIVATE -Wall -Wextra)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)

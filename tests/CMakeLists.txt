@@ -23,18 +23,20 @@ lpv_add_test_folder(lpv_unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit)
 if(TARGET lpv_tracker_io)
   lpv_add_test_folder(lpv_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/io lpv_tracker_io)
 endif()
+if(TARGET lpv_tracker_node)
+  # The ROS-free controller core of the ROS controller node and its path reference.
+  lpv_add_test_folder(lpv_node_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/node lpv_tracker_node)
+endif()
 if(TARGET lpv_tracker_sim)
   lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_sim)
-elseif(TARGET lpv_tracker_plant)
-  lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_plant)
 endif()
-if(TARGET lpv_tracker_calib AND TARGET lpv_tracker_sim)
+if(TARGET lpv_tracker_calibration AND TARGET lpv_tracker_sim)
   # Calibration maths, recordings and the CLI (unit); recordings made on the ODE plant (sim).
-  lpv_add_test_folder(lpv_calib_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/calib lpv_tracker_calib
-                      lpv_tracker_sim)
-  add_dependencies(lpv_calib_tests lpv_calibrate)  # test_cli.cpp runs it
-  lpv_add_test_folder(lpv_calib_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calib_sim
-                      lpv_tracker_calib lpv_tracker_sim)
+  lpv_add_test_folder(lpv_calibration_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/calibration
+                      lpv_tracker_calibration lpv_tracker_sim)
+  add_dependencies(lpv_calibration_tests lpv_calibrate)  # test_cli.cpp runs it
+  lpv_add_test_folder(lpv_calibration_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calibration_sim
+                      lpv_tracker_calibration lpv_tracker_sim)
 endif()
 
 # A tiny consumer project built against the installed package (find_package(lpv_tracker)).

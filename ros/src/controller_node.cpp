@@ -38,7 +38,7 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/node/controller_core.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
-#include "path_reference.hpp"
+#include "lpv_tracker/node/path_reference.hpp"
 #include "ros_params.hpp"
 
 namespace lt = lpv_tracker;
@@ -158,15 +158,15 @@ struct Params {
 /// A planner's path as the core's timed reference.
 class PathTimedReference final : public lt::node::TimedReference {
  public:
-  explicit PathTimedReference(lt::ros_layer::PathReference path) : path_(std::move(path)) {}
+  explicit PathTimedReference(lt::node::PathReference path) : path_(std::move(path)) {}
   lt::ReferenceSample<double> evaluate(double t) const noexcept override {
     return path_.evaluate(t);
   }
   double start_time() const noexcept override { return path_.start_time(); }
-  const lt::ros_layer::PathReference& path() const noexcept { return path_; }
+  const lt::node::PathReference& path() const noexcept { return path_; }
 
  private:
-  lt::ros_layer::PathReference path_;
+  lt::node::PathReference path_;
 };
 
 lt::io::Scenario load_scenario(const Params& p) {
@@ -280,7 +280,7 @@ class ControllerNode {
 
   /// A planner's timed path: replaces the reference (the previous one stays if it is bad).
   void on_path(const nav_msgs::Path::ConstPtr& m) {
-    std::vector<lt::ros_layer::TimedPose> poses;
+    std::vector<lt::node::TimedPose> poses;
     poses.reserve(m->poses.size());
     for (const auto& ps : m->poses) {
       const double t =
@@ -290,7 +290,7 @@ class ControllerNode {
     }
     std::shared_ptr<const PathTimedReference> path;
     try {
-      path = std::make_shared<const PathTimedReference>(lt::ros_layer::PathReference(poses));
+      path = std::make_shared<const PathTimedReference>(lt::node::PathReference(poses));
     } catch (const std::exception& e) {
       ROS_ERROR("lpv_tracker_controller: %s rejected: %s", path_sub_.getTopic().c_str(), e.what());
       return;

@@ -16,9 +16,9 @@ if(TARGET lpv_tracker_sim)
   install(TARGETS lpv_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-if(TARGET lpv_tracker_calib)
+if(TARGET lpv_tracker_calibration)
   add_executable(lpv_calibrate lpv_calibrate.cpp)
-  target_link_libraries(lpv_calibrate PRIVATE lpv_tracker_calib lpv_tracker_app_support
+  target_link_libraries(lpv_calibrate PRIVATE lpv_tracker_calibration lpv_tracker_app_support
                         CLI11::CLI11)
   target_compile_options(lpv_calibrate PRIVATE -Wall -Wextra)
   install(TARGETS lpv_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -27,7 +27,7 @@ WRAPPERS = {
     "bag_metrics.py": "lpv-bag-metrics",
     "bag_to_imu_csv.py": "lpv-bag-to-imu-csv",
 }
-#: What tests/ros and ros/test use of tools/bag_metrics.py, imported from tools/ by path.
+#: What tests/ros and bench/ros use of tools/bag_metrics.py, imported from tools/ by path.
 BAG_METRICS_NAMES = ("read_rows", "compute_metrics", "control_period", "recording_problems",
                      "expected_counts", "SUMMARY_TOPIC", "Row", "main", "reproduce_check",
                      "record", "missing_rows")
@@ -61,7 +61,7 @@ def test_installed_entry_points_run(name):
 
 @pytest.mark.skipif(not os.access("/usr/bin/python3", os.X_OK), reason="no /usr/bin/python3")
 def test_bag_metrics_imports_by_path_with_debians_python():
-    """As tests/ros and ros/test do: tools/ on sys.path, `import bag_metrics`, with Debian's
+    """As tests/ros and bench/ros do: tools/ on sys.path, `import bag_metrics`, with Debian's
     interpreter (no numpy, no venv)."""
     code = (f"import sys; sys.path.insert(0, {str(REPO / 'tools')!r}); import bag_metrics as b; "
             f"missing = [n for n in {BAG_METRICS_NAMES!r} if not hasattr(b, n)]; "

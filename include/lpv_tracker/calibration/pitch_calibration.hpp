@@ -1,5 +1,5 @@
-// Calibration of the pitch Kalman filter from an IMU recording (library lpv_tracker_calib,
-// src/calib/, built when Ceres is found). This header is Eigen + std only.
+// Calibration of the pitch Kalman filter from an IMU recording (library lpv_tracker_calibration,
+// src/calibration/, built when Ceres is found). This header is Eigen + std only.
 //  - read_imu_csv: imu.csv as lpv_sim writes it (docs/outputs.md), the sample period from the
 //    time stamps; errors name the file, line and sample.
 //  - calibrate_pitch_filter: maximum-likelihood R, q (eq. 25) and initial gyro bias by the

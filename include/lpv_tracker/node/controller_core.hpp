@@ -2,7 +2,7 @@
 // plant's sync stamps, timer ticks) and answers with control steps (a command, the tracking
 // status and, when due, the diagnostics), all plain data. lpv_tracker_controller (ROS 1) is a
 // thin adapter around it; its rules are tested here without a master
-// (tests/ros/test_controller_core.cpp).
+// (tests/node/test_controller_core.cpp).
 //
 // The rules (docs/design.md section 6, README "ROS 1"):
 //   - Freshness: odometry / IMU count as fresh when stamped within odom_timeout / imu_timeout of

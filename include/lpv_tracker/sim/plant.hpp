@@ -2,7 +2,7 @@
 // sphere wheels on hinge joints with velocity motors and a torque limit, a frictionless ball
 // caster on the chassis) on a Terrain, with gravity and Coulomb friction (friction pyramid,
 // dContactApprox1, first friction direction along the wheel's rolling direction).
-// No ODE header here: the implementation hides behind a pimpl (src/plant/plant.cpp).
+// No ODE header here: the implementation hides behind a pimpl (src/sim/plant.cpp).
 //
 // Conventions (docs/design.md section 2): world ENU, body FLU, base_link on the ground under
 // the axle midpoint; pitch theta > 0 nose up (climbing), i.e. theta = asin(x_body . z_world).

@@ -1,4 +1,4 @@
-// Calibration on ODE-plant recordings (src/plant): the default robot on a uniform slope with
+// Calibration on ODE-plant recordings (src/sim/plant.cpp): the default robot on a uniform slope with
 // the ImuModel, noise known. The truth is well-defined because the robot does not accelerate:
 // it stands still, or drives at constant wheel speed along the slope (the first seconds, the
 // speed-up, are cut). R's truth is the empirical Var(theta_a - theta_true) from the plant's

@@ -1,4 +1,4 @@
-// imu.csv reader of lpv_tracker_calib (pitch_calibration.hpp).
+// imu.csv reader of lpv_tracker_calibration (pitch_calibration.hpp).
 #include <algorithm>
 #include <cerrno>
 #include <cmath>

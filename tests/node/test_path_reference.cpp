@@ -1,4 +1,4 @@
-// PathReference (ros/src/path_reference.hpp): the timed reference built from a planner's
+// PathReference (include/lpv_tracker/node/path_reference.hpp): the timed reference built from a planner's
 // nav_msgs/Path, checked against analytic lines and arcs.
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "path_reference.hpp"
+#include "lpv_tracker/node/path_reference.hpp"
 
-namespace lr = lpv_tracker::ros_layer;
+namespace lr = lpv_tracker::node;
 
 namespace {
 constexpr double kTol = 1e-12;  // [m, rad, m/s]: exact arithmetic on these inputs

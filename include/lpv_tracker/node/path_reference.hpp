@@ -15,7 +15,7 @@
 #include "lpv_tracker/types.hpp"
 
 namespace lpv_tracker {
-namespace ros_layer {
+namespace node {
 
 struct TimedPose {
   double t = 0;    ///< [s]
@@ -90,5 +90,5 @@ class PathReference {
   std::vector<double> s_;  ///< arc length at each pose [m]
 };
 
-}  // namespace ros_layer
+}  // namespace node
 }  // namespace lpv_tracker

@@ -2,7 +2,7 @@
 """Recorded lockstep runs back to back, optionally beside CPU burners: how many messages each
 bag lost (against the plant's own counts and against the bag's summary) and the real-time factor.
 
-    /usr/bin/python3 ros/test/measure_recording.py --devel build/devel --source . \\
+    /usr/bin/python3 bench/ros/measure_recording.py --devel build/devel --source . \\
         --work /tmp/lpv_rec [--runs 20] [--burners 2] [--scenario config/scenarios/paper_ramps.yaml]
 
 --burners N runs N `yes > /dev/null` processes during the runs. Prints one JSON document; exits

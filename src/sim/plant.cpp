@@ -29,7 +29,7 @@ void init_ode() {
   std::call_once(once, [] { dInitODE2(0); });
   dAllocateODEDataForThread(dAllocateMaskAll);
   if (!dCheckConfiguration("ODE_double_precision"))
-    throw std::runtime_error("lpv_tracker_plant: libode was built without double precision");
+    throw std::runtime_error("lpv_tracker_sim: libode was built without double precision");
 }
 
 enum class GeomKind { wheel_left, wheel_right, caster, chassis, ground, patch };

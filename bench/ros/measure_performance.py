@@ -4,7 +4,7 @@
      and the odom/imu -> cmd_vel round-trip latency seen by the plant (median, p99);
   2. real time at 100 Hz (sim.launch mode:=realtime): CPU share of the controller and of the
      plant process (utime + stime from /proc over the run's wall time).
-    /usr/bin/python3 ros/test/measure_performance.py --devel build/devel --source . \
+    /usr/bin/python3 bench/ros/measure_performance.py --devel build/devel --source . \
         --work /tmp/lpv_perf [--scenario config/scenarios/paper_ramps.yaml] [--seconds 20]
 Prints one JSON document.
 """
