@@ -9,7 +9,9 @@ import math
 from pathlib import Path
 from typing import Optional
 
+from . import bounded_file
 from .claims import RESOLUTION, STARTUP_S, UNITS
+from .cli import UserError
 from .markdown import cell, figure_title, md_table, number
 from .runs import BASELINE, CALIBRATED_RUN, Collection, ReportError
 
@@ -38,7 +40,7 @@ CALIBRATION_TIE_BAND = 0.05
 
 @dataclasses.dataclass
 class Calibration:
-    """The calibration YAML written by lpv_calibrate (README: "Calibrating the pitch filter")."""
+    """The calibration YAML written by lpv_calibrate (docs/outputs.md, docs/tools.md)."""
 
     path: Path
     q: float
@@ -54,13 +56,12 @@ def load_calibration(path: Path) -> Calibration:
         import yaml  # pyyaml, in tools/requirements.txt
     except ImportError as exc:
         raise ReportError(f"{path}: reading it needs pyyaml (tools/requirements.txt)") from exc
-    if not path.is_file():
-        raise ReportError(f"calibration file {path} does not exist")
+    if not path.exists():
+        raise ReportError(f"{path}: calibration file does not exist")
     try:
-        with open(path, encoding="utf-8") as f:
-            doc = yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        raise ReportError(f"{path}: invalid YAML: {exc}") from exc
+        doc = bounded_file.read_yaml(path, bounded_file.MAX_CONFIG_BYTES)
+    except UserError as exc:
+        raise ReportError(str(exc)) from None
     if not isinstance(doc, dict) or not isinstance(doc.get("kalman"), dict):
         raise ReportError(f"{path}: kalman: missing (expected a map with q, r, initial_bias)")
     values = {}

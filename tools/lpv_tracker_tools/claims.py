@@ -1,4 +1,4 @@
-"""The claims of the paper (docs/design.md section 5) and their explicit decision rules.
+"""The claims of the paper (docs/experiments.md) and their explicit decision rules.
 
 Each claim is a list of comparisons between runs of the reproduction matrix (metrics.json plus
 the metrics derived here from trace.csv); its verdict is "holds" when every evaluable comparison
@@ -82,7 +82,7 @@ class Claim:
     statement: str
     rule: str
     comparisons: list
-    primary: bool = True  # False: additional check, not one of docs/design.md section 5's claims
+    primary: bool = True  # False: an additional check (docs/experiments.md)
 
     def tally(self) -> str:
         """e.g. '1 pass, 1 fail, 4 ties counted as fail (of 6)'."""
@@ -388,7 +388,7 @@ def claim_lpv_recovers_faster(metrics: dict) -> Claim:
     )
 
 
-#: Every claim of docs/design.md section 5 (primary) and the additional checks, in report order.
+#: The primary claims and the additional checks of docs/experiments.md, in report order.
 CLAIM_RULES: tuple = (
     claim_lpv_beats_linear,
     claim_lpv_like_nonlinear,

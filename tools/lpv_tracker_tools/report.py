@@ -1,32 +1,7 @@
 """Figures and report.md for the reproduction of the paper's simulations (section 5).
 
-Reads the run directories written by ``lpv_sim`` (format: docs/outputs.md), laid out as
-
-    RUNS/<scenario>/<controller>-<comp|nocomp>-<estimator>/{trace.csv, metrics.json}
-
-(``tools/reproduce.py`` produces exactly this, plus RUNS/manifest.json), and writes into OUT:
-
-* for every scenario, PNG figures matching the paper's figures 4-12: top-down path, 3D path,
-  feedforward speeds with and without tilt compensation, control inputs, pose errors, pitch
-  estimates;
-* ``report.md``: the run design, a metrics table for every run, and for each claim of the paper
-  (docs/design.md section 5) a verdict decided by the explicit rules in ``claims.CLAIM_RULES``;
-* when the runs include ``lpv-comp-kfcal`` (the baseline with the pitch filter calibrated by
-  ``lpv_calibrate``) and the calibration YAML is found: the section "Default vs calibrated pitch
-  filter" (estimates vs the paper's defaults, pitch and tracking errors, one figure per scenario).
-* when reproduce.py's robustness directory is found (OUT/robustness, or --robustness DIR): the
-  section "Robustness" (every fault scenario x controller: finished, non-finite values in
-  trace.csv/metrics.json, key metrics, the expectation quoted from the scenario file; totals;
-  the Monte Carlo campaign's median / 95th percentile / worst table and box plot from
-  tools/lpv_campaign.py; the table "Faults, bad input and fuzzing": fault runs survived,
-  malformed files tried and rejected (the corpus test run by reproduce.py), crashes and
-  non-finite commands and estimates, each "skipped" when that part did not run; and the latest
-  fuzzing results, quoted: fuzzing is part of the test suite (scripts/test.sh runs
-  scripts/fuzz.sh), not of reproduce.py, so the table quotes the scripts/fuzz.sh summary.json
-  that reproduce.py's manifest points to, naming the file and when it was written, or says that
-  fuzzing was not run; a quoted crash is shown, but is not a failure of this job).
-
-Every output is written atomically (temporary file in OUT, then os.replace).
+What report.md and the figures show: docs/experiments.md; the run directories it reads and
+the files it writes: docs/outputs.md.
 
 Usage:  lpv-report --runs out/runs --out out/report    (or tools/plot_report.py)
 

@@ -1,60 +1,8 @@
 """Reproduce the paper's simulations (section 5): run the experiment matrix with lpv_sim, then
 write the figures and report with plot_report.py.
 
-Design: one factor at a time around the baseline `lpv-comp-kf` (LPV controller with the
-published gain, tilt compensation on, Kalman pitch estimate). For every scenario:
-
-* the three controllers (lpv, nonlinear, linear), each with and without tilt compensation
-  (estimator kf): 6 runs;
-* the LPV controller with compensation and each other pitch estimator (accel, gyro, truth):
-  3 runs;
-* extra: `lpv-ours-comp-kf`, the LPV controller with our synthesised gain (--gains-ours),
-  when that gain file exists;
-* calibration: lpv_sim records config/calibration/record_slope.yaml into
-  OUT/calibration/recording/, lpv_calibrate fits the pitch filter to its imu.csv (--skip 2 s,
-  the start-up) into OUT/calibration/calibration.yaml, and the baseline is rerun on every
-  scenario with `--calibration` that file: `lpv-comp-kfcal`. The recording runs in parallel with
-  the matrix; the calibrated runs are queued as soon as the calibration is written.
-
-Robustness stage (after the paper matrix, timed separately; --no-robustness skips it):
-
-* every fault scenario (config/scenarios/faults/*.yaml, --faults-dir) with the three controllers,
-  seed 1, into OUT/robustness/faults/<scenario>/<controller>/ (trace.csv is scanned for
-  non-finite values in every column);
-* a Monte Carlo campaign of lpv, nonlinear and linear over seeds 1..N (--campaign-seeds, default
-  100) on paper_ramps (--campaign-scenario) by tools/lpv_campaign.py, into
-  OUT/robustness/campaign/ (summary.md, summary.json, summary.png);
-* bad input: the malformed-file corpus test (tests/io/test_malformed_corpus.cpp, gtest filter
-  MALFORMED_FILTER of lpv_io_tests, --io-tests; default: BUILD/tests/lpv_io_tests next to
-  lpv_sim's build) is run, its gtest JSON read and the corpus files it loads
-  (tests/fuzz/corpus/<loader>/ of the binary's source tree) counted per loader, into
-  OUT/robustness/malformed/; skipped (and the report says so) when the binary is not built;
-* OUT/robustness/manifest.json records the commands, outcomes and wall times, and where the
-  latest fuzz summary is (--fuzz-summary).
-
-Fuzzing is test-suite work, not part of this job: scripts/test.sh runs scripts/fuzz.sh (a clang
-build of the libFuzzer harnesses), which writes BUILD/fuzz-run/summary.json. The report quotes
-the latest one (--fuzz-summary, default $LPV_FUZZ_BUILD/fuzz-run/summary.json, else
-REPO/build-fuzz/fuzz-run/summary.json) with its file and time when it exists, and says that
-fuzzing was not run otherwise; what it quotes never changes this job's exit status.
-
-It ignores --seed, --duration and --pose-source (each fault scenario states its own expectation).
-On 2 shared cores it takes about 2 minutes (18 fault runs ~5 s, then 300 campaign runs ~2 min;
-132 s measured), the paper matrix about 10-20 s.
-
-With the two paper scenarios that is 2 x (6 + 3) = 18 runs (+ 2 lpv-ours + 2 kfcal + the
-recording). Run directories: OUT/runs/<scenario stem>/<controller>-<comp|nocomp>-<estimator>/;
-lpv_sim's stdout/stderr go to OUT/logs/<scenario stem>/<run>.log (the calibration's to
-OUT/logs/calibration/); OUT/runs/manifest.json records the commands and outcomes; the report goes
-to OUT/report/.
-
-A failed run is reported with its stderr; the others still run, the report is still written
-(listing the failed run), and the script exits with status 1. A failed recording or calibration
-is reported the same way: the matrix still runs, the calibrated runs are left out (the report
-says why) and the exit status is 1. A failed fault run (non-zero exit, timeout, missing
-outputs, or a non-finite value in its trace.csv or metrics.json) or campaign run is counted and
-reported, the others go on, and the exit status is 1. So is a malformed-corpus test that fails
-or crashes.
+The runs, the robustness stage and the exit status are described in docs/experiments.md; the
+output directories in docs/outputs.md.
 """
 
 from __future__ import annotations
@@ -96,7 +44,7 @@ DEFAULT_CALIBRATION_SCENARIO = REPO / "config/calibration/record_slope.yaml"
 DEFAULT_FAULTS_DIR = REPO / "config/scenarios/faults"
 DEFAULT_CAMPAIGN_SCENARIO = REPO / "config/scenarios/paper_ramps.yaml"
 DEFAULT_CAMPAIGN_SEEDS = 100
-#: Start-up dropped from the recording by lpv_calibrate --skip [s] (README: "Calibrating").
+#: Start-up dropped from the recording by lpv_calibrate --skip [s] (docs/tools.md: lpv_calibrate).
 DEFAULT_CALIBRATION_SKIP = 2.0
 
 
@@ -580,7 +528,7 @@ def main(argv=None) -> int:
     if not args.no_report:
         report_rc = write_report(args, plan, rob_manifest, bool(failed or cal_failed))
     ros_rc = 0
-    if args.ros:  # the same runs through ROS: docs/design.md section 6, README "ROS 1"
+    if args.ros:  # the same runs through ROS: docs/experiments.md, docs/ros.md
         from . import bag_metrics
 
         ros_rc = bag_metrics.reproduce_check(
