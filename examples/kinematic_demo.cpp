@@ -97,7 +97,7 @@ Metrics run(const TrackingController<double>& ctrl, const ReferenceTrajectory<do
       ++pitch_metrics->n;
     }
     const ControlResult<double> c = ctrl.compute(planar(pose), r, theta_hat);
-    if (c.has(kParameterClamped)) ++m.clamped;
+    if (c.has(ControlFlag::parameter_clamped)) ++m.clamped;
     for (int i = 0; i < 3; ++i) m.sum2[i] += c.error(i) * c.error(i);
     m.max_e2 = std::max(m.max_e2, std::abs(c.error(1)));
     ++m.n;

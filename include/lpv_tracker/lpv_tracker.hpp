@@ -2,6 +2,8 @@
 #pragma once
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/command_limiter.hpp"
+#include "lpv_tracker/control_status.hpp"
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"

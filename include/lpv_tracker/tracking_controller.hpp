@@ -10,7 +10,7 @@
 //   whole_command:    the flat-ground law with v_r = v_r0 (p = v_r0), then v /= cos(theta_hat);
 //   off:              v_r = v_r0.
 // compute() is noexcept, allocation-free and never returns NaN: a non-finite input gives a zero
-// command and the invalid_input flag.
+// command and the invalid_input flag (ControlFlag, control_status.hpp).
 #pragma once
 
 #include <cmath>
@@ -19,6 +19,7 @@
 #include <string>
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/control_status.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/tilt_compensation.hpp"
 #include "lpv_tracker/tracking_error.hpp"
@@ -26,25 +27,17 @@
 
 namespace lpv_tracker {
 
-/// Bit flags of ControlResult::status.
-enum ControlStatus : std::uint32_t {
-  kControlOk = 0u,
-  kInvalidInput = 1u << 0,      ///< a non-finite input: zero command
-  kParameterClamped = 1u << 1,  ///< the scheduling parameter was outside [p_min, p_max]
-  kTiltClamped = 1u << 2,       ///< |theta_hat| exceeded max_tilt
-};
-
 template <typename Scalar = double>
 struct ControlResult {
   Command<Scalar> command{};                        ///< (v [m/s], omega [rad/s])
   Vector3<Scalar> error = Vector3<Scalar>::Zero();  ///< (e1 [m], e2 [m], e3 [rad]), eq. (6)
   Scalar v_r = Scalar(0);  ///< compensated feedforward speed, eq. (11) [m/s] (v_r0 if mode off)
   Scalar p = Scalar(0);    ///< scheduling parameter actually used [m/s]
-  std::uint32_t status = kControlOk;
+  ControlFlags status{};  ///< control_status.hpp; empty = ok
 
-  bool ok() const noexcept { return status == kControlOk; }
-  bool valid() const noexcept { return (status & kInvalidInput) == 0u; }
-  bool has(ControlStatus flag) const noexcept { return (status & flag) != 0u; }
+  bool ok() const noexcept { return status.empty(); }
+  bool valid() const noexcept { return !status.has(ControlFlag::invalid_input); }
+  bool has(ControlFlag flag) const noexcept { return status.has(flag); }
 };
 
 template <typename Scalar = double>
@@ -103,7 +96,7 @@ class TrackingController {
                                       const Scalar& p, bool p_clamped) noexcept {
     ControlResult<Scalar> r;
     if (!pr.valid || !is_finite(v) || !is_finite(omega) || !is_finite(pr.tilt.v_r)) {
-      r.status = kInvalidInput;
+      r.status = ControlFlag::invalid_input;
       return r;
     }
     r.command.v = v;
@@ -111,8 +104,8 @@ class TrackingController {
     r.error = pr.e;
     r.v_r = pr.tilt.v_r;
     r.p = p;
-    if (p_clamped) r.status |= kParameterClamped;
-    if (pr.tilt.clamped) r.status |= kTiltClamped;
+    r.status.set(ControlFlag::parameter_clamped, p_clamped);
+    r.status.set(ControlFlag::tilt_clamped, pr.tilt.clamped);
     return r;
   }
 

@@ -201,7 +201,7 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   ++steps_;
 
   ControlResult<double> u;
-  u.status = kInvalidInput;
+  u.status = ControlFlag::invalid_input;
   ReferenceSample<double> ref;
   double tr = 0.0;
   if (reference_) {  // the scenario's: time 0 = the first good odometry
@@ -265,9 +265,9 @@ void ControllerCore::fill_status(const ControlResult<double>& u, const Reference
   s.pitch_kf = estimators_ ? estimators_->kalman.estimate().pitch : NAN;
   s.pitch_accel = estimators_ ? estimators_->accel.estimate().pitch : NAN;
   s.pitch_gyro = estimators_ ? estimators_->gyro.estimate().pitch : NAN;
-  s.status = u.status;
-  s.param_clamped = u.has(kParameterClamped);
-  s.tilt_clamped = u.has(kTiltClamped);
+  s.status = u.status.bits();
+  s.param_clamped = u.has(ControlFlag::parameter_clamped);
+  s.tilt_clamped = u.has(ControlFlag::tilt_clamped);
   const sim::ControllerSpec& c = cfg_.controller;
   s.outside_polytope = !zero && !ref.finished &&
                        (u.v_r < c.polytope_min - 1e-9 || u.v_r > c.polytope_max + 1e-9);
@@ -314,9 +314,9 @@ InputsDiagnostic ControllerCore::inputs_level(double odom_age, double imu_age, b
 ControlDiagnostic ControllerCore::control_level(const ControlResult<double>& u) const noexcept {
   ControlDiagnostic d;
   d.message = "tracking";
-  if (u.has(kTiltClamped)) {
+  if (u.has(ControlFlag::tilt_clamped)) {
     d.level = DiagnosticLevel::warn, d.message = "pitch estimate clamped at max_tilt_deg";
-  } else if (u.has(kParameterClamped)) {
+  } else if (u.has(ControlFlag::parameter_clamped)) {
     d.level = DiagnosticLevel::warn, d.message = "scheduling parameter clamped to [p_min, p_max]";
   } else if (out_.status.outside_polytope) {
     d.level = DiagnosticLevel::warn, d.message = "compensated speed v_r outside the polytope";

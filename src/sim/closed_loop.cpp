@@ -216,9 +216,9 @@ struct ClosedLoop::Impl {
     r.ground_speed = st.ground_speed;
     r.wheel_left = w.left;
     r.wheel_right = w.right;
-    r.status = u.status;
-    r.param_clamped = u.has(kParameterClamped);
-    r.tilt_clamped = u.has(kTiltClamped);
+    r.status = u.status.bits();
+    r.param_clamped = u.has(ControlFlag::parameter_clamped);
+    r.tilt_clamped = u.has(ControlFlag::tilt_clamped);
     r.outside_polytope = !ref.finished && (u.v_r < options.polytope_min - 1e-9 ||
                                            u.v_r > options.polytope_max + 1e-9);
     r.push_active = st.push_active;

@@ -22,6 +22,6 @@ int main() {
     robot = lt::step_tilted(robot, u.command, slope, dt);                      // eq. (5)
   }
   std::printf("final errors e1 %.4f m, e2 %.4f m, e3 %.4f rad, status %u\n", u.error(0),
-              u.error(1), u.error(2), unsigned(u.status));
+              u.error(1), u.error(2), unsigned(u.status.bits()));
   return u.error.cwiseAbs().maxCoeff() < 0.01 ? 0 : 1;
 }

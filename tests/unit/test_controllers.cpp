@@ -204,7 +204,7 @@ TYPED_TEST(ControllerTest, NonFiniteInputGivesZeroCommand) {
     cases.push_back({Pose2<S>{}, bad});
     for (const auto& [pose, r] : cases) {
       const auto out = c->compute(pose, r, S(0.1));
-      EXPECT_TRUE(out.has(kInvalidInput)) << c->name();
+      EXPECT_TRUE(out.has(ControlFlag::invalid_input)) << c->name();
       EXPECT_FALSE(out.valid());
       EXPECT_EQ(out.command.v, S(0)) << c->name();
       EXPECT_EQ(out.command.omega, S(0)) << c->name();
@@ -212,7 +212,7 @@ TYPED_TEST(ControllerTest, NonFiniteInputGivesZeroCommand) {
       EXPECT_TRUE(std::isfinite(out.v_r) && std::isfinite(out.p));
     }
     const auto out = c->compute(Pose2<S>{}, ref, nan);  // non-finite theta_hat
-    EXPECT_TRUE(out.has(kInvalidInput)) << c->name();
+    EXPECT_TRUE(out.has(ControlFlag::invalid_input)) << c->name();
     EXPECT_EQ(out.command.v, S(0));
   }
   // Mode off does not use theta_hat, so a NaN there is harmless.
@@ -229,20 +229,20 @@ TYPED_TEST(ControllerTest, ClampFlags) {
   ref.v_r0 = S(0.45);
   // 0.45 / cos(0.5) = 0.51 > p_max: parameter clamped, command still finite.
   auto r = lpv.compute(Pose2<S>{}, ref, S(0.5));
-  EXPECT_TRUE(r.has(kParameterClamped));
-  EXPECT_FALSE(r.has(kTiltClamped));
+  EXPECT_TRUE(r.has(ControlFlag::parameter_clamped));
+  EXPECT_FALSE(r.has(ControlFlag::tilt_clamped));
   EXPECT_TRUE(r.valid());
   EXPECT_EQ(r.p, S(0.5));
   EXPECT_NEAR(r.v_r, S(0.45) / std::cos(S(0.5)), Tol<S>::loose);
   // theta_hat beyond max_tilt (60 deg).
   ref.v_r0 = S(0.2);
   r = lpv.compute(Pose2<S>{}, ref, S(1.3));
-  EXPECT_TRUE(r.has(kTiltClamped));
+  EXPECT_TRUE(r.has(ControlFlag::tilt_clamped));
   EXPECT_NEAR(r.v_r, S(0.4), Tol<S>::loose);  // 0.2 / cos(60 deg)
   // The stop sample at the end of a reference (v_r0 = 0) is below p_min: clamped but valid.
   ref.v_r0 = S(0);
   r = lpv.compute(Pose2<S>{}, ref, S(0));
-  EXPECT_TRUE(r.has(kParameterClamped));
+  EXPECT_TRUE(r.has(ControlFlag::parameter_clamped));
   EXPECT_NEAR(r.command.v, S(0), Tol<S>::tight);
   EXPECT_STREQ(lpv.name(), "lpv");
 }

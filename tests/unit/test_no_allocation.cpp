@@ -46,6 +46,10 @@ void exercise_step_functions() {
   AccelerometerPitch<S> acc;
   GyroPitch<S> gyro;
   ImuSampleTiming<S> timing;
+  CommandLimits<S> limits;
+  limits.linear = {true, S(-0.5), S(0.8), true, S(-2), S(1), true, S(20)};
+  limits.angular = {true, S(-2), S(2), true, S(-4), S(4), false, S(0)};
+  CommandLimiter<S> limiter(limits);
   const std::vector<PitchEstimator<S>*> ests{&kf, &acc, &gyro};
   const DiffDriveConfig<S> dd{S(0.1), S(0.4), S(8)};
   ImuSample<S> imu;
@@ -65,6 +69,9 @@ void exercise_step_functions() {
         sink += w.left + w.right + out.error.sum();
       }
       const ControlResult<S> out = lpv.compute(planar(pose), r, theta);
+      const LimitedCommand<S> lim = limiter.limit(
+          Command<S>{out.command.v * S(k % 7), out.command.omega * S(k % 5)}, S(0.02));
+      sink += lim.command.v + lim.command.omega + S(lim.flags.bits());
       pose = step_tilted(pose, out.command, theta, S(0.02));
       kf.predict(S(0.01), S(0.01));
       kf.correct(S(0.1));
@@ -79,6 +86,8 @@ void exercise_step_functions() {
     // Invalid-input paths too.
     const S nan = std::numeric_limits<S>::quiet_NaN();
     sink += lpv.compute(Pose2<S>{nan, S(0), S(0)}, ref.evaluate(S(1)), S(0)).command.v;
+    sink += limiter.limit(Command<S>{nan, S(1)}, S(0.02)).command.v;
+    sink += limiter.limit(Command<S>{S(1), S(1)}, nan).command.omega;
     ImuSample<S> bad = imu;
     bad.angular_rate.y() = nan;
     sink += kf.update(bad, S(0.01)).pitch + kf.update(imu, nan).pitch + kf.update(imu, S(-1)).pitch;

@@ -4,10 +4,11 @@
 // and test_pitch_estimators.cpp; here are randomised property tests over many mixed inputs and
 // the state after a reset compared bit for bit with a fresh estimator.
 //
-// Properties: a controller returns a finite command, or a zero command with kInvalidInput, never
-// NaN; sane inputs are never rejected. An estimator's pitch, bias and covariance stay finite and
-// the covariance positive semi-definite; dt = 0 or non-finite leaves the estimate untouched; a
-// backwards time step resets it to exactly what a fresh estimator gives.
+// Properties: a controller returns a finite command, or a zero command with
+// ControlFlag::invalid_input, never NaN; sane inputs are never rejected. An estimator's pitch,
+// bias and covariance stay finite and the covariance positive semi-definite; dt = 0 or
+// non-finite leaves the estimate untouched; a backwards time step resets it to exactly what a
+// fresh estimator gives.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -123,9 +124,9 @@ TYPED_TEST(RobustController, RandomHostileInputsNeverGiveNaN) {
           << ", omega = " << r.command.omega;
       ASSERT_TRUE(all_finite(r.error) && finite(r.v_r) && finite(r.p))
           << c->name() << " draw " << k << ": e = " << r.error.transpose() << ", v_r = " << r.v_r
-          << ", p = " << r.p << ", status " << r.status << "; pose " << pose.x << " " << pose.y
-          << " " << pose.psi << "; ref " << ref.x << " " << ref.y << " " << ref.psi << " "
-          << ref.v_r0 << " " << ref.omega_r << "; theta " << theta;
+          << ", p = " << r.p << ", status " << to_string(r.status) << "; pose " << pose.x << " "
+          << pose.y << " " << pose.psi << "; ref " << ref.x << " " << ref.y << " " << ref.psi
+          << " " << ref.v_r0 << " " << ref.omega_r << "; theta " << theta;
       const bool inputs_finite = finite(pose.x) && finite(pose.y) && finite(pose.psi) &&
                                  finite(ref.x) && finite(ref.y) && finite(ref.psi) &&
                                  finite(ref.v_r0) && finite(ref.omega_r) &&
