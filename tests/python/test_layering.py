@@ -1,4 +1,4 @@
-"""The layers of docs/design.md section 1, enforced on the #include lines:
+"""The layers of docs/architecture.md (its include table), enforced on the #include lines:
 
 - the core (include/lpv_tracker/*.hpp) uses the standard library, Eigen and other core headers
   only: no io/, sim/, calibration/ or node/ header, and never ROS, ODE, yaml-cpp or Ceres;
