@@ -47,3 +47,10 @@ bool no_reference          # ~reference_topic set and no valid path received yet
 # published so far, those of this step included (they are published before this message).
 uint64 step
 uint64 diagnostics_published
+
+# Rejected input so far (counts): IMU samples beyond ~accel_range / ~gyro_range, IMU samples
+# whose mounting (tf ~base_frame <- the IMU's frame) is unknown, planner paths rejected (bad
+# poses, or a frame tf cannot transform into ~odom_frame; the previous path is kept).
+uint64 imu_out_of_range
+uint64 imu_mounting_unknown
+uint64 paths_rejected

@@ -11,7 +11,10 @@
 //               reference_path (nav_msgs/Path, latched), diagnostics (diagnostic_msgs)
 //
 // Stale (older than the timeouts) or non-finite input gives a zero cmd_vel and an ERROR
-// diagnostic; control resumes when good input returns. All parameters: Params::read().
+// diagnostic; control resumes when good input returns. An IMU sample beyond ~accel_range /
+// ~gyro_range, or of an unknown mounting, is rejected (counted, WARN). Frames (frames.hpp): a
+// path is transformed into ~odom_frame or rejected, the IMU rotated into ~base_frame. All
+// parameters: Params::read().
 //
 // Diagnostics are filled with diagnostic_updater's DiagnosticStatusWrapper but published here,
 // not by diagnostic_updater::Updater: the lockstep recorder needs them on the relative topic
@@ -26,6 +29,8 @@
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <cmath>
 #include <cstdio>
@@ -35,6 +40,7 @@
 #include <vector>
 
 #include "conversions.hpp"
+#include "frames.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/node/controller_core.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
@@ -72,6 +78,9 @@ struct Params {
   std::string reference_topic;          ///< nav_msgs/Path topic of a timed reference (replaces it)
   double odom_timeout = 0.1;            ///< [s]
   double imu_timeout = 0.1;             ///< [s]
+  /// Plausible IMU readings per sensor axis (a typical MEMS IMU's full scale: 16 g, 2000 deg/s)
+  double accel_range = 16.0 * 9.80665;  ///< [m/s^2]
+  double gyro_range = 2000.0 * kPi / 180.0;  ///< [rad/s]
   double imu_gap_timeout = 0.05;        ///< [s] IMU dropout: coasted through (ImuSampleTiming)
   double imu_gap_pitch_rate_std = 0.5;  ///< [rad/s] unmeasured pitch rate while coasting
   double control_rate = 100.0;    ///< [Hz]: timer rate (trigger timer) or watchdog rate (odom)
@@ -80,9 +89,10 @@ struct Params {
   /// odometry's stamp reports (imu_stamp) is in (deterministic lockstep).
   bool sync_imu = false;
   double diagnostic_period = 1.0;  ///< [s]
-  std::string odom_frame = "odom";
-  std::string base_frame = "base_link";
-  std::string imu_frame = "imu_link";
+  std::string odom_frame = "odom";     ///< of odometry, paths (transformed into it), status
+  std::string base_frame = "base_link";  ///< the body: the IMU's mounting is looked up from it
+  std::string imu_frame = "imu_link";    ///< the IMU's frame when a message's frame_id is empty
+  double tf_timeout = 2.0;  ///< [s] of wall time at start waiting for base_frame <- imu_frame
   double path_resolution = 0.05;  ///< reference_path sample spacing [s]
   /// Outgoing queue of the publishers [messages]: small on a robot (a late cmd_vel is a wrong
   /// one); sim.launch makes it deep so that rosbag keeps up with lockstep.
@@ -109,6 +119,8 @@ struct Params {
     r.get("reference_topic", p.reference_topic);
     r.get("odom_timeout", p.odom_timeout);
     r.get("imu_timeout", p.imu_timeout);
+    r.get("accel_range", p.accel_range);
+    r.get("gyro_range", p.gyro_range);
     r.get("imu_gap_timeout", p.imu_gap_timeout);
     r.get("imu_gap_pitch_rate_std", p.imu_gap_pitch_rate_std);
     r.get("control_rate", p.control_rate);
@@ -118,6 +130,7 @@ struct Params {
     r.get("odom_frame", p.odom_frame);
     r.get("base_frame", p.base_frame);
     r.get("imu_frame", p.imu_frame);
+    r.get("tf_timeout", p.tf_timeout);
     r.get("path_resolution", p.path_resolution);
     r.get("queue_size", p.queue_size);
     r.reject_unknown();
@@ -140,6 +153,8 @@ struct Params {
             "is required (the scenario file of the reference) unless ~reference_topic is set");
     require_positive(odom_timeout, "odom_timeout", "[s]");
     require_positive(imu_timeout, "imu_timeout", "[s]");
+    require_positive(accel_range, "accel_range", "[m/s^2]");
+    require_positive(gyro_range, "gyro_range", "[rad/s]");
     require_positive(imu_gap_timeout, "imu_gap_timeout", "[s]");
     require(std::isfinite(imu_gap_pitch_rate_std) && imu_gap_pitch_rate_std >= 0.0,
             "imu_gap_pitch_rate_std", "must be finite and >= 0 [rad/s]");
@@ -150,23 +165,11 @@ struct Params {
     require(!odom_frame.empty(), "odom_frame", "must not be empty");
     require(!base_frame.empty(), "base_frame", "must not be empty");
     require(!imu_frame.empty(), "imu_frame", "must not be empty");
+    require(std::isfinite(tf_timeout) && tf_timeout >= 0.0, "tf_timeout",
+            "must be finite and >= 0 [s]");
     require_positive(path_resolution, "path_resolution", "[s]");
     require(queue_size >= 1, "queue_size", "must be >= 1");
   }
-};
-
-/// A planner's path as the core's timed reference.
-class PathTimedReference final : public lt::node::TimedReference {
- public:
-  explicit PathTimedReference(lt::node::PathReference path) : path_(std::move(path)) {}
-  lt::ReferenceSample<double> evaluate(double t) const noexcept override {
-    return path_.evaluate(t);
-  }
-  double start_time() const noexcept override { return path_.start_time(); }
-  const lt::node::PathReference& path() const noexcept { return path_; }
-
- private:
-  lt::node::PathReference path_;
 };
 
 lt::io::Scenario load_scenario(const Params& p) {
@@ -218,6 +221,8 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
   if (!p.scenario.empty() && p.reference_topic.empty()) c.reference = scenario.reference;
   c.odom_timeout = p.odom_timeout;
   c.imu_timeout = p.imu_timeout;
+  c.accel_range = p.accel_range;
+  c.gyro_range = p.gyro_range;
   c.trigger = p.trigger == "odom" ? lt::node::Trigger::odom : lt::node::Trigger::timer;
   c.sync_imu = p.sync_imu;
   c.diagnostic_period = p.diagnostic_period;
@@ -228,7 +233,16 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
 class ControllerNode {
  public:
   ControllerNode(ros::NodeHandle& nh, const ros::NodeHandle& pnh)
-      : p_(Params::read(pnh)), core_(core_config(p_)) {
+      : p_(Params::read(pnh)),
+        core_(core_config(p_)),
+        tf_listener_(tf_),
+        mountings_(tf_, p_.base_frame, p_.imu_frame) {
+    // The IMU's mounting before its first sample (a static transform, e.g. the plant's or a
+    // robot_state_publisher's); without it samples are rejected until tf has it.
+    std::string tf_error;
+    if (!mountings_.wait_for_default(ros::WallDuration(p_.tf_timeout), &tf_error))
+      ROS_WARN("lpv_tracker_controller: %s (after %.1f s): IMU samples rejected until it comes",
+               tf_error.c_str(), p_.tf_timeout);
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", p_.queue_size);
     status_pub_ = nh.advertise<lpv_tracker::TrackingStatus>("tracking_status", p_.queue_size);
@@ -278,27 +292,46 @@ class ControllerNode {
     path_pub_.publish(path);
   }
 
-  /// A planner's timed path: replaces the reference (the previous one stays if it is bad).
+  /// A planner's timed path, in odom_frame: replaces the reference once it is built and valid;
+  /// a bad one is rejected naming why (the previous one stays, or the robot stays stopped).
   void on_path(const nav_msgs::Path::ConstPtr& m) {
-    std::vector<lt::node::TimedPose> poses;
-    poses.reserve(m->poses.size());
-    for (const auto& ps : m->poses) {
-      const double t =
-          ps.header.stamp.isZero() ? NAN : core_.seconds(lt::ros_layer::to_stamp(ps.header.stamp));
-      poses.push_back({t, ps.pose.position.x, ps.pose.position.y,
-                       lt::ros_layer::yaw_of(ps.pose.orientation)});
-    }
-    std::shared_ptr<const PathTimedReference> path;
+    const lt::node::PathReference* path = nullptr;
     try {
-      path = std::make_shared<const PathTimedReference>(lt::node::PathReference(poses));
-    } catch (const std::exception& e) {
-      ROS_ERROR("lpv_tracker_controller: %s rejected: %s", path_sub_.getTopic().c_str(), e.what());
+      path = core_.offer_path(
+          lt::ros_layer::path_in_frame(*m, p_.odom_frame, tf_, [this](const ros::Time& s) {
+            return s.isZero() ? NAN : core_.seconds(lt::ros_layer::to_stamp(s));
+          }),
+          now());
+    } catch (const std::invalid_argument& e) {  // no frame or transform
+      core_.reject_path(e.what(), now());
+    }
+    if (!path) {
+      ROS_ERROR("lpv_tracker_controller: %s rejected (%s): %s", path_sub_.getTopic().c_str(),
+                core_.has_reference() ? "following the previous one" : "no earlier one",
+                core_.path_error().c_str());
       return;
     }
-    core_.set_timed_reference(path);
-    path_pub_.publish(*m);
+    publish_path(*m, *path);
     ROS_INFO("lpv_tracker_controller: new reference path, %zu poses over %.2f s", m->poses.size(),
-             path->path().end_time() - path->path().start_time());
+             path->end_time() - path->start_time());
+  }
+
+  /// The path as taken (`taken`: m's poses in odom_frame), latched on reference_path.
+  void publish_path(const nav_msgs::Path& m, const lt::node::PathReference& taken) {
+    nav_msgs::Path path = m;
+    path.header.frame_id = p_.odom_frame;
+    for (std::size_t i = 0; i < path.poses.size(); ++i) {
+      geometry_msgs::PoseStamped& ps = path.poses[i];
+      const lt::node::TimedPose& tp = taken.poses()[i];
+      const std::string& frame = ps.header.frame_id.empty() ? m.header.frame_id : ps.header.frame_id;
+      if (frame == p_.odom_frame) continue;  // as sent
+      ps.header.frame_id = p_.odom_frame;
+      ps.pose.position.x = tp.x;
+      ps.pose.position.y = tp.y;
+      ps.pose.position.z = 0.0;
+      ps.pose.orientation = lt::ros_layer::quaternion_from_yaw(tp.psi);
+    }
+    path_pub_.publish(path);
   }
 
   // --- inputs: converted, handed to the core, its step published ------------------------------
@@ -313,12 +346,22 @@ class ControllerNode {
   }
 
   void on_imu(const sensor_msgs::Imu::ConstPtr& m) {
-    const lt::node::Reaction r = core_.on_imu(lt::ros_layer::to_sample(*m), now());
+    lt::node::StampedImu sample = lt::ros_layer::to_sample(*m);
+    sample.mounting = mountings_.get(m->header.frame_id, &tf_error_);
+    const lt::node::Reaction r = core_.on_imu(sample, now());
     if (r.input == lt::node::InputVerdict::out_of_order)
       ROS_WARN_THROTTLE(1.0,
                         "lpv_tracker_controller: IMU sample stamped %.3f s before the newest "
                         "one: dropped (out of order)",
                         r.behind);
+    if (r.input == lt::node::InputVerdict::out_of_range)
+      ROS_WARN_THROTTLE(1.0,
+                        "lpv_tracker_controller: IMU sample beyond ~accel_range %.1f m/s^2 / "
+                        "~gyro_range %.2f rad/s: rejected",
+                        p_.accel_range, p_.gyro_range);
+    if (r.input == lt::node::InputVerdict::no_mounting)
+      ROS_WARN_THROTTLE(1.0, "lpv_tracker_controller: %s: IMU sample rejected",
+                        tf_error_.c_str());
     publish(r);
   }
 
@@ -356,6 +399,10 @@ class ControllerNode {
 
   Params p_;
   lt::node::ControllerCore core_;
+  tf2_ros::Buffer tf_;
+  tf2_ros::TransformListener tf_listener_;
+  lt::ros_layer::ImuMountings mountings_;
+  std::string tf_error_;  ///< why the latest IMU mounting lookup failed
 
   ros::Publisher cmd_pub_, status_pub_, path_pub_, diag_pub_;
   ros::Subscriber odom_sub_, imu_sub_, truth_sub_, path_sub_;

@@ -111,6 +111,9 @@ inline void to_msg(const node::TrackingStatusData& d, lpv_tracker::TrackingStatu
   s.no_reference = d.no_reference;
   s.step = d.step;
   s.diagnostics_published = d.diagnostics_published;
+  s.imu_out_of_range = d.imu_out_of_range;
+  s.imu_mounting_unknown = d.imu_mounting_unknown;
+  s.paths_rejected = d.paths_rejected;
 }
 
 /// Level, message and values in key order; name and hardware_id are left as they are.
@@ -126,6 +129,10 @@ inline void to_msg(const node::InputsDiagnostic& d,
   s.add("imu gaps coasted", d.imu_gaps);
   s.add("out-of-order odom dropped", d.odom_out_of_order);
   s.add("out-of-order imu dropped", d.imu_out_of_order);
+  s.add("imu beyond accel_range / gyro_range rejected", d.imu_out_of_range);
+  s.add("imu of unknown mounting rejected", d.imu_mounting_unknown);
+  s.add("paths rejected", d.paths_rejected);
+  if (d.path_error[0] != '\0') s.add("last path rejected", std::string(d.path_error));
 }
 
 inline void to_msg(const node::ControlDiagnostic& d, const char* controller,

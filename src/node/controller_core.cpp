@@ -46,6 +46,8 @@ void ControllerCoreConfig::validate() const {
   need(std::isfinite(odom_timeout) && odom_timeout > 0, "odom_timeout",
        "must be finite and > 0 [s]");
   need(std::isfinite(imu_timeout) && imu_timeout > 0, "imu_timeout", "must be finite and > 0 [s]");
+  need(accel_range > 0, "accel_range", "must be > 0 [m/s^2] (+infinity disables)");
+  need(gyro_range > 0, "gyro_range", "must be > 0 [rad/s] (+infinity disables)");
   imu_timing.validate();
   need(!sync_imu || trigger == Trigger::odom, "sync_imu", "needs trigger odom");
   need(std::isfinite(diagnostic_period) && diagnostic_period > 0, "diagnostic_period",
@@ -78,6 +80,40 @@ void ControllerCore::build_estimators(double pitch0) {
 
 void ControllerCore::set_timed_reference(std::shared_ptr<const TimedReference> reference) {
   timed_ = std::move(reference);
+}
+
+namespace {
+
+/// A planner's path as the core's timed reference.
+class PathTimedReference final : public TimedReference {
+ public:
+  explicit PathTimedReference(PathReference path) : path_(std::move(path)) {}
+  ReferenceSample<double> evaluate(double t) const noexcept override { return path_.evaluate(t); }
+  double start_time() const noexcept override { return path_.start_time(); }
+  const PathReference& path() const noexcept { return path_; }
+
+ private:
+  PathReference path_;
+};
+
+}  // namespace
+
+const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, Stamp now) {
+  std::shared_ptr<const PathTimedReference> path;
+  try {  // the whole new reference first: the current one stays if this throws
+    path = std::make_shared<const PathTimedReference>(PathReference(std::move(poses)));
+  } catch (const std::invalid_argument& e) {
+    reject_path(e.what(), now);
+    return nullptr;
+  }
+  timed_ = path;
+  return &path->path();
+}
+
+void ControllerCore::reject_path(const std::string& why, Stamp now) {
+  ++paths_rejected_;
+  last_path_rejected_ = now;
+  path_error_ = why;
 }
 
 double ControllerCore::seconds(Stamp t) noexcept {
@@ -135,6 +171,11 @@ Reaction ControllerCore::on_plant_truth(Stamp state_stamp, Stamp imu_stamp, Stam
   return try_control_on_odom(InputVerdict::used);
 }
 
+bool ControllerCore::in_range(const ImuSample<double>& s) const noexcept {
+  return s.specific_force.cwiseAbs().maxCoeff() <= cfg_.accel_range &&
+         s.angular_rate.cwiseAbs().maxCoeff() <= cfg_.gyro_range;
+}
+
 Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
   now_ = now;
   last_imu_stamp_ = m.stamp;
@@ -142,7 +183,24 @@ Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
   if (!finite3(m.sample.specific_force) || !finite3(m.sample.angular_rate) || !std::isfinite(t)) {
     imu_invalid_ = true;
     ++invalid_imu_;
+    imu_last_verdict_ = InputVerdict::invalid;
     return try_control_on_odom(InputVerdict::invalid);
+  }
+  // Implausible (beyond the sensor's full scale: a corrupted message) or in unknown axes: not
+  // fed to the estimators, as a missing sample (the next one's spacing may be a gap).
+  const InputVerdict rejected = !in_range(m.sample) ? InputVerdict::out_of_range
+                                : !m.mounting.known ? InputVerdict::no_mounting
+                                                    : InputVerdict::used;
+  imu_last_verdict_ = rejected;
+  if (rejected == InputVerdict::out_of_range) {
+    ++imu_out_of_range_;
+    last_imu_out_of_range_ = now;
+    return try_control_on_odom(rejected);
+  }
+  if (rejected == InputVerdict::no_mounting) {
+    ++imu_mounting_unknown_;
+    last_imu_mounting_unknown_ = now;
+    return try_control_on_odom(rejected);
   }
   imu_invalid_ = false;
   // Older than the newest sample (replayed, re-ordered): dropped, as odometry; it would reset
@@ -159,7 +217,14 @@ Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
   if (!estimators_) return {InputVerdict::waiting, 0.0, nullptr};  // until the first odometry
   // dt since the previous sample; a spacing over the gap timeout is a dropout that the
   // estimators coast through, as in sim::ClosedLoop (ImuSampleTiming, KalmanPitchFilter::coast).
-  estimators_->update(m.sample, imu_timing_.next(t));
+  if (m.mounting.aligned) {
+    estimators_->update(m.sample, imu_timing_.next(t));
+  } else {  // into the body axes (FLU)
+    ImuSample<double> body;
+    body.specific_force = m.mounting.rotation * m.sample.specific_force;
+    body.angular_rate = m.mounting.rotation * m.sample.angular_rate;
+    estimators_->update(body, imu_timing_.next(t));
+  }
   imu_t_ = t;
   have_imu_ = true;
   return try_control_on_odom(InputVerdict::used);
@@ -235,6 +300,9 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   update_diagnostics(odom_age, imu_age, odom_stale, imu_stale, zero, u, stamp);
   s.step = steps_;
   s.diagnostics_published = diagnostics_published_;
+  s.imu_out_of_range = imu_out_of_range_;
+  s.imu_mounting_unknown = imu_mounting_unknown_;
+  s.paths_rejected = paths_rejected_;
   return out_;
 }
 
@@ -293,22 +361,41 @@ InputsDiagnostic ControllerCore::inputs_level(double odom_age, double imu_age, b
                       "backwards?): cmd_vel zero"
                     : "odometry stale (older than odom_timeout): cmd_vel zero";
   } else if (imu_stale) {
-    d.level = error;
-    d.message = !have_imu_ ? "no IMU sample received yet: cmd_vel zero"
-                : imu_age < 0.0
-                    ? "IMU stamped ahead of the clock by more than imu_timeout (time went "
-                      "backwards?): cmd_vel zero"
-                    : "IMU stale (older than imu_timeout): cmd_vel zero";
+    d.level = error, d.message = imu_stale_message(imu_age);
   } else if (!reference_ && !timed_) {
-    d.level = error, d.message = "no reference path received yet: cmd_vel zero";
+    d.level = error;
+    d.message = paths_rejected_ > 0 ? "reference path rejected, no earlier one: cmd_vel zero"
+                                    : "no reference path received yet: cmd_vel zero";
   } else if (zero) {
     d.level = error, d.message = "controller rejected its input: cmd_vel zero";
   } else if (recent(odom_out_of_order_, last_odom_out_of_order_)) {
     d.level = warn, d.message = "odometry out of order (older than the newest message): dropped";
   } else if (recent(imu_out_of_order_, last_imu_out_of_order_)) {
     d.level = warn, d.message = "IMU out of order (older than the newest sample): dropped";
+  } else if (recent(paths_rejected_, last_path_rejected_)) {
+    d.level = warn, d.message = "new reference path rejected: following the previous one";
+  } else if (recent(imu_out_of_range_, last_imu_out_of_range_)) {
+    d.level = warn, d.message = "IMU sample beyond accel_range / gyro_range: rejected";
+  } else if (recent(imu_mounting_unknown_, last_imu_mounting_unknown_)) {
+    d.level = warn, d.message = "IMU sample of unknown mounting (no tf to base_frame): rejected";
   }
   return d;
+}
+
+const char* ControllerCore::imu_stale_message(double imu_age) const noexcept {
+  if (!have_imu_ && imu_last_verdict_ == InputVerdict::out_of_range)
+    return "no IMU sample within accel_range / gyro_range yet: cmd_vel zero";
+  if (!have_imu_ && imu_last_verdict_ == InputVerdict::no_mounting)
+    return "IMU mounting unknown (no tf from base_frame to the IMU's frame): cmd_vel zero";
+  if (!have_imu_) return "no IMU sample received yet: cmd_vel zero";
+  if (imu_age < 0.0)
+    return "IMU stamped ahead of the clock by more than imu_timeout (time went backwards?): "
+           "cmd_vel zero";
+  if (imu_last_verdict_ == InputVerdict::out_of_range)
+    return "IMU stale: samples beyond accel_range / gyro_range rejected: cmd_vel zero";
+  if (imu_last_verdict_ == InputVerdict::no_mounting)
+    return "IMU stale: samples of unknown mounting (no tf to base_frame) rejected: cmd_vel zero";
+  return "IMU stale (older than imu_timeout): cmd_vel zero";
 }
 
 ControlDiagnostic ControllerCore::control_level(const ControlResult<double>& u) const noexcept {
@@ -331,7 +418,8 @@ void ControllerCore::update_diagnostics(double odom_age, double imu_age, bool od
   ControlDiagnostic ct = control_level(u);
   const bool changed = in.level != published_in_level_ || ct.level != published_ct_level_ ||
                        std::strcmp(in.message, published_in_msg_) != 0 ||
-                       std::strcmp(ct.message, published_ct_msg_) != 0;
+                       std::strcmp(ct.message, published_ct_msg_) != 0 ||
+                       paths_rejected_ != published_paths_rejected_;  // each one says why
   const double since = to_seconds(stamp - last_diag_);
   const bool due = !have_diag_ || since >= cfg_.diagnostic_period || since < 0.0;
   out_.publish_diagnostics = changed || due;
@@ -345,6 +433,10 @@ void ControllerCore::update_diagnostics(double odom_age, double imu_age, bool od
   in.imu_gaps = imu_timing_.gaps();
   in.odom_out_of_order = odom_out_of_order_;
   in.imu_out_of_order = imu_out_of_order_;
+  in.imu_out_of_range = imu_out_of_range_;
+  in.imu_mounting_unknown = imu_mounting_unknown_;
+  in.paths_rejected = paths_rejected_;
+  in.path_error = path_error_.c_str();
   ct.param_clamped = param_clamped_;
   ct.tilt_clamped = tilt_clamped_;
   ct.outside_polytope = outside_;
@@ -355,6 +447,7 @@ void ControllerCore::update_diagnostics(double odom_age, double imu_age, bool od
   published_ct_level_ = ct.level;
   published_in_msg_ = in.message;
   published_ct_msg_ = ct.message;
+  published_paths_rejected_ = paths_rejected_;
   ++diagnostics_published_;
   last_diag_ = stamp;
   have_diag_ = true;

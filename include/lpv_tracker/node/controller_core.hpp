@@ -14,6 +14,12 @@
 //     and the estimators reset on the negative dt.
 //   - IMU dropouts: a spacing over the gap timeout is coasted through (ImuSampleTiming,
 //     KalmanPitchFilter::coast), as sim::ClosedLoop does.
+//   - IMU plausibility and mounting: a finite sample with a component beyond accel_range or
+//     gyro_range (in the sensor's axes), or whose mounting is unknown, is rejected (not fed to
+//     the estimators, counted; a missing sample for the timing); an accepted one is rotated into
+//     the body axes by its mounting.
+//   - Paths: a planner's path is built and validated completely before it replaces the current
+//     reference; a rejected one is counted and reported, and the current reference stays.
 //   - Triggering: timer (a step per tick) or odom (a step per odometry message, the timer being a
 //     watchdog for stopped odometry); with sync_imu, the step waits for the plant's sync stamps
 //     of the odometry's instant and for the IMU sample they name (deterministic lockstep).
@@ -26,9 +32,12 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
+#include "lpv_tracker/node/path_reference.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
 #include "lpv_tracker/tracking_controller.hpp"
@@ -72,6 +81,10 @@ struct ControllerCoreConfig {
   std::optional<ReferenceTrajectoryConfig<double>> reference;
   double odom_timeout = 0.1;  ///< [s]
   double imu_timeout = 0.1;   ///< [s]
+  /// Plausible IMU readings, per axis of the sensor (a typical MEMS IMU's full scale: 16 g and
+  /// 2000 deg/s); beyond them a sample is rejected. +infinity disables.
+  double accel_range = 16.0 * 9.80665;                        ///< [m/s^2]
+  double gyro_range = 2000.0 * 3.14159265358979323846 / 180;  ///< [rad/s]
   ImuSampleTimingConfig<double> imu_timing{};
   Trigger trigger = Trigger::timer;
   bool sync_imu = false;                ///< needs Trigger::odom
@@ -92,9 +105,17 @@ struct OdometrySample {
   double pitch = 0.0;    ///< theta = asin(x_b . z_world) [rad], paper sign
 };
 
+/// How an IMU is mounted on the body (base_frame): body axes = rotation * sensor axes.
+struct ImuMounting {
+  bool known = true;     ///< false: no transform yet, the sample is rejected
+  bool aligned = true;   ///< sensor axes = body axes: the sample is used exactly as given
+  Matrix3<double> rotation = Matrix3<double>::Identity();  ///< used unless aligned
+};
+
 struct StampedImu {
   Stamp stamp = 0;
-  ImuSample<double> sample{};  ///< FLU specific force [m/s^2], rate [rad/s]
+  ImuSample<double> sample{};  ///< specific force [m/s^2], rate [rad/s] in the sensor's axes
+  ImuMounting mounting{};      ///< the sensor's axes to the body's (FLU)
 };
 
 /// The fields of lpv_tracker/TrackingStatus.msg, same names and meaning.
@@ -111,6 +132,9 @@ struct TrackingStatusData {
   bool reference_finished = false, no_reference = false;
   std::uint64_t step = 0;                   ///< control steps so far, this one included
   std::uint64_t diagnostics_published = 0;  ///< diagnostics so far, this step's included
+  std::uint64_t imu_out_of_range = 0;       ///< IMU samples rejected beyond the ranges, so far
+  std::uint64_t imu_mounting_unknown = 0;   ///< IMU samples rejected: mounting unknown, so far
+  std::uint64_t paths_rejected = 0;         ///< planner paths rejected so far
 };
 
 /// diagnostic_msgs/DiagnosticStatus levels.
@@ -123,6 +147,9 @@ struct InputsDiagnostic {
   double odom_age = 0, imu_age = 0;  ///< [s] (infinite before the first message)
   std::uint64_t invalid_odom = 0, invalid_imu = 0, zero_commands = 0, imu_gaps = 0;
   std::uint64_t odom_out_of_order = 0, imu_out_of_order = 0;  ///< dropped
+  std::uint64_t imu_out_of_range = 0, imu_mounting_unknown = 0;  ///< rejected
+  std::uint64_t paths_rejected = 0;
+  const char* path_error = "";  ///< why the latest path was rejected ("" if none was)
 };
 
 /// "lpv_tracker_controller: control".
@@ -151,6 +178,8 @@ enum class InputVerdict {
   invalid,       ///< non-finite: recorded as such (zero command)
   out_of_order,  ///< older than the newest of its topic: dropped
   waiting,       ///< an IMU sample before the estimators exist (initial pitch from odometry)
+  out_of_range,  ///< an IMU sample beyond accel_range / gyro_range: rejected, counted
+  no_mounting,   ///< an IMU sample whose mounting is unknown: rejected, counted
 };
 
 /// The answer to one input: what became of it, and the control step it triggered, if any
@@ -179,6 +208,17 @@ class ControllerCore {
 
   /// Replaces the timed reference (used when the config has no scenario reference).
   void set_timed_reference(std::shared_ptr<const TimedReference> reference);
+  /// A planner's path (poses in the odometry frame, stamps in seconds()) at clock `now`: built
+  /// and validated completely, then it replaces the timed reference; the new path, or nullptr
+  /// when rejected (PathReference's error, see reject_path: the current reference stays).
+  const PathReference* offer_path(std::vector<TimedPose> poses, Stamp now);
+  /// A path the adapter could not convert (e.g. no transform): counted, the inputs diagnostic
+  /// says why (WARN for out_of_order_warn_hold; ERROR while there is no reference at all).
+  void reject_path(const std::string& why, Stamp now);
+  /// A reference to follow: the scenario's or a timed one.
+  bool has_reference() const noexcept { return reference_ || timed_; }
+  /// Why the latest path was rejected ("" if none was).
+  const std::string& path_error() const noexcept { return path_error_; }
   /// Seconds since the first stamp the core saw; the first call fixes that origin.
   double seconds(Stamp t) noexcept;
 
@@ -205,6 +245,8 @@ class ControllerCore {
                                 bool zero) const noexcept;
   ControlDiagnostic control_level(const ControlResult<double>& u) const noexcept;
   bool recent(std::uint64_t count, Stamp last) const noexcept;
+  bool in_range(const ImuSample<double>& s) const noexcept;
+  const char* imu_stale_message(double imu_age) const noexcept;
 
   ControllerCoreConfig cfg_;
   std::unique_ptr<TrackingController<double>> controller_;
@@ -232,12 +274,17 @@ class ControllerCore {
   std::uint64_t diagnostics_published_ = 0;
   std::uint64_t odom_out_of_order_ = 0, imu_out_of_order_ = 0;
   Stamp last_odom_out_of_order_ = 0, last_imu_out_of_order_ = 0;  ///< clock stamps
+  std::uint64_t imu_out_of_range_ = 0, imu_mounting_unknown_ = 0, paths_rejected_ = 0;
+  Stamp last_imu_out_of_range_ = 0, last_imu_mounting_unknown_ = 0, last_path_rejected_ = 0;
+  std::string path_error_;
+  InputVerdict imu_last_verdict_ = InputVerdict::used;  ///< of the newest IMU message
   Stamp last_diag_ = 0;
   bool have_diag_ = false;
   DiagnosticLevel published_in_level_ = DiagnosticLevel::ok;
   DiagnosticLevel published_ct_level_ = DiagnosticLevel::ok;
   const char* published_in_msg_ = "";
   const char* published_ct_msg_ = "";
+  std::uint64_t published_paths_rejected_ = 0;
   DiagnosticLevel logged_in_level_ = DiagnosticLevel::ok;
 };
 
