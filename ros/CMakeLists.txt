@@ -36,16 +36,16 @@ function(lpv_ros_node target output)
   add_dependencies(${target} ${PROJECT_NAME}_generate_messages)  # C++, and Python for rostopic
   target_compile_definitions(${target} PRIVATE
     LPV_TRACKER_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
-  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  target_link_libraries(${target} PRIVATE lpv_tracker_warnings)
   install(TARGETS ${target} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endfunction()
 
 lpv_ros_node(lpv_tracker_controller_node lpv_tracker_controller src/controller_node.cpp)
-target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker_node)
+target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker::node)
 
 find_package(nlohmann_json 3 REQUIRED)
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
-target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker_sim lpv_tracker_app_support
+target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker::sim lpv_tracker_app_support
                       nlohmann_json::nlohmann_json)
 
 # The rviz helper of sim.launch (rviz:=true), next to the nodes.

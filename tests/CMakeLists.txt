@@ -1,6 +1,6 @@
 # One GoogleTest executable per folder; every test_*.cpp in the folder is part of it.
 # ctest labels: unit (core + loaders), sim (ODE plant, lpv_sim), ros (real roscore).
-find_package(GTest REQUIRED)
+# GoogleTest is found by the top-level CMakeLists.txt (LPV_TRACKER_TESTS).
 include(GoogleTest)
 
 # lpv_add_test_folder(NAME LABEL DIR LIBS...)
@@ -11,37 +11,68 @@ function(lpv_add_test_folder name label dir)
   endif()
   add_executable(${name} ${_srcs})
   target_link_libraries(${name} PRIVATE lpv_tracker::lpv_tracker GTest::gtest GTest::gtest_main
-                        ${ARGN})
+                        lpv_tracker_warnings ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     LPV_TRACKER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LPV_TRACKER_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  target_compile_options(${name} PRIVATE -Wall -Wextra)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 lpv_add_test_folder(lpv_unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit)
-if(TARGET lpv_tracker_io)
-  lpv_add_test_folder(lpv_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/io lpv_tracker_io)
+if(TARGET lpv_tracker::io)
+  lpv_add_test_folder(lpv_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/io lpv_tracker::io)
 endif()
-if(TARGET lpv_tracker_node)
+if(TARGET lpv_tracker::node)
   # The ROS-free controller core of the ROS controller node and its path reference.
-  lpv_add_test_folder(lpv_node_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/node lpv_tracker_node)
+  lpv_add_test_folder(lpv_node_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/node lpv_tracker::node)
 endif()
-if(TARGET lpv_tracker_sim)
-  lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker_sim)
+if(TARGET lpv_tracker::sim)
+  lpv_add_test_folder(lpv_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/sim lpv_tracker::sim)
 endif()
-if(TARGET lpv_tracker_calibration AND TARGET lpv_tracker_sim)
+if(TARGET lpv_tracker::calibration AND TARGET lpv_tracker::sim)
   # Calibration maths, recordings and the CLI (unit); recordings made on the ODE plant (sim).
   lpv_add_test_folder(lpv_calibration_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/calibration
-                      lpv_tracker_calibration lpv_tracker_sim)
+                      lpv_tracker::calibration lpv_tracker::sim)
   add_dependencies(lpv_calibration_tests lpv_calibrate)  # test_cli.cpp runs it
   lpv_add_test_folder(lpv_calibration_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calibration_sim
-                      lpv_tracker_calibration lpv_tracker_sim)
+                      lpv_tracker::calibration lpv_tracker::sim)
 endif()
 
-# A tiny consumer project built against the installed package (find_package(lpv_tracker)).
-add_test(NAME install_consumer
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
-set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)
+# A consumer project built against the installed package (find_package(lpv_tracker)): one
+# program per library of src/ (a library that is not exported, or has no consumer program in
+# tests/install_consumer/, fails it), each linking lpv_tracker::NAME alone.
+if(LPV_TRACKER_INSTALL)
+  set(_lpv_components)
+  if(LPV_TRACKER_SIM)
+    get_property(_lpv_src_targets DIRECTORY ${PROJECT_SOURCE_DIR}/src PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(_t IN LISTS _lpv_src_targets)
+      get_target_property(_type ${_t} TYPE)
+      if(_type MATCHES "^(STATIC|SHARED)_LIBRARY$" AND _t MATCHES "^lpv_tracker_(.+)$")
+        list(APPEND _lpv_components ${CMAKE_MATCH_1})
+      endif()
+    endforeach()
+  endif()
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+            "-DCOMPONENTS=${_lpv_components}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+  set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 1200)
+endif()
+
+# The options against missing packages, configure only (tests/cmake_options/run.cmake).
+add_test(NAME cmake_options
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_options "-DGENERATOR=${CMAKE_GENERATOR}"
+          -DCXX_COMPILER_ID=${CMAKE_CXX_COMPILER_ID}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_options/run.cmake)
+set_tests_properties(cmake_options PROPERTIES LABELS unit TIMEOUT 600)
+
+# A parent project adding this source tree with add_subdirectory (tests/add_subdirectory/).
+if(LPV_TRACKER_SIM)
+  add_test(NAME add_subdirectory_consumer
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/add_subdirectory "-DGENERATOR=${CMAKE_GENERATOR}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/add_subdirectory/run.cmake)
+  set_tests_properties(add_subdirectory_consumer PROPERTIES LABELS unit TIMEOUT 1200)
+endif()

@@ -1,25 +1,23 @@
-# Command-line apps.
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
+# Command-line apps. CLI11 and nlohmann_json are found by the top-level CMakeLists.txt (part of
+# LPV_TRACKER_SIM's dependencies).
 
-add_library(lpv_tracker_app_support STATIC atomic_file.cpp)
+add_library(lpv_tracker_app_support STATIC atomic_file.cpp metrics_json.cpp output_set.cpp)
 target_include_directories(lpv_tracker_app_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(lpv_tracker_app_support PRIVATE -Wall -Wextra)
+target_link_libraries(lpv_tracker_app_support PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(lpv_tracker_app_support PRIVATE $<BUILD_INTERFACE:lpv_tracker_warnings>)
 
-if(TARGET lpv_tracker_sim)
-  add_executable(lpv_sim lpv_sim.cpp)
-  target_link_libraries(lpv_sim PRIVATE lpv_tracker_sim lpv_tracker_app_support CLI11::CLI11
-                        nlohmann_json::nlohmann_json)
-  target_compile_definitions(lpv_sim PRIVATE
-    LPV_TRACKER_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
-  target_compile_options(lpv_sim PRIVATE -Wall -Wextra)
+add_executable(lpv_sim lpv_sim.cpp)
+target_link_libraries(lpv_sim PRIVATE lpv_tracker::sim lpv_tracker_app_support CLI11::CLI11
+                      nlohmann_json::nlohmann_json lpv_tracker_warnings)
+if(LPV_TRACKER_INSTALL)
   install(TARGETS lpv_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-if(TARGET lpv_tracker_calibration)
+if(TARGET lpv_tracker::calibration)
   add_executable(lpv_calibrate lpv_calibrate.cpp)
-  target_link_libraries(lpv_calibrate PRIVATE lpv_tracker_calibration lpv_tracker_app_support
-                        CLI11::CLI11)
-  target_compile_options(lpv_calibrate PRIVATE -Wall -Wextra)
-  install(TARGETS lpv_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  target_link_libraries(lpv_calibrate PRIVATE lpv_tracker::calibration lpv_tracker_app_support
+                        CLI11::CLI11 lpv_tracker_warnings)
+  if(LPV_TRACKER_INSTALL)
+    install(TARGETS lpv_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
 endif()

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "config_dir.hpp"
 #include "lpv_tracker/io/gain_file.hpp"
 
 namespace lpv_tracker {
@@ -110,12 +111,12 @@ TiltCompensationMode parse_tilt_mode(const std::string& name) {
 }
 
 std::string default_gain_file(ControllerKind kind) {
-  const std::string dir = std::string(LPV_TRACKER_CONFIG_DIR) + "/gains/";
+  const std::string dir = detail::config_dir() + "/gains/";
   return kind == ControllerKind::linear ? dir + "linear.yaml" : dir + "paper.yaml";
 }
 
 std::string default_polytope_gain_file() {
-  return std::string(LPV_TRACKER_CONFIG_DIR) + "/gains/paper.yaml";
+  return detail::config_dir() + "/gains/paper.yaml";
 }
 
 void ControllerSpec::validate() const {

@@ -2,13 +2,7 @@
 # clang only (-fsanitize=fuzzer); configured in its own build directory, e.g.
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DLPV_TRACKER_FUZZ=ON
 # scripts/fuzz.sh does that and runs each harness for a bounded time on tests/fuzz/corpus/<loader>.
-if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "LPV_TRACKER_FUZZ needs clang (libFuzzer): configure with "
-                      "-DCMAKE_CXX_COMPILER=clang++ (scripts/fuzz.sh does)")
-endif()
-if(NOT TARGET lpv_tracker_io)
-  message(FATAL_ERROR "LPV_TRACKER_FUZZ needs lpv_tracker_io (LPV_TRACKER_SIM, yaml-cpp)")
-endif()
+# The top-level CMakeLists.txt checks clang, libFuzzer and LPV_TRACKER_SIM (the loaders).
 
 # The loaders are instrumented for coverage and checked by ASan + UBSan; any UB aborts.
 set(_lpv_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all
@@ -18,9 +12,9 @@ target_compile_options(lpv_tracker_io PRIVATE -fsanitize=fuzzer-no-link ${_lpv_f
 foreach(_loader gain robot scenario calibration)
   set(_t fuzz_${_loader}_file)
   add_executable(${_t} ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.cpp)
-  target_link_libraries(${_t} PRIVATE lpv_tracker_io)
+  target_link_libraries(${_t} PRIVATE lpv_tracker::io lpv_tracker_warnings)
   target_compile_definitions(${_t} PRIVATE LPV_TRACKER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_compile_options(${_t} PRIVATE -fsanitize=fuzzer ${_lpv_fuzz_sanitizers} -Wall -Wextra)
+  target_compile_options(${_t} PRIVATE -fsanitize=fuzzer ${_lpv_fuzz_sanitizers})
   target_link_options(${_t} PRIVATE -fsanitize=fuzzer ${_lpv_fuzz_sanitizers})
   list(APPEND _lpv_fuzzers ${_t})
 endforeach()

@@ -1,21 +1,50 @@
-# Installs the project into a scratch prefix, builds the consumer against it and runs it.
+# Installs the project into a scratch prefix, builds the consumer project against it (one
+# program per exported target, COMPONENTS), installs its programs into the same prefix and runs
+# them; then checks that asking for a component that does not exist fails naming it.
+#   cmake -DSOURCE_DIR=... -DBINARY_DIR=... -DWORK_DIR=... -DCOMPONENTS="io;wiring;..." -P run.cmake
 file(REMOVE_RECURSE ${WORK_DIR})
-execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix
+unset(ENV{LPV_TRACKER_CONFIG_DIR})  # the installed lookup is what is tested
+set(prefix ${WORK_DIR}/prefix)
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix}
                 RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "install failed")
 endif()
+
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer
-                -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix RESULT_VARIABLE rc)
+                -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+                "-DCOMPONENTS=${COMPONENTS}" RESULT_VARIABLE rc)
 if(rc)
-  message(FATAL_ERROR "configuring the consumer failed")
+  message(FATAL_ERROR "configuring the consumer failed (components: ${COMPONENTS})")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE rc)
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build --parallel 2
+                RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "building the consumer failed")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-message(STATUS "${out}")
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${WORK_DIR}/build --prefix ${prefix}
+                RESULT_VARIABLE rc)
 if(rc)
-  message(FATAL_ERROR "the consumer returned ${rc}")
+  message(FATAL_ERROR "installing the consumer failed")
+endif()
+
+set(programs ${WORK_DIR}/build/consumer ${WORK_DIR}/build/consumer_core)
+foreach(c IN LISTS COMPONENTS)
+  list(APPEND programs ${prefix}/bin/consumer_${c})
+endforeach()
+foreach(p IN LISTS programs)
+  execute_process(COMMAND ${p} WORKING_DIRECTORY ${WORK_DIR} RESULT_VARIABLE rc
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message(STATUS "${p}: ${out}${err}")
+  if(rc)
+    message(FATAL_ERROR "${p} returned ${rc}")
+  endif()
+endforeach()
+
+# find_package(lpv_tracker COMPONENTS no_such_part) fails, naming the part and the components.
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer
+                -B ${WORK_DIR}/build_bad -DCMAKE_PREFIX_PATH=${prefix} -DCOMPONENTS=no_such_part
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc OR NOT err MATCHES "lpv_tracker has no component 'no_such_part'")
+  message(FATAL_ERROR "an unknown component was not refused by name (rc ${rc}):\n${err}")
 endif()
