@@ -18,6 +18,13 @@ bool finite3(const Vector3<double>& v) noexcept {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
+/// In lockstep (sync_imu) the plant needs an answer per step: never quiet after the end.
+CommandSafetyConfig safety_config(const ControllerCoreConfig& c) {
+  CommandSafetyConfig s = c.safety;
+  s.quiet_after_end = s.quiet_after_end && !c.sync_imu;
+  return s;
+}
+
 }  // namespace
 
 double to_seconds(std::int64_t ns) noexcept {
@@ -54,11 +61,17 @@ void ControllerCoreConfig::validate() const {
        "must be finite and > 0 [s]");
   need(std::isfinite(out_of_order_warn_hold) && out_of_order_warn_hold >= 0,
        "out_of_order_warn_hold", "must be finite and >= 0 [s]");
+  need(std::isfinite(clock_tolerance) && clock_tolerance >= 0, "clock_tolerance",
+       "must be finite and >= 0 [s]");
+  need(std::isfinite(control_period) && control_period > 0, "control_period",
+       "must be finite and > 0 [s]");
+  safety.validate();
 }
 
 ControllerCore::ControllerCore(ControllerCoreConfig config)
     : cfg_((config.validate(), std::move(config))),
       controller_(sim::make_controller(cfg_.controller)),
+      safety_(safety_config(cfg_)),
       imu_timing_(cfg_.imu_timing) {
   if (cfg_.reference) reference_.emplace(*cfg_.reference);
   if (cfg_.initial_pitch_source != InitialPitchSource::odom) build_estimators(cfg_.initial_pitch);
@@ -80,6 +93,7 @@ void ControllerCore::build_estimators(double pitch0) {
 
 void ControllerCore::set_timed_reference(std::shared_ptr<const TimedReference> reference) {
   timed_ = std::move(reference);
+  safety_.restart_reference();  // a new reference: a latched pose jump clears
 }
 
 namespace {
@@ -107,6 +121,7 @@ const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, St
     return nullptr;
   }
   timed_ = path;
+  safety_.restart_reference();  // a new reference: a latched pose jump clears
   return &path->path();
 }
 
@@ -130,13 +145,24 @@ bool ControllerCore::recent(std::uint64_t count, Stamp last) const noexcept {
 
 // --- inputs ---------------------------------------------------------------------------------
 
+/// A message stamped 0 (header.stamp unset) is ignored: it would start the reference (or fix
+/// the time origin) at the epoch. Counted; the inputs diagnostic names it.
+bool ControllerCore::reject_zero_stamp(Stamp stamp, Stamp now) noexcept {
+  if (stamp != 0) return false;
+  ++zero_stamps_;
+  last_zero_stamp_ = now;
+  return true;
+}
+
 Reaction ControllerCore::on_odometry(const OdometrySample& m, Stamp now) {
   now_ = now;
+  odom_stamp_zero_ = reject_zero_stamp(m.stamp, now);
+  if (odom_stamp_zero_) return try_control_on_odom(InputVerdict::zero_stamp);
   const double t = seconds(m.stamp);
   // Older than the newest message (replayed, re-ordered): dropped, or it would replace the
-  // newer pose. Unless the newest is ahead of the clock by more than odom_timeout: the clock
-  // went back (rosbag loop, restarted simulation) or it was stamped in the future.
-  if (have_odom_ && t < odom_t_ && odom_t_ - seconds(now) <= cfg_.odom_timeout) {
+  // newer pose. Unless the newest is ahead of the clock by more than clock_tolerance: the
+  // clock went back (rosbag loop, restarted simulation) or it was stamped in the future.
+  if (have_odom_ && t < odom_t_ && odom_t_ - seconds(now) <= cfg_.clock_tolerance) {
     ++odom_out_of_order_;
     last_odom_out_of_order_ = now;
     return {InputVerdict::out_of_order, odom_t_ - t, nullptr};
@@ -150,13 +176,18 @@ Reaction ControllerCore::on_odometry(const OdometrySample& m, Stamp now) {
   } else {
     pose_ = m.pose;
     have_good_pose_ = true;
+    safety_.on_pose(m.pose, t);  // the pose-jump gate
     if (!estimators_) {  // initial pitch from odometry: the robot starts at a known pitch
       build_estimators(m.pitch);
       imu_t_ = odom_t_;  // the pitch is fresh as of this stamp
       have_imu_ = true;
     }
   }
-  if (!have_ref_start_ && m.finite) {
+  // The scenario's reference starts at the first finite odometry (nonzero stamp, see above)
+  // stamped within [-clock_tolerance, odom_timeout] of the clock (lockstep: the first one).
+  const double age = seconds(now) - t;
+  const bool on_time = cfg_.sync_imu || (age <= cfg_.odom_timeout && -age <= cfg_.clock_tolerance);
+  if (!have_ref_start_ && m.finite && on_time) {
     ref_t0_ = odom_t_;
     have_ref_start_ = true;
   }
@@ -178,6 +209,8 @@ bool ControllerCore::in_range(const ImuSample<double>& s) const noexcept {
 
 Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
   now_ = now;
+  imu_stamp_zero_ = reject_zero_stamp(m.stamp, now);
+  if (imu_stamp_zero_) return try_control_on_odom(InputVerdict::zero_stamp);
   last_imu_stamp_ = m.stamp;
   const double t = seconds(m.stamp);
   if (!finite3(m.sample.specific_force) || !finite3(m.sample.angular_rate) || !std::isfinite(t)) {
@@ -205,9 +238,10 @@ Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
   imu_invalid_ = false;
   // Older than the newest sample (replayed, re-ordered): dropped, as odometry; it would reset
   // the estimators and, as the newest, make the IMU look stale. Unless the newest is ahead of
-  // the clock by more than imu_timeout (time went back: rosbag loop, restarted simulation; or
-  // stamped in the future): then the estimators reset (dt < 0).
-  if (have_imu_newest_ && t < imu_newest_t_ && imu_newest_t_ - seconds(now) <= cfg_.imu_timeout) {
+  // the clock by more than clock_tolerance (time went back: rosbag loop, restarted simulation;
+  // or stamped in the future): then the estimators reset (dt < 0).
+  if (have_imu_newest_ && t < imu_newest_t_ &&
+      imu_newest_t_ - seconds(now) <= cfg_.clock_tolerance) {
     ++imu_out_of_order_;
     last_imu_out_of_order_ = now;
     return {InputVerdict::out_of_order, imu_newest_t_ - t, nullptr};
@@ -238,7 +272,8 @@ Reaction ControllerCore::on_timer(Stamp now) {
   // plant drives the clock and stops it when it stops, and the clock may reach the node well
   // after the odometry sent after it (roscpp subscribes to /clock without TCP_NODELAY): a
   // watchdog would fire on a late clock and answer the plant's state with a spurious zero.
-  if (!cfg_.sync_imu && have_odom_ && std::abs(seconds(now) - odom_t_) > cfg_.odom_timeout)
+  const double age = have_odom_ ? seconds(now) - odom_t_ : 0.0;
+  if (!cfg_.sync_imu && have_odom_ && (age > cfg_.odom_timeout || -age > cfg_.clock_tolerance))
     return {InputVerdict::used, 0.0, &control(seconds(now), now)};
   return {};
 }
@@ -255,13 +290,45 @@ Reaction ControllerCore::try_control_on_odom(InputVerdict verdict) {
 
 // --- control step (no allocation) -----------------------------------------------------------
 
+/// The time since the previous step [s] for the command limits: the stamps' (the clock's for
+/// a timer step), or control_period for the first step, a step of the same stamp or after a
+/// pause longer than odom_timeout (the robot was commanded zero or nothing meanwhile).
+double ControllerCore::step_dt(double t_now) noexcept {
+  const double dt = t_now - last_step_t_;
+  const bool known = have_step_t_ && dt > 0.0 && dt <= cfg_.odom_timeout;
+  last_step_t_ = t_now;  // also when time went back: from here
+  have_step_t_ = true;
+  return known ? dt : cfg_.control_period;
+}
+
+/// The plausibility gate, the end of the reference and the command limits
+/// (command_safety.hpp), on the controller's command in out_.cmd.
+void ControllerCore::apply_safety(const ControlResult<double>& u,
+                                  const ReferenceSample<double>& ref, double t_now) {
+  const bool have_reference = reference_ || timed_;
+  const bool error_known = have_reference && (u.valid() || have_good_pose_);
+  const Vector3<double> e =
+      u.valid() ? u.error : (error_known ? tracking_error(pose_, ref) : Vector3<double>::Zero());
+  safety_step_ = safety_.step(out_.cmd, e, error_known && finite3(e),
+                              have_reference && ref.finished, t_now, step_dt(t_now));
+  out_.cmd = safety_step_.cmd;
+  out_.publish_cmd = safety_step_.publish;
+}
+
 const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
-  const double odom_age = have_odom_ ? t_now - odom_t_ : INFINITY;
+  double odom_age = have_odom_ ? t_now - odom_t_ : INFINITY;
   const double imu_age = have_imu_ ? t_now - imu_t_ : INFINITY;
-  // Fresh = stamped within the timeout of t_now, either side: a stamp ahead (clock jumped
-  // back, or a sender's clock ahead) would otherwise count as fresh until t_now catches up.
-  const bool odom_stale = !have_odom_ || std::abs(odom_age) > cfg_.odom_timeout;
-  const bool imu_stale = !have_imu_ || std::abs(imu_age) > cfg_.imu_timeout;
+  // Trigger odom: the odometry against the clock too (ahead of it: a stamp in the future), but
+  // not in lockstep, where the plant's stamps are the clock.
+  if (have_odom_ && cfg_.trigger == Trigger::odom && !cfg_.sync_imu)
+    odom_age = std::min(odom_age, seconds(now_) - odom_t_);
+  // Fresh = stamped at most the timeout before t_now and at most clock_tolerance after it: a
+  // stamp farther ahead (clock jumped back, or a sender's clock ahead) would otherwise count
+  // as fresh until t_now catches up; within the tolerance it is scheduling jitter.
+  const bool odom_stale =
+      !have_odom_ || odom_age > cfg_.odom_timeout || -odom_age > cfg_.clock_tolerance;
+  const bool imu_stale =
+      !have_imu_ || imu_age > cfg_.imu_timeout || -imu_age > cfg_.clock_tolerance;
   const bool invalid = odom_invalid_ || imu_invalid_;
   ++steps_;
 
@@ -284,6 +351,7 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   const bool zero = !u.valid();
   out_.cmd.v = zero ? 0.0 : u.command.v;
   out_.cmd.omega = zero ? 0.0 : u.command.omega;
+  apply_safety(u, ref, t_now);  // gate, end of the reference, limits: out_.cmd, publish_cmd
 
   TrackingStatusData& s = out_.status;
   s.stamp = stamp;
@@ -292,6 +360,15 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   s.input_invalid = invalid;
   s.no_reference = no_reference;
   fill_status(u, ref, tr);
+  s.status |= safety_step_.limits.bits();
+  s.command_limited = !safety_step_.limits.empty();
+  s.pose_jump = safety_step_.fault == GateFault::pose_jump;
+  s.tracking_error_exceeded = safety_step_.fault == GateFault::tracking_error;
+  s.reference_end_stop = safety_step_.at_end;
+  s.cmd_published = out_.publish_cmd;
+  s.stamp_zero = odom_stamp_zero_ || imu_stamp_zero_;
+  limited_ += s.command_limited ? 1 : 0;
+  gate_stops_ += safety_step_.fault != GateFault::none ? 1 : 0;
 
   zero_commands_ += zero ? 1 : 0;
   param_clamped_ += s.param_clamped ? 1 : 0;
@@ -355,10 +432,11 @@ InputsDiagnostic ControllerCore::inputs_level(double odom_age, double imu_age, b
     d.level = error, d.message = "non-finite IMU sample: cmd_vel zero";
   } else if (odom_stale) {
     d.level = error;
-    d.message = !have_odom_ ? "no odometry received yet: cmd_vel zero"
+    d.message = odom_stamp_zero_ ? "odometry stamped 0 (header.stamp unset): ignored: cmd_vel zero"
+                : !have_odom_    ? "no odometry received yet: cmd_vel zero"
                 : odom_age < 0.0
-                    ? "odometry stamped ahead of the clock by more than odom_timeout (time went "
-                      "backwards?): cmd_vel zero"
+                    ? "odometry stamped ahead of the clock by more than clock_tolerance (time "
+                      "went backwards?): cmd_vel zero"
                     : "odometry stale (older than odom_timeout): cmd_vel zero";
   } else if (imu_stale) {
     d.level = error, d.message = imu_stale_message(imu_age);
@@ -368,6 +446,8 @@ InputsDiagnostic ControllerCore::inputs_level(double odom_age, double imu_age, b
                                     : "no reference path received yet: cmd_vel zero";
   } else if (zero) {
     d.level = error, d.message = "controller rejected its input: cmd_vel zero";
+  } else if (recent(zero_stamps_, last_zero_stamp_)) {
+    d.level = warn, d.message = "odometry or IMU stamped 0 (header.stamp unset): ignored";
   } else if (recent(odom_out_of_order_, last_odom_out_of_order_)) {
     d.level = warn, d.message = "odometry out of order (older than the newest message): dropped";
   } else if (recent(imu_out_of_order_, last_imu_out_of_order_)) {
@@ -387,9 +467,10 @@ const char* ControllerCore::imu_stale_message(double imu_age) const noexcept {
     return "no IMU sample within accel_range / gyro_range yet: cmd_vel zero";
   if (!have_imu_ && imu_last_verdict_ == InputVerdict::no_mounting)
     return "IMU mounting unknown (no tf from base_frame to the IMU's frame): cmd_vel zero";
+  if (imu_stamp_zero_) return "IMU stamped 0 (header.stamp unset): ignored: cmd_vel zero";
   if (!have_imu_) return "no IMU sample received yet: cmd_vel zero";
   if (imu_age < 0.0)
-    return "IMU stamped ahead of the clock by more than imu_timeout (time went backwards?): "
+    return "IMU stamped ahead of the clock by more than clock_tolerance (time went backwards?): "
            "cmd_vel zero";
   if (imu_last_verdict_ == InputVerdict::out_of_range)
     return "IMU stale: samples beyond accel_range / gyro_range rejected: cmd_vel zero";
@@ -401,7 +482,29 @@ const char* ControllerCore::imu_stale_message(double imu_age) const noexcept {
 ControlDiagnostic ControllerCore::control_level(const ControlResult<double>& u) const noexcept {
   ControlDiagnostic d;
   d.message = "tracking";
-  if (u.has(ControlFlag::tilt_clamped)) {
+  const DiagnosticLevel error = DiagnosticLevel::error, warn = DiagnosticLevel::warn;
+  const ControlFlags limits = safety_step_.limits;
+  if (safety_step_.fault == GateFault::pose_jump) {
+    d.level = error;
+    d.message =
+        "pose jump: odometry moved farther than the velocity limits allow (odom_jump_factor): "
+        "stopped until a new reference";
+  } else if (safety_step_.fault == GateFault::tracking_error) {
+    d.level = error;
+    d.message = "unreachable reference: tracking error beyond max_tracking_error / "
+                "max_heading_error: stopped";
+  } else if (safety_step_.at_end) {  // OK at rest
+    d.message = out_.publish_cmd ? "reference finished: stopping"
+                                 : "reference finished: stopped (cmd_vel quiet)";
+  } else if (out_.status.reference_finished) {
+    d.message = "reference finished: holding its end pose";
+  } else if (limits.has(ControlFlag::velocity_limited)) {
+    d.level = warn, d.message = "command at its velocity limit (scaled, curvature kept)";
+  } else if (limits.has(ControlFlag::acceleration_limited)) {
+    d.level = warn, d.message = "command at its acceleration limit";
+  } else if (limits.has(ControlFlag::jerk_limited)) {
+    d.level = warn, d.message = "command at its jerk limit";
+  } else if (u.has(ControlFlag::tilt_clamped)) {
     d.level = DiagnosticLevel::warn, d.message = "pitch estimate clamped at max_tilt_deg";
   } else if (u.has(ControlFlag::parameter_clamped)) {
     d.level = DiagnosticLevel::warn, d.message = "scheduling parameter clamped to [p_min, p_max]";
@@ -441,6 +544,10 @@ void ControllerCore::update_diagnostics(double odom_age, double imu_age, bool od
   ct.tilt_clamped = tilt_clamped_;
   ct.outside_polytope = outside_;
   ct.steps = steps_;
+  ct.limited = limited_;
+  ct.gate_stops = gate_stops_;
+  ct.jump_distance = safety_.jump_distance();
+  in.zero_stamps = zero_stamps_;
   out_.inputs = in;
   out_.control = ct;
   published_in_level_ = in.level;

@@ -2,16 +2,23 @@
 // plant's sync stamps, timer ticks) and answers with control steps (a command, the tracking
 // status and, when due, the diagnostics), all plain data. lpv_tracker_controller (ROS 1) is a
 // thin adapter around it; its rules are tested here without a master
-// (tests/node/test_controller_core.cpp).
+// (tests/node/test_controller_core.cpp, test_controller_safety.cpp).
 //
 // The rules (docs/design.md section 6, README "ROS 1"):
-//   - Freshness: odometry / IMU count as fresh when stamped within odom_timeout / imu_timeout of
-//     the step's time, either side (a stamp ahead of the clock is not fresh). Stale, non-finite or
-//     missing input, or no reference yet, gives a zero command and an ERROR diagnostic.
+//   - Freshness: odometry / IMU count as fresh when stamped at most odom_timeout / imu_timeout
+//     before the step's time and at most clock_tolerance after it (scheduling jitter; farther
+//     ahead of the clock is not fresh). With trigger odom the odometry is also checked against
+//     the clock, except in lockstep (sync_imu). Stale, non-finite or missing input, or no
+//     reference yet, gives a zero command and an ERROR diagnostic.
+//   - Time: stamps are int64 nanoseconds throughout (no ros::Duration on untrusted stamps); a
+//     message stamped 0 is ignored (ERROR while it is the newest, WARN for
+//     out_of_order_warn_hold); the scenario's reference starts at the first finite odometry with
+//     a nonzero stamp within [-clock_tolerance, odom_timeout] of the clock (lockstep: the first
+//     finite one).
 //   - Ordering: a message stamped before the newest one of its topic is dropped (WARN for
 //     out_of_order_warn_hold of clock time), unless the newest is ahead of the clock by more than
-//     the timeout (time went backwards: a looping bag, a restarted simulation): then it is taken,
-//     and the estimators reset on the negative dt.
+//     clock_tolerance (time went backwards: a looping bag, a restarted simulation): then it is
+//     taken, and the estimators reset on the negative dt.
 //   - IMU dropouts: a spacing over the gap timeout is coasted through (ImuSampleTiming,
 //     KalmanPitchFilter::coast), as sim::ClosedLoop does.
 //   - IMU plausibility and mounting: a finite sample with a component beyond accel_range or
@@ -23,6 +30,9 @@
 //   - Triggering: timer (a step per tick) or odom (a step per odometry message, the timer being a
 //     watchdog for stopped odometry); with sync_imu, the step waits for the plant's sync stamps
 //     of the odometry's instant and for the IMU sample they name (deterministic lockstep).
+//   - Command: the controller's command, or zero, goes through CommandSafety
+//     (command_safety.hpp): the pose-jump and tracking-error gate, the end of the reference
+//     (stop then quiet, or hold) and the command limits, every step, stops included.
 //   - Diagnostics: published when a level or message changes, or every diagnostic_period of
 //     stamp time; at most one per step.
 // Stamps are integer nanoseconds (ros::Time::toNSec()); times are seconds since the first stamp
@@ -37,6 +47,7 @@
 
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
+#include "lpv_tracker/node/command_safety.hpp"
 #include "lpv_tracker/node/path_reference.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
@@ -90,6 +101,15 @@ struct ControllerCoreConfig {
   bool sync_imu = false;                ///< needs Trigger::odom
   double diagnostic_period = 1.0;       ///< [s] of stamp time
   double out_of_order_warn_hold = 1.0;  ///< [s] of clock time
+  /// A stamp up to this far ahead of the clock still counts as fresh [s] (scheduling jitter,
+  /// a /clock delivered late); farther ahead it is "stamped ahead of the clock". Not in lockstep
+  /// (sync_imu), where the plant's stamps are the clock.
+  double clock_tolerance = 0.5;
+  /// The step period the command limits assume when the stamps give none (the first step, a
+  /// duplicate stamp, a pause longer than odom_timeout) [s]: 1 / control_rate.
+  double control_period = 0.01;
+  /// Command limits, plausibility gate, end of the reference (command_safety.hpp).
+  CommandSafetyConfig safety{};
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
@@ -132,6 +152,12 @@ struct TrackingStatusData {
   bool reference_finished = false, no_reference = false;
   std::uint64_t step = 0;                   ///< control steps so far, this one included
   std::uint64_t diagnostics_published = 0;  ///< diagnostics so far, this step's included
+  bool command_limited = false;          ///< a command limit bound (status bits 8, 16, 32)
+  bool pose_jump = false;                ///< the pose-jump gate is latched: stopping
+  bool tracking_error_exceeded = false;  ///< |e| beyond max_tracking_error: stopping
+  bool reference_end_stop = false;       ///< the reference ended (on_reference_end stop)
+  bool cmd_published = true;             ///< false: quiet after the end, no cmd_vel
+  bool stamp_zero = false;               ///< the latest odometry or IMU message had stamp 0
   std::uint64_t imu_out_of_range = 0;       ///< IMU samples rejected beyond the ranges, so far
   std::uint64_t imu_mounting_unknown = 0;   ///< IMU samples rejected: mounting unknown, so far
   std::uint64_t paths_rejected = 0;         ///< planner paths rejected so far
@@ -147,6 +173,7 @@ struct InputsDiagnostic {
   double odom_age = 0, imu_age = 0;  ///< [s] (infinite before the first message)
   std::uint64_t invalid_odom = 0, invalid_imu = 0, zero_commands = 0, imu_gaps = 0;
   std::uint64_t odom_out_of_order = 0, imu_out_of_order = 0;  ///< dropped
+  std::uint64_t zero_stamps = 0;  ///< odometry and IMU messages stamped 0: ignored
   std::uint64_t imu_out_of_range = 0, imu_mounting_unknown = 0;  ///< rejected
   std::uint64_t paths_rejected = 0;
   const char* path_error = "";  ///< why the latest path was rejected ("" if none was)
@@ -157,6 +184,8 @@ struct ControlDiagnostic {
   DiagnosticLevel level = DiagnosticLevel::ok;
   const char* message = "";
   std::uint64_t param_clamped = 0, tilt_clamped = 0, outside_polytope = 0, steps = 0;
+  std::uint64_t limited = 0, gate_stops = 0;  ///< steps with a limit bound / stopped by the gate
+  double jump_distance = 0;                   ///< [m] of the jump that latched the gate
 };
 
 /// How the inputs diagnostic changed with a published diagnostics message, for a log line.
@@ -165,7 +194,8 @@ enum class InputsTransition { none, to_error, recovered };
 /// One control step, to publish in this order: cmd, diagnostics (if publish_diagnostics),
 /// status (its diagnostics_published counts this step's).
 struct ControlStep {
-  Command<double> cmd{};  ///< zero unless the controller ran on good input
+  Command<double> cmd{};  ///< zero unless the controller ran on good input (within the limits)
+  bool publish_cmd = true;  ///< false: quiet after the end of the reference (no cmd_vel)
   TrackingStatusData status{};
   bool publish_diagnostics = false;
   InputsDiagnostic inputs{};    ///< valid when publish_diagnostics
@@ -179,6 +209,7 @@ enum class InputVerdict {
   out_of_order,  ///< older than the newest of its topic: dropped
   waiting,       ///< an IMU sample before the estimators exist (initial pitch from odometry)
   out_of_range,  ///< an IMU sample beyond accel_range / gyro_range: rejected, counted
+  zero_stamp,    ///< stamped 0 (header.stamp unset): ignored, counted
   no_mounting,   ///< an IMU sample whose mounting is unknown: rejected, counted
 };
 
@@ -245,11 +276,22 @@ class ControllerCore {
                                 bool zero) const noexcept;
   ControlDiagnostic control_level(const ControlResult<double>& u) const noexcept;
   bool recent(std::uint64_t count, Stamp last) const noexcept;
+  bool reject_zero_stamp(Stamp stamp, Stamp now) noexcept;
+  double step_dt(double t_now) noexcept;
+  void apply_safety(const ControlResult<double>& u, const ReferenceSample<double>& ref,
+                    double t_now);
   bool in_range(const ImuSample<double>& s) const noexcept;
   const char* imu_stale_message(double imu_age) const noexcept;
 
   ControllerCoreConfig cfg_;
   std::unique_ptr<TrackingController<double>> controller_;
+  CommandSafety safety_;
+  SafetyStep safety_step_{};
+  double last_step_t_ = 0;
+  bool have_step_t_ = false;
+  std::uint64_t limited_ = 0, gate_stops_ = 0, zero_stamps_ = 0;
+  Stamp last_zero_stamp_ = 0;  ///< clock stamp
+  bool odom_stamp_zero_ = false, imu_stamp_zero_ = false;  ///< the newest message's
   std::optional<ReferenceTrajectory<double>> reference_;
   std::shared_ptr<const TimedReference> timed_;
   std::optional<sim::Estimators> estimators_;
