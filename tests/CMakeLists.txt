@@ -37,6 +37,10 @@ if(TARGET lpv_tracker::calibration AND TARGET lpv_tracker::sim)
   lpv_add_test_folder(lpv_calibration_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/calibration_sim
                       lpv_tracker::calibration lpv_tracker::sim)
 endif()
+if(TARGET lpv_tracker_app_support)
+  # The apps' support code: metrics.json's number rule, outputs published as one set.
+  lpv_add_test_folder(lpv_app_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/apps lpv_tracker_app_support)
+endif()
 
 # A consumer project built against the installed package (find_package(lpv_tracker)): one
 # program per library of src/ (a library that is not exported, or has no consumer program in

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "atomic_file.hpp"
+#include "cli_checks.hpp"
 #include "lpv_tracker/calibration/pitch_calibration.hpp"
 #include "lpv_tracker/io/calibration_file.hpp"
 
@@ -31,6 +32,13 @@ struct Args {
 int run(const Args& a) {
   lc::ImuRecording rec = lc::read_imu_csv(a.imu, a.csv);
   if (a.skip > 0.0) {
+    const double span = rec.time.back() - rec.time.front();
+    if (!(a.skip < span)) {
+      char why[160];
+      std::snprintf(why, sizeof why, "--skip: %g s is not shorter than the recording (%g s)",
+                    a.skip, span);
+      throw std::invalid_argument(why);
+    }
     const double t0 = rec.time.front() + a.skip;
     std::size_t k = 0;
     while (k < rec.time.size() && rec.time[k] < t0 - 1e-9) ++k;
@@ -113,23 +121,25 @@ int main(int argc, char** argv) {
   app.add_option("--skip", a.skip,
                  "Drop the first SECONDS of the recording (e.g. the robot's start-up, whose "
                  "accelerations the filter's model does not have) [s]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(lpv_tracker::apps::finite_in(0.0, lpv_tracker::apps::kMaxSkip));
   app.add_option("--max-period-deviation", a.csv.max_period_deviation,
                  "Largest allowed relative deviation of a time step from the median period")
-      ->check(CLI::Range(1e-6, 0.5))
+      ->check(lpv_tracker::apps::finite_in(1e-6, 0.5))
       ->capture_default_str();
   app.add_option("--min-samples", a.csv.min_samples, "Shortest usable recording [samples]")
       ->check(CLI::Range(3, 1000000000))
       ->capture_default_str();
   app.add_option("--initial-q", a.cal.initial_q, "Start value of q")
-      ->check(CLI::PositiveNumber)
+      ->check(lpv_tracker::apps::finite_in(lpv_tracker::apps::kKalmanQ.lo,
+                                           lpv_tracker::apps::kKalmanQ.hi))
       ->capture_default_str();
   app.add_option("--initial-r", a.cal.initial_r,
                  "Start value of R [rad^2] (default: from the accelerometer pitch)")
-      ->check(CLI::PositiveNumber);
+      ->check(lpv_tracker::apps::finite_in(lpv_tracker::apps::kKalmanR.lo,
+                                           lpv_tracker::apps::kKalmanR.hi));
   app.add_option("--max-log-se", a.cal.max_log_standard_error,
                  "Standard error of log q or log R above which q and R count as not separated")
-      ->check(CLI::PositiveNumber)
+      ->check(lpv_tracker::apps::finite_in(1e-6, 100.0))
       ->capture_default_str();
   app.add_flag("--force", a.force, "Write the file even when q and R are not separated");
   app.add_flag("-q,--quiet", a.quiet, "No summary on stdout");

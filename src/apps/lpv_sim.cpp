@@ -14,12 +14,15 @@
 #include <string>
 #include <vector>
 
-#include "atomic_file.hpp"
+#include "cli_checks.hpp"
 #include "lpv_tracker/io/calibration_file.hpp"
+#include "lpv_tracker/io/file_limits.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
+#include "metrics_json.hpp"
+#include "output_set.hpp"
 
 namespace lt = lpv_tracker;
 namespace fs = std::filesystem;
@@ -70,16 +73,23 @@ class Progress {
   int last_ = -1;
 };
 
-nlohmann::json optional_json(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-int run(const Args& a) {
+/// The scenario with the command line's overrides; --duration is checked against the work
+/// bounds (io/file_limits.hpp) like the file's duration.
+lt::io::Scenario load_scenario(const Args& a) {
   lt::io::Scenario scenario = lt::io::load_scenario_file(a.scenario);
   if (a.seed) scenario.seed = *a.seed;
-  if (a.duration) scenario.duration = *a.duration;
+  if (a.duration) {
+    const std::string why = lt::io::run_length_problem(*a.duration, scenario.physics_dt,
+                                                       scenario.control_dt, scenario.imu.rate_hz);
+    if (!why.empty()) throw std::invalid_argument("--duration: " + why);
+    scenario.duration = *a.duration;
+  }
+  return scenario;
+}
 
-  // Names parsed once, files loaded, R set: the wiring layer (lpv_tracker/sim/wiring.hpp).
+/// Names parsed once, files loaded, R set: the wiring layer (lpv_tracker/sim/wiring.hpp).
+lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& scenario,
+                                        lt::sim::ControllerSpec& spec) {
   lt::sim::ControllerChoice choice;
   choice.kind = lt::sim::parse_controller_kind(a.controller);
   choice.gains = a.gains;
@@ -88,7 +98,7 @@ int run(const Args& a) {
   choice.tilt.mode = a.no_tilt_compensation ? lt::TiltCompensationMode::off
                                             : lt::sim::parse_tilt_mode(a.tilt_mode);
   choice.tilt.max_tilt = a.max_tilt_deg * M_PI / 180.0;
-  const lt::sim::ControllerSpec spec = lt::sim::load_controller_spec(choice);
+  spec = lt::sim::load_controller_spec(choice);
   lt::sim::ClosedLoopOptions opt;
   opt.set_controller(spec);
   opt.estimator = lt::sim::parse_estimator_kind(a.estimator);
@@ -101,9 +111,13 @@ int run(const Args& a) {
   if (a.kalman_r) opt.kalman.r = *a.kalman_r;
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
   if (a.innovation_gate > 0) opt.kalman.innovation_gate = a.innovation_gate;
+  return opt;
+}
 
-  // The plan: v_r0 / cos(slope) along the reference path, against the polytope
-  // (docs/design.md section 5).
+/// The plan: v_r0 / cos(slope) along the simulated part of the reference path, against the
+/// polytope (docs/design.md section 5).
+void warn_about_the_plan(const Args& a, const lt::io::Scenario& scenario,
+                         const lt::sim::ClosedLoopOptions& opt) {
   const lt::io::PathTerrainReport plan = lt::io::analyse_path_on_terrain(scenario);
   if (plan.min_compensated_speed < opt.polytope_min ||
       plan.max_compensated_speed > opt.polytope_max)
@@ -112,44 +126,59 @@ int run(const Args& a) {
                  "[%.3f, %.3f] m/s, outside the polytope [%g, %g] m/s\n",
                  a.scenario.c_str(), plan.min_compensated_speed, plan.max_compensated_speed,
                  opt.polytope_min, opt.polytope_max);
+}
 
-  lt::sim::ClosedLoop loop(scenario, opt);
+/// What one closed-loop run leaves: the trace rows, imu.csv and the loop's counters.
+struct RunRecord {
   std::vector<lt::sim::TraceRow> rows;
-  rows.reserve(std::size_t(loop.duration() / scenario.control_dt) + 2);
   std::string imu_csv = "t,ax,ay,az,gx,gy,gz\n";
+  double wall_time_s = 0.0;
+  std::uint64_t imu_gaps = 0;
+  std::uint64_t physics_steps = 0;
+};
+
+/// Runs the loop to its end; SIGINT/SIGTERM stop it between control steps (Interrupted).
+RunRecord simulate(const lt::io::Scenario& scenario, const lt::sim::ClosedLoopOptions& opt,
+                   bool quiet) {
+  lt::sim::ClosedLoop loop(scenario, opt);
+  RunRecord rec;
+  rec.rows.reserve(std::size_t(loop.duration() / scenario.control_dt) + 2);
   char buf[256];
-  Progress progress(!a.quiet);
+  Progress progress(!quiet);
   const auto t0 = std::chrono::steady_clock::now();
   while (!loop.finished()) {
-    rows.push_back(loop.step());
+    lt::apps::throw_if_interrupted();
+    rec.rows.push_back(loop.step());
     for (const lt::sim::StampedImuSample& s : loop.last_imu_samples()) {
       const auto& f = s.measured.specific_force;
       const auto& w = s.measured.angular_rate;
       std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.time, f.x(), f.y(),
                     f.z(), w.x(), w.y(), w.z());
-      imu_csv += buf;
+      rec.imu_csv += buf;
     }
     progress.update(loop.time(), loop.duration());
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rec.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rec.imu_gaps = loop.imu_gaps();
+  rec.physics_steps = loop.plant().physics_steps();
+  return rec;
+}
 
-  lt::sim::MetricsOptions mopt;
-  mopt.control_dt = scenario.control_dt;
-  if (!scenario.imu.faults.empty()) {  // pitch re-convergence after the first IMU fault ends
-    double first_end = INFINITY;
-    for (const auto& f : scenario.imu.faults) first_end = std::min(first_end, f.end());
-    mopt.pitch_event_time = first_end;
-  }
-  const lt::sim::Metrics m = lt::sim::compute_metrics(rows, mopt);
-
-  fs::create_directories(a.out);
+std::string trace_csv(const std::vector<lt::sim::TraceRow>& rows) {
   std::string trace;
   trace.reserve(rows.size() * 400);
   const auto& cols = lt::sim::trace_columns();
   for (std::size_t i = 0; i < cols.size(); ++i)
     trace += cols[i] + (i + 1 < cols.size() ? "," : "\n");
   for (const auto& r : rows) lt::sim::append_csv(r, trace);
+  return trace;
+}
 
+/// metrics.json (docs/outputs.md): the run's settings, then its metrics, non-finite ones as
+/// "nan"/"inf"/"-inf" and listed in non_finite_metrics.
+std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
+                         const lt::sim::ClosedLoopOptions& opt, const lt::sim::ControllerSpec& spec,
+                         const lt::sim::Metrics& m, const RunRecord& rec) {
   nlohmann::ordered_json j;
   j["scenario"] = scenario.name;
   j["scenario_file"] = a.scenario;
@@ -167,31 +196,58 @@ int run(const Args& a) {
   j["kalman_q"] = opt.kalman.q;
   j["innovation_gate"] = opt.kalman.innovation_gate;
   j["kalman_r"] = opt.kalman.r;
-  j["duration_s"] = m.duration_s;
-  j["rms_e1"] = m.rms_e1;
-  j["rms_e2"] = m.rms_e2;
-  j["rms_e3"] = m.rms_e3;
-  j["max_abs_e2"] = m.max_abs_e2;
-  j["ground_speed_rms_error"] = optional_json(m.ground_speed_rms_error);
-  j["pitch_rmse"] = m.pitch_rmse;
-  j["pitch_rmse_kf"] = m.pitch_rmse_kf;
-  j["pitch_rmse_accel"] = m.pitch_rmse_accel;
-  j["pitch_rmse_gyro"] = m.pitch_rmse_gyro;
-  j["time_outside_polytope"] = m.time_outside_polytope;
-  j["recovery_time"] = optional_json(m.recovery_time);
+  lt::apps::MetricsJson mj(j);
+  mj.set("duration_s", m.duration_s);
+  mj.set("rms_e1", m.rms_e1);
+  mj.set("rms_e2", m.rms_e2);
+  mj.set("rms_e3", m.rms_e3);
+  mj.set("max_abs_e2", m.max_abs_e2);
+  mj.set("ground_speed_rms_error", m.ground_speed_rms_error);
+  mj.set("pitch_rmse", m.pitch_rmse);
+  mj.set("pitch_rmse_kf", m.pitch_rmse_kf);
+  mj.set("pitch_rmse_accel", m.pitch_rmse_accel);
+  mj.set("pitch_rmse_gyro", m.pitch_rmse_gyro);
+  mj.set("time_outside_polytope", m.time_outside_polytope);
+  mj.set("recovery_time", m.recovery_time);
   j["imu_faults"] = scenario.imu.faults.size();
-  j["imu_gaps"] = loop.imu_gaps();
-  j["max_abs_pitch_error_kf"] = m.max_abs_pitch_error_kf;
-  j["pitch_reconvergence_time"] = optional_json(m.pitch_reconvergence_time);
-  j["wall_time_s"] = wall;
-  j["real_time_factor"] =
-      optional_json(wall > 0 ? std::optional<double>(m.duration_s / wall) : std::nullopt);
-  j["physics_steps"] = loop.plant().physics_steps();
+  j["imu_gaps"] = rec.imu_gaps;
+  mj.set("max_abs_pitch_error_kf", m.max_abs_pitch_error_kf);
+  mj.set("pitch_reconvergence_time", m.pitch_reconvergence_time);
+  mj.set("wall_time_s", rec.wall_time_s);
+  const double wall = rec.wall_time_s;
+  mj.set("real_time_factor", wall > 0 ? std::optional<double>(m.duration_s / wall) : std::nullopt);
+  j["physics_steps"] = rec.physics_steps;
+  mj.finish();
+  // A scenario name that is not UTF-8 fails here, before anything is written.
+  return j.dump(2) + "\n";
+}
 
-  const fs::path dir(a.out);
-  lt::apps::write_file_atomically((dir / "trace.csv").string(), trace);
-  lt::apps::write_file_atomically((dir / "imu.csv").string(), imu_csv);
-  lt::apps::write_file_atomically((dir / "metrics.json").string(), j.dump(2) + "\n");
+int run(const Args& a) {
+  lt::io::Scenario scenario = load_scenario(a);
+  lt::sim::ControllerSpec spec;
+  const lt::sim::ClosedLoopOptions opt = make_options(a, scenario, spec);
+  warn_about_the_plan(a, scenario, opt);
+
+  // Staged beside --out and published as one set (output_set.hpp); checked before the run.
+  lt::apps::OutputSet out(a.out, {"trace.csv", "imu.csv", "metrics.json"});
+  const RunRecord rec = simulate(scenario, opt, a.quiet);
+
+  lt::sim::MetricsOptions mopt;
+  mopt.control_dt = scenario.control_dt;
+  if (!scenario.imu.faults.empty()) {  // pitch re-convergence after the first IMU fault ends
+    double first_end = INFINITY;
+    for (const auto& f : scenario.imu.faults) first_end = std::min(first_end, f.end());
+    mopt.pitch_event_time = first_end;
+  }
+  const lt::sim::Metrics m = lt::sim::compute_metrics(rec.rows, mopt);
+  const std::string metrics = metrics_json(a, scenario, opt, spec, m, rec);
+
+  out.write("trace.csv", trace_csv(rec.rows));
+  lt::apps::throw_if_interrupted();
+  out.write("imu.csv", rec.imu_csv);
+  out.write("metrics.json", metrics);
+  lt::apps::throw_if_interrupted();
+  out.publish();
 
   if (m.time_outside_polytope > 0)
     std::fprintf(stderr,
@@ -202,7 +258,7 @@ int run(const Args& a) {
     std::printf(
         "%s %s: rms e1 %.4f m, e2 %.4f m, e3 %.4f rad, pitch rmse %.4f rad, %.0fx real time\n",
         scenario.name.c_str(), a.controller.c_str(), m.rms_e1, m.rms_e2, m.rms_e3, m.pitch_rmse,
-        wall > 0 ? m.duration_s / wall : 0.0);
+        rec.wall_time_s > 0 ? m.duration_s / rec.wall_time_s : 0.0);
   return 0;
 }
 
@@ -242,7 +298,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"feedforward", "whole"}))
       ->capture_default_str();
   app.add_option("--max-tilt-deg", a.max_tilt_deg, "Clamp of |theta_hat| in eq. (11) [deg]")
-      ->check(CLI::Range(0.1, 89.9))
+      ->check(lt::apps::finite_in(0.1, 89.9))
       ->capture_default_str();
   app.add_option("--pose-source", a.pose_source,
                  "Pose the controller sees: truth, odometry (wheel odometry), odometry-tilt "
@@ -250,20 +306,22 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"truth", "odometry", "odometry-tilt"}))
       ->capture_default_str();
   app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
-  app.add_option("--duration", a.duration, "Override the scenario's duration [s]")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--duration", a.duration,
+                 "Override the scenario's duration [s] (the scenario files' bounds apply, "
+                 "docs/outputs.md; at least one control period)")
+      ->check(lt::apps::finite_in(lt::io::limits::kDuration.lo, lt::io::limits::kDuration.hi));
   app.add_option("--innovation-gate", a.innovation_gate,
                  "Kalman innovation gate on nu^2 / S (e.g. 9 = 3 sigma; 0 = off, the paper): "
                  "accelerometer samples outside it are not fused")
-      ->check(CLI::NonNegativeNumber)
+      ->check(lt::apps::finite_in(0.0, lt::apps::kMaxInnovationGate))
       ->capture_default_str();
   app.add_option("--kalman-q", a.kalman_q,
                  "Kalman process-noise scale q of eq. (25) (default 0.01)")
-      ->check(CLI::PositiveNumber);
+      ->check(lt::apps::finite_in(lt::apps::kKalmanQ.lo, lt::apps::kKalmanQ.hi));
   app.add_option("--kalman-r", a.kalman_r,
                  "Kalman measurement variance R of eq. (25) [rad^2] (default: "
                  "(accel_noise_std / g)^2 of the scenario's IMU)")
-      ->check(CLI::PositiveNumber);
+      ->check(lt::apps::finite_in(lt::apps::kKalmanR.lo, lt::apps::kKalmanR.hi));
   app.add_option("--calibration", a.calibration,
                  "Pitch-filter calibration YAML from lpv_calibrate (sets the Kalman q, R and "
                  "initial gyro bias; --kalman-q/--kalman-r override it)")
@@ -272,8 +330,13 @@ int main(int argc, char** argv) {
                "Accept a gain that fails its D-region re-verification at load");
   app.add_flag("-q,--quiet", a.quiet, "No progress bar and no summary line");
   CLI11_PARSE(app, argc, argv);
+  lt::apps::install_interrupt_handlers();
   try {
     return run(a);
+  } catch (const lt::apps::Interrupted& e) {
+    std::fprintf(stderr, "\nlpv_sim: %s: nothing written, %s unchanged\n", e.what(),
+                 a.out.c_str());
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nlpv_sim: error: %s\n", e.what());
     return 1;

@@ -43,36 +43,42 @@ sim::RobotParams load_robot_file(const std::string& path) {
   sim::RobotParams p;
   p.name = rd.string(root["name"], "name");
 
+  // Ranges: io/file_limits.hpp, "what ODE handles" (chosen by experiment, with margin).
+  const std::string ode = "what ODE handles";
   const YAML::Node ch = root["chassis"];
   rd.check_keys(ch, "chassis", {"mass", "size", "center", "com"});
-  p.chassis_mass = rd.positive(ch["mass"], "chassis.mass");
-  p.chassis_size = rd.vector<3>(ch["size"], "chassis.size");
-  p.chassis_center = rd.vector<3>(ch["center"], "chassis.center");
-  p.chassis_com = rd.vector<3>(ch["com"], "chassis.com");
+  p.chassis_mass = rd.in_range(ch["mass"], "chassis.mass", limits::kChassisMass, ode);
+  p.chassis_size = rd.vector_in_range<3>(ch["size"], "chassis.size", limits::kChassisExtent, ode);
+  p.chassis_center =
+      rd.vector_in_range<3>(ch["center"], "chassis.center", limits::kBodyOffset, ode);
+  p.chassis_com = rd.vector_in_range<3>(ch["com"], "chassis.com", limits::kBodyOffset, ode);
 
   const YAML::Node w = root["wheels"];
   rd.check_keys(w, "wheels",
                 {"radius", "width", "mass", "track", "max_torque", "max_speed", "max_acceleration",
                  "friction"});
-  p.wheel_radius = rd.positive(w["radius"], "wheels.radius");
-  p.wheel_width = rd.positive(w["width"], "wheels.width");
-  p.wheel_mass = rd.positive(w["mass"], "wheels.mass");
-  p.track = rd.positive(w["track"], "wheels.track");
-  p.wheel_max_torque = rd.positive(w["max_torque"], "wheels.max_torque");
-  p.wheel_max_speed = rd.positive(w["max_speed"], "wheels.max_speed");
-  p.wheel_max_acceleration = rd.positive(w["max_acceleration"], "wheels.max_acceleration");
-  p.tyre_friction = rd.non_negative(w["friction"], "wheels.friction");
+  p.wheel_radius = rd.in_range(w["radius"], "wheels.radius", limits::kWheelRadius, ode);
+  p.wheel_width = rd.in_range(w["width"], "wheels.width", limits::kWheelWidth, ode);
+  p.wheel_mass = rd.in_range(w["mass"], "wheels.mass", limits::kWheelMass, ode);
+  p.track = rd.in_range(w["track"], "wheels.track", limits::kTrack, ode);
+  p.wheel_max_torque = rd.in_range(w["max_torque"], "wheels.max_torque", limits::kMaxTorque);
+  p.wheel_max_speed = rd.in_range(w["max_speed"], "wheels.max_speed", limits::kMaxWheelSpeed);
+  p.wheel_max_acceleration =
+      rd.in_range(w["max_acceleration"], "wheels.max_acceleration", limits::kMaxWheelAcceleration);
+  p.tyre_friction = rd.in_range(w["friction"], "wheels.friction", limits::kFriction);
 
   const YAML::Node c = root["caster"];
   rd.check_keys(c, "caster", {"radius", "position", "friction"});
-  p.caster_radius = rd.positive(c["radius"], "caster.radius");
-  p.caster_position = rd.vector<2>(c["position"], "caster.position");
-  p.caster_friction = rd.non_negative(c["friction"], "caster.friction");
+  p.caster_radius = rd.in_range(c["radius"], "caster.radius", limits::kCasterRadius, ode);
+  p.caster_position =
+      rd.vector_in_range<2>(c["position"], "caster.position", limits::kBodyOffset, ode);
+  p.caster_friction = rd.in_range(c["friction"], "caster.friction", limits::kFriction);
 
   const YAML::Node k = root["contact"];
   rd.check_keys(k, "contact", {"stiffness", "damping"});
-  p.contact_stiffness = rd.positive(k["stiffness"], "contact.stiffness");
-  p.contact_damping = rd.positive(k["damping"], "contact.damping");
+  p.contact_stiffness =
+      rd.in_range(k["stiffness"], "contact.stiffness", limits::kContactStiffness, ode);
+  p.contact_damping = rd.in_range(k["damping"], "contact.damping", limits::kContactDamping, ode);
 
   try {
     p.validate();

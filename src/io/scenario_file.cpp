@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "lpv_tracker/angles.hpp"
@@ -28,33 +29,40 @@ bool whole_multiple(double t, double dt) {
 sim::Terrain read_terrain(const detail::StrictReader& rd, const YAML::Node& n) {
   rd.check_keys(n, "terrain", {"ground_friction"}, {"strips"});
   sim::Terrain t;
-  t.ground_friction = rd.non_negative(n["ground_friction"], "terrain.ground_friction");
+  t.ground_friction = rd.in_range(n["ground_friction"], "terrain.ground_friction", limits::kFriction);
   if (!detail::StrictReader::has(n, "strips")) return t;
   const YAML::Node strips = n["strips"];
   rd.expect_sequence(strips, "terrain.strips");
+  rd.max_entries(strips, "terrain.strips", limits::kMaxStrips);
+  std::size_t sections = 0;  // of all strips: each is an ODE box collided every physics step
   for (std::size_t i = 0; i < strips.size(); ++i) {
     const std::string p = detail::index_key("terrain.strips", i);
     const YAML::Node s = strips[i];
     rd.check_keys(s, p, {"start", "heading_deg", "width", "sections"}, {"friction"});
     sim::TerrainStrip strip;
-    strip.start = rd.vector<3>(s["start"], p + ".start");
-    strip.heading = deg(rd.number(s["heading_deg"], p + ".heading_deg"));
-    strip.width = rd.positive(s["width"], p + ".width");
+    strip.start = rd.vector_in_range<3>(s["start"], p + ".start", limits::kPosition);
+    strip.heading = deg(rd.in_range(s["heading_deg"], p + ".heading_deg", limits::kArcAngleDeg));
+    strip.width = rd.in_range(s["width"], p + ".width", limits::kStripWidth);
     const double strip_mu = detail::StrictReader::has(s, "friction")
-                                ? rd.non_negative(s["friction"], p + ".friction")
+                                ? rd.in_range(s["friction"], p + ".friction", limits::kFriction)
                                 : t.ground_friction;
     const YAML::Node secs = s["sections"];
     rd.expect_sequence(secs, p + ".sections");
     if (secs.size() == 0) rd.fail(secs, p + ".sections", "must hold at least one section");
+    sections += secs.size();
+    if (static_cast<double>(sections) > limits::kMaxSections)
+      rd.fail(secs, p + ".sections",
+              "at most " + detail::StrictReader::format_bound(limits::kMaxSections) +
+                  " sections in all strips together");
     for (std::size_t k = 0; k < secs.size(); ++k) {
       const std::string q = detail::index_key(p + ".sections", k);
       const YAML::Node c = secs[k];
       rd.check_keys(c, q, {"length", "slope_deg"}, {"friction"});
       sim::TerrainSection sec;
-      sec.length = rd.positive(c["length"], q + ".length");
+      sec.length = rd.in_range(c["length"], q + ".length", limits::kSectionLength);
       sec.slope = deg(rd.number(c["slope_deg"], q + ".slope_deg"));
       sec.friction = detail::StrictReader::has(c, "friction")
-                         ? rd.non_negative(c["friction"], q + ".friction")
+                         ? rd.in_range(c["friction"], q + ".friction", limits::kFriction)
                          : strip_mu;
       strip.sections.push_back(sec);
     }
@@ -71,21 +79,23 @@ sim::Terrain read_terrain(const detail::StrictReader& rd, const YAML::Node& n) {
   return t;
 }
 
-Pose2<double> read_pose(const detail::StrictReader& rd, const YAML::Node& n, const std::string& p) {
+Pose2<double> read_pose(const detail::StrictReader& rd, const YAML::Node& n, const std::string& p,
+                        const limits::Range& position) {
   rd.check_keys(n, p, {"x", "y", "psi_deg"});
-  return {rd.number(n["x"], p + ".x"), rd.number(n["y"], p + ".y"),
-          deg(rd.number(n["psi_deg"], p + ".psi_deg"))};
+  return {rd.in_range(n["x"], p + ".x", position), rd.in_range(n["y"], p + ".y", position),
+          deg(rd.in_range(n["psi_deg"], p + ".psi_deg", limits::kArcAngleDeg))};
 }
 
 ReferenceTrajectoryConfig<double> read_reference(const detail::StrictReader& rd,
                                                  const YAML::Node& n) {
   rd.check_keys(n, "reference", {"start", "speed_transition_time", "segments"});
   ReferenceTrajectoryConfig<double> r;
-  r.start = read_pose(rd, n["start"], "reference.start");
-  r.speed_transition_time =
-      rd.non_negative(n["speed_transition_time"], "reference.speed_transition_time");
+  r.start = read_pose(rd, n["start"], "reference.start", limits::kPosition);
+  r.speed_transition_time = rd.in_range(n["speed_transition_time"],
+                                        "reference.speed_transition_time", limits::kSpeedTransition);
   const YAML::Node segs = n["segments"];
   rd.expect_sequence(segs, "reference.segments");
+  rd.max_entries(segs, "reference.segments", limits::kMaxSegments);
   if (segs.size() == 0) rd.fail(segs, "reference.segments", "must hold at least one segment");
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const std::string p = detail::index_key("reference.segments", i);
@@ -95,14 +105,16 @@ ReferenceTrajectoryConfig<double> read_reference(const detail::StrictReader& rd,
     const std::string type = rd.string(s["type"], p + ".type");
     if (type == "line") {
       rd.check_keys(s, p, {"type", "length", "v_r0"});
-      r.segments.push_back(Segment<double>::line(rd.positive(s["length"], p + ".length"),
-                                                 rd.positive(s["v_r0"], p + ".v_r0")));
+      r.segments.push_back(
+          Segment<double>::line(rd.in_range(s["length"], p + ".length", limits::kSegmentLength),
+                                rd.in_range(s["v_r0"], p + ".v_r0", limits::kSpeed)));
     } else if (type == "arc") {
       rd.check_keys(s, p, {"type", "radius", "angle_deg", "v_r0"});
-      const double angle = rd.number(s["angle_deg"], p + ".angle_deg");
+      const double angle = rd.in_range(s["angle_deg"], p + ".angle_deg", limits::kArcAngleDeg);
       if (angle == 0.0) rd.fail(s["angle_deg"], p + ".angle_deg", "must be non-zero (+ = left)");
-      r.segments.push_back(Segment<double>::arc(rd.positive(s["radius"], p + ".radius"), deg(angle),
-                                                rd.positive(s["v_r0"], p + ".v_r0")));
+      r.segments.push_back(
+          Segment<double>::arc(rd.in_range(s["radius"], p + ".radius", limits::kArcRadius),
+                               deg(angle), rd.in_range(s["v_r0"], p + ".v_r0", limits::kSpeed)));
     } else {
       rd.fail(s["type"], p + ".type", "must be 'line' or 'arc', got '" + type + "'");
     }
@@ -124,14 +136,16 @@ sim::ImuParams read_imu(const detail::StrictReader& rd, const YAML::Node& n) {
                 {"rate_hz", "position", "accel_noise_std", "gyro_noise_std", "accel_bias",
                  "gyro_bias", "gyro_bias_random_walk"});
   sim::ImuParams m;
-  m.rate_hz = rd.positive(n["rate_hz"], "imu.rate_hz");
-  m.position = rd.vector<3>(n["position"], "imu.position");
-  m.accel_noise_std = rd.non_negative(n["accel_noise_std"], "imu.accel_noise_std");
-  m.gyro_noise_std = rd.non_negative(n["gyro_noise_std"], "imu.gyro_noise_std");
-  m.accel_bias = rd.vector<3>(n["accel_bias"], "imu.accel_bias");
-  m.gyro_bias = rd.vector<3>(n["gyro_bias"], "imu.gyro_bias");
-  m.gyro_bias_random_walk =
-      rd.non_negative(n["gyro_bias_random_walk"], "imu.gyro_bias_random_walk");
+  const limits::Range accel_bias{-limits::kAccelNoise.hi, limits::kAccelNoise.hi, "[m/s^2]"};
+  const limits::Range gyro_bias{-limits::kGyroNoise.hi, limits::kGyroNoise.hi, "[rad/s]"};
+  m.rate_hz = rd.in_range(n["rate_hz"], "imu.rate_hz", limits::kImuRate);
+  m.position = rd.vector_in_range<3>(n["position"], "imu.position", limits::kImuLever);
+  m.accel_noise_std = rd.in_range(n["accel_noise_std"], "imu.accel_noise_std", limits::kAccelNoise);
+  m.gyro_noise_std = rd.in_range(n["gyro_noise_std"], "imu.gyro_noise_std", limits::kGyroNoise);
+  m.accel_bias = rd.vector_in_range<3>(n["accel_bias"], "imu.accel_bias", accel_bias);
+  m.gyro_bias = rd.vector_in_range<3>(n["gyro_bias"], "imu.gyro_bias", gyro_bias);
+  m.gyro_bias_random_walk = rd.in_range(n["gyro_bias_random_walk"], "imu.gyro_bias_random_walk",
+                                        limits::kGyroRandomWalk);
   return m;
 }
 
@@ -139,6 +153,7 @@ std::vector<sim::Disturbance> read_disturbances(const detail::StrictReader& rd, 
                                                 const sim::RobotParams& robot) {
   std::vector<sim::Disturbance> out;
   rd.expect_sequence(n, "disturbances");
+  rd.max_entries(n, "disturbances", limits::kMaxDisturbances);
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string p = detail::index_key("disturbances", i);
     const YAML::Node d = n[i];
@@ -149,12 +164,12 @@ std::vector<sim::Disturbance> read_disturbances(const detail::StrictReader& rd, 
     if (type == "force") {
       rd.check_keys(d, p, {"type", "time", "force", "duration"}, {"frame", "point"});
       x.kind = sim::Disturbance::Kind::force;
-      x.vector = rd.vector<3>(d["force"], p + ".force");
-      x.duration = rd.positive(d["duration"], p + ".duration");
+      x.vector = rd.vector_in_range<3>(d["force"], p + ".force", limits::kForce);
+      x.duration = rd.in_range(d["duration"], p + ".duration", limits::kDuration);
     } else if (type == "impulse") {
       rd.check_keys(d, p, {"type", "time", "impulse"}, {"frame", "point"});
       x.kind = sim::Disturbance::Kind::impulse;
-      x.vector = rd.vector<3>(d["impulse"], p + ".impulse");
+      x.vector = rd.vector_in_range<3>(d["impulse"], p + ".impulse", limits::kImpulse);
       x.duration = 0.0;
     } else {
       rd.fail(d["type"], p + ".type", "must be 'force' or 'impulse', got '" + type + "'");
@@ -168,8 +183,9 @@ std::vector<sim::Disturbance> read_disturbances(const detail::StrictReader& rd, 
       else if (f != "world")
         rd.fail(d["frame"], p + ".frame", "must be 'world' or 'body', got '" + f + "'");
     }
-    x.point = detail::StrictReader::has(d, "point") ? rd.vector<3>(d["point"], p + ".point")
-                                                    : robot.com();
+    x.point = detail::StrictReader::has(d, "point")
+                  ? rd.vector_in_range<3>(d["point"], p + ".point", limits::kBodyPoint)
+                  : robot.com();
     out.push_back(x);
   }
   std::stable_sort(
@@ -182,6 +198,7 @@ std::vector<sim::ImuFault> read_faults(const detail::StrictReader& rd, const YAM
                                        double duration) {
   std::vector<sim::ImuFault> out;
   rd.expect_sequence(n, "faults");
+  rd.max_entries(n, "faults", limits::kMaxFaults);
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string p = detail::index_key("faults", i);
     const YAML::Node f = n[i];
@@ -192,24 +209,26 @@ std::vector<sim::ImuFault> read_faults(const detail::StrictReader& rd, const YAM
     if (type == "imu_dropout") {
       rd.check_keys(f, p, {"type", "time", "duration"});
       x.kind = sim::ImuFault::Kind::dropout;
-      x.duration = rd.positive(f["duration"], p + ".duration");
+      x.duration = rd.in_range(f["duration"], p + ".duration", limits::kDuration);
     } else if (type == "gyro_bias_step") {
       rd.check_keys(f, p, {"type", "time"}, {"delta", "delta_y"});
       x.kind = sim::ImuFault::Kind::gyro_bias_step;
       const bool vec = detail::StrictReader::has(f, "delta");
       const bool pitch = detail::StrictReader::has(f, "delta_y");
       if (vec == pitch) rd.fail(f, p, "give exactly one of 'delta' (3 values) or 'delta_y'");
-      x.vector = vec ? Eigen::Vector3d(rd.vector<3>(f["delta"], p + ".delta"))
-                     : Eigen::Vector3d(0.0, rd.number(f["delta_y"], p + ".delta_y"), 0.0);
+      const limits::Range delta{-limits::kGyroNoise.hi, limits::kGyroNoise.hi, "[rad/s]"};
+      x.vector = vec ? Eigen::Vector3d(rd.vector_in_range<3>(f["delta"], p + ".delta", delta))
+                     : Eigen::Vector3d(0.0, rd.in_range(f["delta_y"], p + ".delta_y", delta), 0.0);
     } else if (type == "accel_spike") {
       rd.check_keys(f, p, {"type", "time", "magnitude"}, {"duration", "rate_hz"});
       x.kind = sim::ImuFault::Kind::accel_spike;
-      x.vector = rd.vector<3>(f["magnitude"], p + ".magnitude");
+      x.vector = rd.vector_in_range<3>(f["magnitude"], p + ".magnitude", limits::kSpikeMagnitude);
       if (detail::StrictReader::has(f, "rate_hz")) {
-        x.rate_hz = rd.positive(f["rate_hz"], p + ".rate_hz");
+        x.rate_hz = rd.in_range(f["rate_hz"], p + ".rate_hz", limits::kSpikeRate);
+        if (!(x.rate_hz > 0.0)) rd.fail(f["rate_hz"], p + ".rate_hz", "must be > 0 [1/s]");
         if (!detail::StrictReader::has(f, "duration"))
           rd.fail(f, p + ".duration", "required with rate_hz (the window) [s]");
-        x.duration = rd.positive(f["duration"], p + ".duration");
+        x.duration = rd.in_range(f["duration"], p + ".duration", limits::kDuration);
       } else if (detail::StrictReader::has(f, "duration")) {
         rd.fail(f["duration"], p + ".duration", "only with rate_hz (one spike has no window)");
       }
@@ -260,13 +279,13 @@ Scenario load_scenario_file(const std::string& path) {
     rd.fail(root["robot"], "robot", std::string("robot file: ") + e.what());
   }
 
-  sc.duration = rd.positive(root["duration"], "duration");
+  sc.duration = rd.in_range(root["duration"], "duration", limits::kDuration);
   sc.seed = rd.unsigned_integer(root["seed"], "seed");
 
   const YAML::Node rates = root["rates"];
   rd.check_keys(rates, "rates", {"physics_dt", "control_dt"});
-  sc.physics_dt = rd.positive(rates["physics_dt"], "rates.physics_dt");
-  sc.control_dt = rd.positive(rates["control_dt"], "rates.control_dt");
+  sc.physics_dt = rd.in_range(rates["physics_dt"], "rates.physics_dt", limits::kPhysicsDt);
+  sc.control_dt = rd.in_range(rates["control_dt"], "rates.control_dt", limits::kControlDt);
   try {
     sc.plant_config().validate();
   } catch (const std::invalid_argument& e) {
@@ -276,6 +295,10 @@ Scenario load_scenario_file(const std::string& path) {
   if (!whole_multiple(sc.control_dt, sc.physics_dt))
     rd.fail(rates["control_dt"], "rates.control_dt",
             "must be a whole multiple of rates.physics_dt");
+  if (sc.control_dt / sc.physics_dt > limits::kMaxControlRatio * (1.0 + 1e-9))
+    rd.fail(rates["control_dt"], "rates.control_dt",
+            "at most " + detail::StrictReader::format_bound(limits::kMaxControlRatio) +
+                " physics steps per control step");
 
   sc.terrain = read_terrain(rd, root["terrain"]);
   sc.reference = read_reference(rd, root["reference"]);
@@ -291,9 +314,12 @@ Scenario load_scenario_file(const std::string& path) {
   if (!whole_multiple(1.0 / sc.imu.rate_hz, sc.physics_dt))
     rd.fail(root["imu"]["rate_hz"], "imu.rate_hz",
             "the IMU period must be a whole multiple of rates.physics_dt");
+  const std::string too_long =
+      run_length_problem(sc.duration, sc.physics_dt, sc.control_dt, sc.imu.rate_hz);
+  if (!too_long.empty()) rd.fail(root["duration"], "duration", too_long);
 
   if (detail::StrictReader::has(root, "initial_offset"))
-    sc.initial_offset = read_pose(rd, root["initial_offset"], "initial_offset");
+    sc.initial_offset = read_pose(rd, root["initial_offset"], "initial_offset", limits::kOffset);
   if (detail::StrictReader::has(root, "disturbances")) {
     sc.disturbances = read_disturbances(rd, root["disturbances"], sc.robot);
     for (std::size_t i = 0; i < sc.disturbances.size(); ++i)
@@ -301,6 +327,34 @@ Scenario load_scenario_file(const std::string& path) {
         rd.fail(root["disturbances"], "disturbances", "a disturbance starts after 'duration'");
   }
   return sc;
+}
+
+std::string run_length_problem(double duration, double physics_dt, double control_dt,
+                               double imu_rate_hz) {
+  const auto fmt = [](double v) { return detail::StrictReader::format_bound(v); };
+  const auto count = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", std::ceil(v));
+    return std::string(buf);
+  };
+  if (!(duration >= limits::kDuration.lo && duration <= limits::kDuration.hi))
+    return detail::StrictReader::range_message(limits::kDuration) + ", got " + fmt(duration);
+  if (control_dt > duration * (1.0 + 1e-9))
+    return "the control period rates.control_dt = " + fmt(control_dt) +
+           " s is longer than the run (" + fmt(duration) + " s)";
+  if (duration / physics_dt > limits::kMaxPhysicsSteps)
+    return fmt(duration) + " s at rates.physics_dt = " + fmt(physics_dt) + " s is " +
+           count(duration / physics_dt) + " physics steps, more than the " +
+           count(limits::kMaxPhysicsSteps) + " allowed";
+  if (duration / control_dt > limits::kMaxControlSteps)
+    return fmt(duration) + " s at rates.control_dt = " + fmt(control_dt) + " s is " +
+           count(duration / control_dt) + " control steps, more than the " +
+           count(limits::kMaxControlSteps) + " allowed";
+  if (duration * imu_rate_hz > limits::kMaxImuSamples)
+    return fmt(duration) + " s at imu.rate_hz = " + fmt(imu_rate_hz) + " Hz is " +
+           count(duration * imu_rate_hz) + " IMU samples, more than the " +
+           count(limits::kMaxImuSamples) + " allowed";
+  return "";
 }
 
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt,
@@ -314,7 +368,9 @@ PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt,
   rep.max_compensated_speed = 0.0;
   rep.min_lateral_support = search_width;
   const double step = 0.01;  // lateral search resolution [m]
-  for (double t = 0.0; t < ref.duration(); t += dt) {
+  // Only the simulated span: a run shorter than its reference never meets the rest.
+  const double span = std::min(ref.duration(), scenario.duration);
+  for (double t = 0.0; t < span; t += dt) {
     const ReferenceSample<double> r = ref.evaluate(t);
     const sim::SurfacePoint s = map.surface_at(r.x, r.y);
     const double slope = s.slope_along(r.psi);

@@ -7,12 +7,14 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <initializer_list>
 #include <set>
 #include <string>
 
 #include "lpv_tracker/io/bounded_file.hpp"
 #include "lpv_tracker/io/config_error.hpp"
+#include "lpv_tracker/io/file_limits.hpp"
 
 namespace lpv_tracker {
 namespace io {
@@ -111,6 +113,40 @@ class StrictReader {
   double non_negative(const YAML::Node& n, const std::string& key) const {
     const double v = number(n, key);
     if (v < 0.0) fail(n, key, "must be >= 0, got " + n.Scalar());
+    return v;
+  }
+
+  /// A number in the closed interval r (io/file_limits.hpp); `why` is appended to the message.
+  double in_range(const YAML::Node& n, const std::string& key, const limits::Range& r,
+                  const std::string& why = "") const {
+    const double v = number(n, key);
+    if (!(v >= r.lo && v <= r.hi)) fail(n, key, range_message(r, why) + ", got " + n.Scalar());
+    return v;
+  }
+  static std::string range_message(const limits::Range& r, const std::string& why = "") {
+    return "must be in [" + format_bound(r.lo) + ", " + format_bound(r.hi) + "] " + r.unit +
+           (why.empty() ? "" : " (" + why + ")");
+  }
+  static std::string format_bound(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+  }
+  /// At most `max` entries in the list n.
+  void max_entries(const YAML::Node& n, const std::string& key, double max) const {
+    if (static_cast<double>(n.size()) > max)
+      fail(n, key, "at most " + format_bound(max) + " entries, got " + std::to_string(n.size()));
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> vector_in_range(const YAML::Node& n, const std::string& key,
+                                              const limits::Range& r,
+                                              const std::string& why = "") const {
+    const Eigen::Matrix<double, N, 1> v = vector<N>(n, key);
+    for (int i = 0; i < N; ++i)
+      if (!(v[i] >= r.lo && v[i] <= r.hi))
+        fail(n[i], index_key(key, static_cast<std::size_t>(i)),
+             range_message(r, why) + ", got " + n[i].Scalar());
     return v;
   }
 

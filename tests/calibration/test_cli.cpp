@@ -100,3 +100,38 @@ TEST(Cli, BadRecordingNamesTheFileAndLine) {
   EXPECT_EQ(run("--imu " + csv + " --out " + (kDir / "nan.yaml").string(), &err), 1);
   EXPECT_NE(err.find(csv + ": line 3 (sample 2): ay is nan"), std::string::npos) << err;
 }
+
+// Every floating option refuses NaN, infinities and values out of its range, naming the option
+// (CLI11's Range and PositiveNumber let NaN through); nothing is written.
+TEST(Cli, NonFiniteAndOutOfRangeNumbersAreRefusedNamingTheOption) {
+  lc::test::TiltTable c;
+  c.duration = 10.0;
+  const std::string csv = write_csv("numbers.csv", lc::test::make_tilt_table(c).recording);
+  const std::string out = (kDir / "numbers.yaml").string();
+  const char* cases[][2] = {
+      {"--skip", "nan"},          {"--skip", "inf"},       {"--skip", "-1"},
+      {"--initial-q", "nan"},     {"--initial-q", "inf"},  {"--initial-r", "nan"},
+      {"--initial-r", "1e300"},   {"--max-log-se", "nan"}, {"--max-period-deviation", "nan"},
+      {"--max-log-se", "-inf"},
+  };
+  for (const auto& opt : cases) {
+    fs::remove(out);
+    std::string err;
+    const int rc = run("--imu " + csv + " --out " + out + " " + opt[0] + " " + opt[1], &err);
+    EXPECT_NE(rc, 0) << opt[0] << " " << opt[1];
+    EXPECT_NE(err.find(opt[0]), std::string::npos) << opt[0] << " " << opt[1] << ": " << err;
+    EXPECT_FALSE(fs::exists(out)) << opt[0] << " " << opt[1];
+  }
+}
+
+TEST(Cli, SkippingTheWholeRecordingIsAnError) {
+  lc::test::TiltTable c;
+  c.duration = 10.0;
+  const std::string csv = write_csv("skip_all.csv", lc::test::make_tilt_table(c).recording);
+  const std::string out = (kDir / "skip_all.yaml").string();
+  fs::remove(out);
+  std::string err;
+  EXPECT_EQ(run("--imu " + csv + " --out " + out + " --skip 20", &err), 1);
+  EXPECT_NE(err.find("--skip: 20 s is not shorter than the recording"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out));
+}

@@ -113,7 +113,7 @@ TEST(RobotFile, DuplicateKey) {
 
 TEST(RobotFile, OutOfRangeValue) {
   expect_error("negative", replaced(kText, "  mass: 0.4\n", "  mass: -0.4\n"), "wheels.mass",
-               "> 0");
+               "must be in [0.001, 1000] [kg] (what ODE handles), got -0.4");
   // Cross-field rule from RobotParams::validate(), mapped back to the YAML key.
   expect_error("com", replaced(kText, "com: [0.0623, 0.0, 0.0603]", "com: [-0.05, 0.0, 0.0603]"),
                "chassis.com", "between the axle and the caster");

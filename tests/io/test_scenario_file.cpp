@@ -190,7 +190,7 @@ TEST(ScenarioFile, InvalidValues) {
   expect_error("angle0", replaced(kText, "angle_deg: 90.0", "angle_deg: 0.0"),
                "reference.segments[1].angle_deg", "non-zero");
   expect_error("speed", replaced(kText, "v_r0: 0.25}", "v_r0: 0.0}"), "reference.segments[2].v_r0",
-               "> 0");
+               "must be in [0.001, 10] [m/s], got 0.0");
   // Too short for its speed ramps: the reference's own check, mapped to the segment.
   const ConfigError ramps = load_error(
       "ramps", replaced(kText, "speed_transition_time: 0.5", "speed_transition_time: 9.0"));
@@ -207,6 +207,50 @@ TEST(ScenarioFile, RatesMustBeCompatible) {
                "whole multiple");
   expect_error("physics_dt", replaced(kText, "physics_dt: 0.001", "physics_dt: 0.5"),
                "rates.physics_dt", "0.05");
+}
+
+// The work bounds of io/file_limits.hpp: each of these hung or threw bad_alloc before the run.
+TEST(ScenarioFile, WorkBoundsAreCheckedAtLoad) {
+  expect_error("duration", replaced(kText, "duration: 11.5", "duration: 1.0e300"), "duration",
+               "must be in [0.001, 3600] [s], got 1.0e300");
+  expect_error("tiny_dt", replaced(kText, "physics_dt: 0.001", "physics_dt: 1.0e-9"),
+               "rates.physics_dt", "must be in [1e-05, 0.05] [s]");
+  expect_error("steps",
+               replaced(replaced(kText, "duration: 11.5", "duration: 3000"), "physics_dt: 0.001",
+                        "physics_dt: 0.0001"),
+               "duration", "30000000 physics steps, more than the 20000000 allowed");
+  expect_error("ratio",
+               replaced(replaced(kText, "physics_dt: 0.001", "physics_dt: 0.00001"),
+                        "control_dt: 0.01", "control_dt: 0.5"),
+               "rates.control_dt", "at most 1000 physics steps per control step");
+  expect_error("long_segment", replaced(kText, "length: 2.0, v_r0", "length: 1.0e6, v_r0"),
+               "reference.segments[0].length", "must be in [0.001, 10000] [m]");
+}
+
+TEST(ScenarioFile, AControlPeriodLongerThanTheRunIsAnError) {
+  expect_error("control_longer",
+               replaced(replaced(kText, "duration: 11.5", "duration: 0.5"), "control_dt: 0.01",
+                        "control_dt: 1.0"),
+               "duration", "the control period rates.control_dt = 1 s is longer than the run");
+  EXPECT_EQ(run_length_problem(0.5, 0.001, 0.01, 100.0), "");
+  EXPECT_NE(run_length_problem(0.005, 0.001, 0.01, 100.0).find("longer than the run (0.005 s)"),
+            std::string::npos);
+  EXPECT_NE(run_length_problem(std::nan(""), 0.001, 0.01, 100.0).find("must be in"),
+            std::string::npos);
+  EXPECT_NE(run_length_problem(1000.0, 1e-4, 0.01, 10000.0).find("IMU samples"),
+            std::string::npos);
+}
+
+// The start-up analysis walks only the simulated span: a ramp that the reference reaches after
+// the run has ended is not reported (it was, and a 1e6 m reference took hours to walk).
+TEST(ScenarioFile, PathAnalysisCoversOnlyTheSimulatedSpan) {
+  Scenario sc = load_scenario_file(kScenarios + "short_test.yaml");
+  const PathTerrainReport whole = analyse_path_on_terrain(sc);
+  ASSERT_GT(whole.max_abs_slope, 0.1);  // the ramp at x = 0.4 m is met
+  sc.duration = 0.5;                     // the robot has not reached it yet
+  const PathTerrainReport start = analyse_path_on_terrain(sc);
+  EXPECT_EQ(start.max_abs_slope, 0.0);
+  EXPECT_LT(start.max_compensated_speed, whole.max_compensated_speed);
 }
 
 TEST(ScenarioFile, BrokenRobotFileIsReportedThroughTheRobotKey) {

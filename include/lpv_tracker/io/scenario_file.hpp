@@ -47,6 +47,12 @@ struct Scenario {
 /// Reads and validates a scenario file and the robot file it names. Throws ConfigError.
 Scenario load_scenario_file(const std::string& path);
 
+/// Why a run of `duration` [s] breaks a work bound of io/file_limits.hpp (duration range, the
+/// control period longer than the run, too many physics or control steps or IMU samples), or ""
+/// when it does not. The loader checks the file's duration with it; lpv_sim its --duration.
+std::string run_length_problem(double duration, double physics_dt, double control_dt,
+                               double imu_rate_hz);
+
 /// How the reference path sits on the terrain (sampled along the reference in time).
 struct PathTerrainReport {
   double max_abs_slope = 0.0;          ///< largest |inclination| met along the path [rad]
@@ -59,8 +65,9 @@ struct PathTerrainReport {
   double time_at_min_support = 0.0;  ///< reference time of that sample [s]
 };
 
-/// Samples the reference every dt [s] and queries the terrain under the path. The polytope
-/// check of docs/design.md section 5 is min/max_compensated_speed inside [p_min, p_max].
+/// Samples the reference every dt [s] over the simulated span, min(reference duration,
+/// scenario.duration), and queries the terrain under the path. The polytope check of
+/// docs/design.md section 5 is min/max_compensated_speed inside [p_min, p_max].
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt = 0.02,
                                           double search_width = 1.0);
 

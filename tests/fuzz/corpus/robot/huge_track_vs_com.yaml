@@ -1,4 +1,4 @@
-# expect: chassis.com
+# expect: chassis.com[0]
 name: default
 chassis:
   mass: 6.0

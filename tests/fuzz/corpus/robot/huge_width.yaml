@@ -1,4 +1,4 @@
-# expect: wheels.track
+# expect: wheels.width
 name: default
 chassis:
   mass: 6.0

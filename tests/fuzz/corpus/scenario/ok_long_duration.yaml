@@ -1,6 +1,6 @@
 # expect: ok
 robot: ../../../../config/robots/default.yaml
-duration: 1.0e300
+duration: 3600
 seed: 7
 rates:
   physics_dt: 0.001
