@@ -79,8 +79,10 @@ TABLE: List[Entry] = [
           "ros/CMakeLists.txt"),
     Entry(B, "file", "/usr/lib/*/cmake/rosbag/rosbagConfig.cmake", "librosbag-dev",
           "ros/CMakeLists.txt"),
+    Entry(B, "file", "/usr/lib/*/cmake/tf2/tf2Config.cmake", "libtf2-dev",
+          "ros/src/conversions.hpp, frames.hpp (tf2/utils.h, tf2/exceptions.h)"),
     Entry(B, "file", "/usr/lib/*/cmake/tf2_ros/tf2_rosConfig.cmake", "libtf2-ros-dev",
-          "ros/CMakeLists.txt"),
+          "ros/CMakeLists.txt, ros/src/controller_node.cpp (tf2_ros::Buffer, TransformListener)"),
     Entry(B, "file", "/usr/share/message_generation/cmake/message_generationConfig.cmake",
           "ros-message-generation", "ros/CMakeLists.txt (generate_messages)"),
     Entry(B, "file", "/usr/share/message_runtime/cmake/message_runtimeConfig.cmake",
@@ -135,7 +137,9 @@ TABLE: List[Entry] = [
           "tests/ros/test_input_faults.py"),
     Entry(B, "module", "rosgraph_msgs", "python3-rosgraph-msgs",
           "tests/ros/test_plant_cmd_faults.py"),
-    Entry(B, "module", "tf2_msgs", "python3-tf2-msgs", "the /tf messages of sim.launch's bags"),
+    Entry(B, "module", "tf2_msgs", "python3-tf2-msgs",
+          "the /tf messages of sim.launch's bags, tests/ros/test_imu_frames.py, "
+          "test_path_frames.py (/tf_static)"),
     Entry(B, "module", "visualization_msgs", "python3-visualization-msgs",
           "ros/scripts/terrain_markers.py"),
     # -- Python: the venv

@@ -2,9 +2,15 @@
 <!-- The tracking controller alone, for a real robot (wall time, REP-105 frames):
        roslaunch lpv_tracker controller.launch scenario:=/path/to/path.yaml odom:=/wheel/odom
      It needs odometry (nav_msgs/Odometry) and a raw IMU (sensor_msgs/Imu, specific force and
-     angular rate in a frame whose axes are aligned with base_link) and drives cmd_vel.
+     angular rate) whose mounting is in tf (base_frame -> the message's frame_id, e.g. from
+     robot_state_publisher; samples are rejected until it is), and drives cmd_vel.
      The reference is the `reference` section of a scenario file (docs/design.md section 6); it
-     starts at the first odometry message. -->
+     starts at the first odometry message with a nonzero stamp on time against the clock.
+     Command limits (diff_drive_controller's names) for the default robot
+     (config/robots/default.yaml: wheels 0.075 m, 15 rad/s = 1.125 m/s, track 0.34 m): 1.0 m/s
+     forward, 0.3 m/s back, 1.5 m/s^2, 3 rad/s, 6 rad/s^2; a pose jump or a tracking error
+     beyond 1 m / 90 deg stops the robot (ERROR); at the end of the reference it stops and
+     cmd_vel goes quiet after 0.5 s (docs/ros.md). -->
 <launch>
   <arg name="scenario"/>
   <arg name="controller" default="lpv"/>
@@ -17,12 +23,24 @@
   <arg name="control_rate" default="100"/>
   <arg name="odom_timeout" default="0.1"/>
   <arg name="imu_timeout" default="0.1"/>
+  <arg name="accel_range" default="156.9064"/>  <!-- [m/s^2] 16 g: beyond, a sample is rejected -->
+  <arg name="gyro_range" default="34.906585"/>  <!-- [rad/s] 2000 deg/s -->
   <arg name="odom" default="odom"/>
   <arg name="imu" default="imu/data_raw"/>
   <arg name="cmd_vel" default="cmd_vel"/>
   <arg name="odom_frame" default="odom"/>
   <arg name="base_frame" default="base_link"/>
-  <arg name="imu_frame" default="imu_link"/>
+  <arg name="imu_frame" default="imu_link"/>     <!-- when an IMU message's frame_id is empty -->
+  <arg name="tf_timeout" default="2.0"/>        <!-- [s] waited at start for the IMU mounting -->
+  <arg name="max_velocity" default="1.0"/>      <!-- [m/s] linear/x -->
+  <arg name="min_velocity" default="-0.3"/>     <!-- [m/s] linear/x, reversing -->
+  <arg name="max_acceleration" default="1.5"/>  <!-- [m/s^2] linear/x, both ways -->
+  <arg name="max_angular_velocity" default="3.0"/>      <!-- [rad/s] angular/z, both ways -->
+  <arg name="max_angular_acceleration" default="6.0"/>  <!-- [rad/s^2] angular/z -->
+  <arg name="max_tracking_error" default="1.0"/>  <!-- [m] |(e1, e2)| beyond: stop (0: off) -->
+  <arg name="max_heading_error" default="1.5708"/>  <!-- [rad] |e3| beyond: stop (0: off) -->
+  <arg name="on_reference_end" default="stop"/>   <!-- stop (then quiet) | hold -->
+  <arg name="end_stop_duration" default="0.5"/>   <!-- [s] of zero cmd_vel before going quiet -->
 
   <node pkg="lpv_tracker" type="lpv_tracker_controller" name="lpv_tracker_controller"
         output="screen" required="true">
@@ -37,11 +55,27 @@
     <param name="control_rate" value="$(arg control_rate)"/>
     <param name="odom_timeout" value="$(arg odom_timeout)"/>
     <param name="imu_timeout" value="$(arg imu_timeout)"/>
+    <param name="accel_range" value="$(arg accel_range)"/>
+    <param name="gyro_range" value="$(arg gyro_range)"/>
     <param name="trigger" value="timer"/>
     <param name="initial_pitch_source" value="accel"/>  <!-- the robot starts at rest -->
     <param name="odom_frame" value="$(arg odom_frame)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
     <param name="imu_frame" value="$(arg imu_frame)"/>
+    <param name="tf_timeout" value="$(arg tf_timeout)"/>
+    <param name="linear/x/has_velocity_limits" value="true"/>
+    <param name="linear/x/max_velocity" value="$(arg max_velocity)"/>
+    <param name="linear/x/min_velocity" value="$(arg min_velocity)"/>
+    <param name="linear/x/has_acceleration_limits" value="true"/>
+    <param name="linear/x/max_acceleration" value="$(arg max_acceleration)"/>
+    <param name="angular/z/has_velocity_limits" value="true"/>
+    <param name="angular/z/max_velocity" value="$(arg max_angular_velocity)"/>
+    <param name="angular/z/has_acceleration_limits" value="true"/>
+    <param name="angular/z/max_acceleration" value="$(arg max_angular_acceleration)"/>
+    <param name="max_tracking_error" value="$(arg max_tracking_error)"/>
+    <param name="max_heading_error" value="$(arg max_heading_error)"/>
+    <param name="on_reference_end" value="$(arg on_reference_end)"/>
+    <param name="end_stop_duration" value="$(arg end_stop_duration)"/>
     <remap from="odom" to="$(arg odom)"/>
     <remap from="imu/data_raw" to="$(arg imu)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>

@@ -235,6 +235,32 @@ def test_every_package_a_launch_file_starts_a_node_of_is_in_the_table():
     assert not missing, f"launched but not in scripts/check_install.py's table: {missing}"
 
 
+#: C++ include directories named otherwise than their ROS package.
+HEADER_PACKAGES = {"ros": "roscpp"}
+
+
+def ros_packages_included() -> dict:
+    """{ROS package: [files]} of the <dir/...> includes of ros/src whose directory is a ROS
+    package installed here (/usr/share/PACKAGE/package.xml)."""
+    found = {}
+    for path in sorted((ROOT / "ros/src").glob("*.[ch]pp")):
+        for d in re.findall(r"^#include <([A-Za-z0-9_]+)/", path.read_text(), re.M):
+            pkg = HEADER_PACKAGES.get(d, d)
+            if Path(f"/usr/share/{pkg}/package.xml").exists():
+                found.setdefault(pkg, set()).add(str(path.relative_to(ROOT)))
+    return found
+
+
+@pytest.mark.skipif(not Path("/usr/share/roscpp/package.xml").exists(), reason="no ROS 1 here")
+def test_every_ros_package_the_nodes_include_is_in_the_table():
+    pkgs = ros_packages_included()
+    assert {"roscpp", "tf2", "tf2_ros", "nav_msgs", "diagnostic_updater"} <= set(pkgs)  # scan works
+    probes = [e.probe for e in ci.TABLE if e.kind == "file"]
+    missing = {p: sorted(f) for p, f in pkgs.items()
+               if not any(f"/{p}/" in probe for probe in probes)}
+    assert not missing, f"included but not in scripts/check_install.py's table: {missing}"
+
+
 # ---- the table against dpkg: each probe is shipped by the package it names ---------------------
 
 
