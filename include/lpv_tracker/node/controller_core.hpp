@@ -4,7 +4,7 @@
 // thin adapter around it; its rules are tested here without a master
 // (tests/node/test_controller_core.cpp, test_controller_safety.cpp).
 //
-// The rules (docs/design.md section 6, README "ROS 1"):
+// The rules (docs/design.md section 6, docs/ros.md):
 //   - Freshness: odometry / IMU count as fresh when stamped at most odom_timeout / imu_timeout
 //     before the step's time and at most clock_tolerance after it (scheduling jitter; farther
 //     ahead of the clock is not fresh). With trigger odom the odometry is also checked against
