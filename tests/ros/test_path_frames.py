@@ -44,7 +44,8 @@ class PathFrames(unittest.TestCase):
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import PoseStamped, TransformStamped
         from lpv_tracker.msg import TrackingStatus
-        from nav_msgs.msg import Odometry, Path as PathMsg
+        from nav_msgs.msg import Odometry
+        from nav_msgs.msg import Path as PathMsg
         from tf2_msgs.msg import TFMessage
 
         rospy.init_node("planner", anonymous=True, disable_signals=True)
