@@ -23,6 +23,7 @@
   <arg name="stats_file" default=""/>
   <arg name="imu_timeout" default="0.1"/>       <!-- stale IMU: zero cmd_vel (lpv_sim coasts) -->
   <arg name="odom_timeout" default="0.1"/>
+  <arg name="on_reference_end" default="hold"/>  <!-- hold (as lpv_sim) | stop -->
   <arg name="start_delay" default="0.0"/>       <!-- [s] wall time before the first state -->
   <arg name="end_delay" default="0.5"/>         <!-- [s] wall time the plant lingers at the end -->
   <!-- lockstep: at most this many simulated seconds per wall second, e.g. to watch in rviz;
@@ -61,6 +62,9 @@
     <param name="reference_topic" value="$(arg reference_topic)"/>
     <param name="imu_timeout" value="$(arg imu_timeout)"/>
     <param name="odom_timeout" value="$(arg odom_timeout)"/>
+    <!-- as lpv_sim: after the reference's end, control towards its end pose (hold); no command
+         limits, no gate (the paper reproduction) -->
+    <param name="on_reference_end" value="$(arg on_reference_end)"/>
   </node>
 
   <!-- rviz:=true needs the Debian packages rviz and ros-robot-state-publisher

@@ -30,8 +30,10 @@ float64 pitch_kf
 float64 pitch_accel
 float64 pitch_gyro
 
-# Controller status bit mask (tracking_controller.hpp: 1 invalid input, 2 parameter clamped,
-# 4 tilt clamped) and the node's flags.
+# Control status bit mask (ControlFlag, control_status.hpp; fixed values): 1 invalid input,
+# 2 parameter clamped, 4 tilt clamped (the controller); 8 velocity limited, 16 acceleration
+# limited, 32 jerk limited (the command limits ~linear/x/..., ~angular/z/...). Then the node's
+# flags.
 uint32 status
 bool param_clamped
 bool tilt_clamped
@@ -41,6 +43,12 @@ bool imu_stale             # no IMU sample stamped within imu_timeout of now: cm
 bool input_invalid         # non-finite odometry or IMU: cmd_vel is zero
 bool reference_finished
 bool no_reference          # ~reference_topic set and no valid path received yet: cmd_vel is zero
+bool command_limited       # a command limit bound this step (status bits 8, 16, 32)
+bool pose_jump             # odometry jumped beyond the limits: stopping, latched until a new path
+bool tracking_error_exceeded  # |(e1, e2)| > ~max_tracking_error or |e3| > ~max_heading_error
+bool reference_end_stop    # the reference ended, ~on_reference_end stop: stopping, then quiet
+bool cmd_published         # false: quiet after the end of the reference, no cmd_vel this step
+bool stamp_zero            # the newest odometry or IMU message was stamped 0: ignored
 
 # Bookkeeping for a lossless recorder (lpv_tracker_plant ~bag): control steps so far, this one
 # included (1, 2, ...; a gap means a tracking_status was lost), and diagnostics messages

@@ -46,6 +46,7 @@
 #include "lpv_tracker/sim/wiring.hpp"
 #include "lpv_tracker/node/path_reference.hpp"
 #include "ros_params.hpp"
+#include "safety_params.hpp"
 
 namespace lt = lpv_tracker;
 using lt::ros_layer::ParamError;
@@ -97,6 +98,9 @@ struct Params {
   /// Outgoing queue of the publishers [messages]: small on a robot (a late cmd_vel is a wrong
   /// one); sim.launch makes it deep so that rosbag keeps up with lockstep.
   int queue_size = 10;
+  /// Command limits (~linear/x/..., ~angular/z/...), plausibility gate, end of the reference,
+  /// clock tolerance (safety_params.hpp).
+  lt::ros_layer::SafetyParams safety;
 
   static Params read(const ros::NodeHandle& pnh) {
     lt::ros_layer::ParamReader r(pnh);
@@ -133,6 +137,7 @@ struct Params {
     r.get("tf_timeout", p.tf_timeout);
     r.get("path_resolution", p.path_resolution);
     r.get("queue_size", p.queue_size);
+    p.safety.read(r);
     r.reject_unknown();
     p.validate();
     return p;
@@ -227,6 +232,9 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
   c.sync_imu = p.sync_imu;
   c.diagnostic_period = p.diagnostic_period;
   c.out_of_order_warn_hold = kOutOfOrderWarnHold;
+  c.clock_tolerance = p.safety.clock_tolerance;
+  c.control_period = 1.0 / p.control_rate;
+  c.safety = p.safety.config();
   return c;
 }
 
@@ -343,6 +351,9 @@ class ControllerNode {
                         "one: dropped (out of order)",
                         r.behind);
     publish(r);
+    if (r.input == lt::node::InputVerdict::zero_stamp)
+      ROS_WARN_THROTTLE(1.0, "lpv_tracker_controller: odometry stamped 0 (header.stamp unset): "
+                             "ignored");
   }
 
   void on_imu(const sensor_msgs::Imu::ConstPtr& m) {
@@ -378,7 +389,7 @@ class ControllerNode {
     const lt::node::ControlStep& step = *r.step;
     cmd_.linear.x = step.cmd.v;
     cmd_.angular.z = step.cmd.omega;
-    cmd_pub_.publish(cmd_);
+    if (step.publish_cmd) cmd_pub_.publish(cmd_);  // none: quiet after the reference's end
     if (step.publish_diagnostics) publish_diagnostics(step);
     lt::ros_layer::to_msg(step.status, status_);
     status_pub_.publish(status_);
@@ -396,6 +407,13 @@ class ControllerNode {
     if (step.transition == lt::node::InputsTransition::recovered)
       ROS_INFO("lpv_tracker_controller: inputs good again, tracking");
   }
+    if (step.control.level != control_level_) {  // the gate, the end of the reference
+      if (step.control.level == lt::node::DiagnosticLevel::error)
+        ROS_ERROR("lpv_tracker_controller: %s", step.control.message);
+      else if (step.status.reference_finished)
+        ROS_INFO("lpv_tracker_controller: %s", step.control.message);
+      control_level_ = step.control.level;
+    }
 
   Params p_;
   lt::node::ControllerCore core_;
@@ -414,6 +432,7 @@ class ControllerNode {
   diagnostic_msgs::DiagnosticArray diag_;
   diagnostic_updater::DiagnosticStatusWrapper inputs_, control_;
 };
+  lt::node::DiagnosticLevel control_level_ = lt::node::DiagnosticLevel::ok;  ///< last published
 
 }  // namespace
 

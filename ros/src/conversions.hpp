@@ -25,9 +25,11 @@ inline node::Stamp to_stamp(const ros::Time& t) noexcept {
   return static_cast<node::Stamp>(t.toNSec());
 }
 
-inline ros::Time to_ros_time(node::Stamp s) {
+/// Never throws (ros::Time's range check): a stamp outside [0, ros::TIME_MAX] is clamped.
+inline ros::Time to_ros_time(node::Stamp s) noexcept {
+  constexpr node::Stamp kMax = 4294967295LL * 1000000000LL + 999999999LL;
   ros::Time t;
-  t.fromNSec(static_cast<std::uint64_t>(s));
+  t.fromNSec(static_cast<std::uint64_t>(s < 0 ? 0 : s > kMax ? kMax : s));
   return t;
 }
 
@@ -111,6 +113,12 @@ inline void to_msg(const node::TrackingStatusData& d, lpv_tracker::TrackingStatu
   s.no_reference = d.no_reference;
   s.step = d.step;
   s.diagnostics_published = d.diagnostics_published;
+  s.command_limited = d.command_limited;
+  s.pose_jump = d.pose_jump;
+  s.tracking_error_exceeded = d.tracking_error_exceeded;
+  s.reference_end_stop = d.reference_end_stop;
+  s.cmd_published = d.cmd_published;
+  s.stamp_zero = d.stamp_zero;
   s.imu_out_of_range = d.imu_out_of_range;
   s.imu_mounting_unknown = d.imu_mounting_unknown;
   s.paths_rejected = d.paths_rejected;
@@ -132,6 +140,7 @@ inline void to_msg(const node::InputsDiagnostic& d,
   s.add("imu beyond accel_range / gyro_range rejected", d.imu_out_of_range);
   s.add("imu of unknown mounting rejected", d.imu_mounting_unknown);
   s.add("paths rejected", d.paths_rejected);
+  s.add("zero stamps ignored", d.zero_stamps);
   if (d.path_error[0] != '\0') s.add("last path rejected", std::string(d.path_error));
 }
 
@@ -144,6 +153,9 @@ inline void to_msg(const node::ControlDiagnostic& d, const char* controller,
   s.add("tilt clamped steps", d.tilt_clamped);
   s.add("outside polytope steps", d.outside_polytope);
   s.add("control steps", d.steps);
+  s.add("limited steps", d.limited);
+  s.add("gate stop steps", d.gate_stops);
+  s.addf("pose jump [m]", "%.3f", d.jump_distance);
 }
 
 }  // namespace ros_layer

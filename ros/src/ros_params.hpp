@@ -40,8 +40,6 @@ class ParamReader {
   void get(const std::string& name, bool& v) { get<bool>(name, v, "a boolean"); }
   void get(const std::string& name, std::string& v) { get<std::string>(name, v, "a string"); }
 
-  bool has(const std::string& name) const { return pnh_.hasParam(name); }
-
   /// A string that must be one of `choices`.
   void get_choice(const std::string& name, std::string& v,
                   const std::vector<std::string>& choices) {
@@ -53,7 +51,8 @@ class ParamReader {
     }
   }
 
-  /// Throws for a private parameter that no get() asked for (a misspelt name).
+  /// Throws for a private parameter that no get() asked for (a misspelt name). A nested name
+  /// (linear/x/max_velocity) is known when get() asked for it or for its top-level name.
   void reject_unknown() const {
     std::vector<std::string> names;
     if (!ros::param::getParamNames(names)) return;
@@ -62,7 +61,8 @@ class ParamReader {
       if (n.compare(0, prefix.size(), prefix) != 0) continue;
       const std::string rest = n.substr(prefix.size());
       const std::string top = rest.substr(0, rest.find('/'));
-      if (!known_.count(top)) throw ParamError(top, "unknown parameter (misspelt?)");
+      if (!known_.count(top) && !known_.count(rest))
+        throw ParamError(rest, "unknown parameter (misspelt?)");
     }
   }
 
