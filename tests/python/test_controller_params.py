@@ -4,6 +4,7 @@ parameter of Params is used outside Params (none is read and ignored); every par
 a literal name is documented in docs/ros.md's controller table, and the table (names without a
 `/`) and the launch files name no other."""
 
+import fnmatch
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -26,11 +27,17 @@ def read_params() -> dict:
 
 
 def group_params() -> set:
-    """Literal names read by the parameter groups (ros/src/*_params.hpp but ros_params.hpp)."""
+    """Names read by the parameter groups (ros/src/*_params.hpp but ros_params.hpp): literal
+    ones, and PREFIX/NAME for r.get(prefix + "/NAME", ...) with the prefixes the file passes
+    (read(r, "linear/x"))."""
     names = set()
     for path in sorted((ROOT / "ros/src").glob("*_params.hpp")):
-        if path.name != "ros_params.hpp":
-            names |= set(re.findall(r'r\.get(?:_choice)?\("(\w+)"', path.read_text()))
+        if path.name == "ros_params.hpp":
+            continue
+        text = path.read_text()
+        names |= set(re.findall(r'r\.get(?:_choice)?\("(\w+)"', text))
+        prefixes = re.findall(r'read\(r, "(\w+(?:/\w+)*)"\)', text)
+        names |= {f"{p}/{n}" for p in prefixes for n in re.findall(r'\+ "/(\w+)"', text)}
     return names
 
 
@@ -61,7 +68,8 @@ def test_every_parameter_read_is_used():
 def test_the_documented_parameters_are_the_ones_read():
     read, doc = set(read_params()) | group_params(), documented_params()
     assert {"odom_frame", "base_frame", "imu_frame", "accel_range", "gyro_range"} <= read
-    assert read - doc == set(), "read but not in docs/ros.md's controller table"
+    undocumented = {n for n in read if not any(fnmatch.fnmatchcase(n, d) for d in doc)}
+    assert undocumented == set(), "read but not in docs/ros.md's controller table"
     plain = {d for d in doc if "/" not in d and "*" not in d}  # not a prefixed group's
     assert plain - read == set(), "in docs/ros.md's controller table but not read"
 
