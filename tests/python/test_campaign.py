@@ -221,3 +221,65 @@ def test_a_real_fault_campaign_reports_the_fault_metrics(tmp_path):
     assert 0 <= m["pitch_reconvergence_time"] < 4.0
     s = json.loads((out / "summary.json").read_text())["controllers"]["lpv"]
     assert s["metrics"]["pitch_reconvergence_time"]["n"] == 1
+
+
+# metrics.json in lpv_sim's format: a non-finite value is the string "nan" / "inf" / "-inf" and
+# is named in "non_finite_metrics"; null is "not applicable" (recovery_time: nothing happened).
+FINITE = {"rms_e1": 0.01, "rms_e2": 0.02, "rms_e3": 0.03, "max_abs_e2": 0.05,
+          "ground_speed_rms_error": None, "pitch_rmse": 0.01, "time_outside_polytope": 0.0,
+          "recovery_time": None, "non_finite_metrics": []}
+METRICS_BY_SEED = {
+    1: FINITE,
+    2: {**FINITE, "rms_e2": "nan", "max_abs_e2": "inf", "non_finite_metrics": ["rms_e2", "max_abs_e2"]},
+    3: {**FINITE, "rms_e1": "-inf", "non_finite_metrics": ["rms_e1"]},
+    4: {**FINITE, "pitch_rmse": "nan"},  # a string value without the list still counts
+}
+FIXED_SIM = textwrap.dedent("""\
+    #!{python}
+    # Fake lpv_sim writing the metrics.json of its seed from a fixed table.
+    import json, sys, pathlib
+    a = sys.argv[1:]
+    opt = {{a[i]: a[i + 1] for i in range(len(a) - 1) if a[i].startswith("--")}}
+    table = json.loads(r'''{table}''')
+    out = pathlib.Path(opt["--out"])
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(table[opt["--seed"]]))
+""")
+
+
+def test_non_finite_metrics_fail_the_run_naming_metric_and_run(tmp_path):
+    """Without -q (the progress lines print rms_e2): no crash; seeds 2-4 fail naming the metric,
+    seed 1 (null recovery_time) is ok."""
+    sim = tmp_path / "fixed_lpv_sim"
+    sim.write_text(FIXED_SIM.format(python=sys.executable, table=json.dumps(METRICS_BY_SEED)))
+    sim.chmod(0o755)
+    out = tmp_path / "out"
+    r = campaign("--scenario", RAMPS, "--controllers", "lpv", "--seeds", 1, 4, "--out", out,
+                 "--no-plot", env_sim=sim)
+    assert "Traceback" not in r.stderr, r.stderr
+    assert r.returncode == 1, r.stderr
+    lines = r.stderr.splitlines()
+    for seed, names in ((2, ["rms_e2", "max_abs_e2"]), (3, ["rms_e1"]), (4, ["pitch_rmse"])):
+        line = next(ln for ln in lines if f"lpv seed {seed}:" in ln)
+        assert all(n in line for n in names), line
+    assert "lpv seed 1:" not in r.stderr
+    s = json.loads((out / "summary.json").read_text())["controllers"]["lpv"]
+    assert (s["runs"], s["ok"], s["failed"]) == (4, 1, 3)
+    assert s["metrics"]["rms_e2"]["values"] == [0.02]
+
+
+def test_summarize_only_counts_stored_non_finite_results_as_failed(tmp_path):
+    """Result files that say ok around non-finite metrics (hand-written, or from before the
+    check): failed, and named on stderr."""
+    runs = tmp_path / "out" / "runs" / "lpv"
+    runs.mkdir(parents=True)
+    for seed, metrics in METRICS_BY_SEED.items():
+        doc = {"controller": "lpv", "seed": seed, "status": "ok", "metrics": metrics}
+        (runs / f"seed_{seed:06d}.json").write_text(json.dumps(doc))
+    r = campaign("--scenario", RAMPS, "--controllers", "lpv", "--seeds", 1, 4, "--out",
+                 tmp_path / "out", "--summarize-only", "--no-plot")
+    assert "Traceback" not in r.stderr, r.stderr
+    assert r.returncode == 1
+    assert "lpv seed 2: non-finite metrics: rms_e2 = 'nan', max_abs_e2 = 'inf'" in r.stderr
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())["controllers"]["lpv"]
+    assert (s["ok"], s["failed"]) == (1, 3)

@@ -30,7 +30,10 @@ import sys
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence
 
+from . import bounded_file
 from .atomic_file import write_text_atomically
+from .cli import user_errors
+from .metrics_file import encoded
 from .project import REPO
 
 # Same defaults as sim::MetricsOptions (include/lpv_tracker/sim/metrics.hpp).
@@ -127,11 +130,9 @@ def compute_metrics(rows: Sequence[Row], control_dt: float) -> Dict[str, Optiona
 
 def read_rows(bag_path: str, status_topic: str, truth_topic: str) -> List[Row]:
     """The joined rows of a bag, in stamp order. Raises ValueError naming what is missing."""
-    import rosbag  # Debian's python3-rosbag
-
     status: Dict[int, object] = {}
     truth: Dict[int, object] = {}
-    with rosbag.Bag(bag_path) as bag:
+    with bounded_file.open_bag(bag_path) as bag:  # Debian's python3-rosbag
         for topic, msg, _ in bag.read_messages(topics=[status_topic, truth_topic]):
             key = msg.header.stamp.to_nsec()
             (status if topic == status_topic else truth)[key] = msg
@@ -172,10 +173,8 @@ def recording_problems(bag_path: str, expected: Optional[Dict[str, int]] = None)
     plant's stats_file, for a bag recorded by something else) a topic may have more (a
     recorder also gets the /clock published while the plant waits, and other publishers).
     Topics the run does not count (e.g. /rosout) are not checked. [] when nothing is lost."""
-    import rosbag  # Debian's python3-rosbag
-
     exact = expected is None
-    with rosbag.Bag(bag_path) as bag:
+    with bounded_file.open_bag(bag_path) as bag:  # Debian's python3-rosbag
         info = bag.get_type_and_topic_info().topics
         counts = {t: i.message_count for t, i in info.items()}
         if expected is None:
@@ -201,9 +200,9 @@ def recording_problems(bag_path: str, expected: Optional[Dict[str, int]] = None)
 
 
 def expected_counts(stats_path: str) -> Dict[str, int]:
-    """topic -> count from the plant's ~stats_file ("recorded"). Raises ValueError."""
-    with open(stats_path) as f:
-        doc = json.load(f)
+    """topic -> count from the plant's ~stats_file ("recorded"). Raises ValueError (UserError
+    when the file cannot be read)."""
+    doc = bounded_file.read_json(stats_path)
     rec = doc.get("recorded") if isinstance(doc, dict) else None
     if (
         not isinstance(rec, dict)
@@ -339,6 +338,10 @@ def reproduce_check(
     return 1 if bad else 0
 
 
+def _finite(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
 def compare(ours: Dict, ref: Dict, rtol: float) -> List[str]:
     """Lines describing each compared key; those out of tolerance start with 'FAIL'."""
     out = []
@@ -347,12 +350,16 @@ def compare(ours: Dict, ref: Dict, rtol: float) -> List[str]:
         if a is None or b is None:
             out.append(f"FAIL {key}: missing ({a} vs {b})")
             continue
+        if not all(_finite(x) for x in (a, b)):  # lpv_sim writes "nan", "inf", "-inf"
+            out.append(f"FAIL {key}: not a finite number (bag {a!r} vs reference {b!r})")
+            continue
         rel = abs(a - b) / max(abs(b), 1e-12)
         tag = "ok  " if rel <= rtol else "FAIL"
         out.append(f"{tag} {key}: bag {a:.6g} vs reference {b:.6g} (relative difference {rel:.2e})")
     return out
 
 
+@user_errors("bag_metrics")
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("bag", help="rosbag with tracking_status and plant_truth")
@@ -377,6 +384,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--seed", type=int, help="--record: override the scenario's seed")
     ap.add_argument("--duration", type=float, help="--record: override its duration [s]")
     a = ap.parse_args(argv)
+    ref = None
+    if a.compare:  # read first: a bad --compare fails before the bag is read (or recorded)
+        ref = bounded_file.read_json(a.compare)
+        if not isinstance(ref, dict):
+            raise bounded_file.file_error(a.compare, "expected a JSON object (a metrics.json)")
     if a.record:
         if not a.devel:
             ap.error("--record needs --devel")
@@ -399,15 +411,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (ValueError, OSError) as e:
         print(f"bag_metrics: error: {e}", file=sys.stderr)
         return 2
-    doc = {"source": "rosbag", "bag": a.bag, "rows": len(rows), "control_dt": dt, **m}
+    doc = encoded({"source": "rosbag", "bag": a.bag, "rows": len(rows), "control_dt": dt, **m})
     text = json.dumps(doc, indent=2) + "\n"
     if a.out:
         write_text_atomically(a.out, text)
     else:
         sys.stdout.write(text)
     if a.compare:
-        with open(a.compare) as f:
-            ref = json.load(f)
         lines = compare(m, ref, a.rtol)
         print("\n".join(lines))
         if any(line.startswith("FAIL") for line in lines):

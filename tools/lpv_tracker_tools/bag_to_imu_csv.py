@@ -12,7 +12,8 @@ lpv_calibrate itself checks that the stamps increase regularly and names the row
 The file is written atomically. Needs the rosbag Python module (Debian's python3-rosbag; the
 project venv sees it).
 
-Exit status: 0 written, 2 bad arguments or an unreadable bag, 3 the topic is missing or empty.
+Exit status: 0 written, 2 bad arguments, an unreadable bag or an unwritable --out (one line
+"bag_to_imu_csv: error: FILE: reason"), 3 the topic is missing or empty.
 """
 
 from __future__ import annotations
@@ -20,17 +21,17 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import bounded_file
 from .atomic_file import atomic_output
+from .cli import user_errors
 
 
 def convert(bag_path: str, topic: str) -> tuple:
     """(first stamp [ns], rows): the rows (t_ns, ax, ay, az, gx, gy, gz) of every
     sensor_msgs/Imu message on `topic`, t_ns its header stamp minus the first one [ns]."""
-    import rosbag  # imported here so that --help works without ROS
-
     wanted = {topic, "/" + topic.lstrip("/")}
     rows = []
-    with rosbag.Bag(bag_path, "r") as bag:
+    with bounded_file.open_bag(bag_path) as bag:  # imports rosbag: --help works without ROS
         info = bag.get_type_and_topic_info().topics
         found = [t for t in wanted if t in info]
         if not found:
@@ -64,6 +65,7 @@ def write_csv(path: str, rows: list) -> None:
             f.write(",".join([format_seconds(r[0])] + [f"{v:.9g}" for v in r[1:]]) + "\n")
 
 
+@user_errors("bag_to_imu_csv")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0],
@@ -79,11 +81,8 @@ def main(argv=None) -> int:
     try:
         first_ns, rows = convert(args.bag, args.topic)
     except LookupError as e:
-        print(f"bag_to_imu_csv: {e}", file=sys.stderr)
+        print(f"bag_to_imu_csv: error: {e}", file=sys.stderr)
         return 3
-    except Exception as e:  # rosbag raises its own types for unreadable files
-        print(f"bag_to_imu_csv: {args.bag}: cannot read the bag: {e}", file=sys.stderr)
-        return 2
     write_csv(args.out, rows)
     print(
         f"bag_to_imu_csv: wrote {len(rows)} samples to {args.out} "

@@ -52,10 +52,6 @@ class Calibration:
 
 def load_calibration(path: Path) -> Calibration:
     """Reads the YAML; errors name the file and the key."""
-    try:
-        import yaml  # pyyaml, in tools/requirements.txt
-    except ImportError as exc:
-        raise ReportError(f"{path}: reading it needs pyyaml (tools/requirements.txt)") from exc
     if not path.exists():
         raise ReportError(f"{path}: calibration file does not exist")
     try:

@@ -59,8 +59,11 @@ from typing import Optional
 
 import yaml
 
+from . import bounded_file
 from .atomic_file import write_text_atomically
-from .campaign_stats import METRICS, write_summary
+from .campaign_stats import METRICS, fmt, write_summary
+from .cli import UserError, user_errors
+from .metrics_file import describe, non_finite_metrics
 from .project import CONTROLLERS, REPO
 
 DEFAULT_LPV_SIM = REPO / "build" / "src" / "apps" / "lpv_sim"
@@ -206,19 +209,19 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
             if p.returncode != 0:
                 result["error"] = (p.stderr.strip().splitlines() or ["(no stderr)"])[-1]
             else:
-                metrics = json.loads((tmp / "out" / "metrics.json").read_text())
+                metrics = bounded_file.read_json(tmp / "out" / "metrics.json")
+                if not isinstance(metrics, dict):
+                    raise ValueError("metrics.json is not a JSON object")
                 result["metrics"] = metrics
-                bad = [
-                    k
-                    for k in METRICS
-                    if isinstance(metrics.get(k), float) and not math.isfinite(metrics[k])
-                ]
+                bad = non_finite_metrics(metrics, METRICS)
                 if bad:
-                    result["error"] = f"non-finite metrics: {', '.join(bad)}"
+                    result["error"] = f"non-finite metrics: {describe(metrics, bad)}"
                 else:
                     result["status"] = "ok"
     except subprocess.TimeoutExpired:
         result["error"] = f"timed out after {args.timeout} s"
+    except UserError as e:
+        result["error"] = str(e)
     except (OSError, ValueError, KeyError, yaml.YAMLError) as e:
         result["error"] = f"{type(e).__name__}: {e}"
     result["wall_time_s"] = time.monotonic() - start
@@ -351,16 +354,17 @@ def _ranges(parser: argparse.ArgumentParser, args) -> dict:
     return ranges
 
 
-def _read_scenario(parser: argparse.ArgumentParser, path: Path) -> tuple:
+def _read_scenario(path: Path) -> tuple:
     """(scenario, robot) mappings of the scenario file and the robot file it names."""
-    try:
-        scenario = yaml.safe_load(path.read_text())
-        robot_path = Path(scenario["robot"])
-        if not robot_path.is_absolute():
-            robot_path = path.parent / robot_path
-        robot = yaml.safe_load(robot_path.read_text())
-    except (OSError, KeyError, TypeError, yaml.YAMLError) as e:
-        parser.error(f"{path}: cannot read the scenario or its robot file: {e}")
+    scenario = bounded_file.read_yaml(path)
+    if not isinstance(scenario, dict) or not isinstance(scenario.get("robot"), str):
+        raise UserError(f"{path}: robot: missing (expected the robot file's path)")
+    robot_path = Path(scenario["robot"])
+    if not robot_path.is_absolute():
+        robot_path = path.parent / robot_path
+    robot = bounded_file.read_yaml(robot_path)
+    if not isinstance(robot, dict):
+        raise UserError(f"{robot_path}: expected a YAML mapping at the top level")
     return scenario, robot
 
 
@@ -384,7 +388,7 @@ def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
             elif not args.quiet:
                 print(
                     f"[{n}/{len(jobs)}] {job.controller.label} seed {job.seed}: rms e2 "
-                    f"{res['metrics']['rms_e2']:.4f} m ({res['wall_time_s']:.2f} s)"
+                    f"{fmt(res['metrics'].get('rms_e2'))} m ({res['wall_time_s']:.2f} s)"
                 )
     if not args.quiet:
         print(f"{len(jobs)} runs ({failed} failed) in {time.monotonic() - t0:.1f} s")
@@ -394,11 +398,12 @@ def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
 def _done(job: Job, out: Path) -> bool:
     """Whether the job's result file exists with status ok (--resume)."""
     try:
-        return json.loads(job.result_path(out).read_text()).get("status") == "ok"
-    except (OSError, ValueError):
+        return bounded_file.read_json(job.result_path(out)).get("status") == "ok"
+    except (UserError, AttributeError):
         return False
 
 
+@user_errors("lpv_campaign")
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -409,8 +414,7 @@ def main(argv=None) -> int:
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
     ranges = _ranges(parser, args)
-    if not args.scenario.is_file():
-        parser.error(f"--scenario: file not found: {args.scenario}")
+    bounded_file.check_regular(args.scenario)
 
     start, count = args.seeds
     shard_i, shard_n = args.shard
@@ -424,6 +428,12 @@ def main(argv=None) -> int:
     }
     if args.summarize_only:
         summary = write_summary(args.out, meta, args.no_plot)
+        for ctrl, entry in summary.items():
+            for f in entry["failures"]:
+                print(
+                    f"lpv_campaign: run failed: {ctrl} seed {f['seed']}: {f['error']}",
+                    file=sys.stderr,
+                )
         if not args.quiet:
             print(
                 f"summary of {sum(e['runs'] for e in summary.values())} runs -> "
@@ -433,7 +443,11 @@ def main(argv=None) -> int:
 
     if not args.lpv_sim.exists():
         parser.error(f"--lpv-sim: not found: {args.lpv_sim} (build it, or set $LPV_SIM)")
-    scenario, robot = _read_scenario(parser, args.scenario)
+    scenario, robot = _read_scenario(args.scenario)
+    try:  # an --out that cannot be written fails now, not after the first run
+        (args.out / "runs").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"{args.out}: cannot write: {exc.strerror}") from None
     seeds = [s for k, s in enumerate(range(start, start + count)) if k % shard_n == shard_i]
     jobs = [Job(c, s, draw_perturbation(s, ranges)) for s in seeds for c in args.controllers]
     if args.resume:

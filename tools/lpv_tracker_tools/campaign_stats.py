@@ -11,7 +11,10 @@ from typing import Optional
 
 import numpy as np
 
+from . import bounded_file
 from .atomic_file import write_bytes_atomically, write_text_atomically
+from .cli import UserError
+from .metrics_file import describe, non_finite_metrics
 
 # metric -> (label, unit); all are "lower is better", so "worst" is the maximum.
 METRICS = {
@@ -35,17 +38,33 @@ def load_results(out: Path) -> list:
     results = []
     for f in sorted((out / "runs").glob("*/seed_*.json")):
         try:
-            results.append(json.loads(f.read_text()))
-        except (OSError, ValueError) as e:
-            results.append(
-                {
-                    "controller": f.parent.name,
-                    "seed": None,
-                    "status": "failed",
-                    "error": f"unreadable result file {f}: {e}",
-                }
-            )
+            r = bounded_file.read_json(f)
+            if not isinstance(r, dict):
+                raise UserError(f"{f}: expected a JSON object")
+        except UserError as e:
+            r = {"status": "failed", "error": f"unreadable result file: {e}"}
+        r.setdefault("controller", f.parent.name)
+        r.setdefault("seed", None)
+        results.append(_checked(r))
     return results
+
+
+def _checked(result: dict) -> dict:
+    """The result, as failed when it says ok but its metrics are not an object or hold a
+    non-finite value (a result file written before lpv_campaign checked them)."""
+    if result.get("status") != "ok":
+        return result
+    metrics = result.get("metrics")
+    if not isinstance(metrics, dict):
+        return {**result, "status": "failed", "error": "no metrics object"}
+    bad = non_finite_metrics(metrics, METRICS)
+    if bad:
+        return {
+            **result,
+            "status": "failed",
+            "error": f"non-finite metrics: {describe(metrics, bad)}",
+        }
+    return result
 
 
 def summarise(results: list, order: Optional[list] = None) -> dict:

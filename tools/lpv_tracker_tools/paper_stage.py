@@ -6,14 +6,15 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-import json
 import os
 import subprocess
 import time
 from pathlib import Path
 from typing import Optional
 
+from . import bounded_file
 from .atomic_file import write_text_atomically
+from .cli import UserError
 from .runs import CALIBRATED, DESIGN, OURS, run_name
 from .simulation import RunResult, RunSpec, error_text, execute, stderr_tail, warnings_in
 
@@ -255,9 +256,8 @@ def sum_of_run_times(metric_files: list) -> float:
     total = 0.0
     for path in metric_files:
         try:
-            with open(path, encoding="utf-8") as f:
-                total += float(json.load(f).get("wall_time_s") or 0.0)
-        except (OSError, ValueError):
+            total += float(bounded_file.read_json(path).get("wall_time_s") or 0.0)
+        except (UserError, AttributeError, TypeError, ValueError):
             pass
     return total
 

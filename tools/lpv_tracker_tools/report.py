@@ -17,9 +17,11 @@ import sys
 from pathlib import Path
 from typing import Optional
 
+from . import bounded_file
 from .atomic_file import write_bytes_atomically, write_text_atomically
 from .calibration import Calibration, calibration_section, resolve_calibration
 from .claims import derived_metrics, evaluate_claims
+from .cli import user_errors
 from .figures import (
     CAMPAIGN_FIGURE,
     CAMPAIGN_SPREAD_FIGURE,
@@ -367,8 +369,8 @@ def build_report(
     if rob is not None and figures:
         png = Path((rob.manifest.get("campaign") or {}).get("out") or rob.path / "campaign")
         png = png / "summary.png"
-        if png.is_file():
-            data = png.read_bytes()
+        if png.is_file():  # the campaign's box plot, copied
+            data = bounded_file.read_bytes(png, bounded_file.MAX_JSON_BYTES)
             write_bytes_atomically(out / CAMPAIGN_FIGURE, data)
             camp_fig = CAMPAIGN_FIGURE
         spread = fig_campaign_spread(rob.campaign) if rob.campaign else None
@@ -446,6 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+@user_errors("plot_report")
 def main(argv=None) -> int:
     ap = build_parser()
     args = ap.parse_args(argv)

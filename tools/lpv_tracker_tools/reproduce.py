@@ -15,8 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from . import paper_stage, robustness_stage
-from .atomic_file import write_text_atomically
+from . import bounded_file, paper_stage, robustness_stage
+from .atomic_file import output_dir_problem, write_text_atomically
+from .cli import UserError, user_errors
 from .paper_stage import build_matrix, calibrated_specs, run_entry, run_matrix, sum_of_run_times
 from .project import REPO
 from .robustness_stage import (
@@ -255,6 +256,15 @@ class Plan:
     cal_jobs: list  # (RunSpec, command) of the calibrated runs
 
 
+def _file_problem(path: Path, role: str) -> Optional[str]:
+    """ "FILE: reason (role)" when path is not a readable regular file, else None."""
+    try:
+        bounded_file.check_regular(path)
+    except UserError as exc:
+        return f"{exc} ({role})"
+    return None
+
+
 def check_inputs(args) -> tuple:
     """(problems, lpv_sim, gains_ours, lpv_calibrate, fault scenarios) of the arguments; a
     problem is fatal (exit 2), a missing default lpv-ours gain file only skips those runs."""
@@ -263,16 +273,13 @@ def check_inputs(args) -> tuple:
     if lpv_sim is None:
         problems.append("lpv_sim not found: build it (cmake --build build) or pass --lpv-sim PATH")
     elif not (lpv_sim.is_file() and os.access(lpv_sim, os.X_OK)):
-        problems.append(f"lpv_sim {lpv_sim} is not an executable file")
+        problems.append(f"{lpv_sim}: lpv_sim is not an executable file")
     stems = [s.stem for s in args.scenarios]
-    for sc in args.scenarios:
-        if not sc.is_file():
-            problems.append(f"scenario file {sc} does not exist")
+    files = [(sc, "scenario file") for sc in args.scenarios]
+    files += [(args.gains_lpv, "--gains-lpv"), (args.gains_linear, "--gains-linear")]
     if len(set(stems)) != len(stems):
         problems.append(f"scenario file names must have distinct stems: {', '.join(stems)}")
-    for opt, path in (("--gains-lpv", args.gains_lpv), ("--gains-linear", args.gains_linear)):
-        if not path.is_file():
-            problems.append(f"{opt} {path} does not exist")
+    problems.append(output_dir_problem(args.out))
     gains_ours = None if args.no_ours else args.gains_ours
     if gains_ours is not None and not gains_ours.is_file():
         if gains_ours == DEFAULT_GAINS_OURS:
@@ -282,11 +289,10 @@ def check_inputs(args) -> tuple:
             )
             gains_ours = None
         else:
-            problems.append(f"--gains-ours {gains_ours} does not exist")
+            files.append((gains_ours, "--gains-ours"))
     lpv_calibrate = None
     if not args.no_calibration:
-        if not args.calibration_scenario.is_file():
-            problems.append(f"--calibration-scenario {args.calibration_scenario} does not exist")
+        files.append((args.calibration_scenario, "--calibration-scenario"))
         if args.lpv_calibrate is not None:
             lpv_calibrate = args.lpv_calibrate
         elif lpv_sim is not None:
@@ -297,11 +303,11 @@ def check_inputs(args) -> tuple:
         faults = sorted(args.faults_dir.glob("*.yaml")) if args.faults_dir.is_dir() else []
         if not faults:
             problems.append(f"--faults-dir {args.faults_dir}: no *.yaml fault scenario in it")
-        if not args.campaign_scenario.is_file():
-            problems.append(f"--campaign-scenario {args.campaign_scenario} does not exist")
-        if args.io_tests is not None and not args.io_tests.is_file():
-            problems.append(f"--io-tests {args.io_tests} does not exist")
-    return problems, lpv_sim, gains_ours, lpv_calibrate, faults
+        files.append((args.campaign_scenario, "--campaign-scenario"))
+        if args.io_tests is not None:
+            files.append((args.io_tests, "--io-tests"))
+    problems += [_file_problem(path, role) for path, role in files]
+    return [p for p in problems if p], lpv_sim, gains_ours, lpv_calibrate, faults
 
 
 def make_plan(args, lpv_sim: Path, gains_ours, lpv_calibrate, faults: list) -> Plan:
@@ -486,6 +492,7 @@ def print_failures(plan: Plan, matrix: paper_stage.MatrixResult, rob_failed: lis
             print(f"  {line}", file=sys.stderr)
 
 
+@user_errors("reproduce")
 def main(argv=None) -> int:
     args = parse_args(argv)
     problems, lpv_sim, gains_ours, lpv_calibrate, faults = check_inputs(args)

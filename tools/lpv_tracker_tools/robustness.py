@@ -16,7 +16,9 @@ from typing import Optional
 
 import numpy as np
 
-from . import campaign_stats
+from . import bounded_file, campaign_stats
+from .cli import UserError
+from .metrics_file import NON_FINITE_STRINGS, decoded
 from .project import CONTROLLERS, REPO
 from .runs import MissingRunFile, ReportError, Trace, read_trace
 
@@ -68,7 +70,18 @@ def _nonfinite_keys(doc, prefix: str = "") -> list:
         return [k for i, v in enumerate(doc) for k in _nonfinite_keys(v, f"{prefix}{i}.")]
     if isinstance(doc, float) and not math.isfinite(doc):
         return [prefix.rstrip(".")]
+    if isinstance(doc, str) and doc in NON_FINITE_STRINGS:  # lpv_sim's "nan", "inf", "-inf"
+        return [prefix.rstrip(".")]
     return []
+
+
+def _read_json(path: Path):
+    """bounded_file.read_json(), its refusals as ReportError, invalid JSON as ValueError."""
+    try:
+        text = bounded_file.read_text(path, bounded_file.MAX_JSON_BYTES)
+    except UserError as exc:
+        raise ReportError(str(exc)) from None
+    return json.loads(text)
 
 
 def scan_run_outputs(run_dir: Path) -> OutputScan:
@@ -81,13 +94,17 @@ def _scan(run_dir: Path) -> tuple:
     """(OutputScan, Trace) of a run directory (see scan_run_outputs)."""
     trace = read_trace(run_dir / "trace.csv")
     path = run_dir / "metrics.json"
-    if not path.is_file():
+    if not path.exists():
         raise MissingRunFile(f"missing file {path}")
     try:
-        with open(path, encoding="utf-8") as f:
-            keys = _nonfinite_keys(json.load(f))
+        doc = _read_json(path)
+        keys = _nonfinite_keys({k: v for k, v in doc.items() if k != "non_finite_metrics"})
+        listed = doc.get("non_finite_metrics")
+        keys += [str(k) for k in listed if k not in keys] if isinstance(listed, list) else []
     except json.JSONDecodeError:
         keys = ["(not valid JSON)"]
+    except AttributeError:
+        keys = ["(not a JSON object)"]
     return OutputScan(trace.rows, trace.nonfinite, keys, trace.header), trace
 
 
@@ -95,8 +112,8 @@ def fault_expectation(path: Path) -> tuple:
     """(fault, expectation) quoted from the comment block at the top of a fault scenario: the
     text after 'Fault:' up to 'Expectation', and from 'Expectation' to the end of the block."""
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except OSError:
+        lines = bounded_file.read_text(path, bounded_file.MAX_CONFIG_BYTES).splitlines()
+    except UserError:
         return None, None
     block = []
     for ln in lines:
@@ -237,10 +254,8 @@ def _load_fault_run(entry: dict, root: Path) -> FaultRun:
     if finished:
         try:
             scan, trace = _scan(run_dir)
-            with open(run_dir / "metrics.json", encoding="utf-8") as f:
-                metrics = json.load(f)
-            if not isinstance(metrics, dict):
-                metrics = {}
+            metrics = _read_json(run_dir / "metrics.json")
+            metrics = decoded(metrics) if isinstance(metrics, dict) else {}
         except MissingRunFile as exc:
             finished, error = False, f"{exc} (lpv_sim did not write it)"
         except (ReportError, ValueError) as exc:
@@ -280,10 +295,9 @@ def load_robustness(path: Path) -> Robustness:
         raise ReportError(f"robustness directory {path} does not exist")
     manifest = {}
     mpath = path / "manifest.json"
-    if mpath.is_file():
+    if mpath.exists():
         try:
-            with open(mpath, encoding="utf-8") as f:
-                manifest = json.load(f)
+            manifest = _read_json(mpath)
         except json.JSONDecodeError as exc:
             raise ReportError(f"{mpath}: invalid JSON: {exc}") from exc
     entries = manifest.get("faults")
@@ -301,12 +315,13 @@ def load_robustness(path: Path) -> Robustness:
     camp_info = manifest.get("campaign") or {}
     campaign, camp_error = None, None
     summary = Path(camp_info.get("out") or path / "campaign") / "summary.json"
-    if summary.is_file():
+    if summary.exists():
         try:
-            with open(summary, encoding="utf-8") as f:
-                campaign = json.load(f)
+            campaign = _read_json(summary)
         except json.JSONDecodeError as exc:
             camp_error = f"{summary}: invalid JSON: {exc}"
+        except ReportError as exc:
+            camp_error = str(exc)
     if camp_info and not camp_info.get("ok", True):
         camp_error = camp_info.get("error") or "lpv_campaign failed"
     elif campaign is None and camp_error is None:
@@ -328,12 +343,11 @@ def load_fuzz_summary(path: Optional[Path]) -> tuple:
     if path is None or not path.is_file():
         return None, None, None
     try:
-        with open(path, encoding="utf-8") as f:
-            doc = json.load(f)
+        doc = _read_json(path)
         if not isinstance(doc, dict) or not isinstance(doc.get("loaders"), list):
             raise ValueError("no 'loaders' list")
         mtime = path.stat().st_mtime
-    except (OSError, ValueError) as exc:
+    except (ReportError, OSError, ValueError) as exc:
         return None, f"{type(exc).__name__}: {exc}", None
     stamp = doc.get("finished_utc")
     if isinstance(stamp, str) and stamp:

@@ -16,7 +16,9 @@ import time
 from pathlib import Path
 from typing import Optional
 
+from . import bounded_file
 from .atomic_file import write_text_atomically
+from .cli import UserError
 from .project import CONTROLLERS, LOADERS, REPO
 from .robustness import scan_run_outputs
 from .runs import ReportError
@@ -140,11 +142,10 @@ def run_campaign(cmd: list, out: Path, log: Path) -> dict:
     )
     failed = None
     try:
-        with open(out / "summary.json", encoding="utf-8") as f:
-            ctrls = json.load(f)["controllers"]
+        ctrls = bounded_file.read_json(out / "summary.json")["controllers"]
         failed = sum(int(e["failed"]) for e in ctrls.values())
         runs = sum(int(e["runs"]) for e in ctrls.values())
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+    except (UserError, ValueError, KeyError, TypeError, AttributeError):
         runs = None
         if error is None:
             error = f"lpv_campaign exited 0 but {out / 'summary.json'} is unreadable"
@@ -190,7 +191,8 @@ def corpus_dir_of(binary: Path) -> Path:
     for d in list(binary.resolve().parents)[:4]:
         cache = d / "CMakeCache.txt"
         if cache.is_file():
-            for line in cache.read_text(encoding="utf-8", errors="replace").splitlines():
+            text = bounded_file.read_bytes(cache, bounded_file.MAX_CONFIG_BYTES)
+            for line in text.decode("utf-8", errors="replace").splitlines():
                 if line.startswith("CMAKE_HOME_DIRECTORY:"):
                     return Path(line.split("=", 1)[1].strip()) / "tests/fuzz/corpus"
             break
@@ -207,8 +209,11 @@ def count_corpus(corpus: Path) -> dict:
         files = sorted(f for f in d.iterdir() if f.is_file()) if d.is_dir() else []
         valid = 0
         for f in files:
-            with open(f, "rb") as fh:
-                valid += fh.readline().rstrip(b"\r\n") == b"# expect: ok"
+            try:
+                first = bounded_file.read_bytes(f, bounded_file.MAX_CONFIG_BYTES).split(b"\n")[0]
+            except UserError:  # too large for the loaders: a malformed file
+                continue
+            valid += first.rstrip(b"\r") == b"# expect: ok"
         out[loader] = {"files": len(files), "malformed": len(files) - valid, "valid": valid}
     return out
 
@@ -274,7 +279,7 @@ def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
         error = f"{binary.name} killed by signal {-rc}"
     try:
         results = _gtest_results(gtest_json)
-    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+    except (UserError, ValueError, KeyError, TypeError, AttributeError) as exc:
         results = {}
         if error is None:
             error = (
@@ -293,8 +298,7 @@ def run_malformed(binary: Optional[Path], out: Path, log: Path) -> dict:
 def _gtest_results(gtest_json: Path) -> dict:
     """{"Suite.Test": [failure messages]} of the tests that ran, from gtest's JSON output."""
     results = {}
-    with open(gtest_json, encoding="utf-8") as f:
-        doc = json.load(f)
+    doc = bounded_file.read_json(gtest_json)
     for suite in doc.get("testsuites") or []:
         for t in suite.get("testsuite") or []:
             if t.get("result", "COMPLETED") == "SKIPPED" or t.get("status") == "NOTRUN":

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import json
 import math
 import warnings
@@ -18,6 +19,9 @@ from typing import Optional
 
 import numpy as np
 
+from . import bounded_file
+from .cli import UserError
+from .metrics_file import decoded
 from .project import CONTROLLERS, ESTIMATORS
 
 # --------------------------------------------------------------------------------------------
@@ -83,8 +87,16 @@ DEG = 180.0 / math.pi
 # --------------------------------------------------------------------------------------------
 
 
-class ReportError(Exception):
+class ReportError(UserError):
     """A problem with the input runs; the message names the directory, file or column."""
+
+
+def _read_text(path: Path, limit: int) -> str:
+    """bounded_file.read_text(), its refusals as ReportError."""
+    try:
+        return bounded_file.read_text(path, limit)
+    except UserError as exc:
+        raise ReportError(str(exc)) from None
 
 
 class MissingRunFile(ReportError):
@@ -161,49 +173,46 @@ def read_trace(path: Path) -> Trace:
     """The one reader of trace.csv. Tolerant: a cell that is not a number (or is missing from a
     short row) is NaN and `malformed` says where the first one is; load_trace() is the strict
     use. Raises MissingRunFile when the file does not exist, ReportError without a header."""
-    if not path.is_file():
+    if not path.exists():
         raise MissingRunFile(f"missing file {path}")
-    with open(path, encoding="utf-8", newline="") as f:
-        header = tuple(c.strip() for c in next(csv.reader(f), []))
+    text = _read_text(path, bounded_file.MAX_RECORDING_BYTES)
+    header = tuple(c.strip() for c in next(csv.reader(io.StringIO(text, newline="")), []))
     if not header or not all(header):
         raise ReportError(f"{path}: no header row")
     try:  # the fast path: a clean numeric CSV
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # "input contained no data"
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, comments=None)
+            data = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2, comments=None)
     except ValueError:
         data = None
     if data is not None and data.shape[0] > 0 and data.shape[1] == len(header):
         return Trace(path, header, {c: data[:, i] for i, c in enumerate(header)}, data.shape[0])
-    return _read_trace_cells(path, header)
+    return _read_trace_cells(path, text, header)
 
 
-def _read_trace_cells(path: Path, header: tuple) -> Trace:
+def _read_trace_cells(path: Path, text: str, header: tuple) -> Trace:
     """read_trace() cell by cell, for a file that is not a clean numeric CSV."""
     values = [[] for _ in header]
     malformed = None
-    with open(path, encoding="utf-8", newline="") as f:
-        reader = csv.reader(f)
-        next(reader, None)
-        for row in reader:
-            if not row:
-                continue
-            if len(row) != len(header) and malformed is None:
-                malformed = (
-                    f"{len(row)} values in data row {len(values[0]) + 1} but "
-                    f"{len(header)} header names"
-                )
-            for i, name in enumerate(header):
-                try:
-                    v = float(row[i])
-                except (IndexError, ValueError):
-                    v = math.nan
-                    if malformed is None and i < len(row):
-                        malformed = (
-                            f"data row {len(values[0]) + 1}, column {name}: "
-                            f"{row[i]!r} is not a number"
-                        )
-                values[i].append(v)
+    reader = csv.reader(io.StringIO(text, newline=""))
+    next(reader, None)
+    for row in reader:
+        if not row:
+            continue
+        if len(row) != len(header) and malformed is None:
+            malformed = (
+                f"{len(row)} values in data row {len(values[0]) + 1} but {len(header)} header names"
+            )
+        for i, name in enumerate(header):
+            try:
+                v = float(row[i])
+            except (IndexError, ValueError):
+                v = math.nan
+                if malformed is None and i < len(row):
+                    malformed = (
+                        f"data row {len(values[0]) + 1}, column {name}: {row[i]!r} is not a number"
+                    )
+            values[i].append(v)
     cols = {name: np.asarray(v, dtype=float) for name, v in zip(header, values)}
     return Trace(path, header, cols, len(values[0]), malformed)
 
@@ -234,11 +243,10 @@ def intervals(t: np.ndarray, flag: np.ndarray) -> list:
 
 
 def load_metrics(path: Path) -> dict:
-    if not path.is_file():
+    if not path.exists():
         raise MissingRunFile(f"missing file {path}")
     try:
-        with open(path, encoding="utf-8") as f:
-            metrics = json.load(f)
+        metrics = json.loads(_read_text(path, bounded_file.MAX_JSON_BYTES))
     except json.JSONDecodeError as exc:
         raise ReportError(f"{path}: invalid JSON: {exc}") from exc
     if not isinstance(metrics, dict):
@@ -246,7 +254,7 @@ def load_metrics(path: Path) -> dict:
     missing = [k for k in METRIC_KEYS if k not in metrics]
     if missing:
         raise ReportError(f"{path}: missing key(s) {', '.join(missing)}")
-    return metrics
+    return decoded(metrics)  # "nan", "inf", "-inf" as floats
 
 
 @dataclasses.dataclass
@@ -280,11 +288,10 @@ def load_run(scenario: str, run_dir: Path) -> Run:
 
 def load_manifest(runs_dir: Path) -> Optional[dict]:
     path = runs_dir / "manifest.json"
-    if not path.is_file():
+    if not path.exists():
         return None
     try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
+        return json.loads(_read_text(path, bounded_file.MAX_JSON_BYTES))
     except json.JSONDecodeError as exc:
         raise ReportError(f"{path}: invalid JSON: {exc}") from exc
 
@@ -301,7 +308,8 @@ class Collection:
 def collect_runs(runs_dir: Path, partial: bool) -> Collection:
     """Loads every run. Without `partial`, a missing design run is an error naming its directory."""
     if not runs_dir.is_dir():
-        raise ReportError(f"runs directory {runs_dir} does not exist")
+        what = "is not a directory" if runs_dir.exists() else "does not exist"
+        raise ReportError(f"{runs_dir}: runs directory {what}")
     manifest = load_manifest(runs_dir)
     expected: dict = {}  # scenario -> {name -> reason if it failed}
     if manifest is not None:

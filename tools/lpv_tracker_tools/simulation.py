@@ -12,7 +12,9 @@ import time
 from pathlib import Path
 from typing import Optional
 
+from . import bounded_file
 from .atomic_file import write_text_atomically
+from .cli import UserError
 from .project import REPO
 
 DEFAULT_GAINS_LPV = REPO / "config/gains/paper.yaml"
@@ -141,14 +143,9 @@ def find_lpv_sim() -> Optional[Path]:
 def read_polytope(gains: Path) -> Optional[list]:
     """[p_min, p_max] from a gain file (docs/design.md section 6); None if it cannot be read."""
     try:
-        import yaml  # pyyaml, in tools/requirements.txt
-    except ImportError:
-        return None
-    try:
-        with open(gains, encoding="utf-8") as f:
-            doc = yaml.safe_load(f)
+        doc = bounded_file.read_yaml(gains, bounded_file.MAX_CONFIG_BYTES)
         return [float(doc["p_min"]), float(doc["p_max"])]
-    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
+    except (ImportError, UserError, KeyError, TypeError, ValueError):
         return None
 
 

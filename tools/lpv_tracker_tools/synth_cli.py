@@ -16,6 +16,8 @@ import os
 import shlex
 import sys
 
+from .cli import UserError, user_errors
+
 EXIT_OK, EXIT_VERIFY, EXIT_USAGE, EXIT_INFEASIBLE, EXIT_SOLVER = 0, 1, 2, 3, 4
 PROG = "lpv_synth.py"
 
@@ -40,7 +42,7 @@ examples:
 """
 
 
-class UsageError(Exception):
+class UsageError(UserError):
     pass
 
 
@@ -459,6 +461,7 @@ def run_design(args, argv) -> int:
     return EXIT_OK
 
 
+@user_errors(PROG)
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = build_parser()
