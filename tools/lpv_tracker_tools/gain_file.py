@@ -26,32 +26,21 @@ Unknown keys at any level are errors (they are usually typos).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 import yaml
 
 from .atomic_file import write_text_atomically
+from .bounded_file import MAX_CONFIG_BYTES, describe_yaml_error, read_text
+from .cli import UserError
 from .model import Region
 
 REQUIRED_KEYS = ("p_min", "p_max", "K0", "K1", "region")
 OPTIONAL_KEYS = (
     "source",
-    "omega_range",
-    "design",
-    "certificate",
-    "verification",
-    "solver",
-    "timing",
-)
-KEY_ORDER = (
-    "source",
-    "p_min",
-    "p_max",
-    "K0",
-    "K1",
-    "region",
     "omega_range",
     "design",
     "certificate",
@@ -73,9 +62,13 @@ VERIFICATION_KEYS = (
 )
 SOLVER_KEYS = ("name", "version")
 TIMING_KEYS = ("solve_s", "verify_s")
+#: Largest re-verification grid (n_p x n_omega points) a file may record (kMaxGridPoints).
+MAX_GRID_POINTS = 100000
+#: K W = Y must hold to this relative tolerance for a certificate to belong to the gain.
+CERTIFICATE_REL_TOL = 1e-6
 
 
-class GainFileError(Exception):
+class GainFileError(UserError):
     """A gain file is unusable; the message reads "FILE: KEY.PATH: reason"."""
 
     def __init__(self, path: str, key: str, reason: str):
@@ -101,59 +94,142 @@ class GainFile:
 
 
 # ---------------------------------------------------------------------------------- reading
+# The YAML is read as yaml-cpp reads it (the C++ loader is the reference, and it is fuzzed):
+# the node tree of the first document (yaml.compose, no construction), so that a duplicate key is
+# an error, a quoted scalar is a string, `!!str 0.2` still converts to a number, 1e300 is a
+# number (YAML 1.1 wants a dot), and numbers and integers are converted by C++ stream rules.
+_NULL_TEXT = ("", "~", "null", "Null", "NULL")
+#: A number as `std::istream >> double` reads it (no inf/nan words, no digit separators).
+_CPP_DOUBLE = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+#: An int as `std::istream >> int` reads it with the base from the prefix (yaml-cpp unsets dec):
+#: 0x hex, 0 octal, else decimal.
+_CPP_INT = re.compile(r"[+-]?(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)")
+_YAML_INF = (".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF")
+_YAML_NAN = (".nan", ".NaN", ".NAN")
+
+
+class _NodeLoader(yaml.SafeLoader):
+    """Composes nodes and marks each scalar as yaml-cpp sees it: `cpp_null` (a plain, untagged
+    ~ / null / Null / NULL / empty) and `cpp_string` (yaml-cpp's tag "!": quoted or block
+    scalars without a tag, or the tag "!" itself)."""
+
+    def compose_scalar_node(self, anchor):
+        event = self.peek_event()
+        node = super().compose_scalar_node(anchor)
+        node.cpp_null = event.tag is None and event.style is None and event.value in _NULL_TEXT
+        node.cpp_string = event.tag == "!" or (event.tag is None and event.style is not None)
+        return node
+
+
+def _cpp_double(text: str) -> Optional[float]:
+    """The value yaml-cpp's as<double>() gives the scalar text, or None where it throws."""
+    if _CPP_DOUBLE.fullmatch(text):
+        x = float(text)
+        return x if math.isfinite(x) else None  # an overflow sets failbit in C++
+    if text in _YAML_INF:
+        return -math.inf if text.startswith("-") else math.inf
+    if text in _YAML_NAN:
+        return math.nan
+    return None
+
+
+def _cpp_int(text: str) -> Optional[int]:
+    """The value yaml-cpp's as<int>() gives the scalar text, or None where it throws."""
+    if not _CPP_INT.fullmatch(text):
+        return None
+    sign, digits = (-1, text[1:]) if text[0] == "-" else (1, text.lstrip("+"))
+    base = 16 if digits[:2].lower() == "0x" else (8 if digits.startswith("0") else 10)
+    value = sign * int(digits, base)
+    return value if -(2**31) <= value < 2**31 else None
+
+
+def _child(parent: str, key: str) -> str:
+    return f"{parent}.{key}" if parent else key
+
+
 class _Reader:
+    """The checks of src/io/gain_file.cpp's Reader, on yaml nodes; each failure raises
+    GainFileError(path, key, reason)."""
+
     def __init__(self, path: str):
         self.path = path
 
     def fail(self, key: str, reason: str):
         raise GainFileError(self.path, key, reason)
 
-    def number(self, value: Any, key: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, f"expected a number, got {value!r}")
-        if not math.isfinite(float(value)):
+    @staticmethod
+    def is_scalar(node) -> bool:
+        return isinstance(node, yaml.ScalarNode) and not node.cpp_null
+
+    @staticmethod
+    def present(fields: dict, key: str) -> bool:
+        node = fields.get(key)
+        return node is not None and not (isinstance(node, yaml.ScalarNode) and node.cpp_null)
+
+    def mapping(self, node, key: str, required: tuple, optional: tuple = ()) -> dict:
+        """{name: node} of a mapping whose keys are all in required + optional, with every
+        required key present and no key twice."""
+        allowed = required + optional
+        if not isinstance(node, yaml.MappingNode):
+            self.fail(key, f"expected a mapping with keys {', '.join(allowed)}")
+        fields = {}
+        for k, v in node.value:
+            if not self.is_scalar(k):
+                self.fail(key, "a key is not a plain name")
+            if k.value not in allowed:
+                self.fail(_child(key, k.value), f"unknown key (allowed: {', '.join(allowed)})")
+            if k.value in fields:
+                self.fail(_child(key, k.value), "duplicate key")
+            fields[k.value] = v
+        for k in required:
+            if k not in fields:
+                self.fail(_child(key, k), "missing key")
+        return fields
+
+    def number(self, node, key: str) -> float:
+        if not self.is_scalar(node):
+            self.fail(key, "expected a number")
+        if node.cpp_string:
+            self.fail(key, f"expected a number, got the string '{node.value}'")
+        x = _cpp_double(node.value)
+        if x is None:
+            self.fail(key, f"expected a number, got '{node.value}'")
+        if not math.isfinite(x):
             self.fail(key, "not a finite number")
-        return float(value)
+        return x
 
-    def opt_number(self, value: Any, key: str) -> Optional[float]:
-        return None if value is None else self.number(value, key)
+    def opt_number(self, node, key: str) -> Optional[float]:
+        return (
+            None if isinstance(node, yaml.ScalarNode) and node.cpp_null else self.number(node, key)
+        )
 
-    def integer(self, value: Any, key: str, minimum: int) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(key, f"expected an integer, got {value!r}")
-        if value < minimum:
-            self.fail(key, f"must be >= {minimum}, got {value}")
-        return int(value)
+    def integer(self, node, key: str, minimum: int) -> int:
+        if not self.is_scalar(node) or node.cpp_string:
+            self.fail(key, "expected an integer")
+        v = _cpp_int(node.value)
+        if v is None:
+            self.fail(key, f"expected an integer, got '{node.value}'")
+        if v < minimum:
+            self.fail(key, f"must be >= {minimum}, got {v}")
+        return v
 
-    def string(self, value: Any, key: str) -> str:
-        if not isinstance(value, str):
-            self.fail(key, f"expected a string, got {value!r}")
-        return value
+    def string(self, node, key: str) -> str:
+        """Any scalar's text (as yaml-cpp's Scalar(): `source: 12` is "12")."""
+        if not self.is_scalar(node):
+            self.fail(key, "expected a string")
+        return node.value
 
-    def matrix(self, value: Any, key: str, shape: tuple) -> np.ndarray:
+    def matrix(self, node, key: str, shape: tuple) -> np.ndarray:
         rows, cols = shape
-        if not isinstance(value, list) or len(value) != rows:
+        if not isinstance(node, yaml.SequenceNode) or len(node.value) != rows:
             self.fail(key, f"expected a {rows}x{cols} nested list ({rows} rows)")
         out = np.zeros(shape)
-        for i, row in enumerate(value):
-            if not isinstance(row, list) or len(row) != cols:
+        for i, row in enumerate(node.value):
+            if not isinstance(row, yaml.SequenceNode) or len(row.value) != cols:
                 self.fail(f"{key}[{i}]", f"expected a list of {cols} numbers")
-            for j, x in enumerate(row):
+            for j, x in enumerate(row.value):
                 out[i, j] = self.number(x, f"{key}[{i}][{j}]")
         return out
-
-    def mapping(self, value: Any, key: str, allowed: tuple, required: tuple) -> dict:
-        if not isinstance(value, dict):
-            self.fail(key, f"expected a mapping with keys {', '.join(allowed)}")
-        for k in value:
-            if k not in allowed:
-                self.fail(
-                    f"{key}.{k}" if key else str(k), f"unknown key (allowed: {', '.join(allowed)})"
-                )
-        for k in required:
-            if k not in value:
-                self.fail(f"{key}.{k}" if key else k, "missing key")
-        return value
 
 
 def read_header(text: str) -> list:
@@ -166,95 +242,174 @@ def read_header(text: str) -> list:
     return header
 
 
-def load(path: str) -> GainFile:
-    """Reads and validates a gain file; raises GainFileError naming the file and key."""
-    r = _Reader(path)
+def _document(r: _Reader, text: str):
+    """The node of the first YAML document of text (None when there is none)."""
     try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as exc:
-        r.fail("", f"cannot read: {exc.strerror}")
-    try:
-        doc = yaml.safe_load(text)
+        loader = _NodeLoader(text)  # checks the characters
+        try:
+            return loader.get_node() if loader.check_node() else None
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
-        r.fail("", f"not valid YAML: {str(exc).splitlines()[0]}")
-    if not isinstance(doc, dict):
-        r.fail("", "expected a YAML mapping at the top level")
-    r.mapping(doc, "", REQUIRED_KEYS + OPTIONAL_KEYS, REQUIRED_KEYS)
+        r.fail("", describe_yaml_error(exc))
+    except RecursionError:
+        r.fail("", "not valid YAML: nested too deeply")
 
+
+def _schedule(r: _Reader, doc: dict, header: list) -> GainFile:
+    """The required part: [p_min, p_max], K0, K1, the region; and omega_range."""
     p_min = r.number(doc["p_min"], "p_min")
     p_max = r.number(doc["p_max"], "p_max")
     if p_min > p_max:
         r.fail("p_max", f"p_min = {p_min:g} > p_max = {p_max:g}")
     k0 = r.matrix(doc["K0"], "K0", (2, 3))
     k1 = r.matrix(doc["K1"], "K1", (2, 3))
-
-    reg = r.mapping(doc["region"], "region", REGION_KEYS, REGION_KEYS)
+    reg = r.mapping(doc["region"], "region", REGION_KEYS)
     region = Region(*(r.opt_number(reg[k], f"region.{k}") for k in REGION_KEYS))
     for fld, msg in region.problems():
         r.fail("region" if fld == "region" else f"region.{fld}", msg)
-
     omega_range = (0.0, 0.0)
-    if doc.get("omega_range") is not None:
+    if r.present(doc, "omega_range"):
         om = doc["omega_range"]
-        if not isinstance(om, list) or len(om) != 2:
-            r.fail("omega_range", "expected a list of 2 numbers [min, max]")
-        omega_range = (r.number(om[0], "omega_range[0]"), r.number(om[1], "omega_range[1]"))
+        if not isinstance(om, yaml.SequenceNode) or len(om.value) != 2:
+            r.fail("omega_range", "expected a list of 2 numbers [min, max] [rad/s]")
+        omega_range = tuple(r.number(x, f"omega_range[{i}]") for i, x in enumerate(om.value))
         if omega_range[0] > omega_range[1]:
             r.fail("omega_range", "min > max")
+    return GainFile(p_min, p_max, k0, k1, region, omega_range=omega_range, header=header)
 
-    gf = GainFile(
-        p_min=p_min,
-        p_max=p_max,
-        k0=k0,
-        k1=k1,
-        region=region,
-        omega_range=omega_range,
-        header=read_header(text),
-    )
-    if doc.get("source") is not None:
+
+def _certificate(r: _Reader, node, gf: GainFile) -> dict:
+    """W, Y0, Y1: W symmetric positive definite, K0 W = Y0 and K1 W = Y1 (relative 1e-6)."""
+    c = r.mapping(node, "certificate", tuple(CERTIFICATE_SHAPES))
+    cert = {k: r.matrix(c[k], f"certificate.{k}", s) for k, s in CERTIFICATE_SHAPES.items()}
+    w = cert["W"]
+    wscale = float(np.abs(w).max())
+    if np.abs(w - w.T).max() > 1e-9 * wscale:
+        r.fail("certificate.W", "not symmetric")
+    try:
+        np.linalg.cholesky(w)
+    except np.linalg.LinAlgError:
+        r.fail("certificate.W", "not positive definite")
+    for key, label, k in (("Y0", "K0 W != Y0", gf.k0), ("Y1", "K1 W != Y1", gf.k1)):
+        y = cert[key]
+        scale = max(float(np.abs(y).max()), float(np.abs(k).max()) * wscale)
+        if np.abs(k @ w - y).max() > CERTIFICATE_REL_TOL * scale:
+            r.fail(f"certificate.{key}", f"does not match the gain ({label})")
+    return cert
+
+
+def _verification(r: _Reader, node) -> dict:
+    """The recorded re-verification: a grid of at most MAX_GRID_POINTS, its figures."""
+    v = r.mapping(node, "verification", VERIFICATION_KEYS)
+    out = {
+        "n_p": r.integer(v["n_p"], "verification.n_p", 1),
+        "n_omega": r.integer(v["n_omega"], "verification.n_omega", 1),
+    }
+    n_p, n_omega = out["n_p"], out["n_omega"]
+    if n_p > MAX_GRID_POINTS:
+        r.fail("verification.n_p", f"must be <= {MAX_GRID_POINTS}, got {n_p}")
+    if n_p * n_omega > MAX_GRID_POINTS:
+        r.fail(
+            "verification.n_omega",
+            f"n_p x n_omega must be <= {MAX_GRID_POINTS} grid points, got {n_p} x {n_omega}",
+        )
+    for k in ("worst_real_part", "worst_modulus", "worst_angle_deg"):
+        out[k] = r.number(v[k], f"verification.{k}")
+    for k in ("ts", "discrete_spectral_radius"):
+        out[k] = r.opt_number(v[k], f"verification.{k}")
+    if (out["ts"] is None) != (out["discrete_spectral_radius"] is None):
+        r.fail("verification.discrete_spectral_radius", "must be given exactly when ts is")
+    return out
+
+
+def _optional_sections(r: _Reader, doc: dict, gf: GainFile) -> None:
+    """source, design, certificate, verification, solver, timing (each optional / null)."""
+    if r.present(doc, "source"):
         gf.source = r.string(doc["source"], "source")
-    if doc.get("design") is not None:
-        d = r.mapping(doc["design"], "design", DESIGN_KEYS, DESIGN_KEYS)
+    if r.present(doc, "design"):
+        d = r.mapping(doc["design"], "design", DESIGN_KEYS)
         gf.design = {
             "objective": r.string(d["objective"], "design.objective"),
             "margin": r.number(d["margin"], "design.margin"),
         }
-    if doc.get("certificate") is not None:
-        c = r.mapping(
-            doc["certificate"], "certificate", tuple(CERTIFICATE_SHAPES), tuple(CERTIFICATE_SHAPES)
-        )
-        gf.certificate = {
-            k: r.matrix(c[k], f"certificate.{k}", s) for k, s in CERTIFICATE_SHAPES.items()
-        }
-    if doc.get("verification") is not None:
-        v = r.mapping(doc["verification"], "verification", VERIFICATION_KEYS, VERIFICATION_KEYS)
-        gf.verification = {
-            "n_p": r.integer(v["n_p"], "verification.n_p", 1),
-            "n_omega": r.integer(v["n_omega"], "verification.n_omega", 1),
-            **{
-                k: r.number(v[k], f"verification.{k}")
-                for k in ("worst_real_part", "worst_modulus", "worst_angle_deg")
-            },
-            **{
-                k: r.opt_number(v[k], f"verification.{k}")
-                for k in ("ts", "discrete_spectral_radius")
-            },
-        }
-    if doc.get("solver") is not None:
-        s = r.mapping(doc["solver"], "solver", SOLVER_KEYS, SOLVER_KEYS)
-        gf.solver = {
-            k: r.string(
-                str(s[k])
-                if k == "version" and isinstance(s[k], (int, float)) and not isinstance(s[k], bool)
-                else s[k],
-                f"solver.{k}",
-            )
-            for k in SOLVER_KEYS
-        }
-    if doc.get("timing") is not None:
-        t = r.mapping(doc["timing"], "timing", TIMING_KEYS, TIMING_KEYS)
+    if r.present(doc, "certificate"):
+        gf.certificate = _certificate(r, doc["certificate"], gf)
+    if r.present(doc, "verification"):
+        gf.verification = _verification(r, doc["verification"])
+    if r.present(doc, "solver"):
+        s = r.mapping(doc["solver"], "solver", SOLVER_KEYS)
+        gf.solver = {k: r.string(s[k], f"solver.{k}") for k in SOLVER_KEYS}
+    if r.present(doc, "timing"):
+        t = r.mapping(doc["timing"], "timing", TIMING_KEYS)
         gf.timing = {k: r.opt_number(t[k], f"timing.{k}") for k in TIMING_KEYS}
+
+
+def verification_grid(gf: GainFile) -> tuple:
+    """(n_p, n_omega) the loader re-verifies on: the file's recorded grid, else 101 x 21; one
+    value along a range that is a single point (src/io/gain_file.cpp)."""
+    rec = gf.verification or {}
+    n_p = 1 if gf.p_min == gf.p_max else rec.get("n_p", 101)
+    n_omega = 1 if gf.omega_range[0] == gf.omega_range[1] else rec.get("n_omega", 21)
+    return n_p, n_omega
+
+
+def _grid(r: _Reader, gf: GainFile) -> None:
+    n_p, n_omega = verification_grid(gf)
+    if gf.p_min != gf.p_max and n_p < 2:
+        r.fail("verification.n_p", "must be >= 2 for a p range")
+    if gf.omega_range[0] != gf.omega_range[1] and n_omega < 2:
+        r.fail("verification.n_omega", "must be >= 2 for an omega range")
+
+
+def load(path: str) -> GainFile:
+    """Reads and validates a gain file as src/io/gain_file.cpp's parse does (without the
+    re-verification: load_verified); raises GainFileError naming the file and key."""
+    r = _Reader(path)
+    try:
+        text = read_text(path, MAX_CONFIG_BYTES)
+    except UserError as exc:
+        r.fail("", str(exc).removeprefix(f"{path}: "))
+    node = _document(r, text)
+    if not isinstance(node, yaml.MappingNode):
+        r.fail("", "expected a YAML mapping at the top level")
+    doc = r.mapping(node, "", REQUIRED_KEYS, OPTIONAL_KEYS)
+    gf = _schedule(r, doc, read_header(text))
+    _optional_sections(r, doc, gf)
+    _grid(r, gf)
+    return gf
+
+
+def load_verified(path: str) -> GainFile:
+    """load(), then what the C++ loader (load_gain_file, without allow_unverified) also refuses:
+    a gain whose closed-loop poles leave its own region on its grid (verification_grid; key
+    "region"), or a certificate whose LMIs do not hold (key "certificate")."""
+    from .synthesis import certificate_max_eig
+    from .verification import verify
+
+    gf = load(path)
+    n_p, n_omega = verification_grid(gf)
+    p_range = (gf.p_min, gf.p_max)
+    ver = verify(gf.k0, gf.k1, p_range, gf.region, p_range, gf.omega_range, n_p, n_omega)
+    if not ver.passed:
+        raise GainFileError(
+            path,
+            "region",
+            f"gain fails re-verification on a {ver.n_p} x {ver.n_omega} grid: "
+            f"{'; '.join(ver.violations)}",
+        )
+    if gf.certificate is not None:
+        c = gf.certificate
+        eig, where = certificate_max_eig(
+            gf.region, p_range, gf.omega_range, c["W"], c["Y0"], c["Y1"]
+        )
+        if not eig < 0:
+            raise GainFileError(
+                path,
+                "certificate",
+                f"the certificate does not satisfy its LMIs (largest eigenvalue {eig:g} >= 0, "
+                f"{where})",
+            )
     return gf
 
 
