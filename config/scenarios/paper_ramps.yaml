@@ -60,6 +60,14 @@
 #       magnitude is added to the specific force of one sample (the first at or after time), or,
 #       with rate_hz and duration (both or neither), to each sample in [time, time + duration)
 #       with probability rate_hz / imu.rate_hz (random spikes, their own seeded generator)
+#   command_limits (optional)      limits on the controller's command (v, omega) in sim::ClosedLoop
+#                                  / lpv_sim, every limit off unless set (the paper scenarios set
+#                                  none); ROS diff_drive_controller's keys, under linear.x [m/s,
+#                                  m/s^2, m/s^3] and angular.z [rad/s, ...]: has_velocity_limits,
+#                                  max_velocity (> 0), min_velocity (<= 0, default -max),
+#                                  has_acceleration_limits, max_acceleration (> 0),
+#                                  min_acceleration (< 0, default -max), has_jerk_limits,
+#                                  max_jerk (> 0); rule: include/lpv_tracker/command_limiter.hpp
 robot: ../robots/default.yaml
 duration: 47.0
 seed: 1

@@ -243,6 +243,61 @@ std::vector<sim::ImuFault> read_faults(const detail::StrictReader& rd, const YAM
   return out;
 }
 
+bool read_bool(const detail::StrictReader& rd, const YAML::Node& n, const std::string& key) {
+  if (n.IsScalar() && n.Tag() != "!") {
+    const std::string v = n.Scalar();
+    if (v == "true") return true;
+    if (v == "false") return false;
+  }
+  rd.fail(n, key, "must be true or false");
+}
+
+/// command_limits.linear.x / .angular.z: diff_drive_controller's keys; min_velocity and
+/// min_acceleration default to minus the maximum.
+AxisLimits<double> read_axis_limits(const detail::StrictReader& rd, const YAML::Node& n,
+                                    const std::string& p) {
+  rd.check_keys(n, p, {},
+                {"has_velocity_limits", "max_velocity", "min_velocity", "has_acceleration_limits",
+                 "max_acceleration", "min_acceleration", "has_jerk_limits", "max_jerk"});
+  using detail::StrictReader;
+  AxisLimits<double> a;
+  auto flag = [&](const char* k) {
+    return StrictReader::has(n, k) && read_bool(rd, n[k], p + "." + k);
+  };
+  auto num = [&](const char* k, double dflt) {
+    return StrictReader::has(n, k) ? rd.number(n[k], p + "." + k) : dflt;
+  };
+  a.has_velocity_limits = flag("has_velocity_limits");
+  a.max_velocity = num("max_velocity", 0.0);
+  a.min_velocity = num("min_velocity", -a.max_velocity);
+  a.has_acceleration_limits = flag("has_acceleration_limits");
+  a.max_acceleration = num("max_acceleration", 0.0);
+  a.min_acceleration = num("min_acceleration", -a.max_acceleration);
+  a.has_jerk_limits = flag("has_jerk_limits");
+  a.max_jerk = num("max_jerk", 0.0);
+  try {
+    a.validate(p);
+  } catch (const std::invalid_argument& e) {
+    const auto [field, why] = detail::split_validate_message(e.what(), p + ".");
+    rd.fail(n, p + "." + field, why);
+  }
+  return a;
+}
+
+CommandLimits<double> read_command_limits(const detail::StrictReader& rd, const YAML::Node& n) {
+  rd.check_keys(n, "command_limits", {}, {"linear", "angular"});
+  CommandLimits<double> c;
+  if (detail::StrictReader::has(n, "linear")) {
+    rd.check_keys(n["linear"], "command_limits.linear", {"x"});
+    c.linear = read_axis_limits(rd, n["linear"]["x"], "command_limits.linear.x");
+  }
+  if (detail::StrictReader::has(n, "angular")) {
+    rd.check_keys(n["angular"], "command_limits.angular", {"z"});
+    c.angular = read_axis_limits(rd, n["angular"]["z"], "command_limits.angular.z");
+  }
+  return c;
+}
+
 }  // namespace
 
 sim::PlantConfig Scenario::plant_config() const {
@@ -264,7 +319,7 @@ Scenario load_scenario_file(const std::string& path) {
   const detail::StrictReader rd(path);
   const YAML::Node root = rd.load_root();
   rd.check_keys(root, "", {"robot", "duration", "seed", "rates", "terrain", "reference", "imu"},
-                {"initial_offset", "disturbances", "faults"});
+                {"initial_offset", "disturbances", "faults", "command_limits"});
   Scenario sc;
   sc.file = path;
   sc.name = fs::path(path).stem().string();
@@ -320,6 +375,8 @@ Scenario load_scenario_file(const std::string& path) {
 
   if (detail::StrictReader::has(root, "initial_offset"))
     sc.initial_offset = read_pose(rd, root["initial_offset"], "initial_offset", limits::kOffset);
+  if (detail::StrictReader::has(root, "command_limits"))
+    sc.command_limits = read_command_limits(rd, root["command_limits"]);
   if (detail::StrictReader::has(root, "disturbances")) {
     sc.disturbances = read_disturbances(rd, root["disturbances"], sc.robot);
     for (std::size_t i = 0; i < sc.disturbances.size(); ++i)

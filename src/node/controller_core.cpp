@@ -71,7 +71,7 @@ void ControllerCoreConfig::validate() const {
 ControllerCore::ControllerCore(ControllerCoreConfig config)
     : cfg_((config.validate(), std::move(config))),
       controller_(sim::make_controller(cfg_.controller)),
-      safety_(safety_config(cfg_)),
+      safety_(safety_config(cfg_), sim::make_command_limiter(cfg_.safety.limits)),
       imu_timing_(cfg_.imu_timing) {
   if (cfg_.reference) reference_.emplace(*cfg_.reference);
   if (cfg_.initial_pitch_source != InitialPitchSource::odom) build_estimators(cfg_.initial_pitch);

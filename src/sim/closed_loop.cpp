@@ -114,6 +114,7 @@ struct ClosedLoop::Impl {
   Plant& plant = rig.plant;
   ImuModel& imu = rig.imu;
   std::unique_ptr<TrackingController<double>> controller;
+  CommandLimiter<double> limiter;  ///< the scenario's command_limits (off by default)
   Estimators estimators;
   WheelOdometry<double> odometry;
   std::vector<StampedImuSample> samples;
@@ -127,6 +128,7 @@ struct ClosedLoop::Impl {
         reference(s.reference),
         rig(s),
         controller(make_controller(o.controller_spec())),
+        limiter(limiter_for(s)),
         estimators(make_estimators(estimator_spec(o, plant.state().pitch))),
         odometry(odometry_config(s, o)),
         imu_timing(timing_config(o, imu.period())) {
@@ -135,6 +137,14 @@ struct ClosedLoop::Impl {
                    st.right.angle);
     // Enough for every sample of one control period; step() never grows it.
     samples.reserve(ImuModel::kCapacity);
+  }
+
+  static CommandLimiter<double> limiter_for(const io::Scenario& s) {
+    try {
+      return make_command_limiter(s.command_limits);
+    } catch (const SpecError& e) {
+      throw std::invalid_argument(s.file + ": " + e.what());
+    }
   }
 
   static EstimatorSpec estimator_spec(const ClosedLoopOptions& o, double pitch0) {
@@ -184,7 +194,11 @@ struct ClosedLoop::Impl {
 
     // Control and actuate.
     const ReferenceSample<double> ref = reference.evaluate(st.time);
-    const ControlResult<double> u = controller->compute(pose, ref, theta_hat);
+    ControlResult<double> u = controller->compute(pose, ref, theta_hat);
+    // the scenario's command limits (none by default: the command passes unchanged)
+    const LimitedCommand<double> lim = limiter.limit(u.command, scenario.control_dt);
+    u.command = lim.command;
+    u.status |= lim.flags;
     const WheelSpeeds<double> w = to_wheel_speeds(u.command, rig.diff_drive);
     plant.set_wheel_speed_targets(w.left, w.right);
 

@@ -155,6 +155,14 @@ ControllerSpec load_controller_spec(const ControllerChoice& choice) {
   return spec;
 }
 
+CommandLimiter<double> make_command_limiter(const CommandLimits<double>& limits) {
+  try {
+    return CommandLimiter<double>(limits);
+  } catch (const std::invalid_argument& e) {
+    throw SpecError("command_limits", e.what());
+  }
+}
+
 std::unique_ptr<TrackingController<double>> make_controller(const ControllerSpec& spec) {
   spec.validate();
   switch (spec.kind) {

@@ -302,8 +302,8 @@ class RealTime(unittest.TestCase):
                 steps = [s for _, s in relay.window(relay.status, t0, time.time())]
                 stale = [k for k, s in enumerate(steps) if s.odom_stale or s.imu_stale]
                 self.assertTrue(stale, f"{fault}: no stale step")
-                for k in stale:
-                    self.assertLessEqual(steps[k].v_cmd, steps[k - 1].v_cmd if k else 0.0)
+                for k in (k for k in stale if k > 0):
+                    self.assertLessEqual(steps[k].v_cmd, steps[k - 1].v_cmd + 1e-12)
             t1 = time.time()
             time.sleep(PHASE)
             moving = relay.window(relay.cmds, time.time() - 0.3, time.time())

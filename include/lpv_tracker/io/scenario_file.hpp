@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "lpv_tracker/command_limiter.hpp"
 #include "lpv_tracker/io/config_error.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
 #include "lpv_tracker/sim/imu_model.hpp"
@@ -37,6 +38,9 @@ struct Scenario {
   double duration = 10.0;     ///< simulated time [s]
   std::uint64_t seed = 1;
   std::vector<sim::Disturbance> disturbances;  ///< sorted by time
+  /// Optional `command_limits` (diff_drive_controller's names): applied to the controller's
+  /// command by sim::ClosedLoop (lpv_sim); every limit off unless set.
+  CommandLimits<double> command_limits{};
 
   /// PlantConfig with this scenario's physics_dt (other fields default).
   sim::PlantConfig plant_config() const;

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "lpv_tracker/command_limiter.hpp"
 #include "lpv_tracker/control_status.hpp"
@@ -63,7 +64,9 @@ struct SafetyStep {
 
 class CommandSafety {
  public:
-  explicit CommandSafety(const CommandSafetyConfig& config);
+  /// limiter: of config.limits, built by the wiring layer (sim::make_command_limiter) as
+  /// sim::ClosedLoop's is.
+  CommandSafety(const CommandSafetyConfig& config, CommandLimiter<double> limiter);
 
   const CommandSafetyConfig& config() const noexcept { return cfg_; }
   bool jump_latched() const noexcept { return jump_latched_; }
@@ -132,8 +135,9 @@ inline void CommandSafetyConfig::validate() const {
        "must be finite and >= 0 [s]");
 }
 
-inline CommandSafety::CommandSafety(const CommandSafetyConfig& config)
-    : cfg_((config.validate(), config)), limiter_(cfg_.limits) {
+inline CommandSafety::CommandSafety(const CommandSafetyConfig& config,
+                                    CommandLimiter<double> limiter)
+    : cfg_((config.validate(), config)), limiter_(std::move(limiter)) {
   const AxisLimits<double>& l = cfg_.limits.linear;
   const AxisLimits<double>& a = cfg_.limits.angular;
   if (l.has_velocity_limits) v_max_ = std::max(l.max_velocity, -l.min_velocity);

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "lpv_tracker/command_limiter.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
@@ -95,6 +96,10 @@ ControllerSpec load_controller_spec(const ControllerChoice& choice);
 
 /// Validates spec and builds its controller.
 std::unique_ptr<TrackingController<double>> make_controller(const ControllerSpec& spec);
+
+/// The command limits (command_limiter.hpp) that sim::ClosedLoop and the ROS controller core
+/// put on the controller's command: SpecError("command_limits") naming the bad field.
+CommandLimiter<double> make_command_limiter(const CommandLimits<double>& limits);
 
 // --- pitch estimators -----------------------------------------------------------------------
 
