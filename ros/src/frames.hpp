@@ -58,7 +58,12 @@ class ImuMountings {
     for (const auto& [name, mounting] : found_)
       if (name == frame) return mounting;
     if (frame == base_) return found_.emplace_back(frame, node::ImuMounting{}).second;
-    try {  // the latest transform, no wait (a static one is there from the start)
+    std::string why;  // the latest transform, no wait (a static one is there from the start)
+    if (!tf_.canTransform(base_, frame, ros::Time(0), &why)) {  // no exception per sample
+      if (error) *error = "no IMU mounting " + base_ + " <- " + frame + " in tf: " + why;
+      return unknown_;
+    }
+    try {
       const geometry_msgs::TransformStamped t = tf_.lookupTransform(base_, frame, ros::Time(0));
       return found_.emplace_back(frame, mounting_from(t.transform.rotation)).second;
     } catch (const std::exception& e) {  // tf2::TransformException, or a bad rotation

@@ -11,7 +11,9 @@ short_test.yaml, the controller reads imu/data_raw through a relay in this test.
            (TrackingStatus.imu_out_of_range), the commanded speed and the pitch stay the plain
            run's; then ten in-range but absurd samples (30 rad/s nose up, 150 m/s^2 forward)
            throw the Kalman pitch off, and it is back within RECOVERED_TOL of the plant's true
-           pitch RECOVERY_TIME after them (the bound of docs/ros.md)."""
+           pitch RECOVERY_TIME after them (the bound of docs/ros.md);
+  unknown  the relay names a frame tf does not know: every sample is rejected and counted
+           (TrackingStatus.imu_mounting_unknown), cmd_vel stays zero, a WARN names the frames."""
 
 import math
 import sys
@@ -35,6 +37,8 @@ SPEED_TOL = 0.01  # [m/s] faults run vs plain run while 1e308 samples are reject
 PITCH_TOL = 0.05  # [rad] faults run vs plain run, same window (missing samples on the hump)
 RECOVERY_TIME = 1.5  # [s] after the last absurd sample
 RECOVERED_TOL = 0.05  # [rad] Kalman pitch vs the plant's true pitch (noise and motion included)
+UNKNOWN_DURATION = 2.0  # [s] of simulation of the run in an unknown IMU frame
+MODE_PARAMS = {"rotated": ["_imu_frame:=imu_mount"], "unknown": ["_tf_timeout:=0.2"]}
 # base_link -> imu_mount: yaw 90 deg, then roll 180 deg (upside down); quaternion (x, y, z, w)
 MOUNT_Q = (math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0)
 
@@ -84,6 +88,8 @@ class Relay:
             self.n += 1
             self.stamps[n] = m.header.stamp.to_nsec()
         a, w = m.linear_acceleration, m.angular_velocity
+        if mode == "unknown":
+            m.header.frame_id = "imu_nowhere"
         if mode == "rotated":
             a.x, a.y, a.z = to_sensor(self.r, [a.x, a.y, a.z])
             w.x, w.y, w.z = to_sensor(self.r, [w.x, w.y, w.z])
@@ -126,7 +132,7 @@ class ImuFrames(unittest.TestCase):
         t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, \
             t.transform.rotation.w = MOUNT_Q
         cls.tf_pub.publish(TFMessage(transforms=[t]))
-        cls.runs = {mode: cls.run_once(mode) for mode in ("plain", "rotated", "faults")}
+        cls.runs = {mode: cls.run_once(mode) for mode in ("plain", "rotated", "faults", "unknown")}
 
     @classmethod
     def run_once(cls, mode):
@@ -135,20 +141,21 @@ class ImuFrames(unittest.TestCase):
         controller = ros_harness.spawn(
             [str(devel / "lpv_tracker_controller"), f"_scenario:={SCENARIO}", "_trigger:=odom",
              "_sync_imu:=true", "_initial_pitch_source:=odom", "_queue_size:=10000",
-             "imu/data_raw:=relay/imu"] + (["_imu_frame:=imu_mount"] if mode == "rotated" else []),
+             "imu/data_raw:=relay/imu"] + MODE_PARAMS.get(mode, []),
             ENV, WORK / f"controller_{mode}.log")
         try:
             # start_delay: the relay's connection to the controller is up before the first state
             rc = ros_harness.run_to_end(
                 [str(devel / "lpv_tracker_plant"), f"_scenario:={SCENARIO}", "_mode:=lockstep",
-                 f"_duration:={DURATION}", "_start_delay:=1.0", "_end_delay:=0.3"],
+                 f"_duration:={UNKNOWN_DURATION if mode == 'unknown' else DURATION}",
+                 "_start_delay:=1.0", "_end_delay:=0.3"],
                 ENV, WORK / f"plant_{mode}.log", timeout=90)
         finally:
             ros_harness.stop(controller)
         log = (WORK / f"plant_{mode}.log").read_text()
         assert rc == 0, f"{mode}: plant exit {rc}: {log[-2000:]}"
         status, truth, stamps = cls.relay.take()
-        assert len(status) > 700, f"{mode}: {len(status)} tracking_status messages"
+        assert len(status) > 150, f"{mode}: {len(status)} tracking_status messages"
         return status, truth, stamps, (WORK / f"controller_{mode}.log").read_text()
 
     def common(self, a, b):
@@ -166,6 +173,15 @@ class ImuFrames(unittest.TestCase):
         self.assertTrue(all(v < SAME_TOL for v in worst.values()), worst)
         self.assertEqual(max(s.imu_mounting_unknown for s in rotated.values()), 0)
         self.assertGreater(max(abs(s.pitch_kf) for s in plain.values()), 0.1)  # the hump
+
+    def test_an_imu_in_an_unknown_frame_is_rejected_naming_it(self):
+        status, _, stamps, log = self.runs["unknown"]
+        self.assertIn("no IMU mounting base_link <- imu_nowhere in tf", log)
+        self.assertEqual(max(s.imu_mounting_unknown for s in status.values()), len(stamps))
+        # (initial_pitch_source odom: the pitch counts as fresh for imu_timeout after the start)
+        after = [s for t, s in status.items() if t > min(status) + 2 * 10**8]
+        self.assertGreater(len(after), 100)
+        self.assertTrue(all(s.v_cmd == 0.0 and s.imu_stale for s in after))
 
     def test_huge_samples_are_rejected_counted_and_change_nothing(self):
         plain, (faults, _, stamps, log) = self.runs["plain"][0], self.runs["faults"]
