@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,14 +23,40 @@ PUSH = (5.0, 5.2)  # disturbance interval [s]
 POLYTOPE = (0.2, 0.5)  # [m/s]
 SLOPE = math.pi / 6  # [rad]
 
-# fmt: off
 COLUMNS = [
-    "t", "x", "y", "z", "psi", "theta_true", "theta_hat", "bias_hat",
-    "bias_true", "theta_kf", "theta_accel", "theta_gyro", "x_r", "y_r", "psi_r", "v_r0",
-    "v_r", "omega_r", "v_cmd", "omega_cmd", "e1", "e2", "e3", "p",
-    "ground_speed", "wheel_left", "wheel_right", "status", "param_clamped", "tilt_clamped", "outside_polytope", "push_active",
+    "t",
+    "x",
+    "y",
+    "z",
+    "psi",
+    "theta_true",
+    "theta_hat",
+    "bias_hat",
+    "bias_true",
+    "theta_kf",
+    "theta_accel",
+    "theta_gyro",
+    "x_r",
+    "y_r",
+    "psi_r",
+    "v_r0",
+    "v_r",
+    "omega_r",
+    "v_cmd",
+    "omega_cmd",
+    "e1",
+    "e2",
+    "e3",
+    "p",
+    "ground_speed",
+    "wheel_left",
+    "wheel_right",
+    "status",
+    "param_clamped",
+    "tilt_clamped",
+    "outside_polytope",
+    "push_active",
 ]
-# fmt: on
 
 #: Default profile: LPV best, nonlinear within 20 %, linear twice as bad; compensation removes the
 #: ground-speed error and the along-track lag; Kalman beats both single-sensor estimates. All
@@ -61,17 +86,30 @@ FAILS = {
 DEFAULT_KALMAN = {"q": 0.01, "r": 2.34e-4}
 
 #: A calibration (lpv_calibrate's YAML, see write_calibration) and the lpv-comp-kfcal profiles:
-CALIBRATION = {"q": 5.4e-8, "r": 2.29e-4, "initial_bias": -0.0148,
-               "se": {"q": 3.0e-8, "r": 4.3e-6, "initial_bias": 4.4e-4},
-               "nis_mean": 1.0012, "nis_bounds_95": [0.9639, 1.0367]}  # fmt: skip
+CALIBRATION = {
+    "q": 5.4e-8,
+    "r": 2.29e-4,
+    "initial_bias": -0.0148,
+    "se": {"q": 3.0e-8, "r": 4.3e-6, "initial_bias": 4.4e-4},
+    "nis_mean": 1.0012,
+    "nis_bounds_95": [0.9639, 1.0367],
+}
 _CAL_KALMAN = {"q": CALIBRATION["q"], "r": CALIBRATION["r"]}
 #: calibrated filter 3x less noisy than the baseline's (0.003 rad), tracking 20 % better: the
 #: calibrated filter is better on every measure.
-CALIBRATED_BETTER = {**HOLDS, "amplitude": {"lpv": 0.8},
-                     "pitch_noise": {"kf": 0.001, "accel": 0.03}, "kalman": _CAL_KALMAN}  # fmt: skip
+CALIBRATED_BETTER = {
+    **HOLDS,
+    "amplitude": {"lpv": 0.8},
+    "pitch_noise": {"kf": 0.001, "accel": 0.03},
+    "kalman": _CAL_KALMAN,
+}
 #: calibrated filter 3x noisier, tracking 50 % worse: the default filter is better.
-CALIBRATED_WORSE = {**HOLDS, "amplitude": {"lpv": 1.5},
-                    "pitch_noise": {"kf": 0.009, "accel": 0.03}, "kalman": _CAL_KALMAN}  # fmt: skip
+CALIBRATED_WORSE = {
+    **HOLDS,
+    "amplitude": {"lpv": 1.5},
+    "pitch_noise": {"kf": 0.009, "accel": 0.03},
+    "kalman": _CAL_KALMAN,
+}
 #: less noise but a slowly forgotten start-up error 0.05 exp(-t / 1 s) rad: better from 5 s on,
 #: worse before and over the whole run (0.05 / sqrt(40) = 0.0079 rad > 0.003 rad): mixed.
 CALIBRATED_MIXED = {**CALIBRATED_BETTER, "amplitude": {"lpv": 1.0}, "kf_startup": 0.05}
@@ -279,9 +317,7 @@ def write_calibration(path: Path, cal: dict = CALIBRATION) -> Path:
     path.write_text(
         "kalman:\n"
         f"  q: {cal['q']!r}\n  r: {cal['r']!r}\n  initial_bias: {cal['initial_bias']!r}\n"
-        "standard_errors:\n"
-        + "".join(f"  {k}: {v!r}\n" for k, v in cal["se"].items())
-        + "fit:\n"
+        "standard_errors:\n" + "".join(f"  {k}: {v!r}\n" for k, v in cal["se"].items()) + "fit:\n"
         f"  log_likelihood: 16049.1\n  nis_mean: {cal['nis_mean']!r}\n"
         f"  nis_bounds_95: [{lo!r}, {hi!r}]\n"
         f"  nis_consistent: {'true' if lo <= cal['nis_mean'] <= hi else 'false'}\n"
@@ -344,13 +380,16 @@ if os.environ.get("FAKE_SIM_FAIL") == f"{{scenario}}/{{name}}" or (
     sys.exit(3)
 if name == "lpv-comp-gyro":
     print(f"lpv_sim: warning: {{a.scenario}}: fake warning for the report", file=sys.stderr)
-profile = json.loads(os.environ["FAKE_SIM_PROFILE"]) if "FAKE_SIM_PROFILE" in os.environ else rf.HOLDS
+profile = rf.HOLDS
+if "FAKE_SIM_PROFILE" in os.environ:
+    profile = json.loads(os.environ["FAKE_SIM_PROFILE"])
 if a.calibration:
     import yaml
     with open(a.calibration) as f:
         k = yaml.safe_load(f)["kalman"]
     profile = dict(rf.CALIBRATED_BETTER, kalman={{"q": k["q"], "r": k["r"]}})
-rf.write_run(a.out, scenario, a.controller, not a.no_tilt_compensation, a.estimator, profile, a.seed)
+compensated = not a.no_tilt_compensation
+rf.write_run(a.out, scenario, a.controller, compensated, a.estimator, profile, a.seed)
 if os.environ.get("FAKE_SIM_NAN") == f"{{scenario}}/{{name}}":
     rf.set_trace_cell(os.path.join(a.out, "trace.csv"), "wheel_right", 7, "-nan")
 with open(os.path.join(a.out, "argv.json"), "w") as f:
@@ -412,15 +451,23 @@ FAULTS = {
     "imu_dropout": (
         "# Fault: IMU dropout for 2 s.\n# Expectation: the estimators coast, |e1| < 5 cm, and\n"
         "# the pitch re-converges within 4 s.\n",
-        {"imu_faults": 1, "imu_gaps": 1, "pitch_reconvergence_time": 0.31,
-         "max_abs_pitch_error_kf": 0.3125},
+        {
+            "imu_faults": 1,
+            "imu_gaps": 1,
+            "pitch_reconvergence_time": 0.31,
+            "max_abs_pitch_error_kf": 0.3125,
+        },
     ),
     "big_push": (
         "# Fault: a 90 N push.\n# Expectation: no NaN, recovery within 6 s.\n",
-        {"imu_faults": 0, "imu_gaps": 0, "pitch_reconvergence_time": None,
-         "max_abs_pitch_error_kf": 0.6981},
+        {
+            "imu_faults": 0,
+            "imu_gaps": 0,
+            "pitch_reconvergence_time": None,
+            "max_abs_pitch_error_kf": 0.6981,
+        },
     ),
-}  # fmt: skip
+}
 FAULT_CONTROLLERS = ("lpv", "nonlinear", "linear")
 
 
@@ -434,10 +481,17 @@ def set_trace_cell(trace: Path, column: str, row: int, text: str) -> None:
     Path(trace).write_text("\n".join(lines) + "\n")
 
 
-def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
-                     campaign_seeds: int = 4, campaign_fail_seed: int = None,
-                     fuzz: str = "ok", fuzz_crash: str = None, malformed: str = "ok",
-                     malformed_fail: str = None) -> Path:
+def write_robustness(
+    root: Path,
+    nan: tuple = None,
+    failed: tuple = None,
+    campaign_seeds: int = 4,
+    campaign_fail_seed: int = None,
+    fuzz: str = "ok",
+    fuzz_crash: str = None,
+    malformed: str = "ok",
+    malformed_fail: str = None,
+) -> Path:
     """ROOT/robustness as reproduce.py writes it, for FAULTS x FAULT_CONTROLLERS; `nan` =
     (scenario, controller, column) gets one NaN cell in its trace.csv; `failed` = (scenario,
     controller) did not finish (no directory, an error in the manifest); the campaign's run
@@ -459,12 +513,24 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
         sc_file.write_text(comment + "robot: robot.yaml\nduration: 20.0\n")
         for c in FAULT_CONTROLLERS:
             run_dir = rob / "faults" / s / c
-            entry = {"scenario": s, "scenario_file": str(sc_file), "controller": c, "seed": 1,
-                     "finished": True, "ok": True, "error": None, "run_dir": str(run_dir)}
+            entry = {
+                "scenario": s,
+                "scenario_file": str(sc_file),
+                "controller": c,
+                "seed": 1,
+                "finished": True,
+                "ok": True,
+                "error": None,
+                "run_dir": str(run_dir),
+            }
             if failed == (s, c):
-                entry.update(finished=False, ok=False, returncode=3,
-                             error="lpv_sim exited with status 3; stderr: lpv_sim: physics "
-                                   "blow-up at t = 3.25 s")  # fmt: skip
+                entry.update(
+                    finished=False,
+                    ok=False,
+                    returncode=3,
+                    error="lpv_sim exited with status 3; stderr: lpv_sim: physics "
+                    "blow-up at t = 3.25 s",
+                )
                 entries.append(entry)
                 continue
             write_run(run_dir, s, c, True, "kf")
@@ -478,29 +544,59 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
     camp = rob / "campaign"
     for seed in range(1, campaign_seeds + 1):
         for k, c in enumerate(FAULT_CONTROLLERS, 1):
-            res = {"controller": c, "seed": seed, "perturbation": {}, "status": "ok",
-                   "metrics": {"rms_e1": 0.001 * k * seed, "rms_e2": 0.002 * k,
-                               "max_abs_e2": 0.1 * k, "recovery_time": 1.0 + k,
-                               "pitch_reconvergence_time": None}}  # fmt: skip
+            res = {
+                "controller": c,
+                "seed": seed,
+                "perturbation": {},
+                "status": "ok",
+                "metrics": {
+                    "rms_e1": 0.001 * k * seed,
+                    "rms_e2": 0.002 * k,
+                    "max_abs_e2": 0.1 * k,
+                    "recovery_time": 1.0 + k,
+                    "pitch_reconvergence_time": None,
+                },
+            }
             if seed == campaign_fail_seed:
-                res = {"controller": c, "seed": seed, "status": "failed",
-                       "error": "lpv_sim: physics blow-up (fake)"}  # fmt: skip
+                res = {
+                    "controller": c,
+                    "seed": seed,
+                    "status": "failed",
+                    "error": "lpv_sim: physics blow-up (fake)",
+                }
             write_text_atomically(camp / "runs" / c / f"seed_{seed:06d}.json", json.dumps(res))
-    meta = {"scenario": "paper_ramps", "seeds": f"1..{campaign_seeds}",
-            "controllers": list(FAULT_CONTROLLERS), "perturbations": "",
-            "command": "lpv_campaign.py (fixture)"}  # fmt: skip
+    meta = {
+        "scenario": "paper_ramps",
+        "seeds": f"1..{campaign_seeds}",
+        "controllers": list(FAULT_CONTROLLERS),
+        "perturbations": "",
+        "command": "lpv_campaign.py (fixture)",
+    }
     campaign_stats.write_summary(camp, meta, no_plot=False)
     failed_runs = 0 if campaign_fail_seed is None else len(FAULT_CONTROLLERS)
-    manifest = {"jobs": 2, "fault_seed": 1, "faults_wall_time_s": 4.8,
-                "campaign_wall_time_s": 91.5, "wall_time_s": 96.3, "faults": entries,
-                "campaign": {"ok": failed_runs == 0, "out": str(camp), "returncode":
-                             1 if failed_runs else 0, "runs": campaign_seeds * 3,
-                             "failed": failed_runs,
-                             "error": "lpv_campaign exited with status 1" if failed_runs
-                             else None}}  # fmt: skip
+    manifest = {
+        "jobs": 2,
+        "fault_seed": 1,
+        "faults_wall_time_s": 4.8,
+        "campaign_wall_time_s": 91.5,
+        "wall_time_s": 96.3,
+        "faults": entries,
+        "campaign": {
+            "ok": failed_runs == 0,
+            "out": str(camp),
+            "returncode": 1 if failed_runs else 0,
+            "runs": campaign_seeds * 3,
+            "failed": failed_runs,
+            "error": "lpv_campaign exited with status 1" if failed_runs else None,
+        },
+    }
     if malformed == "skipped":
-        manifest["malformed"] = {"skipped": "/b/tests/lpv_io_tests is not built", "ok": False,
-                                 "loaders": {}, "wall_time_s": 0.0}  # fmt: skip
+        manifest["malformed"] = {
+            "skipped": "/b/tests/lpv_io_tests is not built",
+            "ok": False,
+            "loaders": {},
+            "wall_time_s": 0.0,
+        }
     elif malformed is not None:
         manifest["malformed"] = malformed_entry(malformed_fail)
     summary = Path(root) / "fuzz-build" / "fuzz-run" / "summary.json"
@@ -509,8 +605,11 @@ def write_robustness(root: Path, nan: tuple = None, failed: tuple = None,
     if fuzz == "ok":
         write_fuzz_summary(summary, fuzz_summary(10, fuzz_crash))
     if fuzz is not None:
-        manifest["fuzz"] = {"run_by_this_job": False, "summary_file": str(summary),
-                            "exists": summary.is_file()}  # fmt: skip
+        manifest["fuzz"] = {
+            "run_by_this_job": False,
+            "summary_file": str(summary),
+            "exists": summary.is_file(),
+        }
     (rob / "manifest.json").write_text(json.dumps(manifest, indent=2))
     return rob
 
@@ -555,6 +654,7 @@ print(f"[  PASSED  ] {{len(tests) + 1 - bool(fail)}} tests.")
 sys.exit(1 if fail else 0)
 '''
 
+
 def write_fake_io_tests(path: Path, python: str) -> Path:
     path = Path(path)
     path.write_text(FAKE_IO_TESTS.format(python=python, loaders=LOADERS))
@@ -589,18 +689,37 @@ def fuzz_summary(seconds: int = 10, crash: str = None) -> dict:
     entries = []
     for i, lo in enumerate(LOADERS):
         bad = crash == lo
-        entries.append({"loader": lo, "harness": f"fuzz_{lo}_file", "status": "crash" if bad else "ok",
-                        "exit_code": 1 if bad else 0, "seconds": None if bad else seconds + 1,
-                        "wall_time_s": 0.5 if bad else seconds + 1.3,
-                        "executions": 1234 if bad else 1000 * (i + 1) * (seconds + 1),
-                        "exec_per_s": 1000 * (i + 1), "seed_corpus_files": 10 + i,
-                        "new_corpus_files": 2 * i, "crashes": 1 if bad else 0,
-                        "artifacts": ["crash-deadbeef"] if bad else [], "log": f"/x/{lo}/log"})  # fmt: skip
-    return {"tool": "scripts/fuzz.sh", "status": "failed" if crash else "ok",
-            "finished_utc": FUZZ_FINISHED, "commit": "abc1234",
-            "seconds_per_harness": seconds, "seed": 1, "sanitizers": "fuzzer,address,undefined",
-            "max_len": 8192, "timeout_s": 10, "rss_limit_mb": 2048, "build": "/x",
-            "loaders": entries}  # fmt: skip
+        entries.append(
+            {
+                "loader": lo,
+                "harness": f"fuzz_{lo}_file",
+                "status": "crash" if bad else "ok",
+                "exit_code": 1 if bad else 0,
+                "seconds": None if bad else seconds + 1,
+                "wall_time_s": 0.5 if bad else seconds + 1.3,
+                "executions": 1234 if bad else 1000 * (i + 1) * (seconds + 1),
+                "exec_per_s": 1000 * (i + 1),
+                "seed_corpus_files": 10 + i,
+                "new_corpus_files": 2 * i,
+                "crashes": 1 if bad else 0,
+                "artifacts": ["crash-deadbeef"] if bad else [],
+                "log": f"/x/{lo}/log",
+            }
+        )
+    return {
+        "tool": "scripts/fuzz.sh",
+        "status": "failed" if crash else "ok",
+        "finished_utc": FUZZ_FINISHED,
+        "commit": "abc1234",
+        "seconds_per_harness": seconds,
+        "seed": 1,
+        "sanitizers": "fuzzer,address,undefined",
+        "max_len": 8192,
+        "timeout_s": 10,
+        "rss_limit_mb": 2048,
+        "build": "/x",
+        "loaders": entries,
+    }
 
 
 def malformed_entry(fail: str = None) -> dict:
@@ -608,15 +727,30 @@ def malformed_entry(fail: str = None) -> dict:
     10 + i malformed and 1 valid file each; `fail` = a loader whose test failed."""
     loaders = {}
     for i, lo in enumerate(LOADERS):
-        loaders[lo] = {"files": 11 + i, "malformed": 10 + i, "valid": 1,
-                       "cross_fed": sum(11 + j for j in range(len(LOADERS)) if j != i),
-                       "expected_outcomes": fail != lo, "cross_fed_rejected": True,
-                       "categories_covered": True,
-                       "failures": ["huge_x.yaml: loaded, expected a ConfigError on 'x'"]
-                       if fail == lo else []}  # fmt: skip
-    return {"binary": "/b/tests/lpv_io_tests", "filter": "Loaders/MalformedCorpus.*:MalformedCorpus.*",
-            "returncode": 1 if fail else 0, "wall_time_s": 0.4, "skipped": None, "ok": not fail,
-            "crashed": False, "error": f"lpv_io_tests exited with status 1; failed: {fail}" if fail
-            else None, "loaders": loaders, "tests": 13,
-            "failed_tests": [f"Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/{fail}"]
-            if fail else []}  # fmt: skip
+        loaders[lo] = {
+            "files": 11 + i,
+            "malformed": 10 + i,
+            "valid": 1,
+            "cross_fed": sum(11 + j for j in range(len(LOADERS)) if j != i),
+            "expected_outcomes": fail != lo,
+            "cross_fed_rejected": True,
+            "categories_covered": True,
+            "failures": ["huge_x.yaml: loaded, expected a ConfigError on 'x'"]
+            if fail == lo
+            else [],
+        }
+    return {
+        "binary": "/b/tests/lpv_io_tests",
+        "filter": "Loaders/MalformedCorpus.*:MalformedCorpus.*",
+        "returncode": 1 if fail else 0,
+        "wall_time_s": 0.4,
+        "skipped": None,
+        "ok": not fail,
+        "crashed": False,
+        "error": f"lpv_io_tests exited with status 1; failed: {fail}" if fail else None,
+        "loaders": loaders,
+        "tests": 13,
+        "failed_tests": [f"Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/{fail}"]
+        if fail
+        else [],
+    }

@@ -1,4 +1,5 @@
-"""tools/bag_to_imu_csv.py on synthetic bags: the rows, the errors, and lpv_calibrate reading them."""
+"""tools/bag_to_imu_csv.py on synthetic bags: the rows, the errors, lpv_calibrate reading them."""
+
 import math
 import os
 import subprocess
@@ -39,8 +40,9 @@ def write_bag(path: Path, n: int, topic: str = "/imu/data_raw") -> None:
 
 
 def run(*args):
-    return subprocess.run([sys.executable, str(TOOL), *map(str, args)], capture_output=True,
-                          text=True)
+    return subprocess.run(
+        [sys.executable, str(TOOL), *map(str, args)], capture_output=True, text=True
+    )
 
 
 def test_rows_are_the_messages(tmp_path):
@@ -76,8 +78,15 @@ def test_wrong_message_type_and_unreadable_bag(tmp_path):
     assert r.returncode == 2 and "bad.bag" in r.stderr
 
 
-def write_resting_bag(path: Path, t0_ns: int, sigma_a: float, sigma_g: float, bias_flu: float,
-                      seed: int = 4, n: int = 6000) -> None:
+def write_resting_bag(
+    path: Path,
+    t0_ns: int,
+    sigma_a: float,
+    sigma_g: float,
+    bias_flu: float,
+    seed: int = 4,
+    n: int = 6000,
+) -> None:
     """n samples at 100 Hz from t0_ns [ns] of a resting IMU tilted by 0.2 rad with white
     accelerometer noise (sigma_a), white gyro noise (sigma_g) and a pitch-axis gyro bias that
     random-walks as the filter's model says (eq. 25 with q = 2 sigma_g^2: per step sqrt(q Ts))."""
@@ -103,8 +112,17 @@ def write_resting_bag(path: Path, t0_ns: int, sigma_a: float, sigma_g: float, bi
 
 def calibrate(tmp_path: Path) -> str:
     """lpv_calibrate on tmp_path/imu.csv: the text of the calibration file it writes."""
-    r = subprocess.run([str(LPV_CALIBRATE), "--imu", str(tmp_path / "imu.csv"), "--out",
-                        str(tmp_path / "cal.yaml")], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            str(LPV_CALIBRATE),
+            "--imu",
+            str(tmp_path / "imu.csv"),
+            "--out",
+            str(tmp_path / "cal.yaml"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     return (tmp_path / "cal.yaml").read_text()
 
@@ -145,6 +163,9 @@ def test_wall_clock_stamps_keep_their_sub_second_part(tmp_path):
     assert r_est == pytest.approx((sigma_a / G) ** 2, rel=0.15)
     assert "1700000000.123456789" in r.stdout  # the first stamp, for the record
     lines = (tmp_path / "imu.csv").read_text().splitlines()
-    assert [line.split(",")[0] for line in lines[1:4]] == ["0.000000000", "0.010000000",
-                                                         "0.020000000"]
+    assert [line.split(",")[0] for line in lines[1:4]] == [
+        "0.000000000",
+        "0.010000000",
+        "0.020000000",
+    ]
     assert lines[-1].split(",")[0] == "59.990000000"

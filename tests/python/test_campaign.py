@@ -2,6 +2,7 @@
 lpv_sim (a small script that writes metrics.json from what it was given), plus one short real run
 when the built lpv_sim exists ($LPV_SIM or build/src/apps/lpv_sim).
 """
+
 import json
 import math
 import os
@@ -67,8 +68,9 @@ def campaign(*args, env_sim=None):
     env = dict(os.environ)
     if env_sim is not None:
         env["LPV_SIM"] = str(env_sim)
-    return subprocess.run([sys.executable, str(TOOL), *map(str, args)], capture_output=True,
-                          text=True, env=env)
+    return subprocess.run(
+        [sys.executable, str(TOOL), *map(str, args)], capture_output=True, text=True, env=env
+    )
 
 
 def test_help_documents_every_option():
@@ -123,8 +125,25 @@ def test_perturbation_draws_are_per_seed_in_range_and_independent_of_which_are_g
 def test_a_failed_run_is_counted_and_the_others_are_summarised(tmp_path, fake):
     sim, log = fake
     out = tmp_path / "out"
-    r = campaign("--scenario", RAMPS, "--controllers", "lpv", "nonlinear", "--seeds", 1, 6,
-                 "--jobs", 3, "--out", out, "--mass-scale", 2.0, 2.0, "-q", env_sim=sim)
+    r = campaign(
+        "--scenario",
+        RAMPS,
+        "--controllers",
+        "lpv",
+        "nonlinear",
+        "--seeds",
+        1,
+        6,
+        "--jobs",
+        3,
+        "--out",
+        out,
+        "--mass-scale",
+        2.0,
+        2.0,
+        "-q",
+        env_sim=sim,
+    )
     assert r.returncode == 1
     assert "lpv seed 4" in r.stderr and "fails on purpose" in r.stderr
     s = json.loads((out / "summary.json").read_text())
@@ -173,8 +192,18 @@ def test_resume_skips_finished_runs_and_gain_specs_reach_lpv_sim(tmp_path, fake)
     sim, log = fake
     out = tmp_path / "out"
     gains = ROOT / "config" / "gains" / "paper_lpv.yaml"
-    args = ["--scenario", RAMPS, "--controllers", f"lpv:{gains}", "--seeds", 1, 3, "--out", out,
-            "-q"]
+    args = [
+        "--scenario",
+        RAMPS,
+        "--controllers",
+        f"lpv:{gains}",
+        "--seeds",
+        1,
+        3,
+        "--out",
+        out,
+        "-q",
+    ]
     assert campaign(*args, env_sim=sim).returncode == 0
     calls = log.read_text().splitlines()
     assert len(calls) == 3
@@ -184,9 +213,17 @@ def test_resume_skips_finished_runs_and_gain_specs_reach_lpv_sim(tmp_path, fake)
     assert log.read_text().splitlines() == calls  # nothing ran again
 
 
-@pytest.mark.parametrize("bad", [["--seeds", "1", "0"], ["--shard", "3/3"], ["--shard", "x"],
-                                 ["--controllers", "pid"], ["--mass-scale", "0", "1"],
-                                 ["--controllers", "nonlinear:config/gains/paper.yaml"]])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        ["--seeds", "1", "0"],
+        ["--shard", "3/3"],
+        ["--shard", "x"],
+        ["--controllers", "pid"],
+        ["--mass-scale", "0", "1"],
+        ["--controllers", "nonlinear:config/gains/paper.yaml"],
+    ],
+)
 def test_bad_arguments_exit_2_with_a_message(tmp_path, bad):
     r = campaign("--scenario", RAMPS, "--out", tmp_path / "o", *bad)
     assert r.returncode == 2
@@ -196,9 +233,27 @@ def test_bad_arguments_exit_2_with_a_message(tmp_path, bad):
 @pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
 def test_a_short_real_campaign(tmp_path):
     out = tmp_path / "real"
-    r = campaign("--scenario", SHORT, "--controllers", "lpv", "linear", "--seeds", 1, 2,
-                 "--jobs", 2, "--duration", 2, "--slope-scale", 0.8, 1.2, "--out", out, "-q",
-                 env_sim=LPV_SIM)
+    r = campaign(
+        "--scenario",
+        SHORT,
+        "--controllers",
+        "lpv",
+        "linear",
+        "--seeds",
+        1,
+        2,
+        "--jobs",
+        2,
+        "--duration",
+        2,
+        "--slope-scale",
+        0.8,
+        1.2,
+        "--out",
+        out,
+        "-q",
+        env_sim=LPV_SIM,
+    )
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())["controllers"]
     for c in ("lpv", "linear"):
@@ -213,8 +268,22 @@ def test_a_short_real_campaign(tmp_path):
 def test_a_real_fault_campaign_reports_the_fault_metrics(tmp_path):
     out = tmp_path / "dropout"
     scenario = ROOT / "config" / "scenarios" / "faults" / "imu_dropout.yaml"
-    r = campaign("--scenario", scenario, "--controllers", "lpv", "--seeds", 1, 1, "--duration", 8,
-                 "--out", out, "--no-plot", "-q", env_sim=LPV_SIM)
+    r = campaign(
+        "--scenario",
+        scenario,
+        "--controllers",
+        "lpv",
+        "--seeds",
+        1,
+        1,
+        "--duration",
+        8,
+        "--out",
+        out,
+        "--no-plot",
+        "-q",
+        env_sim=LPV_SIM,
+    )
     assert r.returncode == 0, r.stderr
     m = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())["metrics"]
     assert (m["imu_faults"], m["imu_gaps"]) == (1, 1)
@@ -225,12 +294,25 @@ def test_a_real_fault_campaign_reports_the_fault_metrics(tmp_path):
 
 # metrics.json in lpv_sim's format: a non-finite value is the string "nan" / "inf" / "-inf" and
 # is named in "non_finite_metrics"; null is "not applicable" (recovery_time: nothing happened).
-FINITE = {"rms_e1": 0.01, "rms_e2": 0.02, "rms_e3": 0.03, "max_abs_e2": 0.05,
-          "ground_speed_rms_error": None, "pitch_rmse": 0.01, "time_outside_polytope": 0.0,
-          "recovery_time": None, "non_finite_metrics": []}
+FINITE = {
+    "rms_e1": 0.01,
+    "rms_e2": 0.02,
+    "rms_e3": 0.03,
+    "max_abs_e2": 0.05,
+    "ground_speed_rms_error": None,
+    "pitch_rmse": 0.01,
+    "time_outside_polytope": 0.0,
+    "recovery_time": None,
+    "non_finite_metrics": [],
+}
 METRICS_BY_SEED = {
     1: FINITE,
-    2: {**FINITE, "rms_e2": "nan", "max_abs_e2": "inf", "non_finite_metrics": ["rms_e2", "max_abs_e2"]},
+    2: {
+        **FINITE,
+        "rms_e2": "nan",
+        "max_abs_e2": "inf",
+        "non_finite_metrics": ["rms_e2", "max_abs_e2"],
+    },
     3: {**FINITE, "rms_e1": "-inf", "non_finite_metrics": ["rms_e1"]},
     4: {**FINITE, "pitch_rmse": "nan"},  # a string value without the list still counts
 }
@@ -254,8 +336,19 @@ def test_non_finite_metrics_fail_the_run_naming_metric_and_run(tmp_path):
     sim.write_text(FIXED_SIM.format(python=sys.executable, table=json.dumps(METRICS_BY_SEED)))
     sim.chmod(0o755)
     out = tmp_path / "out"
-    r = campaign("--scenario", RAMPS, "--controllers", "lpv", "--seeds", 1, 4, "--out", out,
-                 "--no-plot", env_sim=sim)
+    r = campaign(
+        "--scenario",
+        RAMPS,
+        "--controllers",
+        "lpv",
+        "--seeds",
+        1,
+        4,
+        "--out",
+        out,
+        "--no-plot",
+        env_sim=sim,
+    )
     assert "Traceback" not in r.stderr, r.stderr
     assert r.returncode == 1, r.stderr
     lines = r.stderr.splitlines()
@@ -276,8 +369,19 @@ def test_summarize_only_counts_stored_non_finite_results_as_failed(tmp_path):
     for seed, metrics in METRICS_BY_SEED.items():
         doc = {"controller": "lpv", "seed": seed, "status": "ok", "metrics": metrics}
         (runs / f"seed_{seed:06d}.json").write_text(json.dumps(doc))
-    r = campaign("--scenario", RAMPS, "--controllers", "lpv", "--seeds", 1, 4, "--out",
-                 tmp_path / "out", "--summarize-only", "--no-plot")
+    r = campaign(
+        "--scenario",
+        RAMPS,
+        "--controllers",
+        "lpv",
+        "--seeds",
+        1,
+        4,
+        "--out",
+        tmp_path / "out",
+        "--summarize-only",
+        "--no-plot",
+    )
     assert "Traceback" not in r.stderr, r.stderr
     assert r.returncode == 1
     assert "lpv seed 2: non-finite metrics: rms_e2 = 'nan', max_abs_e2 = 'inf'" in r.stderr

@@ -1,6 +1,7 @@
 """scripts/check_install.py: its table of Debian packages against what the repository imports,
 runs and launches, against scripts/setup.sh's install list and dpkg; and the check itself
 failing loudly on a missing module, command or file."""
+
 import ast
 import os
 import re
@@ -10,9 +11,8 @@ import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import pytest
-
 import check_install as ci  # scripts/, put on sys.path by conftest.py
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -27,8 +27,11 @@ PIP_IMPORT_NAMES = {"pyyaml": "yaml"}
 
 def repo_files(pattern: str) -> list:
     skip = ("build", ".venv", ".git", "out")
-    return sorted(p for p in ROOT.rglob(pattern)
-                  if not any(part.startswith(skip) for part in p.relative_to(ROOT).parts))
+    return sorted(
+        p
+        for p in ROOT.rglob(pattern)
+        if not any(part.startswith(skip) for part in p.relative_to(ROOT).parts)
+    )
 
 
 def table_modules(table=ci.TABLE) -> set:
@@ -41,8 +44,13 @@ def table_commands(table=ci.TABLE) -> set:
 
 # ---- the check itself ------------------------------------------------------------------------
 
-FAKE_MODULE = ci.Entry("base", "module", "lpv_no_such_module_xyz", "python3-lpv-fake",
-                       "tests/python/test_check_install.py")
+FAKE_MODULE = ci.Entry(
+    "base",
+    "module",
+    "lpv_no_such_module_xyz",
+    "python3-lpv-fake",
+    "tests/python/test_check_install.py",
+)
 
 
 def test_a_missing_module_fails_naming_its_package(capsys):
@@ -52,9 +60,11 @@ def test_a_missing_module_fails_naming_its_package(capsys):
     assert err[0].startswith(
         "missing: python3-lpv-fake (for Python module lpv_no_such_module_xyz, used by "
         "tests/python/test_check_install.py): ModuleNotFoundError: No module named "
-        "'lpv_no_such_module_xyz'")
-    assert err[1].startswith("check_install: 1 of 2 checks failed; install the Debian packages "
-                             "python3-lpv-fake ")
+        "'lpv_no_such_module_xyz'"
+    )
+    assert err[1].startswith(
+        "check_install: 1 of 2 checks failed; install the Debian packages python3-lpv-fake "
+    )
     assert len(err) == 2  # json was found: no line for it
 
 
@@ -91,7 +101,8 @@ def test_the_script_exits_non_zero_on_a_fake_missing_module(tmp_path):
         f"sys.path.insert(0, {str(ROOT / 'scripts')!r})\n"
         "import check_install as ci\n"
         f"fake = ci.Entry(*{tuple(FAKE_MODULE)!r})\n"
-        "sys.exit(ci.main(['--python', sys.executable], table=[fake]))\n")
+        "sys.exit(ci.main(['--python', sys.executable], table=[fake]))\n"
+    )
     r = subprocess.run([sys.executable, str(runner)], capture_output=True, text=True)
     assert r.returncode == 1
     assert "missing: python3-lpv-fake (for Python module lpv_no_such_module_xyz" in r.stderr
@@ -118,8 +129,14 @@ def test_rviz_set_only_with_the_option_or_LPV_WITH_RVIZ(monkeypatch, capsys):
 @pytest.mark.parametrize("rviz", [False, True])
 def test_setup_installs_every_package_of_the_table(rviz):
     env = dict(os.environ, LPV_WITH_RVIZ="1" if rviz else "0")
-    r = subprocess.run(["bash", str(ROOT / "scripts/setup.sh"), "--print-packages"], env=env,
-                       capture_output=True, text=True, timeout=60, check=True)
+    r = subprocess.run(
+        ["bash", str(ROOT / "scripts/setup.sh"), "--print-packages"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    )
     listed = r.stdout.split()
     assert len(listed) == len(set(listed)), "a package listed twice"
     assert listed == ci.packages(ci.TABLE, rviz)
@@ -163,9 +180,13 @@ def imported_modules() -> dict:
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 names = [node.module]
-            elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                  and node.func.attr == "importorskip" and node.args
-                  and isinstance(node.args[0], ast.Constant)):
+            elif (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr == "importorskip"
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+            ):
                 names = [node.args[0].value]
             for n in names:
                 found.setdefault(n.split(".")[0], set()).add(str(path.relative_to(ROOT)))
@@ -173,18 +194,34 @@ def imported_modules() -> dict:
 
 
 def test_every_import_is_stdlib_local_a_requirement_or_in_the_table():
-    known = (set(sys.stdlib_module_names) | local_modules() | requirement_imports()
-             | table_modules() | {"__future__"})
+    known = (
+        set(sys.stdlib_module_names)
+        | local_modules()
+        | requirement_imports()
+        | table_modules()
+        | {"__future__"}
+    )
     unknown = {m: sorted(f) for m, f in imported_modules().items() if m not in known}
-    assert not unknown, ("imported but neither in scripts/check_install.py's table nor in "
-                         f"tools/requirements.txt: {unknown}")
+    assert not unknown, (
+        "imported but neither in scripts/check_install.py's table nor in "
+        f"tools/requirements.txt: {unknown}"
+    )
 
 
 def test_the_ros_modules_imported_are_in_the_table():
     # The ones that broke a fresh machine once, and the scan above must see them.
     imported = imported_modules()
-    for m in ("rospy", "rosbag", "diagnostic_msgs", "geometry_msgs", "nav_msgs", "sensor_msgs",
-              "std_msgs", "rosgraph_msgs", "visualization_msgs"):
+    for m in (
+        "rospy",
+        "rosbag",
+        "diagnostic_msgs",
+        "geometry_msgs",
+        "nav_msgs",
+        "sensor_msgs",
+        "std_msgs",
+        "rosgraph_msgs",
+        "visualization_msgs",
+    ):
         assert m in imported, m
         assert m in table_modules(), m
 
@@ -198,8 +235,11 @@ def commands_run() -> dict:
         for node in ast.walk(tree):
             lst = None
             if isinstance(node, ast.Call) and node.args:
-                fn = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(
-                    node.func, "id", None)
+                fn = (
+                    node.func.attr
+                    if isinstance(node.func, ast.Attribute)
+                    else getattr(node.func, "id", None)
+                )
                 if fn in RUNNERS and isinstance(node.args[0], (ast.List, ast.Tuple)):
                     lst = node.args[0]
             elif isinstance(node, ast.List):
@@ -209,8 +249,11 @@ def commands_run() -> dict:
             if lst is None or not lst.elts:
                 continue
             first = lst.elts[0]
-            if isinstance(first, ast.Constant) and isinstance(first.value, str) \
-                    and "/" not in first.value:
+            if (
+                isinstance(first, ast.Constant)
+                and isinstance(first.value, str)
+                and "/" not in first.value
+            ):
                 found.setdefault(first.value, set()).add(str(path.relative_to(ROOT)))
     return found
 
@@ -218,8 +261,9 @@ def commands_run() -> dict:
 def test_every_command_run_is_in_the_table():
     cmds = commands_run()
     assert {"roscore", "roslaunch", "rosparam", "rosnode"} <= set(cmds)  # the scan works
-    unknown = {c: sorted(f) for c, f in cmds.items()
-               if c not in table_commands() and c not in ESSENTIAL}
+    unknown = {
+        c: sorted(f) for c, f in cmds.items() if c not in table_commands() and c not in ESSENTIAL
+    }
     assert not unknown, f"commands run but not in scripts/check_install.py's table: {unknown}"
 
 
@@ -256,8 +300,9 @@ def test_every_ros_package_the_nodes_include_is_in_the_table():
     pkgs = ros_packages_included()
     assert {"roscpp", "tf2", "tf2_ros", "nav_msgs", "diagnostic_updater"} <= set(pkgs)  # scan works
     probes = [e.probe for e in ci.TABLE if e.kind == "file"]
-    missing = {p: sorted(f) for p, f in pkgs.items()
-               if not any(f"/{p}/" in probe for probe in probes)}
+    missing = {
+        p: sorted(f) for p, f in pkgs.items() if not any(f"/{p}/" in probe for probe in probes)
+    }
     assert not missing, f"included but not in scripts/check_install.py's table: {missing}"
 
 
@@ -275,16 +320,24 @@ def dpkg_owners(path: str) -> set:
     return owners
 
 
-@pytest.mark.skipif(shutil.which("dpkg-query") is None or not DEBIAN_PYTHON.exists(),
-                    reason="not a Debian system")
+@pytest.mark.skipif(
+    shutil.which("dpkg-query") is None or not DEBIAN_PYTHON.exists(), reason="not a Debian system"
+)
 def test_each_installed_probe_belongs_to_its_package():
     modules = sorted(table_modules())
     r = subprocess.run(
-        [str(DEBIAN_PYTHON), "-c",
-         "import importlib, sys\nfor m in sys.argv[1:]:\n    try:\n"
-         "        print(m, importlib.import_module(m).__file__)\n    except Exception:\n"
-         "        pass\n", *modules],
-        capture_output=True, text=True, check=True)  # fmt: skip
+        [
+            str(DEBIAN_PYTHON),
+            "-c",
+            "import importlib, sys\nfor m in sys.argv[1:]:\n    try:\n"
+            "        print(m, importlib.import_module(m).__file__)\n    except Exception:\n"
+            "        pass\n",
+            *modules,
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     paths = dict(line.split(" ", 1) for line in r.stdout.splitlines())
     checked, wrong = 0, []
     for e in ci.TABLE:
@@ -302,7 +355,9 @@ def test_each_installed_probe_belongs_to_its_package():
         checked += 1
         owners = dpkg_owners(path)
         if e.package not in owners:
-            wrong.append(f"{e.probe} ({path}) is shipped by {sorted(owners) or 'no package'}, "
-                         f"not {e.package}")
+            wrong.append(
+                f"{e.probe} ({path}) is shipped by {sorted(owners) or 'no package'}, "
+                f"not {e.package}"
+            )
     assert checked >= 30  # most of the base set is installed where this test runs
     assert not wrong, wrong

@@ -26,7 +26,12 @@ def expected(path: Path) -> str:
 def test_the_corpus_is_there():
     names = {p.stem for p in FILES}
     assert len(FILES) > 40
-    assert {"ok_paper", "duplicate_region_key", "ok_tag_str_number", "ok_exponent_without_dot"} <= names
+    assert {
+        "ok_paper",
+        "duplicate_region_key",
+        "ok_tag_str_number",
+        "ok_exponent_without_dot",
+    } <= names
 
 
 @pytest.mark.parametrize("path", FILES, ids=[p.stem for p in FILES])
@@ -77,8 +82,11 @@ def test_refuses_what_cannot_be_read_naming_the_file(tmp_path):
     big = tmp_path / "big.yaml"
     with open(big, "wb") as f:
         f.truncate(2 << 20)  # sparse: 2 MiB of nothing, over the 1 MiB limit
-    for path, reason in ((big, "more than the 1048576-byte limit"),
-                         (tmp_path, "is a directory"), ("/dev/zero", "is a character device")):
+    for path, reason in (
+        (big, "more than the 1048576-byte limit"),
+        (tmp_path, "is a directory"),
+        ("/dev/zero", "is a character device"),
+    ):
         with pytest.raises(gain_file.GainFileError) as err:
             gain_file.load(str(path))
         assert str(err.value).startswith(f"{path}: ") and reason in str(err.value)

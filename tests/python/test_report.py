@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import report_fixtures as rf
+
 from lpv_tracker_tools import calibration as lt_cal
 from lpv_tracker_tools import claims as lt_claims
 from lpv_tracker_tools import project as lt_project
@@ -387,51 +387,65 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
             assert a[a.index("--scenario") + 1] == str((tmp_path / f"scenarios/faults/{s}.yaml"))
             assert "--duration" not in a and "--no-tilt-compensation" not in a
             if c != "nonlinear":
-                assert a[a.index("--gains") + 1] == str(gains / f"{'paper' if c == 'lpv' else 'linear'}.yaml")
+                assert a[a.index("--gains") + 1] == str(
+                    gains / f"{'paper' if c == 'lpv' else 'linear'}.yaml"
+                )
     rman = json.loads((rob / "manifest.json").read_text())
     assert len(rman["faults"]) == 6 and all(e["ok"] and e["finished"] for e in rman["faults"])
     assert all(e["nonfinite_trace"] == {} for e in rman["faults"])
     camp = rman["campaign"]
     assert camp["ok"] and camp["runs"] == 6 and camp["failed"] == 0
-    assert camp["command"][camp["command"].index("--seeds") + 1:][:2] == ["1", "2"]
+    assert camp["command"][camp["command"].index("--seeds") + 1 :][:2] == ["1", "2"]
     summary = json.loads((rob / "campaign/summary.json").read_text())
     assert sorted(summary["controllers"]) == ["linear-linear", "lpv-paper", "nonlinear"]
     assert "reproduce: wall time: paper simulations" in out and "robustness stage" in out
-    rob_sec = text[text.index("## Robustness"):text.index("## Metrics of every run")]
-    assert "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign runs ok 6/6" in rob_sec
+    rob_sec = text[text.index("## Robustness") : text.index("## Metrics of every run")]
+    assert (
+        "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign runs ok 6/6"
+        in rob_sec
+    )
     assert "Wall time of the robustness stage" in text
     # Bad input: the corpus test ran with the malformed-corpus filter, counted on the corpus it
     # reads (the repository's: the fake has no build tree); no fuzzing, and no fuzz summary to
     # quote.
     io_argv = json.loads((rob / "malformed/fake_io_argv.json").read_text())
-    assert io_argv == [f"--gtest_filter={reproduce.MALFORMED_FILTER}",
-                       f"--gtest_output=json:{rob / 'malformed/gtest.json'}"]  # fmt: skip
+    assert io_argv == [
+        f"--gtest_filter={reproduce.MALFORMED_FILTER}",
+        f"--gtest_output=json:{rob / 'malformed/gtest.json'}",
+    ]
     bad = rman["malformed"]
     counts = rf.corpus_counts(REPO / "tests/fuzz/corpus")
     assert bad["ok"] and bad["skipped"] is None and bad["tests"] == 13
     assert {lo: (e["files"], e["valid"]) for lo, e in bad["loaders"].items()} == counts
     assert all(e["expected_outcomes"] and e["cross_fed_rejected"] for e in bad["loaders"].values())
     summary = tmp_path / "fuzz-build/fuzz-run/summary.json"
-    assert rman["fuzz"] == {"run_by_this_job": False, "summary_file": str(summary),
-                            "exists": False}  # fmt: skip
+    assert rman["fuzz"] == {"run_by_this_job": False, "summary_file": str(summary), "exists": False}
     assert not (tmp_path / "fuzz-build").exists() and not (rob / "fuzz").exists()
     assert "fuzz_wall_time_s" not in rman
-    assert f"fuzzing is not part of this job (scripts/test.sh runs scripts/fuzz.sh); the report " \
+    assert (
+        f"fuzzing is not part of this job (scripts/test.sh runs scripts/fuzz.sh); the report "
         f"says so (no fuzz summary {summary})" in out
+    )
     assert rman["nonfinite_outputs"] == 0
-    assert all(e["output_cells"] == e["rows"] * n_output_columns()
-               for e in rman["faults"])  # (the fixture's trace has every output column)
+    assert all(
+        e["output_cells"] == e["rows"] * n_output_columns() for e in rman["faults"]
+    )  # (the fixture's trace has every output column)
     rows = table_rows(rob_sec)
     n_bad = sum(f - v for f, v in counts.values())
     assert rows["malformed files tried / rejected with a named ConfigError"][1] == "pass"
-    assert f": {n_bad} / {n_bad} (plus {sum(v for _, v in counts.values())} valid" in \
-        rows["malformed files tried / rejected with a named ConfigError"][0]
+    assert (
+        f": {n_bad} / {n_bad} (plus {sum(v for _, v in counts.values())} valid"
+        in rows["malformed files tried / rejected with a named ConfigError"][0]
+    )
     assert rows[lt_rob_report.FUZZ_ROW] == [
         "not run: fuzzing is part of the test suite (`scripts/test.sh` runs `scripts/fuzz.sh`), "
-        f"and there is no fuzz summary `{summary}`", "not run"]
+        f"and there is no fuzz summary `{summary}`",
+        "not run",
+    ]
     assert rows["crashes (must be 0)"] == [
         "0 (fault runs 0, campaign runs 0, malformed-corpus test 0, fuzzing not run by this job)",
-        "pass"]
+        "pass",
+    ]
     assert rows["NaN outputs (must be 0)"][1] == "pass"
 
 
@@ -440,10 +454,14 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     [
         ("FAKE_CAL_FAIL", "1", [], "lpv_calibrate exited with status 3"),
         ("FAKE_SIM_FAIL", "record_slope/lpv-comp-kf", [], "recording failed: lpv_sim exited"),
-        (None, None, ["--lpv-calibrate", "/nonexistent/lpv_calibrate"],
-         "lpv_calibrate /nonexistent/lpv_calibrate is not an executable file"),
+        (
+            None,
+            None,
+            ["--lpv-calibrate", "/nonexistent/lpv_calibrate"],
+            "lpv_calibrate /nonexistent/lpv_calibrate is not an executable file",
+        ),
     ],
-)  # fmt: skip
+)
 def test_reproduce_without_calibration_still_reports_and_exits_nonzero(
     fake_setup, capsys, monkeypatch, env, value, extra, reason
 ):
@@ -451,7 +469,12 @@ def test_reproduce_without_calibration_still_reports_and_exits_nonzero(
     if env:
         monkeypatch.setenv(env, value)
     one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
-    assert reproduce.main(argv + one_scenario + extra + ["--no-ours", "--no-robustness", "--no-figures"]) == 1
+    assert (
+        reproduce.main(
+            argv + one_scenario + extra + ["--no-ours", "--no-robustness", "--no-figures"]
+        )
+        == 1
+    )
     cap = capsys.readouterr()
     assert "FAILED calibration" in cap.out and reason in cap.out
     assert "calibration failed" in cap.err and reason in cap.err
@@ -476,15 +499,23 @@ def test_reproduce_removes_a_stale_calibration(fake_setup, capsys, monkeypatch):
     stale = rf.write_calibration(tmp_path / "out/calibration/calibration.yaml")
     monkeypatch.setenv("FAKE_CAL_FAIL", "1")
     one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
-    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-robustness", "--no-report"]) == 1
+    assert (
+        reproduce.main(argv + one_scenario + ["--no-ours", "--no-robustness", "--no-report"]) == 1
+    )
     assert not stale.exists()
     assert not (tmp_path / "out/runs/paper_ramps/lpv-comp-kfcal").exists()
     # --no-calibration: no recording, no lpv_calibrate, no calibrated runs, and success.
     monkeypatch.delenv("FAKE_CAL_FAIL")
     out2 = ["--out", str(tmp_path / "out2")]
-    assert reproduce.main(argv + one_scenario + out2 + ["--no-ours", "--no-report",
-                                                        "--no-calibration",
-                                                        "--no-robustness"]) == 0  # fmt: skip
+    assert (
+        reproduce.main(
+            argv
+            + one_scenario
+            + out2
+            + ["--no-ours", "--no-report", "--no-calibration", "--no-robustness"]
+        )
+        == 0
+    )
     assert not (tmp_path / "out2/robustness").exists()
     assert not (tmp_path / "out2/calibration").exists()
     manifest = json.loads((tmp_path / "out2/runs/manifest.json").read_text())
@@ -498,7 +529,9 @@ def test_reproduce_reports_a_failing_run_and_exits_nonzero(fake_setup, capsys, m
         "--scenarios",
         str(tmp_path / "scenarios/paper_ramps.yaml"),
     ]  # keeps the test fast
-    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-robustness", "--no-report"]) == 1
+    assert (
+        reproduce.main(argv + one_scenario + ["--no-ours", "--no-robustness", "--no-report"]) == 1
+    )
     cap = capsys.readouterr()
     assert "FAILED paper_ramps/linear-nocomp-kf" in cap.out
     assert "physics blow-up at t = 3.25 s" in cap.out  # the run's stderr is shown
@@ -568,8 +601,17 @@ def test_help_documents_every_option():
         ),
         (
             REPO / "tools/plot_report.py",
-            ["--runs", "--out", "--polytope", "--partial", "--dpi", "--no-figures",
-             "--calibration", "--robustness", "--no-robustness"],  # fmt: skip
+            [
+                "--runs",
+                "--out",
+                "--polytope",
+                "--partial",
+                "--dpi",
+                "--no-figures",
+                "--calibration",
+                "--robustness",
+                "--no-robustness",
+            ],
         ),
     ):
         proc = subprocess.run([sys.executable, str(tool), "--help"], capture_output=True, text=True)
@@ -667,8 +709,10 @@ def test_calibration_comparison_rule():
     assert verdict("tie", "tie") == "tie"
     assert verdict(None) == "not evaluated"
     # A row not counted (the start-up RMSE) does not change the verdict.
-    rows = [lt_cal.CalibrationRow("a", "a", 1.0, 0.5, "better", True),
-            lt_cal.CalibrationRow("b", "b", 1.0, 2.0, "worse", False)]  # fmt: skip
+    rows = [
+        lt_cal.CalibrationRow("a", "a", 1.0, 0.5, "better", True),
+        lt_cal.CalibrationRow("b", "b", 1.0, 2.0, "worse", False),
+    ]
     assert lt_cal.calibration_verdict(rows) == "better"
 
 
@@ -680,12 +724,20 @@ def test_calibration_file_errors_name_file_and_key(tmp_path):
     bad.write_text("kalman:\n  q: .nan\n  r: 1.0e-4\n  initial_bias: 0.0\n")
     with pytest.raises(lt_runs.ReportError, match=r"kalman: q: missing or not a finite"):
         lt_cal.load_calibration(bad)
-    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",),
-                    calibrated=rf.CALIBRATED_BETTER)  # fmt: skip
+    rf.write_matrix(
+        tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",), calibrated=rf.CALIBRATED_BETTER
+    )
     rc = lt_report.main(
-        ["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "report"), "--no-figures",
-         "--calibration", str(tmp_path / "nope.yaml")]
-    )  # fmt: skip
+        [
+            "--runs",
+            str(tmp_path / "runs"),
+            "--out",
+            str(tmp_path / "report"),
+            "--no-figures",
+            "--calibration",
+            str(tmp_path / "nope.yaml"),
+        ]
+    )
     assert rc == 2 and not (tmp_path / "report/report.md").exists()
 
 
@@ -749,38 +801,57 @@ def test_robustness_section_all_survive(holds_report):
     # The summary table: every figure is the manifest's or the quoted fuzz summary's.
     rows = table_rows(sec)
     assert list(rows) == [
-        "fault scenarios survived", "malformed files tried / rejected with a named ConfigError",
-        lt_rob_report.FUZZ_ROW, "fuzzing `gain` loader (quoted)", "fuzzing `robot` loader (quoted)",
-        "fuzzing `scenario` loader (quoted)", "fuzzing `calibration` loader (quoted)",
-        "crashes (must be 0)", "NaN outputs (must be 0)"]  # fmt: skip
+        "fault scenarios survived",
+        "malformed files tried / rejected with a named ConfigError",
+        lt_rob_report.FUZZ_ROW,
+        "fuzzing `gain` loader (quoted)",
+        "fuzzing `robot` loader (quoted)",
+        "fuzzing `scenario` loader (quoted)",
+        "fuzzing `calibration` loader (quoted)",
+        "crashes (must be 0)",
+        "NaN outputs (must be 0)",
+    ]
     assert all(v == "pass" for _, v in rows.values())
     assert rows["fault scenarios survived"][0] == "6 of 6 runs (2 scenarios x the controllers)"
     bad = rows["malformed files tried / rejected with a named ConfigError"][0]
-    assert bad.startswith("gain 10 / 10, robot 11 / 11, scenario 12 / 12, calibration 13 / 13: "
-                          "46 / 46 (plus 4 valid file(s) that loaded as required); every file "
-                          "also fed to the other loaders: 150 loads, all ConfigErrors.")  # fmt: skip
+    assert bad.startswith(
+        "gain 10 / 10, robot 11 / 11, scenario 12 / 12, calibration 13 / 13: "
+        "46 / 46 (plus 4 valid file(s) that loaded as required); every file "
+        "also fed to the other loaders: 150 loads, all ConfigErrors."
+    )
     assert rows["fuzzing `calibration` loader (quoted)"][0] == (
-        "11 s, 44,000 executions (4,000/s); corpus 13 seed files, 6 new")
+        "11 s, 44,000 executions (4,000/s); corpus 13 seed files, 6 new"
+    )
     summary = root / "fuzz-build/fuzz-run/summary.json"
     assert rows[lt_rob_report.FUZZ_ROW][0] == (
         f"quoted from the latest fuzz summary `{summary}` (finished {rf.FUZZ_FINISHED}, commit "
         "abc1234): 110,000 executions, 10 s per harness, seed 1, "
-        "-fsanitize=fuzzer,address,undefined; status ok")
+        "-fsanitize=fuzzer,address,undefined; status ok"
+    )
     assert rows["crashes (must be 0)"][0] == (
         "0 (fault runs 0, campaign runs 0, malformed-corpus test 0, fuzzing not run by this job "
-        "(the quoted summary: 0 crashing inputs))")
+        "(the quoted summary: 0 crashing inputs))"
+    )
     n_rows = int(rf.DURATION / rf.DT)
     assert rows["NaN outputs (must be 0)"][0].startswith(
         f"0 non-finite values in the commands and estimates (v_cmd, omega_cmd, wheel_left, "
         f"wheel_right, theta_hat, bias_hat, theta_kf, theta_accel, theta_gyro) of 6 fault-run "
-        f"trace.csv files ({6 * n_rows * n_output_columns():,} cells)")
-    assert ("malformed-file corpus ok; fuzzing not run by this job (latest scripts/fuzz.sh "
-            f"summary, quoted: ok, 0 crashes, finished {rf.FUZZ_FINISHED}, commit abc1234).") in text
-    assert ("**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign "
-            "runs ok 12/12 (failed 0, of which non-finite metrics 0)") in sec  # fmt: skip
+        f"trace.csv files ({6 * n_rows * n_output_columns():,} cells)"
+    )
+    assert (
+        "malformed-file corpus ok; fuzzing not run by this job (latest scripts/fuzz.sh "
+        f"summary, quoted: ok, 0 crashes, finished {rf.FUZZ_FINISHED}, commit abc1234)."
+    ) in text
+    assert (
+        "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign "
+        "runs ok 12/12 (failed 0, of which non-finite metrics 0)"
+    ) in sec
     assert "* Robustness (PASS): fault runs survived 6/6, crashes 0, NaN outputs 0" in text
     # The expectation is quoted from the scenario file's comment ('|' escaped for the table).
-    assert "| `imu_dropout` | the estimators coast, \\|e1\\| < 5 cm, and the pitch re-converges within 4 s. |" in sec
+    assert (
+        "| `imu_dropout` | the estimators coast, \\|e1\\| < 5 cm, and the pitch re-converges "
+        "within 4 s. |" in sec
+    )
     # The metrics in a row are the run's: max |e2| from metrics.json, the pitch error in degrees,
     # the re-convergence for an IMU fault only, the recovery for a push only, max |e1| from
     # trace.csv.
@@ -810,11 +881,12 @@ def test_robustness_section_all_survive(holds_report):
     assert sec.count("](robustness_campaign_spread.png)") == 1
     spread = root / "report/robustness_campaign_spread.png"
     assert spread.stat().st_size > MIN_PNG_BYTES and png_size(spread)[0] >= 800
-    rel = lt_rob.campaign_spread(json.loads(
-        (root / "robustness/campaign/summary.json").read_text()))["rms_e1"]["lpv"]
+    rel = lt_rob.campaign_spread(
+        json.loads((root / "robustness/campaign/summary.json").read_text())
+    )["rms_e1"]["lpv"]
     assert rel == pytest.approx([100 * (s / 2.5 - 1) for s in (1, 2, 3, 4)])
     # The bad-input tests are pointed to (those that exist in this checkout), not run.
-    bad_input = sec[sec.index("### Bad input"):]
+    bad_input = sec[sec.index("### Bad input") :]
     for path, _ in lt_rob_report.BAD_INPUT_TESTS:
         assert (f"`{path}`" in bad_input) == (REPO / path).exists(), path
     if not any((REPO / p).exists() for p, _ in lt_rob_report.BAD_INPUT_TESTS):
@@ -823,14 +895,20 @@ def test_robustness_section_all_survive(holds_report):
 
 def test_robustness_totals_count_a_nan_and_a_crash(tmp_path):
     rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
-    rf.write_robustness(tmp_path, nan=("imu_dropout", "nonlinear", "wheel_right"),
-                        failed=("big_push", "linear"), campaign_fail_seed=2)  # fmt: skip
+    rf.write_robustness(
+        tmp_path,
+        nan=("imu_dropout", "nonlinear", "wheel_right"),
+        failed=("big_push", "linear"),
+        campaign_fail_seed=2,
+    )
     lt_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
     text = (tmp_path / "report/report.md").read_text()
     sec = robustness_section(text)
-    assert ("**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs "
-            "ok 9/12 (failed 3, of which non-finite metrics 0); **campaign error**: "
-            "lpv_campaign exited with status 1.") in sec  # fmt: skip
+    assert (
+        "**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs "
+        "ok 9/12 (failed 3, of which non-finite metrics 0); **campaign error**: "
+        "lpv_campaign exited with status 1."
+    ) in sec
     # The NaN is in a column nothing else reads: every column is checked.
     assert fault_row(sec, "imu_dropout", "nonlinear")[3:5] == ["yes", "**wheel_right (1)**"]
     crash = fault_row(sec, "big_push", "linear")
@@ -840,16 +918,22 @@ def test_robustness_totals_count_a_nan_and_a_crash(tmp_path):
     assert "* lpv seed 2: lpv_sim: physics blow-up (fake)" in sec
     assert "* Robustness (FAIL): fault runs survived 4/6, crashes 1, NaN outputs 1" in text
     rows = table_rows(sec)
-    assert rows["fault scenarios survived"] == ["4 of 6 runs (2 scenarios x the controllers)",
-                                                "**FAIL**"]  # fmt: skip
+    assert rows["fault scenarios survived"] == [
+        "4 of 6 runs (2 scenarios x the controllers)",
+        "**FAIL**",
+    ]
     # (wheel_right, the right motor's target, is a command.)
     assert rows["NaN outputs (must be 0)"][0].startswith("1 non-finite values in the commands")
-    assert "fault runs with a non-finite value in any column or in metrics.json: 1;" in \
-        rows["NaN outputs (must be 0)"][0]
+    assert (
+        "fault runs with a non-finite value in any column or in metrics.json: 1;"
+        in rows["NaN outputs (must be 0)"][0]
+    )
     assert rows["NaN outputs (must be 0)"][1] == "**FAIL**"
     assert rows["crashes (must be 0)"] == [
         "4 (fault runs 1, campaign runs 3, malformed-corpus test 0, fuzzing not run by this job "
-        "(the quoted summary: 0 crashing inputs))", "**FAIL**"]
+        "(the quoted summary: 0 crashing inputs))",
+        "**FAIL**",
+    ]
     # Without a manifest the directories tell what ran; the missing run is then simply absent.
     (tmp_path / "robustness/manifest.json").unlink()
     rob = lt_rob.load_robustness(tmp_path / "robustness")
@@ -861,9 +945,17 @@ def test_robustness_totals_count_a_nan_and_a_crash(tmp_path):
 def test_scan_trace_counts_every_non_finite_or_non_numeric_cell(tmp_path):
     rf.write_run(tmp_path / "r", "paper_ramps", "lpv", True, "kf")
     trace = tmp_path / "r/trace.csv"
-    for row, (col, text) in enumerate([("t", "nan"), ("x", "-nan"), ("status", "inf"),
-                                       ("x", "-Infinity"), ("push_active", ""), ("p", "1e999"),
-                                       ("e3", "abc")]):  # fmt: skip
+    for row, (col, text) in enumerate(
+        [
+            ("t", "nan"),
+            ("x", "-nan"),
+            ("status", "inf"),
+            ("x", "-Infinity"),
+            ("push_active", ""),
+            ("p", "1e999"),
+            ("e3", "abc"),
+        ]
+    ):
         rf.set_trace_cell(trace, col, row, text)
     trace = lt_runs.read_trace(trace)
     assert trace.rows == int(rf.DURATION / rf.DT)
@@ -894,12 +986,35 @@ def test_fault_expectations_are_quoted_from_the_shipped_scenarios():
 def test_robustness_section_not_run(tmp_path):
     rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
     rf.write_robustness(tmp_path)
-    assert lt_report.main(["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "rep"),
-                             "--no-figures", "--no-robustness"]) == 0  # fmt: skip
+    assert (
+        lt_report.main(
+            [
+                "--runs",
+                str(tmp_path / "runs"),
+                "--out",
+                str(tmp_path / "rep"),
+                "--no-figures",
+                "--no-robustness",
+            ]
+        )
+        == 0
+    )
     sec = robustness_section((tmp_path / "rep/report.md").read_text())
     assert "Not run (`reproduce.py --no-robustness`)." in sec and "Totals" not in sec
-    assert lt_report.main(["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "rep"),
-                             "--no-figures", "--robustness", str(tmp_path / "nope")]) == 2  # fmt: skip
+    assert (
+        lt_report.main(
+            [
+                "--runs",
+                str(tmp_path / "runs"),
+                "--out",
+                str(tmp_path / "rep"),
+                "--no-figures",
+                "--robustness",
+                str(tmp_path / "nope"),
+            ]
+        )
+        == 2
+    )
 
 
 def test_reproduce_robustness_failures_are_counted_not_fatal(fake_setup, capsys, monkeypatch):
@@ -908,10 +1023,13 @@ def test_reproduce_robustness_failures_are_counted_not_fatal(fake_setup, capsys,
     monkeypatch.setenv("FAKE_SIM_NAN", "imu_dropout/lpv-comp-kf")  # one writes a NaN
     monkeypatch.setenv("FAKE_SIM_FAIL_SEED", "2")  # the campaign's seed 2 fails
     one_scenario = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml")]
-    assert reproduce.main(argv + one_scenario + ["--no-ours", "--no-calibration",
-                                                 "--no-figures"]) == 1  # fmt: skip
+    assert (
+        reproduce.main(argv + one_scenario + ["--no-ours", "--no-calibration", "--no-figures"]) == 1
+    )
     cap = capsys.readouterr()
-    assert "[fault] FAILED big_push/linear" in cap.out and "[fault] FAILED imu_dropout/lpv" in cap.out
+    assert (
+        "[fault] FAILED big_push/linear" in cap.out and "[fault] FAILED imu_dropout/lpv" in cap.out
+    )
     assert "wheel_right" in cap.out
     assert "robustness stage: 3 failure(s)" in cap.err
     assert "fault run big_push/linear: lpv_sim exited with status 3" in cap.err
@@ -919,12 +1037,19 @@ def test_reproduce_robustness_failures_are_counted_not_fatal(fake_setup, capsys,
     rman = json.loads((tmp_path / "out/robustness/manifest.json").read_text())
     by = {(e["scenario"], e["controller"]): e for e in rman["faults"]}
     assert sum(e["ok"] for e in rman["faults"]) == 4
-    assert by[("imu_dropout", "lpv")]["finished"] and by[("imu_dropout", "lpv")]["nonfinite_trace"] == {"wheel_right": 1}
+    assert by[("imu_dropout", "lpv")]["finished"] and by[("imu_dropout", "lpv")][
+        "nonfinite_trace"
+    ] == {"wheel_right": 1}
     assert not by[("big_push", "linear")]["finished"]
     # The paper matrix is untouched and the report is written with the failures counted.
-    assert all(r["ok"] for r in json.loads((tmp_path / "out/runs/manifest.json").read_text())["runs"])
+    assert all(
+        r["ok"] for r in json.loads((tmp_path / "out/runs/manifest.json").read_text())["runs"]
+    )
     sec = robustness_section((tmp_path / "out/report/report.md").read_text())
-    assert "**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs ok 3/6" in sec
+    assert (
+        "**Totals (FAIL)**: fault runs survived 4/6, crashes 1, NaN outputs 1; campaign runs ok 3/6"
+        in sec
+    )
 
 
 def n_output_columns() -> int:
@@ -939,8 +1064,10 @@ def test_nan_outputs_count_command_and_estimate_cells(tmp_path):
     lt_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
     text = (tmp_path / "report/report.md").read_text()
     row = table_rows(robustness_section(text))["NaN outputs (must be 0)"]
-    assert row[0].startswith("2 non-finite values in the commands and estimates") and \
-        row[1] == "**FAIL**"
+    assert (
+        row[0].startswith("2 non-finite values in the commands and estimates")
+        and row[1] == "**FAIL**"
+    )
     assert "non-finite commands/estimates 2;" in text  # the closing note
 
 
@@ -953,17 +1080,23 @@ def test_a_quoted_fuzz_crash_is_shown_but_is_not_this_jobs_failure(tmp_path):
     rows = table_rows(sec)
     assert rows["fuzzing `scenario` loader (quoted)"] == [
         "0.5 s wall, 1,234 executions (3,000/s); corpus 12 seed files, 4 new; **crash** (exit "
-        "status 1; inputs: `crash-deadbeef`)", "**FAIL**"]
+        "status 1; inputs: `crash-deadbeef`)",
+        "**FAIL**",
+    ]
     assert rows["fuzzing `gain` loader (quoted)"][1] == "pass"
     assert rows[lt_rob_report.FUZZ_ROW][1] == "**FAIL**"
     assert rows[lt_rob_report.FUZZ_ROW][0].endswith("; status failed")
     # This job ran no fuzzer: its crash count and verdict are its own runs'.
     assert rows["crashes (must be 0)"] == [
         "0 (fault runs 0, campaign runs 0, malformed-corpus test 0, fuzzing not run by this job "
-        "(the quoted summary: 1 crashing inputs))", "pass"]
+        "(the quoted summary: 1 crashing inputs))",
+        "pass",
+    ]
     assert "**Totals (PASS)**" in sec and "* Robustness (PASS)" in text
-    assert "fuzzing not run by this job (latest scripts/fuzz.sh summary, quoted: failed, 1 " \
+    assert (
+        "fuzzing not run by this job (latest scripts/fuzz.sh summary, quoted: failed, 1 "
         "crashes, finished" in text
+    )
 
 
 def test_without_a_fuzz_summary_the_report_says_fuzzing_was_not_run(tmp_path):
@@ -976,16 +1109,21 @@ def test_without_a_fuzz_summary_the_report_says_fuzzing_was_not_run(tmp_path):
     summary = tmp_path / "fuzz-build/fuzz-run/summary.json"
     assert rows[lt_rob_report.FUZZ_ROW] == [
         "not run: fuzzing is part of the test suite (`scripts/test.sh` runs `scripts/fuzz.sh`), "
-        f"and there is no fuzz summary `{summary}`", "not run"]
+        f"and there is no fuzz summary `{summary}`",
+        "not run",
+    ]
     assert not any(k.startswith("fuzzing `") for k in rows)  # no invented figure
     assert rows["malformed files tried / rejected with a named ConfigError"] == [
-        "skipped: /b/tests/lpv_io_tests is not built", "skipped"]
+        "skipped: /b/tests/lpv_io_tests is not built",
+        "skipped",
+    ]
     assert rows["crashes (must be 0)"] == [
-        "0 (fault runs 0, campaign runs 0, malformed corpus skipped, fuzzing not run by this "
-        "job)", "pass"]
+        "0 (fault runs 0, campaign runs 0, malformed corpus skipped, fuzzing not run by this job)",
+        "pass",
+    ]
     assert "**Totals (PASS)**" in sec  # skipping is not failing
     assert "malformed-file corpus skipped; fuzzing not run by this job." in text
-    assert "not run by this job" in sec[sec.index("### Bad input"):]
+    assert "not run by this job" in sec[sec.index("### Bad input") :]
     # An older manifest without these entries: "not run", never a number.
     rf.write_robustness(tmp_path, fuzz=None, malformed=None)
     lt_report.build_report(tmp_path / "runs", tmp_path / "report", figures=False)
@@ -1024,10 +1162,18 @@ def test_failed_malformed_corpus_makes_the_verdict_fail(tmp_path):
 
 def test_reproduce_quotes_the_latest_fuzz_summary_and_never_fuzzes(fake_setup, capsys):
     tmp_path, argv, _ = fake_setup
-    summary = rf.write_fuzz_summary(tmp_path / "fuzz-build/fuzz-run/summary.json",
-                                    rf.fuzz_summary(20, crash="calibration"))  # fmt: skip
-    one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
-           "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
+    summary = rf.write_fuzz_summary(
+        tmp_path / "fuzz-build/fuzz-run/summary.json", rf.fuzz_summary(20, crash="calibration")
+    )
+    one = [
+        "--scenarios",
+        str(tmp_path / "scenarios/paper_ramps.yaml"),
+        "--no-ours",
+        "--no-calibration",
+        "--no-figures",
+        "--campaign-seeds",
+        "1",
+    ]
     # A crash in the test suite's last fuzz run is quoted, not this job's failure.
     assert reproduce.main(argv + one) == 0
     cap = capsys.readouterr()
@@ -1035,12 +1181,16 @@ def test_reproduce_quotes_the_latest_fuzz_summary_and_never_fuzzes(fake_setup, c
     assert "fuzz" not in cap.err
     rob = tmp_path / "out/robustness"
     assert json.loads((rob / "manifest.json").read_text())["fuzz"] == {
-        "run_by_this_job": False, "summary_file": str(summary), "exists": True}
+        "run_by_this_job": False,
+        "summary_file": str(summary),
+        "exists": True,
+    }
     assert sorted(p.name for p in summary.parent.iterdir()) == ["summary.json"]  # untouched
     rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
     assert rows[lt_rob_report.FUZZ_ROW][0].startswith(
         f"quoted from the latest fuzz summary `{summary}` (finished {rf.FUZZ_FINISHED}, commit "
-        "abc1234): ")
+        "abc1234): "
+    )
     assert "20 s per harness" in rows[lt_rob_report.FUZZ_ROW][0]
     assert rows["fuzzing `calibration` loader (quoted)"][1] == "**FAIL**"
     assert rows["crashes (must be 0)"][1] == "pass"
@@ -1064,9 +1214,18 @@ def test_reproduce_skips_a_missing_corpus_test(fake_setup, capsys, monkeypatch):
     tmp_path, argv, _ = fake_setup
     i = argv.index("--io-tests")
     argv = argv[:i] + argv[i + 2 :]  # default: next to lpv_sim's build, which has none
-    monkeypatch.setattr(lt_rob_stage, "find_io_tests", lambda sim: tmp_path / "no_build/lpv_io_tests")
-    one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
-           "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
+    monkeypatch.setattr(
+        lt_rob_stage, "find_io_tests", lambda sim: tmp_path / "no_build/lpv_io_tests"
+    )
+    one = [
+        "--scenarios",
+        str(tmp_path / "scenarios/paper_ramps.yaml"),
+        "--no-ours",
+        "--no-calibration",
+        "--no-figures",
+        "--campaign-seeds",
+        "1",
+    ]
     assert reproduce.main(argv + one) == 0
     out = capsys.readouterr().out
     assert "malformed-file corpus skipped" in out
@@ -1075,16 +1234,29 @@ def test_reproduce_skips_a_missing_corpus_test(fake_setup, capsys, monkeypatch):
     assert rows[lt_rob_report.FUZZ_ROW][1] == "not run"
 
 
-@pytest.mark.parametrize("env, expect", [
-    ("FAKE_IO_FAIL", "malformed-file corpus: lpv_io_tests exited with status 1; failed: "
-                     "Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/robot"),
-    ("FAKE_IO_CRASH", "malformed-file corpus: lpv_io_tests killed by signal 6"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "env, expect",
+    [
+        (
+            "FAKE_IO_FAIL",
+            "malformed-file corpus: lpv_io_tests exited with status 1; failed: "
+            "Loaders/MalformedCorpus.EveryFileGivesTheExpectedConfigError/robot",
+        ),
+        ("FAKE_IO_CRASH", "malformed-file corpus: lpv_io_tests killed by signal 6"),
+    ],
+)
 def test_reproduce_malformed_corpus_failure_fails(fake_setup, capsys, monkeypatch, env, expect):
     tmp_path, argv, _ = fake_setup
     monkeypatch.setenv(env, "robot")
-    one = ["--scenarios", str(tmp_path / "scenarios/paper_ramps.yaml"), "--no-ours",
-           "--no-calibration", "--no-figures", "--campaign-seeds", "1"]  # fmt: skip
+    one = [
+        "--scenarios",
+        str(tmp_path / "scenarios/paper_ramps.yaml"),
+        "--no-ours",
+        "--no-calibration",
+        "--no-figures",
+        "--campaign-seeds",
+        "1",
+    ]
     assert reproduce.main(argv + one) == 1
     assert expect in capsys.readouterr().err
     rows = table_rows(robustness_section((tmp_path / "out/report/report.md").read_text()))
@@ -1116,6 +1288,10 @@ def test_malformed_corpus_through_the_real_binary(tmp_path):
     assert e["ok"], e["error"]
     assert e["tests"] >= 13 and not e["failed_tests"]
     corpus = lt_rob_stage.corpus_dir_of(binary)
-    assert {lo: (x["files"], x["valid"]) for lo, x in e["loaders"].items()} == rf.corpus_counts(corpus)
-    assert all(x["expected_outcomes"] and x["cross_fed_rejected"] and x["categories_covered"]
-               for x in e["loaders"].values())  # fmt: skip
+    assert {lo: (x["files"], x["valid"]) for lo, x in e["loaders"].items()} == rf.corpus_counts(
+        corpus
+    )
+    assert all(
+        x["expected_outcomes"] and x["cross_fed_rejected"] and x["categories_covered"]
+        for x in e["loaders"].values()
+    )

@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 import report_fixtures as rf
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -58,26 +57,61 @@ def report_runs(tmp: Path) -> Path:
 # `bad(name)` makes the bad input at tmp/name; for the report it replaces one run's trace.csv.
 INPUTS = [
     ("lpv-synth", "synth_cli", KINDS, lambda t, b: ["--check", b("g.yaml")], MiB),
-    ("lpv-campaign", "campaign", KINDS,
-     lambda t, b: ["--scenario", b("s.yaml"), "--out", t / "o"], MiB),
+    (
+        "lpv-campaign",
+        "campaign",
+        KINDS,
+        lambda t, b: ["--scenario", b("s.yaml"), "--out", t / "o"],
+        MiB,
+    ),
     ("lpv-campaign --summarize-only", "campaign", KINDS[1:], None, 16 * MiB),
     ("lpv-report", "report", KINDS, None, 256 * MiB),
-    ("lpv-reproduce", "reproduce", ("missing", "directory", "fifo", "dev_zero"),
-     lambda t, b: ["--dry-run", "--lpv-sim", sys.executable, "--scenarios", b("s.yaml")], MiB),
-    ("lpv-bag-metrics", "bag_metrics", ("missing", "directory", "binary", "fifo", "dev_zero"),
-     lambda t, b: [b("run.bag")], 0),
-    ("lpv-bag-metrics --compare", "bag_metrics", KINDS,
-     lambda t, b: [t / "run.bag", "--compare", b("m.json")], 16 * MiB),
-    ("lpv-bag-metrics --expect", "bag_metrics", KINDS,
-     lambda t, b: [t / "run.bag", "--expect", b("stats.json")], 16 * MiB),
-    ("lpv-bag-to-imu-csv", "bag_to_imu_csv", ("missing", "directory", "binary", "fifo", "dev_zero"),
-     lambda t, b: [b("run.bag"), "--out", t / "imu.csv"], 0),
+    (
+        "lpv-reproduce",
+        "reproduce",
+        ("missing", "directory", "fifo", "dev_zero"),
+        lambda t, b: ["--dry-run", "--lpv-sim", sys.executable, "--scenarios", b("s.yaml")],
+        MiB,
+    ),
+    (
+        "lpv-bag-metrics",
+        "bag_metrics",
+        ("missing", "directory", "binary", "fifo", "dev_zero"),
+        lambda t, b: [b("run.bag")],
+        0,
+    ),
+    (
+        "lpv-bag-metrics --compare",
+        "bag_metrics",
+        KINDS,
+        lambda t, b: [t / "run.bag", "--compare", b("m.json")],
+        16 * MiB,
+    ),
+    (
+        "lpv-bag-metrics --expect",
+        "bag_metrics",
+        KINDS,
+        lambda t, b: [t / "run.bag", "--expect", b("stats.json")],
+        16 * MiB,
+    ),
+    (
+        "lpv-bag-to-imu-csv",
+        "bag_to_imu_csv",
+        ("missing", "directory", "binary", "fifo", "dev_zero"),
+        lambda t, b: [b("run.bag"), "--out", t / "imu.csv"],
+        0,
+    ),
 ]
 
 
 def run(module: str, argv: list) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", f"lpv_tracker_tools.{module}", *map(str, argv)],
-                          capture_output=True, text=True, timeout=120, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", f"lpv_tracker_tools.{module}", *map(str, argv)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
 
 
 def check_user_error(r: subprocess.CompletedProcess, bad: Path) -> None:
@@ -107,8 +141,9 @@ def test_a_bad_input_file_is_one_line_naming_it(tmp_path, command, module, kind,
     elif command == "lpv-campaign --summarize-only":
         (tmp_path / "o" / "runs" / "lpv").mkdir(parents=True)
         bad_path = bad("o/runs/lpv/seed_000001.json")
-        r = run(module, ["--scenario", RAMPS, "--out", tmp_path / "o", "--summarize-only",
-                         "--no-plot"])
+        r = run(
+            module, ["--scenario", RAMPS, "--out", tmp_path / "o", "--summarize-only", "--no-plot"]
+        )
         # A result file that cannot be read is a failed run (exit 1), named, not a crash.
         assert "Traceback" not in r.stderr, r.stderr
         assert r.returncode == 1 and str(bad_path) in r.stderr, r.stderr
@@ -126,19 +161,26 @@ def _under_a_file(tmp: Path) -> Path:
 
 OUTPUTS = [
     ("lpv-synth", "synth_cli", lambda t, o: ["--check", PAPER_GAINS, "--out", o]),
-    ("lpv-campaign", "campaign",
-     lambda t, o: ["--scenario", RAMPS, "--out", o, "--lpv-sim", sys.executable]),
+    (
+        "lpv-campaign",
+        "campaign",
+        lambda t, o: ["--scenario", RAMPS, "--out", o, "--lpv-sim", sys.executable],
+    ),
     ("lpv-report", "report", lambda t, o: ["--runs", report_runs(t), "--out", o, "--no-figures"]),
-    ("lpv-reproduce", "reproduce", lambda t, o: ["--dry-run", "--lpv-sim", sys.executable,
-                                                 "--out", o]),
+    (
+        "lpv-reproduce",
+        "reproduce",
+        lambda t, o: ["--dry-run", "--lpv-sim", sys.executable, "--out", o],
+    ),
     ("lpv-bag-to-imu-csv", "bag_to_imu_csv", lambda t, o: [bag_or_skip(t / "a.bag"), "--out", o]),
 ]
 
 
 @pytest.mark.parametrize("command,module,argv", OUTPUTS, ids=[c for c, _, _ in OUTPUTS])
 @pytest.mark.parametrize("where", ["under_a_file", "a_directory"])
-def test_an_output_that_cannot_be_written_is_one_line_naming_it(tmp_path, command, module,
-                                                                 argv, where):
+def test_an_output_that_cannot_be_written_is_one_line_naming_it(
+    tmp_path, command, module, argv, where
+):
     if where == "under_a_file":
         out = _under_a_file(tmp_path)
     else:
@@ -148,4 +190,3 @@ def test_an_output_that_cannot_be_written_is_one_line_naming_it(tmp_path, comman
             out = make_bad("binary", tmp_path / "a_binary_file", 0)
     r = run(module, argv(tmp_path, out))
     check_user_error(r, out if where == "a_directory" else out.parent)
-
