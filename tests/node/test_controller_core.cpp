@@ -500,3 +500,30 @@ TEST(ControllerCore, StepsAllocateNothing) {
   EXPECT_EQ(news, 0);
   EXPECT_TRUE(tracking(f.last));
 }
+
+// The IMU path with a rotated mounting, and rejected samples (beyond the range, mounting
+// unknown), allocate nothing either (test_controller_core_sensors.cpp checks what they do).
+TEST(ControllerCore, RotatedAndRejectedImuSamplesAllocateNothing) {
+  Feed f(config());
+  double t = f.run(kT0, 50);
+  ln::StampedImu m;
+  m.sample = imu_sample();
+  m.mounting.aligned = false;
+  m.mounting.rotation << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // yawed 90 deg
+  m.sample.specific_force = m.mounting.rotation.transpose() * m.sample.specific_force;
+  m.sample.angular_rate = m.mounting.rotation.transpose() * m.sample.angular_rate;
+  const long news = lt::test::count_allocations([&] {
+    for (int k = 0; k < 300; ++k, t += kDt) {
+      ln::StampedImu s = m;
+      s.stamp = at(t);
+      if (k % 7 == 3) s.sample.angular_rate.y() = 1e308;
+      if (k % 11 == 5) s.mounting.known = false;
+      f.core.on_imu(s, at(t));
+      f.odom(t, t);
+      f.last = *f.tick(t).step;
+    }
+  });
+  EXPECT_EQ(news, 0);
+  EXPECT_TRUE(tracking(f.last));
+  EXPECT_NEAR(f.last.status.pitch_kf, kPitch, 0.01);
+}
