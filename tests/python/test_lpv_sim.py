@@ -82,3 +82,156 @@ def test_a_malformed_scenario_names_the_key_and_writes_nothing(tmp_path):
 def test_bad_command_line_is_refused(tmp_path):
     r = run("--scenario", SHORT, "--out", tmp_path, "--controller", "pid")
     assert r.returncode != 0 and "controller" in r.stderr
+
+
+def scenario_copy(tmp_path, name=b"scenario.yaml", robot=None, **subs):
+    """short_test.yaml written under tmp_path as `name` (bytes: any file name), its robot path
+    absolute (or `robot`), with text substitutions old=new from `subs`."""
+    text = SHORT.read_text().replace(
+        "robot: ../robots/default.yaml", f"robot: {robot or ROOT / 'config/robots/default.yaml'}")
+    for old, new in subs.values():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = os.path.join(os.fsencode(tmp_path), name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def snapshot(out):
+    return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+
+
+def litter(parent):
+    """Staging directories (".NAME.lpv-out.PID") and temporary files left in or beside out."""
+    return sorted(p.name for p in parent.rglob("*") if ".lpv-" in p.name or ".tmp." in p.name)
+
+
+@pytest.mark.parametrize("option,value", [
+    ("--duration", "nan"), ("--duration", "inf"), ("--duration", "-1"), ("--duration", "1e300"),
+    ("--innovation-gate", "nan"), ("--innovation-gate", "inf"), ("--kalman-q", "nan"),
+    ("--kalman-r", "inf"), ("--max-tilt-deg", "nan")])
+def test_non_finite_and_out_of_range_numbers_are_refused(tmp_path, option, value):
+    r = run("--scenario", SHORT, "--out", tmp_path / "out", "-q", option, value)
+    assert r.returncode != 0
+    assert option in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_control_period_longer_than_the_run_is_an_error(tmp_path):
+    r = run("--scenario", SHORT, "--out", tmp_path / "out", "-q", "--duration", "0.005")
+    assert r.returncode == 1
+    assert "--duration: the control period rates.control_dt = 0.01 s is longer than the run" in (
+        r.stderr), r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_robot_that_odes_asserts_on_is_refused_not_aborted(tmp_path):
+    """ODE asserted (SIGABRT) on such robots, which the loader once accepted."""
+    robot = tmp_path / "robot.yaml"
+    for key, old, new in [("wheels.track", "track: 0.34", "track: 1.0e9"),
+                          ("chassis.size[0]", "size: [0.42,", "size: [1.0e300,")]:
+        robot.write_text((ROOT / "config/robots/default.yaml").read_text().replace(old, new))
+        sc = scenario_copy(tmp_path, robot=robot)
+        r = run("--scenario", os.fsdecode(sc), "--out", tmp_path / "out", "-q")
+        assert r.returncode == 1, (r.returncode, r.stderr)
+        assert key in r.stderr and "what ODE handles" in r.stderr, r.stderr
+
+
+def test_metrics_list_the_non_finite_ones(tmp_path):
+    r = run("--scenario", SHORT, "--out", tmp_path, "-q", "--duration", "1")
+    assert r.returncode == 0, r.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["non_finite_metrics"] == []
+    assert metrics["recovery_time"] is None  # null: not applicable (no push in the first 1 s)
+
+
+def test_a_failure_while_writing_leaves_the_previous_set(tmp_path):
+    """A scenario name that is not UTF-8 cannot go into metrics.json: trace.csv and imu.csv
+    were renamed into place before that failed, beside the old metrics.json."""
+    out = tmp_path / "out"
+    assert run("--scenario", SHORT, "--out", out, "-q", "--duration", "1").returncode == 0
+    before = snapshot(out)
+    bad = scenario_copy(tmp_path, name=b"\xff\xfe.yaml")
+    r = run("--scenario", os.fsdecode(bad), "--out", out, "-q", "--duration", "2")
+    assert r.returncode == 1, r.stderr
+    assert snapshot(out) == before
+    assert litter(tmp_path) == []
+
+
+def test_a_full_disk_while_writing_leaves_the_previous_set(tmp_path):
+    """A file-size limit (RLIMIT_FSIZE, SIGXFSZ ignored) makes a write fail with EFBIG, as a full
+    disk would: the new set is incomplete and must not replace the old one."""
+    import resource
+    import signal
+
+    out = tmp_path / "out"
+    assert run("--scenario", SHORT, "--out", out, "-q", "--duration", "1").returncode == 0
+    before = snapshot(out)
+
+    def small_files():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (100000, 100000))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+
+    r = subprocess.run([str(LPV_SIM), "--scenario", str(SHORT), "--out", str(out), "-q"],
+                       capture_output=True, text=True, preexec_fn=small_files)
+    assert r.returncode == 1, r.stderr
+    assert "trace.csv: cannot write" in r.stderr, r.stderr
+    assert snapshot(out) == before
+    assert litter(tmp_path) == []
+
+
+@pytest.mark.parametrize("sig,code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_during_a_run_leaves_the_previous_set_and_no_temporaries(tmp_path, sig, code):
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    assert run("--scenario", SHORT, "--out", out, "-q", "--duration", "1").returncode == 0
+    before = snapshot(out)
+    proc = subprocess.Popen([str(LPV_SIM), "--scenario", str(SHORT), "--out", str(out), "-q",
+                             "--duration", "3600"], stderr=subprocess.PIPE, text=True)
+    try:
+        staging = tmp_path / f".out.lpv-out.{proc.pid}"
+        deadline = time.monotonic() + 120  # a bound on the wait, not a timing assertion
+        while not staging.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert staging.exists(), "the run never staged its outputs"
+        proc.send_signal(getattr(signal, sig))
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == code, err
+    assert f"interrupted by {sig}" in err, err
+    assert snapshot(out) == before
+    assert litter(tmp_path) == []
+
+
+def test_stale_staging_of_a_dead_process_is_removed(tmp_path):
+    """What SIGKILL leaves (a staging directory named after its PID) goes with the next run; a
+    live process's is kept."""
+    dead_pid = subprocess.Popen(["true"])
+    dead_pid.wait()
+    dead = tmp_path / f".out.lpv-out.{dead_pid.pid}"
+    alive = tmp_path / f".out.lpv-out.{os.getpid()}"
+    for d in (dead, alive):
+        d.mkdir()
+        (d / "trace.csv").write_text("half a trace")
+    assert run("--scenario", SHORT, "--out", tmp_path / "out", "-q", "--duration", "1"
+               ).returncode == 0
+    assert not dead.exists()
+    assert alive.exists()
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "imu.csv", "metrics.json", "trace.csv"]
+
+
+def test_an_out_directory_with_other_files_is_refused(tmp_path):
+    """The whole --out directory is replaced by the new set, so it must hold nothing else."""
+    (tmp_path / "notes.txt").write_text("keep me")
+    r = run("--scenario", SHORT, "--out", tmp_path, "-q", "--duration", "1")
+    assert r.returncode == 1
+    assert "'notes.txt'" in r.stderr, r.stderr
+    assert (tmp_path / "notes.txt").read_text() == "keep me"
+    assert not (tmp_path / "trace.csv").exists()
