@@ -185,7 +185,23 @@ def fig_path_3d(scenario: str, runs: list) -> plt.Figure:
 
 
 def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: tuple) -> plt.Figure:
+    """Top: the polytope, the measured ground speeds and the feedforward with and without tilt
+    compensation (eq. 11); bottom: the true and the estimated pitch."""
     fig, (ax, ax2) = _new_figure(2, height=7.0)
+    _feedforward_speeds(ax, comp, nocomp, polytope)
+    _fit_speed_axis(ax, comp, nocomp, polytope)
+    ax.set_ylabel("speed [m/s]")
+    ax.set_title(
+        figure_title(scenario, "feedforward") + f"\ncontroller {comp.controller.upper()}, "
+        "Kalman pitch"
+    )
+    _pitch_used_for_compensation(ax2, comp)
+    _mark_disturbance([ax, ax2], comp)
+    return _finish(fig, [ax, ax2], ncol=2)
+
+
+def _feedforward_speeds(ax, comp: Run, nocomp: Optional[Run], polytope: tuple) -> None:
+    """The polytope band, the ground speeds and v_r of both runs, v_r0."""
     tc = comp.trace
     ax.axhspan(
         polytope[0],
@@ -230,8 +246,12 @@ def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: t
         label="$v_r = v_{r0}/\\cos\\hat\\theta$, eq. (11)",
     )
     ax.plot(tc["t"], tc["v_r0"], color="k", lw=1.2, ls="--", label="base feedforward $v_{r0}$")
-    # Fit the speed axis to the feedforward and the polytope; transient ground-speed peaks (the
-    # push, the start) would squash the interesting part, so they are clipped and noted.
+
+
+def _fit_speed_axis(ax, comp: Run, nocomp: Optional[Run], polytope: tuple) -> None:
+    """Fits the speed axis to the feedforward and the polytope; transient ground-speed peaks (the
+    push, the start) would squash the interesting part, so they are clipped and noted."""
+    tc = comp.trace
     top = 1.2 * max(polytope[1], float(np.max(tc["v_r"])), float(np.max(tc["v_r0"])))
     bottom = min(0.0, float(np.min(tc["v_r"]))) - 0.05 * top
     ax.set_ylim(bottom, top)
@@ -247,13 +267,12 @@ def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: t
             fontsize="small",
             color="0.3",
         )
-    ax.set_ylabel("speed [m/s]")
-    ax.set_title(
-        figure_title(scenario, "feedforward") + f"\ncontroller {comp.controller.upper()}, "
-        "Kalman pitch"
-    )
-    ax2.plot(tc["t"], tc["theta_true"] * DEG, "k", lw=1.2, label="true pitch $\\theta$")
-    ax2.plot(
+
+
+def _pitch_used_for_compensation(ax, comp: Run) -> None:
+    tc = comp.trace
+    ax.plot(tc["t"], tc["theta_true"] * DEG, "k", lw=1.2, label="true pitch $\\theta$")
+    ax.plot(
         tc["t"],
         tc["theta_hat"] * DEG,
         color="tab:blue",
@@ -261,10 +280,8 @@ def fig_feedforward(scenario: str, comp: Run, nocomp: Optional[Run], polytope: t
         ls="--",
         label="$\\hat\\theta$ used for compensation",
     )
-    ax2.set_ylabel("pitch [deg]")
-    ax2.set_xlabel("time [s]")
-    _mark_disturbance([ax, ax2], comp)
-    return _finish(fig, [ax, ax2], ncol=2)
+    ax.set_ylabel("pitch [deg]")
+    ax.set_xlabel("time [s]")
 
 
 def fig_inputs(scenario: str, runs: list) -> plt.Figure:

@@ -199,82 +199,100 @@ def synthesise(
     t0 = time.perf_counter()
     p_min, p_max = float(p_range[0]), float(p_range[1])
     scheduled = p_max > p_min
-    n = 18 if scheduled else 12
-    x = cp.Variable(n, name="x")
-    region_parts = _affine(
-        _region_blocks(region, vertices((p_min, p_max), omega_range), scheduled), n
-    )
-    cons = []
-    for k, (f_mat, f0, m) in enumerate(region_parts):
-        last = k == len(region_parts) - 1  # I - W <= 0, no margin needed
-        cons.append(_matrix(x, f_mat, f0, m) << (0 if last else -margin * np.eye(m)))
-
-    problem = cp.Problem(cp.Minimize(0), cons)
-    status = _solve(problem, solver)
+    x = cp.Variable(18 if scheduled else 12, name="x")
+    cons = _region_constraints(x, region, (p_min, p_max), omega_range, scheduled, margin)
+    status = _solve(cp.Problem(cp.Minimize(0), cons), solver)
     if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         raise SynthesisError("infeasible", f"LMIs infeasible (solver status {status})")
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
         raise SynthesisError("solver", f"solver {solver} returned status {status}")
-    notes = []
-    iterations = 1
-    x_val = np.array(x.value)
-    accepted_status = status
     p_values = sorted({p_min, p_max})
-
-    def max_norm(xv):
-        w, y0, y1 = _unpack(xv, scheduled)
-        wi = np.linalg.inv(w)
-        return max(np.linalg.norm((y0 + p * y1) @ wi, 2) for p in p_values)
-
-    best = max_norm(x_val)
-
+    x_val = np.array(x.value)
+    best, notes, iterations = _max_gain_norm(x_val, scheduled, p_values), [], 1
     if objective == "min-gain":
-        t = cp.Variable(nonneg=True, name="t")
-        t_block = np.zeros((5, 5))
-        t_block[:2, :2] = np.eye(2)
-        for _ in range(max_iterations):
-            w_k = _unpack(x_val, scheduled)[0]
-            ccp_cons = list(cons)
-            for f_mat, f0, m in _affine(_gain_blocks(w_k, p_values, scheduled), n):
-                ccp_cons.append(_matrix(x, f_mat, f0, m) + t * t_block >> 0)
-            status = _solve(cp.Problem(cp.Minimize(t), ccp_cons), solver)
-            iterations += 1
-            if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
-                notes.append(f"min-gain iteration stopped: solver status {status}")
-                break
-            cand = np.array(x.value)
-            g = max_norm(cand)
-            if not g < best:  # solver noise: keep the previous point
-                break
-            improved = (best - g) / best
-            x_val, best, accepted_status = cand, g, status
-            if improved < rel_tol:
-                break
-        else:
-            notes.append(f"min-gain stopped after {max_iterations} iterations")
-
-    if accepted_status == cp.OPTIMAL_INACCURATE:
+        x_val, best, status, iterations = _minimise_gain(
+            x,
+            cons,
+            x_val,
+            best,
+            status,
+            scheduled,
+            p_values,
+            solver,
+            max_iterations,
+            rel_tol,
+            notes,
+        )
+    if status == cp.OPTIMAL_INACCURATE:
         notes.append(
             "solver reported optimal_inaccurate (the certificate and eigenvalue checks decide)"
         )
     w_val, y0_val, y1_val = _unpack(x_val, scheduled)
     w_inv = np.linalg.inv(w_val)
-    k0 = y0_val @ w_inv
-    k1 = y1_val @ w_inv if scheduled else np.zeros((2, 3))
     return Design(
-        k0=k0,
-        k1=k1,
+        k0=y0_val @ w_inv,
+        k1=y1_val @ w_inv if scheduled else np.zeros((2, 3)),
         w=w_val,
         y0=y0_val,
         y1=y1_val,
         solver_name=solver,
         solver_version=solver_version(solver),
-        status=accepted_status,
+        status=status,
         solve_s=time.perf_counter() - t0,
         iterations=iterations,
         gain_norm=best,
         notes=notes,
     )
+
+
+def _region_constraints(x, region: Region, p_range, omega_range, scheduled: bool, margin: float):
+    """The region LMIs at every vertex, each <= -margin I; the last block (I - W <= 0) <= 0."""
+    parts = _affine(_region_blocks(region, vertices(p_range, omega_range), scheduled), x.size)
+    cons = []
+    for k, (f_mat, f0, m) in enumerate(parts):
+        last = k == len(parts) - 1  # I - W <= 0, no margin needed
+        cons.append(_matrix(x, f_mat, f0, m) << (0 if last else -margin * np.eye(m)))
+    return cons
+
+
+def _max_gain_norm(xv, scheduled: bool, p_values) -> float:
+    """max over p in p_values of ||K(p)||_2 of the point xv."""
+    w, y0, y1 = _unpack(xv, scheduled)
+    wi = np.linalg.inv(w)
+    return max(np.linalg.norm((y0 + p * y1) @ wi, 2) for p in p_values)
+
+
+def _minimise_gain(
+    x, cons, x_val, best, status, scheduled, p_values, solver, max_iterations, rel_tol, notes
+) -> tuple:
+    """The min-gain iteration (convex-concave, linearised at the last W) from the feasible point
+    x_val; returns (x_val, gain norm, solver status, problems solved) of the accepted point and
+    appends to notes why it stopped early."""
+    iterations = 1
+    t = cp.Variable(nonneg=True, name="t")
+    t_block = np.zeros((5, 5))
+    t_block[:2, :2] = np.eye(2)
+    for _ in range(max_iterations):
+        w_k = _unpack(x_val, scheduled)[0]
+        ccp_cons = list(cons)
+        for f_mat, f0, m in _affine(_gain_blocks(w_k, p_values, scheduled), x.size):
+            ccp_cons.append(_matrix(x, f_mat, f0, m) + t * t_block >> 0)
+        new_status = _solve(cp.Problem(cp.Minimize(t), ccp_cons), solver)
+        iterations += 1
+        if new_status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
+            notes.append(f"min-gain iteration stopped: solver status {new_status}")
+            break
+        cand = np.array(x.value)
+        g = _max_gain_norm(cand, scheduled, p_values)
+        if not g < best:  # solver noise: keep the previous point
+            break
+        improved = (best - g) / best
+        x_val, best, status = cand, g, new_status
+        if improved < rel_tol:
+            break
+    else:
+        notes.append(f"min-gain stopped after {max_iterations} iterations")
+    return x_val, best, status, iterations
 
 
 def certificate_max_eig(region: Region, p_range, omega_range, w, y0, y1) -> tuple[float, str]:
