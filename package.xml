@@ -32,7 +32,6 @@
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <test_depend>gtest</test_depend>
-  <test_depend>rostest</test_depend>
   <exec_depend>roslaunch</exec_depend>
 
   <export>

@@ -113,7 +113,6 @@ TABLE: List[Entry] = [
     Entry(B, "command", "rosparam", "python3-rosparam", "tests/ros/ros_harness.py"),
     Entry(B, "command", "rosnode", "python3-rosnode", "bench/ros/measure_performance.py"),
     Entry(B, "command", "rosbag", "python3-rosbag", "inspecting the bags of sim.launch record:=true"),
-    Entry(B, "module", "rostest", "python3-rostest", "package.xml (test_depend rostest)"),
     # -- ROS 1: Python modules (imported by Debian's python3, or by the venv that sees it)
     Entry(B, "module", "rospy", "python3-rospy",
           "tests/ros, tests/python/test_bag_*.py, ros/scripts/terrain_markers.py"),

@@ -148,6 +148,13 @@ struct Params {
   }
 };
 
+enum class Mode { realtime, lockstep };
+
+/// ~mode, parsed once at load (Params::read has checked it is one of the two).
+Mode parse_mode(const std::string& mode) {
+  return mode == "lockstep" ? Mode::lockstep : Mode::realtime;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -163,7 +170,7 @@ class PlantNode {
       : p_(Params::read(pnh)), scenario_(load(p_)), rig_(scenario_) {
     const lt::io::Scenario& s = scenario_;
     const double ratio = s.control_dt * s.imu.rate_hz;
-    if (p_.mode == "lockstep" && std::abs(ratio - std::round(ratio)) > 1e-9)
+    if (mode_ == Mode::lockstep && std::abs(ratio - std::round(ratio)) > 1e-9)
       throw ParamError("mode", "lockstep needs an IMU sample at every control instant: " +
                                    p_.scenario + ": control_dt * imu.rate_hz must be an integer");
 
@@ -212,7 +219,7 @@ class PlantNode {
     auto next = wall0;
     publish_state();
     while (ros::ok() && !finished()) {
-      if (p_.mode == "lockstep") {
+      if (mode_ == Mode::lockstep) {
         if (!wait_for_cmd()) return 5;
         if (p_.max_rate_factor > 0)  // no faster than this, e.g. to watch the run
           std::this_thread::sleep_until(
@@ -296,7 +303,7 @@ class PlantNode {
     // Steps count from 1; in lockstep the first status is step 1 (the controller steps only on
     // this node's odometry, and every connection is up before the first state).
     const std::uint64_t expected =
-        have_status_ || p_.mode == "lockstep" ? status_step_ + 1 : m->step;
+        have_status_ || mode_ == Mode::lockstep ? status_step_ + 1 : m->step;
     if (m->step > expected) status_lost_ += m->step - expected;
     if (m->step < expected) ++status_out_of_order_;
     status_step_ = m->step;
@@ -308,7 +315,7 @@ class PlantNode {
   /// tracking_status counts, checks that nothing was lost, then commits the bag.
   bool finish_recording() {
     const auto t0 = Clock::now();
-    const bool lockstep = p_.mode == "lockstep";
+    const bool lockstep = mode_ == Mode::lockstep;
     while (ros::ok() && lockstep && diags_ < status_diags_ &&
            std::chrono::duration<double>(Clock::now() - t0).count() < p_.lockstep_timeout)
       cmd_queue_.callAvailable(ros::WallDuration(0.01));
@@ -351,7 +358,7 @@ class PlantNode {
   }
 
   bool wait_for_peers() {
-    if (p_.mode == "lockstep") {
+    if (mode_ == Mode::lockstep) {
       const auto t0 = Clock::now();
       // The controller's sync_imu also needs plant_truth (see the header comment).
       // Recording: the controller's tracking_status and diagnostics too, so that the bag has
@@ -605,6 +612,7 @@ class PlantNode {
   }
 
   Params p_;
+  const Mode mode_ = parse_mode(p_.mode);
   lt::io::Scenario scenario_;
   /// Plant, IMU model (seeded as sim::ClosedLoop's), disturbances: the wiring layer's.
   lt::sim::PlantRig rig_;
