@@ -9,7 +9,6 @@
 Prints one JSON document.
 """
 
-import argparse
 import json
 import os
 import subprocess
@@ -31,8 +30,7 @@ def cpu_seconds(pid: int) -> float:
 def node_pid(env, name: str, timeout: float = 20.0) -> int:
     deadline = time.time() + timeout
     while time.time() < deadline:
-        r = subprocess.run(["rosnode", "info", name], env=env, capture_output=True,
-                           text=True)
+        r = subprocess.run(["rosnode", "info", name], env=env, capture_output=True, text=True)
         for line in r.stdout.splitlines():
             if line.startswith("Pid:"):
                 return int(line.split()[1])
@@ -41,34 +39,40 @@ def node_pid(env, name: str, timeout: float = 20.0) -> int:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--devel", required=True)
-    ap.add_argument("--source", required=True)
-    ap.add_argument("--work", required=True)
-    ap.add_argument("--scenario", default=None)
+    ap = ros_harness.bench_parser(__doc__)
     ap.add_argument("--seconds", type=float, default=20.0, help="real-time run length [s]")
     a = ap.parse_args()
-    work = Path(a.work).resolve()
-    work.mkdir(parents=True, exist_ok=True)
-    source = Path(a.source).resolve()
-    # absolute: the nodes run in ROS_HOME, not here
-    scenario = str(Path(a.scenario).resolve()) if a.scenario else str(
-        source / "config/scenarios/paper_ramps.yaml")
+    work, source, scenario = ros_harness.bench_dirs(a)
     out = {"scenario": scenario}
 
-    for key, extra in (("lockstep", []), ("lockstep_recording", ["record:=true",
-                                                                 f"bag:={work / 'run.bag'}"])):
+    for key, extra in (
+        ("lockstep", []),
+        ("lockstep_recording", ["record:=true", f"bag:={work / 'run.bag'}"]),
+    ):
         port = ros_harness.free_port()
         env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))
         stats = work / f"{key}_stats.json"
         stats.unlink(missing_ok=True)
         launch = str(source / "ros/launch/sim.launch")
-        proc = ros_harness.spawn(["roslaunch", "-p", str(port), launch,
-                                  f"scenario:={scenario}", "mode:=lockstep",
-                                  f"stats_file:={stats}", *extra], env, work / f"{key}.log")
+        proc = ros_harness.spawn(
+            [
+                "roslaunch",
+                "-p",
+                str(port),
+                launch,
+                f"scenario:={scenario}",
+                "mode:=lockstep",
+                f"stats_file:={stats}",
+                *extra,
+            ],
+            env,
+            work / f"{key}.log",
+        )
         if proc.wait(timeout=600) != 0 or not stats.exists():
-            print(f"measure_performance: the {key} run failed; see {work / (key + '.log')}",
-                  file=sys.stderr)
+            print(
+                f"measure_performance: the {key} run failed; see {work / (key + '.log')}",
+                file=sys.stderr,
+            )
             return 1
         out[key] = json.loads(stats.read_text())
 
@@ -76,9 +80,19 @@ def main() -> int:
     env = ros_harness.devel_env(str(Path(a.devel).resolve()), port, str(work))
     stats = work / "realtime_stats.json"
     launch = str(source / "ros/launch/sim.launch")
-    proc = ros_harness.spawn(["roslaunch", "-p", str(port), launch,
-                              f"scenario:={scenario}", "mode:=realtime",
-                              f"stats_file:={stats}"], env, work / "realtime.log")
+    proc = ros_harness.spawn(
+        [
+            "roslaunch",
+            "-p",
+            str(port),
+            launch,
+            f"scenario:={scenario}",
+            "mode:=realtime",
+            f"stats_file:={stats}",
+        ],
+        env,
+        work / "realtime.log",
+    )
     try:
         pids = {n: node_pid(env, "/" + n) for n in ("lpv_tracker_controller", "lpv_tracker_plant")}
         time.sleep(1.0)  # past start-up

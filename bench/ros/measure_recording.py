@@ -9,7 +9,6 @@ bag lost (against the plant's own counts and against the bag's summary) and the 
 1 if any run failed or any bag lost a message.
 """
 
-import argparse
 import json
 import statistics
 import subprocess
@@ -23,20 +22,11 @@ import ros_harness  # noqa: E402
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--devel", required=True, help="<build>/devel of the ROS build")
-    ap.add_argument("--source", required=True, help="the project's source directory")
-    ap.add_argument("--work", required=True, help="scratch directory (bags, logs)")
-    ap.add_argument("--scenario", default=None, help="default: config/scenarios/paper_ramps.yaml")
+    ap = ros_harness.bench_parser(__doc__)
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--burners", type=int, default=0, help="CPU-burning processes beside")
     a = ap.parse_args()
-    work = Path(a.work).resolve()
-    work.mkdir(parents=True, exist_ok=True)
-    source = Path(a.source).resolve()
-    scenario = str(Path(a.scenario).resolve()) if a.scenario else str(
-        source / "config/scenarios/paper_ramps.yaml")
+    work, source, scenario = ros_harness.bench_dirs(a)
     burners = [subprocess.Popen(["yes"], stdout=subprocess.DEVNULL) for _ in range(a.burners)]
     runs = []
     try:
@@ -49,9 +39,21 @@ def main() -> int:
             with open("/proc/loadavg") as f:
                 load = float(f.read().split()[0])
             rc = ros_harness.run_to_end(
-                ["roslaunch", "-p", str(port), str(source / "ros/launch/sim.launch"),
-                 f"scenario:={scenario}", "mode:=lockstep", "record:=true", f"bag:={bag}",
-                 f"stats_file:={stats}"], env, work / f"run{k}.log", timeout=600)
+                [
+                    "roslaunch",
+                    "-p",
+                    str(port),
+                    str(source / "ros/launch/sim.launch"),
+                    f"scenario:={scenario}",
+                    "mode:=lockstep",
+                    "record:=true",
+                    f"bag:={bag}",
+                    f"stats_file:={stats}",
+                ],
+                env,
+                work / f"run{k}.log",
+                timeout=600,
+            )
             run = {"run": k, "roslaunch_exit": rc, "load_1min": load}
             if rc != 0 or not bag.exists() or not stats.exists():
                 run["error"] = f"no complete bag: see {work / f'run{k}.log'}"
@@ -61,8 +63,9 @@ def main() -> int:
                 run["real_time_factor"] = s["real_time_factor"]
                 run["steps"] = s["steps"]
                 run["messages"] = sum(expected.values())
-                run["problems"] = (bag_metrics.recording_problems(str(bag)) +
-                                   bag_metrics.recording_problems(str(bag), expected))
+                run["problems"] = bag_metrics.recording_problems(
+                    str(bag)
+                ) + bag_metrics.recording_problems(str(bag), expected)
             runs.append(run)
             print(json.dumps(run), file=sys.stderr)
     finally:
@@ -71,14 +74,21 @@ def main() -> int:
             b.wait()
     rtf = [r["real_time_factor"] for r in runs if "real_time_factor" in r]
     out = {
-        "scenario": scenario, "runs": a.runs, "burners": a.burners,
+        "scenario": scenario,
+        "runs": a.runs,
+        "burners": a.burners,
         "failed_runs": sum(1 for r in runs if "error" in r),
         "runs_with_lost_messages": sum(1 for r in runs if r.get("problems")),
         "messages_per_run": runs[0].get("messages") if runs else None,
-        "real_time_factor": {"median": statistics.median(rtf), "min": min(rtf),
-                             "max": max(rtf)} if rtf else None,
-        "load_1min": {"min": min(r["load_1min"] for r in runs),
-                      "max": max(r["load_1min"] for r in runs)} if runs else None,
+        "real_time_factor": {"median": statistics.median(rtf), "min": min(rtf), "max": max(rtf)}
+        if rtf
+        else None,
+        "load_1min": {
+            "min": min(r["load_1min"] for r in runs),
+            "max": max(r["load_1min"] for r in runs),
+        }
+        if runs
+        else None,
         "details": runs,
     }
     print(json.dumps(out, indent=2))

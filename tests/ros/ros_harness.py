@@ -18,13 +18,41 @@ from pathlib import Path
 from typing import Dict, Iterator, List, Optional
 
 
-def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser()
+def add_dir_args(ap: argparse.ArgumentParser, work_help: str = "scratch directory of this test"):
+    """--devel, --source and --work, which every test and bench/ros script takes."""
     ap.add_argument("--devel", required=True, help="<build>/devel of the plain CMake build")
     ap.add_argument("--source", required=True, help="the project's source directory")
-    ap.add_argument("--work", required=True, help="scratch directory of this test")
+    ap.add_argument("--work", required=True, help=work_help)
+
+
+def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser()
+    add_dir_args(ap)
     ap.add_argument("unittest_args", nargs="*")
     return ap.parse_args(argv)
+
+
+def bench_parser(doc: str) -> argparse.ArgumentParser:
+    """The parser of a bench/ros script (its docstring as the help): add_dir_args and
+    --scenario (default config/scenarios/paper_ramps.yaml)."""
+    ap = argparse.ArgumentParser(
+        description=doc, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    add_dir_args(ap, "scratch directory (bags, logs, stats files)")
+    ap.add_argument("--scenario", default=None, help="default: config/scenarios/paper_ramps.yaml")
+    return ap
+
+
+def bench_dirs(a: argparse.Namespace) -> tuple:
+    """(work, source, scenario) of bench_parser's arguments, absolute (the nodes run in
+    ROS_HOME, not here); the work directory is created."""
+    work = Path(a.work).resolve()
+    work.mkdir(parents=True, exist_ok=True)
+    source = Path(a.source).resolve()
+    scenario = source / "config/scenarios/paper_ramps.yaml"
+    if a.scenario:
+        scenario = Path(a.scenario).resolve()
+    return work, source, str(scenario)
 
 
 def free_port() -> int:
