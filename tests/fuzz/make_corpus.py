@@ -205,6 +205,14 @@ def cases_gain(b):
         "unknown_region_key": ("region.ellipse", sub(b, "  cone_deg: 25.0\n", "  cone_deg: 25.0\n  ellipse: 1.0\n")),
         "unknown_verification_key": ("verification.n_theta", sub(b, "  n_omega: 1\n", "  n_omega: 1\n  n_theta: 4\n")),
         "duplicate_key": ("p_min", sub(b, "p_max: 0.5\n", "p_max: 0.5\np_min: 0.3\n")),
+        # yaml-cpp's scalar rules, which tools/lpv_tracker_tools/gain_file.py follows too: a
+        # duplicate is an error at any depth, an explicit !!str still converts to a number, the
+        # non-specific tag "!" makes a string, 1e300 needs no dot (YAML 1.1 would want one).
+        "duplicate_region_key": ("region.disk_r", sub(b, "  disk_r: 5.0\n", "  disk_r: 5.0\n  disk_r: 6.0\n")),
+        "ok_tag_str_number": ("ok", sub(b, "p_max: 0.5", "p_max: !!str 0.5")),
+        "wrong_type_p_min_bang_tag": ("p_min", sub(b, "p_min: 0.2", "p_min: ! 0.2")),
+        "ok_exponent_without_dot": ("ok", sub(b, "solve_s: null", "solve_s: 1e300")),
+        "huge_p_max_exponent_without_dot": ("region", sub(b, "p_max: 0.5", "p_max: 1e300")),
         "complex_key": ("(file)", b + "? [a, b]\n: 1\n"),
         "p_min_above_p_max": ("p_max", sub(b, "p_min: 0.2", "p_min: 0.6")),
         "region_all_null": ("region", sub(b, "strip_h: -1.7\n  disk_r: 5.0\n  cone_deg: 25.0", "strip_h: null\n  disk_r: null\n  cone_deg: null")),
