@@ -25,7 +25,6 @@ from .robustness_stage import (
     MALFORMED_FILTER,
     campaign_command,
     default_fuzz_summary,
-    fault_command,
     fault_specs,
 )
 from .simulation import (
@@ -323,13 +322,14 @@ def make_plan(args, lpv_sim: Path, gains_ours, lpv_calibrate, faults: list) -> P
     runs_dir, logs_dir = args.out / "runs", args.out / "logs"
     cal_dir = args.out / "calibration"
     cal_file = (cal_dir / "calibration.yaml").resolve()
-    jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, args)) for s in specs]
+    opts = (args.pose_source, args.seed, args.duration)
+    jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, *opts)) for s in specs]
     cal_specs = (
         []
         if args.no_calibration
         else calibrated_specs(scenarios, args.gains_lpv.resolve(), cal_file)
     )
-    cal_jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, args)) for s in cal_specs]
+    cal_jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, *opts)) for s in cal_specs]
     return Plan(
         lpv_sim,
         scenarios,
@@ -368,7 +368,14 @@ def print_dry_run(args, plan: Plan) -> None:
             args.gains_linear.resolve(),
         ):
             print(
-                " ".join(fault_command(plan.lpv_sim, spec, rob / "faults" / spec.stem / spec.name))
+                " ".join(
+                    command(
+                        plan.lpv_sim,
+                        spec,
+                        rob / "faults" / spec.stem / spec.name,
+                        seed=robustness_stage.FAULT_SEED,
+                    )
+                )
             )
         print(" ".join(campaign_command(args, plan.lpv_sim, rob / "campaign")))
         io_tests = args.io_tests or robustness_stage.find_io_tests(plan.lpv_sim)

@@ -28,6 +28,7 @@ from .simulation import (
     STDERR_TAIL_LINES,
     RunResult,
     RunSpec,
+    command,
     error_text,
     execute,
 )
@@ -55,23 +56,6 @@ def fault_specs(faults: list, gains_lpv: Path, gains_linear: Path) -> list:
         for sc in faults
         for c in CONTROLLERS
     ]
-
-
-def fault_command(lpv_sim: Path, spec: RunSpec, run_dir: Path) -> list:
-    cmd = [
-        str(lpv_sim),
-        "--scenario",
-        str(spec.scenario),
-        "--controller",
-        spec.controller,
-        "--out",
-        str(run_dir),
-        "--seed",
-        str(FAULT_SEED),
-    ]
-    if spec.gains is not None:
-        cmd += ["--gains", str(spec.gains)]
-    return cmd
 
 
 def campaign_command(args: argparse.Namespace, lpv_sim: Path, out: Path) -> list:
@@ -434,7 +418,7 @@ def _fault_runs(args, lpv_sim: Path, faults: list, faults_out: Path, logs: Path)
     if faults_out.exists():
         shutil.rmtree(faults_out)
     specs = fault_specs(faults, args.gains_lpv.resolve(), args.gains_linear.resolve())
-    jobs = [(s, fault_command(lpv_sim, s, faults_out / s.stem / s.name)) for s in specs]
+    jobs = [(s, command(lpv_sim, s, faults_out / s.stem / s.name, seed=FAULT_SEED)) for s in specs]
     print(
         f"reproduce: robustness: {len(jobs)} fault runs ({len(faults)} scenarios x "
         f"{len(CONTROLLERS)} controllers, seed {FAULT_SEED}), then a campaign of "

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import os
 import shutil
@@ -53,7 +52,16 @@ class RunResult:
         return self.error is None
 
 
-def command(lpv_sim: Path, spec: RunSpec, run_dir: Path, args: argparse.Namespace) -> list:
+def command(
+    lpv_sim: Path,
+    spec: RunSpec,
+    run_dir: Path,
+    pose_source: Optional[str] = None,
+    seed: Optional[int] = None,
+    duration: Optional[float] = None,
+) -> list:
+    """The one lpv_sim command line of a run (paper matrix, calibration and fault runs); None
+    leaves an option at lpv_sim's default (the scenario's seed and duration)."""
     cmd = [
         str(lpv_sim),
         "--scenario",
@@ -71,12 +79,12 @@ def command(lpv_sim: Path, spec: RunSpec, run_dir: Path, args: argparse.Namespac
         cmd += ["--calibration", str(spec.calibration)]
     if not spec.compensated:
         cmd.append("--no-tilt-compensation")
-    if args.pose_source is not None:
-        cmd += ["--pose-source", args.pose_source]
-    if args.seed is not None:
-        cmd += ["--seed", str(args.seed)]
-    if args.duration is not None:
-        cmd += ["--duration", repr(args.duration)]
+    if pose_source is not None:
+        cmd += ["--pose-source", pose_source]
+    if seed is not None:
+        cmd += ["--seed", str(seed)]
+    if duration is not None:
+        cmd += ["--duration", repr(duration)]
     return cmd
 
 
