@@ -212,9 +212,11 @@ def test_a_signal_during_a_run_leaves_the_previous_set_and_no_temporaries(tmp_pa
 def test_stale_staging_of_a_dead_process_is_removed(tmp_path):
     """What SIGKILL leaves (a staging directory named after its PID) goes with the next run; a
     live process's is kept."""
-    dead_pid = subprocess.Popen(["true"])
-    dead_pid.wait()
-    dead = tmp_path / f".out.lpv-out.{dead_pid.pid}"
+    child = os.fork()
+    if child == 0:
+        os._exit(0)
+    os.waitpid(child, 0)  # now a PID of no live process
+    dead = tmp_path / f".out.lpv-out.{child}"
     alive = tmp_path / f".out.lpv-out.{os.getpid()}"
     for d in (dead, alive):
         d.mkdir()
