@@ -238,10 +238,10 @@ double certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double
   return worst;
 }
 
-GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
-                         const GainLoadOptions& options) {
-  options.validate();
-  const Reader r(name);
+namespace {
+
+/// The YAML document: a mapping with the gain file's keys. Throws ConfigError.
+YAML::Node parse_document(const Reader& r, const std::string& yaml_text) {
   YAML::Node loaded;
   try {
     loaded = YAML::Load(yaml_text);
@@ -249,12 +249,13 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
     r.fail("", "not valid YAML: line " + std::to_string(e.mark.line + 1) + ", column " +
                    std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
-  const YAML::Node doc = loaded;  // const: lookups never insert keys
-  if (!doc.IsMap()) r.fail("", "expected a YAML mapping at the top level");
-  r.check_mapping(doc, "", kRequired, kOptional);
+  if (!loaded.IsMap()) r.fail("", "expected a YAML mapping at the top level");
+  r.check_mapping(loaded, "", kRequired, kOptional);
+  return loaded;
+}
 
-  GainFile g;
-  g.path = name;
+/// p_min, p_max, K0, K1 and region (the required keys).
+void read_schedule(const Reader& r, const YAML::Node& doc, GainFile& g) {
   g.schedule.p_min = r.number(doc["p_min"], "p_min");
   g.schedule.p_max = r.number(doc["p_max"], "p_max");
   if (g.schedule.p_min > g.schedule.p_max)
@@ -262,7 +263,10 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
   g.schedule.K0 = r.matrix<2, 3>(doc["K0"], "K0");
   g.schedule.K1 = r.matrix<2, 3>(doc["K1"], "K1");
   read_region(r, doc["region"], g.region);
+}
 
+/// source, omega_range and design.
+void read_description(const Reader& r, const YAML::Node& doc, GainFile& g) {
   if (Reader::present(doc, "source")) g.source = r.string(doc["source"], "source");
   if (Reader::present(doc, "omega_range")) {
     const YAML::Node om = doc["omega_range"];
@@ -278,51 +282,10 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
     g.objective = r.string(d["objective"], "design.objective");
     r.number(d["margin"], "design.margin");
   }
-  if (Reader::present(doc, "certificate")) {
-    const YAML::Node c = doc["certificate"];
-    r.check_mapping(c, "certificate", kCertificate);
-    GainCertificate cert;
-    cert.W = r.matrix<3, 3>(c["W"], "certificate.W");
-    cert.Y0 = r.matrix<2, 3>(c["Y0"], "certificate.Y0");
-    cert.Y1 = r.matrix<2, 3>(c["Y1"], "certificate.Y1");
-    const double wscale = cert.W.cwiseAbs().maxCoeff();
-    if ((cert.W - cert.W.transpose()).cwiseAbs().maxCoeff() > 1e-9 * wscale)
-      r.fail("certificate.W", "not symmetric");
-    if (Eigen::LLT<Matrix3<double>>(cert.W).info() != Eigen::Success)
-      r.fail("certificate.W", "not positive definite");
-    auto check_match = [&](const char* key, const char* label, const Matrix23<double>& K,
-                           const Matrix23<double>& Y) {
-      const double scale = std::max(Y.cwiseAbs().maxCoeff(), K.cwiseAbs().maxCoeff() * wscale);
-      if ((K * cert.W - Y).cwiseAbs().maxCoeff() > kCertificateRelTol * scale)
-        r.fail(key, std::string("does not match the gain (") + label + ")");
-    };
-    check_match("certificate.Y0", "K0 W != Y0", g.schedule.K0, cert.Y0);
-    check_match("certificate.Y1", "K1 W != Y1", g.schedule.K1, cert.Y1);
-    g.certificate = cert;
-  }
-  if (Reader::present(doc, "verification")) {
-    const YAML::Node v = doc["verification"];
-    r.check_mapping(v, "verification", kVerification);
-    RecordedVerification rec;
-    rec.n_p = r.integer(v["n_p"], "verification.n_p", 1);
-    rec.n_omega = r.integer(v["n_omega"], "verification.n_omega", 1);
-    if (rec.n_p > kMaxGridPoints)
-      r.fail("verification.n_p",
-             "must be <= " + std::to_string(kMaxGridPoints) + ", got " + std::to_string(rec.n_p));
-    if (static_cast<long long>(rec.n_p) * rec.n_omega > kMaxGridPoints)
-      r.fail("verification.n_omega", "n_p x n_omega must be <= " + std::to_string(kMaxGridPoints) +
-                                         " grid points, got " + std::to_string(rec.n_p) + " x " +
-                                         std::to_string(rec.n_omega));
-    rec.worst_real_part = r.number(v["worst_real_part"], "verification.worst_real_part");
-    rec.worst_modulus = r.number(v["worst_modulus"], "verification.worst_modulus");
-    rec.worst_angle_deg = r.number(v["worst_angle_deg"], "verification.worst_angle_deg");
-    rec.ts = r.optional_number(v["ts"], "verification.ts");
-    rec.discrete_spectral_radius =
-        r.optional_number(v["discrete_spectral_radius"], "verification.discrete_spectral_radius");
-    if (rec.ts.has_value() != rec.discrete_spectral_radius.has_value())
-      r.fail("verification.discrete_spectral_radius", "must be given exactly when ts is");
-    g.recorded = rec;
-  }
+}
+
+/// solver and timing (checked, informational).
+void read_provenance(const Reader& r, const YAML::Node& doc, GainFile& g) {
   if (Reader::present(doc, "solver")) {
     const YAML::Node s = doc["solver"];
     r.check_mapping(s, "solver", kSolver);
@@ -335,8 +298,60 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
     r.optional_number(t["solve_s"], "timing.solve_s");
     r.optional_number(t["verify_s"], "timing.verify_s");
   }
+}
 
-  // Re-verification on the file's region and ranges (grid from the options, else the file's).
+/// certificate: W symmetric positive definite, K0 W = Y0 and K1 W = Y1 (the LMI check itself
+/// runs with the re-verification).
+GainCertificate read_certificate(const Reader& r, const YAML::Node& c, const GainFile& g) {
+  r.check_mapping(c, "certificate", kCertificate);
+  GainCertificate cert;
+  cert.W = r.matrix<3, 3>(c["W"], "certificate.W");
+  cert.Y0 = r.matrix<2, 3>(c["Y0"], "certificate.Y0");
+  cert.Y1 = r.matrix<2, 3>(c["Y1"], "certificate.Y1");
+  const double wscale = cert.W.cwiseAbs().maxCoeff();
+  if ((cert.W - cert.W.transpose()).cwiseAbs().maxCoeff() > 1e-9 * wscale)
+    r.fail("certificate.W", "not symmetric");
+  if (Eigen::LLT<Matrix3<double>>(cert.W).info() != Eigen::Success)
+    r.fail("certificate.W", "not positive definite");
+  auto check_match = [&](const char* key, const char* label, const Matrix23<double>& K,
+                         const Matrix23<double>& Y) {
+    const double scale = std::max(Y.cwiseAbs().maxCoeff(), K.cwiseAbs().maxCoeff() * wscale);
+    if ((K * cert.W - Y).cwiseAbs().maxCoeff() > kCertificateRelTol * scale)
+      r.fail(key, std::string("does not match the gain (") + label + ")");
+  };
+  check_match("certificate.Y0", "K0 W != Y0", g.schedule.K0, cert.Y0);
+  check_match("certificate.Y1", "K1 W != Y1", g.schedule.K1, cert.Y1);
+  return cert;
+}
+
+/// verification: the recorded worst case and grid (bounded: kMaxGridPoints).
+RecordedVerification read_verification(const Reader& r, const YAML::Node& v) {
+  r.check_mapping(v, "verification", kVerification);
+  RecordedVerification rec;
+  rec.n_p = r.integer(v["n_p"], "verification.n_p", 1);
+  rec.n_omega = r.integer(v["n_omega"], "verification.n_omega", 1);
+  if (rec.n_p > kMaxGridPoints)
+    r.fail("verification.n_p",
+           "must be <= " + std::to_string(kMaxGridPoints) + ", got " + std::to_string(rec.n_p));
+  if (static_cast<long long>(rec.n_p) * rec.n_omega > kMaxGridPoints)
+    r.fail("verification.n_omega", "n_p x n_omega must be <= " + std::to_string(kMaxGridPoints) +
+                                       " grid points, got " + std::to_string(rec.n_p) + " x " +
+                                       std::to_string(rec.n_omega));
+  rec.worst_real_part = r.number(v["worst_real_part"], "verification.worst_real_part");
+  rec.worst_modulus = r.number(v["worst_modulus"], "verification.worst_modulus");
+  rec.worst_angle_deg = r.number(v["worst_angle_deg"], "verification.worst_angle_deg");
+  rec.ts = r.optional_number(v["ts"], "verification.ts");
+  rec.discrete_spectral_radius =
+      r.optional_number(v["discrete_spectral_radius"], "verification.discrete_spectral_radius");
+  if (rec.ts.has_value() != rec.discrete_spectral_radius.has_value())
+    r.fail("verification.discrete_spectral_radius", "must be given exactly when ts is");
+  return rec;
+}
+
+/// Re-verification on the file's region and ranges (grid from the options, else the file's);
+/// throws GainVerificationError unless options.allow_unverified.
+void reverify(const Reader& r, const std::string& name, const GainLoadOptions& options,
+              GainFile& g) {
   const bool p_point = g.schedule.p_min == g.schedule.p_max;
   const bool w_point = g.omega_r_min == g.omega_r_max;
   g.grid.p_min = g.schedule.p_min;
@@ -368,6 +383,25 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
                                       fmt(*g.certificate_max_eig) +
                                       " >= 0) (allow_unverified accepts it)");
   }
+}
+
+}  // namespace
+
+GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
+                         const GainLoadOptions& options) {
+  options.validate();
+  const Reader r(name);
+  const YAML::Node doc = parse_document(r, yaml_text);  // const: lookups never insert keys
+  GainFile g;
+  g.path = name;
+  read_schedule(r, doc, g);
+  read_description(r, doc, g);
+  if (Reader::present(doc, "certificate"))
+    g.certificate = read_certificate(r, doc["certificate"], g);
+  if (Reader::present(doc, "verification"))
+    g.recorded = read_verification(r, doc["verification"]);
+  read_provenance(r, doc, g);
+  reverify(r, name, options, g);
   return g;
 }
 
