@@ -21,8 +21,10 @@ const char kMarker = 0;  // an address inside this library (or the executable it
 fs::path own_file() {
   Dl_info info{};
   if (dladdr(&kMarker, &info) != 0 && info.dli_fname != nullptr) {
-    const std::string name = info.dli_fname;
-    if (name.find(".so") != std::string::npos) return fs::path(name);
+    const std::string name = fs::path(info.dli_fname).filename().string();
+    const std::size_t so = name.rfind(".so");  // libX.so or libX.so.1.2
+    if (so != std::string::npos && (so + 3 == name.size() || name[so + 3] == '.'))
+      return fs::path(info.dli_fname);
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
