@@ -69,8 +69,8 @@ def write_csv(path: str, rows: list) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0],
-        epilog="Then: lpv_calibrate --imu OUT --out calibration.yaml (README: Calibrating the "
-        "pitch filter).",
+        epilog="Then: lpv_calibrate --imu OUT --out calibration.yaml (docs/tools.md: "
+        "calibrating the pitch filter).",
     )
     ap.add_argument("bag", help="the rosbag file (e.g. recorded by sim.launch record:=true)")
     ap.add_argument("--out", required=True, help="imu.csv to write")
