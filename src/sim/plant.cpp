@@ -116,6 +116,21 @@ struct Plant::Impl {
   }
 
   void build(const Pose2<double>& start, std::uint64_t seed) {
+    create_world(seed);
+    // Geom info slots: 4 robot geoms, ground, patches. Reserved once so pointers stay valid.
+    infos.resize(5 + terrain.patches().size());
+    build_terrain();
+    const Eigen::Matrix3d rot = start_orientation(start);
+    const SurfacePoint s = terrain.surface_at(start.x, start.y);
+    const Eigen::Vector3d base(start.x, start.y, s.height);
+    build_chassis(base, rot);
+    build_wheels(base, rot);
+    update_state();
+  }
+
+  /// World, spaces, contact group, ODE's random seed and the contact ERP/CFM from the robot's
+  /// stiffness and damping.
+  void create_world(std::uint64_t seed) {
     world = dWorldCreate();
     dWorldSetGravity(world, config.gravity.x(), config.gravity.y(), config.gravity.z());
     dWorldSetQuickStepNumIterations(world, config.solver_iterations);
@@ -130,12 +145,11 @@ struct Plant::Impl {
     const double kd = robot.contact_damping;
     contact_erp = h * kp / (h * kp + kd);
     contact_cfm = 1.0 / (h * kp + kd);
+  }
 
-    // Geom info slots: 4 robot geoms, ground, patches. Reserved once so pointers stay valid.
+  /// The plane z = 0 and one static box per terrain section.
+  void build_terrain() {
     const auto& patches = terrain.patches();
-    infos.resize(5 + patches.size());
-
-    // --- Terrain.
     ground = dCreatePlane(terrain_space, 0.0, 0.0, 1.0, 0.0);
     infos[4] = {GeomKind::ground, terrain.terrain().ground_friction};
     dGeomSetData(ground, &infos[4]);
@@ -160,8 +174,11 @@ struct Plant::Impl {
       dGeomSetData(g, &infos[5 + i]);
       if (p.slope == 0.0 && std::abs(p.z0) < 1e-9) ground_level_patches.push_back(i);
     }
+  }
 
-    // --- Robot pose on the surface under the start point.
+  /// The robot's orientation on the surface under the start point: heading psi, z along the
+  /// surface normal.
+  Eigen::Matrix3d start_orientation(const Pose2<double>& start) const {
     const SurfacePoint s = terrain.surface_at(start.x, start.y);
     const Eigen::Vector3d n = s.normal;
     Eigen::Vector3d f(std::cos(start.psi), std::sin(start.psi), 0.0);
@@ -170,11 +187,14 @@ struct Plant::Impl {
     rot.col(0) = f;
     rot.col(1) = n.cross(f);
     rot.col(2) = n;
-    const Eigen::Vector3d base(start.x, start.y, s.height);
+    return rot;
+  }
+
+  /// Chassis body (origin at the chassis CoM) with its box and caster geoms; base = base_link
+  /// origin in the world [m], rot = base_link orientation.
+  void build_chassis(const Eigen::Vector3d& base, const Eigen::Matrix3d& rot) {
     dMatrix3 r;
     to_ode(rot, r);
-
-    // --- Chassis: body origin at the chassis CoM.
     chassis = dBodyCreate(world);
     dMass m;
     dMassSetBoxTotal(&m, robot.chassis_mass, robot.chassis_size.x(), robot.chassis_size.y(),
@@ -198,8 +218,12 @@ struct Plant::Impl {
     dGeomSetOffsetPosition(caster, caster_off.x(), caster_off.y(), caster_off.z());
     infos[2] = {GeomKind::caster, robot.caster_friction};
     dGeomSetData(caster, &infos[2]);
+  }
 
-    // --- Wheels.
+  /// Both wheels (sphere geoms, disc inertia) on hinges with velocity motors.
+  void build_wheels(const Eigen::Vector3d& base, const Eigen::Matrix3d& rot) {
+    dMatrix3 r;
+    to_ode(rot, r);
     for (int i = 0; i < 2; ++i) {
       const double side = i == 0 ? 1.0 : -1.0;  // left = +y
       wheel[i] = dBodyCreate(world);
@@ -225,7 +249,6 @@ struct Plant::Impl {
       dJointSetFeedback(hinge[i], &feedback[i]);
       hinge_raw[i] = dJointGetHingeAngle(hinge[i]);
     }
-    update_state();
   }
 
   // ---------------------------------------------------------------------------------------
