@@ -91,19 +91,14 @@ std::vector<PitchEstimate<double>> run_filter(const ImuRecording& rec,
   return out;
 }
 
-CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
-                                         const CalibrationOptions& options) {
-  options.validate();
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t n = rec.samples.size();
-  if (n < 3) throw std::invalid_argument(rec.file + ": a calibration needs at least 3 samples");
-  if (!(rec.period > 0.0) || !std::isfinite(rec.period))
-    throw std::invalid_argument(rec.file + ": the sample period must be finite and > 0");
-  const double Ts = rec.period;
+namespace {
 
-  // Start: R0 from the first differences d_k = theta_a,k - theta_a,k-1 - Ts omega_k
-  // (Var d ~ 2 R when the gyro is good), b_0 from the mean gyro rate minus the accelerometer
-  // pitch slope over the first <= 10 s.
+/// Start point (log R0, log q0, b0): R0 from the first differences
+/// d_k = theta_a,k - theta_a,k-1 - Ts omega_k (Var d ~ 2 R when the gyro is good), b_0 from the
+/// mean gyro rate minus the accelerometer pitch slope over the first <= 10 s.
+Vec3 start_point(const ImuRecording& rec, const CalibrationOptions& options, double* r0_out) {
+  const std::size_t n = rec.samples.size();
+  const double Ts = rec.period;
   std::vector<double> d;
   d.reserve(n);
   double prev = accelerometer_pitch(rec.samples[0].specific_force);
@@ -123,31 +118,14 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
   const double slope = (accelerometer_pitch(rec.samples[window - 1].specific_force) -
                         accelerometer_pitch(rec.samples[0].specific_force)) /
                        (double(window - 1) * Ts);
-  Vec3 p(std::log(r0), std::log(options.initial_q), mean_w - slope);
+  *r0_out = r0;
+  return Vec3(std::log(r0), std::log(options.initial_q), mean_w - slope);
+}
 
-  KalmanPitchConfig<double> base;
-  base.p0_bias = options.p0_bias;
-  base.min_specific_force = options.min_specific_force;
-  base.init_pitch_from_accel = true;
-  const ImuSequence seq{rec.samples.data(), n, Ts};
-  const InnovationNegLogLikelihood nll(seq, base);
-  // The exact gradient in p: KalmanPitchFilter<ceres::Jet<double, 3>>.
-  const ceres::AutoDiffFirstOrderFunction<InnovationNegLogLikelihood, kNumPitchParams> f(
-      new InnovationNegLogLikelihood(nll));
-
-  CalibrationResult res;
-  res.samples = n;
-  res.period = Ts;
-  res.duration = Ts * double(n - 1);
-  double cost = 0.0;
-  Vec3 grad;
-  if (!evaluate(f, p, &cost, &grad))
-    throw std::invalid_argument(rec.file +
-                                ": the filter's likelihood is not finite at the start point "
-                                "(R0 = " +
-                                fmt(r0) + " rad^2)");
-
-  // Preconditioner: 1 / sqrt of the Hessian's diagonal at the start (fallback 1).
+/// L-BFGS from p in coordinates preconditioned by 1 / sqrt of the start Hessian's diagonal
+/// (fallback 1); returns the minimiser and the scale, counts iterations into res.
+Vec3 minimise(const ceres::FirstOrderFunction& f, const InnovationNegLogLikelihood& nll, Vec3 p,
+              const CalibrationOptions& options, Vec3* scale_out, CalibrationResult& res) {
   Eigen::Matrix3d H0;
   Vec3 scale = Vec3::Ones();
   if (numeric_hessian(f, p, Vec3(1e-4, 1e-4, 1e-6), &H0))
@@ -170,15 +148,18 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
   p = z.cwiseProduct(scale);
   res.iterations = int(summary.iterations.size());
   res.solver_report = summary.BriefReport();
+  *scale_out = scale;
+  return p;
+}
 
-  // Newton polish on the numeric Hessian of the exact gradient (a few steps, only downhill),
-  // then the Hessian at the optimum gives the standard errors.
+/// Newton polish on the numeric Hessian of the exact gradient (a few steps, only downhill);
+/// then cost, grad and the Hessian H at the optimum (false when H is not available).
+bool newton_polish(const ceres::FirstOrderFunction& f, const Vec3& scale, const std::string& file,
+                   Vec3& p, double& cost, Vec3& grad, Eigen::Matrix3d& H,
+                   CalibrationResult& res) {
   const Vec3 h = 1e-3 * scale;
-  Eigen::Matrix3d H;
-  bool have_h = false;
   for (int it = 0; it < 4; ++it) {
     if (!evaluate(f, p, &cost, &grad) || !numeric_hessian(f, p, h, &H)) break;
-    have_h = true;
     Eigen::LLT<Eigen::Matrix3d> llt(H);
     if (llt.info() != Eigen::Success) break;
     const Vec3 step = -llt.solve(grad);
@@ -190,17 +171,14 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
     ++res.iterations;
   }
   if (!evaluate(f, p, &cost, &grad))
-    throw std::runtime_error(rec.file + ": the likelihood is not finite at the optimum");
-  have_h = numeric_hessian(f, p, h, &H);
+    throw std::runtime_error(file + ": the likelihood is not finite at the optimum");
+  return numeric_hessian(f, p, h, &H);
+}
 
-  res.r = std::exp(p(kLogR));
-  res.q = std::exp(p(kLogQ));
-  res.initial_bias = p(kInitialBias);
-  res.log_likelihood = -cost;
-  res.gradient_norm = grad.cwiseAbs().maxCoeff();
-  res.hessian = H;
-
-  // Identification: a positive definite Hessian and small standard errors of the logs.
+/// Identification: a positive definite Hessian and small standard errors of the logs; fills
+/// the covariance, standard errors, converged, problems and identified.
+void identify(const Eigen::Matrix3d& H, bool have_h, const Vec3& grad,
+              const CalibrationOptions& options, CalibrationResult& res) {
   bool pd = false;
   if (have_h) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H);
@@ -243,8 +221,13 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
                            " rad/s, q = " + fmt(res.q) +
                            "); record with the robot at rest or at constant speed");
   res.identified = res.problems.empty();
+}
 
-  // NIS of the fitted filter with its chi-square 95% bounds (1 dof per innovation).
+/// NIS of the fitted filter with its chi-square 95% bounds (1 dof per innovation) and the
+/// Ljung-Box whiteness test of the normalised innovations; warnings when they fail.
+void check_innovations(const ImuRecording& rec, const KalmanPitchConfig<double>& base,
+                       const CalibrationOptions& options, CalibrationResult& res) {
+  const std::size_t n = rec.samples.size();
   double nis_sum = 0.0;
   std::size_t used = 0;
   std::vector<double> zn;  // normalised innovations nu / sqrt(S)
@@ -291,6 +274,58 @@ CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
                            fmt(res.nis_bounds.lower) + ", " + fmt(res.nis_bounds.upper) +
                            "]: the innovations do not fit the filter's model (e.g. the robot's "
                            "accelerations colour the accelerometer pitch)");
+}
+
+}  // namespace
+
+CalibrationResult calibrate_pitch_filter(const ImuRecording& rec,
+                                         const CalibrationOptions& options) {
+  options.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = rec.samples.size();
+  if (n < 3) throw std::invalid_argument(rec.file + ": a calibration needs at least 3 samples");
+  if (!(rec.period > 0.0) || !std::isfinite(rec.period))
+    throw std::invalid_argument(rec.file + ": the sample period must be finite and > 0");
+  const double Ts = rec.period;
+  double r0 = 0.0;
+  Vec3 p = start_point(rec, options, &r0);
+
+  KalmanPitchConfig<double> base;
+  base.p0_bias = options.p0_bias;
+  base.min_specific_force = options.min_specific_force;
+  base.init_pitch_from_accel = true;
+  const ImuSequence seq{rec.samples.data(), n, Ts};
+  const InnovationNegLogLikelihood nll(seq, base);
+  // The exact gradient in p: KalmanPitchFilter<ceres::Jet<double, 3>>.
+  const ceres::AutoDiffFirstOrderFunction<InnovationNegLogLikelihood, kNumPitchParams> f(
+      new InnovationNegLogLikelihood(nll));
+
+  CalibrationResult res;
+  res.samples = n;
+  res.period = Ts;
+  res.duration = Ts * double(n - 1);
+  double cost = 0.0;
+  Vec3 grad;
+  if (!evaluate(f, p, &cost, &grad))
+    throw std::invalid_argument(rec.file +
+                                ": the filter's likelihood is not finite at the start point "
+                                "(R0 = " +
+                                fmt(r0) + " rad^2)");
+
+  Vec3 scale;
+  p = minimise(f, nll, p, options, &scale, res);
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  const bool have_h = newton_polish(f, scale, rec.file, p, cost, grad, H, res);
+
+  res.r = std::exp(p(kLogR));
+  res.q = std::exp(p(kLogQ));
+  res.initial_bias = p(kInitialBias);
+  res.log_likelihood = -cost;
+  res.gradient_norm = grad.cwiseAbs().maxCoeff();
+  res.hessian = H;
+
+  identify(H, have_h, grad, options, res);
+  check_innovations(rec, base, options, res);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
