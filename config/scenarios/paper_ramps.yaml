@@ -15,6 +15,8 @@
 # ground clearance) clears the creases.
 #
 # Keys (SI units; angles in degrees only where the key ends in _deg):
+# (every value that drives work has a range, e.g. duration [0.001, 3600] s, physics_dt
+#  [1e-5, 0.05] s: docs/outputs.md "Robot and scenario files: bounds")
 #   robot                          robot file, relative to this file (config/robots/*.yaml)
 #   duration                       simulated time [s]
 #   seed                           unsigned integer: seeds the IMU noise and ODE
