@@ -3,7 +3,7 @@
 #
 # Keys (all required; SI units; base_link = the ground point under the wheel-axle midpoint,
 # FLU: x forward, y left, z up):
-# (each value has a range of "what ODE handles", e.g. masses >= 0.1 kg, lengths <= 100 m:
+# (each value has a range of "what ODE handles", e.g. chassis.mass >= 0.1 kg, lengths <= 100 m:
 #  docs/outputs.md "Robot and scenario files: bounds")
 #   name                 free text
 #   chassis.mass         chassis mass [kg] (everything but the wheels)
