@@ -42,6 +42,16 @@ class BadParameters(unittest.TestCase):
             ({**ok, "sync_imu": "true"}, "~sync_imu: needs trigger = odom"),
             ({}, "~scenario: is required"),
             ({"scenario": "/nonexistent.yaml"}, "~scenario: /nonexistent.yaml"),
+            # command limits and gate (docs/ros.md): nested names checked too
+            ({**ok, "linear/x/max_velocty": 1.0}, "~linear/x/max_velocty: unknown parameter"),
+            ({**ok, "linear/x/has_velocity_limits": "true", "linear/x/max_velocity": -1.0},
+             "~linear/x/max_velocity: must be finite and > 0"),
+            ({**ok, "angular/z/has_acceleration_limits": "true",
+              "angular/z/max_acceleration": 2.0, "angular/z/min_acceleration": 1.0},
+             "~angular/z/min_acceleration: must be finite and < 0"),
+            ({**ok, "on_reference_end": "park"}, "~on_reference_end: 'park' is not one of"),
+            ({**ok, "max_tracking_error": -1}, "~max_tracking_error: must be finite and >= 0"),
+            ({**ok, "clock_tolerance": "soon"}, "~clock_tolerance: must be a number"),
         ]
         for params, needle in cases:
             with self.subTest(needle=needle):

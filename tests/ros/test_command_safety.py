@@ -27,8 +27,10 @@ import ros_harness  # noqa: E402
 
 ARGS, ENV, PORT, WORK = ros_harness.setup(sys.argv[1:] if __name__ == "__main__" else [])
 SCENARIO = str(Path(ARGS.source) / "config/scenarios/short_test.yaml")  # reference ~11 s
-LOCKSTEP_DURATION = 8.0  # [s] of plant time, before the reference ends
-STEPS = 800  # lockstep: 8 s / 0.01 s
+# [s] of plant time: the jump run goes past the reference's end (10.82 s) with
+# on_reference_end stop (never quiet in lockstep); the far run ends before it
+DURATION = {"jump": 11.5, "far": 8.0}
+CONTROL_DT = 0.01  # [s]
 V_MAX, V_MIN, A_MAX = 0.6, -0.3, 1.0  # [m/s, m/s, m/s^2] linear/x
 W_MAX, W_ACC = 2.0, 4.0  # [rad/s, rad/s^2] angular/z
 RTOL = 1e-9  # rounding of the limits in the recorded float64 values
@@ -93,9 +95,14 @@ def lockstep_run(mode):
                         "_queue_size:=10000", "_on_reference_end:=stop",
                         "odom:=relay/odom", f"__name:=controller_{mode}"]),
         ENV, WORK / f"controller_{mode}.log")
+    # the controller on relay/odom before the first state (lockstep would wait for an answer
+    # to a state the relay could not pass on)
+    deadline = time.time() + 30
+    while relay.pub.get_num_connections() == 0 and time.time() < deadline:
+        time.sleep(0.05)
     plant = ros_harness.spawn(
         [str(devel / "lpv_tracker_plant"), f"_scenario:={SCENARIO}", "_mode:=lockstep",
-         f"_bag:={bag}", "_end_delay:=0.2", f"_duration:={LOCKSTEP_DURATION}",
+         f"_bag:={bag}", "_end_delay:=0.2", f"_duration:={DURATION[mode]}",
          f"__name:=plant_{mode}"],
         ENV, WORK / f"plant_{mode}.log")
     try:
@@ -132,8 +139,9 @@ class Lockstep(unittest.TestCase):
         self.assertEqual(rc, 0, log[-3000:])
         self.assertTrue(alive, "the controller exited: " + log[-2000:])
         status, cmds, diags = read_bag(bag)
-        self.assertEqual(len(status), STEPS)
-        self.assertEqual(len(cmds), STEPS)  # one answer per step, also after the end
+        steps = round(DURATION[mode] / CONTROL_DT)
+        self.assertEqual(len(status), steps)
+        self.assertEqual(len(cmds), steps)  # one answer per step, also after the end
         v_prev = w_prev = 0.0
         t_prev = None
         worst_a = 0.0
@@ -169,6 +177,8 @@ class Lockstep(unittest.TestCase):
         before = [s for s in status if s.header.stamp.to_sec() - 1.0 < JUMP_AT - 0.05]
         self.assertTrue(any(s.v_cmd > 0.2 for s in before), "never tracked before the jump")
         self.assertFalse(any(s.pose_jump for s in before))
+        # past the reference's end in lockstep: still one cmd_vel per step (checked above)
+        self.assertTrue(status[-1].reference_end_stop and status[-1].cmd_published)
 
     def test_02_path_5_m_away(self):
         status = self.check_run("far", "tracking_error_exceeded", "max_tracking_error")
