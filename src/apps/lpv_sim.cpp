@@ -1,6 +1,8 @@
 // lpv_sim: one closed-loop run of a scenario on the ODE plant.
 //   lpv_sim --scenario FILE --controller lpv|nonlinear|linear --out DIR [options]
-// Writes DIR/trace.csv, DIR/imu.csv and DIR/metrics.json atomically (docs/outputs.md).
+// Writes DIR/trace.csv, DIR/imu.csv and DIR/metrics.json as one set (output_set.hpp,
+// docs/outputs.md). Exit codes: 0 written; 1 an error; 130/143 SIGINT/SIGTERM (nothing written);
+// CLI11's >= 100 for a bad command line.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -275,7 +277,10 @@ int main(int argc, char** argv) {
   app.add_option("--controller", a.controller, "Tracking controller")
       ->check(CLI::IsMember({"lpv", "nonlinear", "linear"}))
       ->capture_default_str();
-  app.add_option("--out", a.out, "Output directory (created if missing)")->required();
+  app.add_option("--out", a.out,
+                 "Output directory (created if missing), replaced as a whole by the new set: it "
+                 "may hold only trace.csv, imu.csv and metrics.json")
+      ->required();
   app.add_option("--gains", a.gains,
                  "Gain YAML file (default: config/gains/paper.yaml for lpv, "
                  "config/gains/linear.yaml for linear; unused by nonlinear)")
