@@ -350,10 +350,10 @@ class ControllerNode {
                         "lpv_tracker_controller: odometry stamped %.3f s before the newest "
                         "one: dropped (out of order)",
                         r.behind);
-    publish(r);
     if (r.input == lt::node::InputVerdict::zero_stamp)
       ROS_WARN_THROTTLE(1.0, "lpv_tracker_controller: odometry stamped 0 (header.stamp unset): "
                              "ignored");
+    publish(r);
   }
 
   void on_imu(const sensor_msgs::Imu::ConstPtr& m) {
@@ -406,7 +406,6 @@ class ControllerNode {
       ROS_ERROR("lpv_tracker_controller: %s", step.inputs.message);
     if (step.transition == lt::node::InputsTransition::recovered)
       ROS_INFO("lpv_tracker_controller: inputs good again, tracking");
-  }
     if (step.control.level != control_level_) {  // the gate, the end of the reference
       if (step.control.level == lt::node::DiagnosticLevel::error)
         ROS_ERROR("lpv_tracker_controller: %s", step.control.message);
@@ -414,6 +413,7 @@ class ControllerNode {
         ROS_INFO("lpv_tracker_controller: %s", step.control.message);
       control_level_ = step.control.level;
     }
+  }
 
   Params p_;
   lt::node::ControllerCore core_;
@@ -431,8 +431,8 @@ class ControllerNode {
   lpv_tracker::TrackingStatus status_;
   diagnostic_msgs::DiagnosticArray diag_;
   diagnostic_updater::DiagnosticStatusWrapper inputs_, control_;
-};
   lt::node::DiagnosticLevel control_level_ = lt::node::DiagnosticLevel::ok;  ///< last published
+};
 
 }  // namespace
 
