@@ -13,8 +13,10 @@
 // Stale (older than the timeouts) or non-finite input gives a zero cmd_vel and an ERROR
 // diagnostic; control resumes when good input returns. An IMU sample beyond ~accel_range /
 // ~gyro_range, or of an unknown mounting, is rejected (counted, WARN). Frames (frames.hpp): a
-// path is transformed into ~odom_frame or rejected, the IMU rotated into ~base_frame. All
-// parameters: Params::read().
+// path is transformed into ~odom_frame or rejected, the IMU rotated into ~base_frame. Every
+// command goes through the core's command limits, pose-jump / tracking-error gate and
+// end-of-reference rule (stop, then no cmd_vel; or hold): docs/ros.md. All parameters:
+// Params::read().
 //
 // Diagnostics are filled with diagnostic_updater's DiagnosticStatusWrapper but published here,
 // not by diagnostic_updater::Updater: the lockstep recorder needs them on the relative topic
