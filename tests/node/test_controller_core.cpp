@@ -501,6 +501,31 @@ TEST(ControllerCore, StepsAllocateNothing) {
   EXPECT_TRUE(tracking(f.last));
 }
 
+// With every command limit, the gate and the end of the reference on (command_safety.hpp),
+// and zero-stamped messages among the good ones, a step allocates nothing either
+// (test_controller_safety.cpp checks what they do).
+TEST(ControllerCore, StepsWithLimitsGateAndZeroStampsAllocateNothing) {
+  ln::ControllerCoreConfig c = config();
+  for (lt::AxisLimits<double>* a : {&c.safety.limits.linear, &c.safety.limits.angular}) {
+    a->has_velocity_limits = a->has_acceleration_limits = a->has_jerk_limits = true;
+    a->max_velocity = 1.0, a->min_velocity = -1.0;
+    a->max_acceleration = 2.0, a->min_acceleration = -2.0;
+    a->max_jerk = 50.0;
+  }
+  c.safety.max_tracking_error = 1.0;
+  c.safety.max_heading_error = 1.0;
+  Feed f(c);
+  double t = f.run(kT0, 50);
+  const long news = lt::test::count_allocations([&] {
+    for (int k = 0; k < 300; ++k, t += kDt) {
+      f.period(t);
+      if (k % 13 == 0) f.core.on_odometry(ln::OdometrySample{}, at(t));  // stamped 0
+    }
+  });
+  EXPECT_EQ(news, 0);
+  EXPECT_TRUE(tracking(f.last));
+}
+
 // The IMU path with a rotated mounting, and rejected samples (beyond the range, mounting
 // unknown), allocate nothing either (test_controller_core_sensors.cpp checks what they do).
 TEST(ControllerCore, RotatedAndRejectedImuSamplesAllocateNothing) {
