@@ -1,5 +1,6 @@
 #include "lpv_tracker/node/controller_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
