@@ -27,6 +27,13 @@ include(CMakePackageConfigHelpers)
 # The shipped config files (gains/, robots/, scenarios/, calibration/) once installed, relative
 # to the prefix.
 set(LPV_TRACKER_INSTALL_CONFIG_DIR ${CMAKE_INSTALL_DATADIR}/lpv_tracker/config)
+# Shared libraries: the installed apps (PREFIX/bin) and ROS nodes (PREFIX/lib/lpv_tracker) find
+# them in PREFIX/lib wherever the prefix is.
+if(LPV_TRACKER_IS_TOP_LEVEL AND BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  file(RELATIVE_PATH _rel ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+  file(RELATIVE_PATH _rel_node ${CMAKE_INSTALL_PREFIX}/lib/lpv_tracker ${CMAKE_INSTALL_FULL_LIBDIR})
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/${_rel};$ORIGIN/${_rel_node}")
+endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/lpv_tracker_options.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

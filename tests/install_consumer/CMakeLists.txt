@@ -6,6 +6,7 @@ project(lpv_tracker_consumer LANGUAGES CXX)
 # there). COMPONENTS: every library the tested build made (tests/CMakeLists.txt).
 set(COMPONENTS "" CACHE STRING "lpv_tracker components to link and run, besides the core")
 find_package(lpv_tracker REQUIRED COMPONENTS core ${COMPONENTS})
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../lib")  # a shared lpv_tracker (BUILD_SHARED_LIBS=ON)
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE lpv_tracker::lpv_tracker)
