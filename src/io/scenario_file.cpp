@@ -425,9 +425,11 @@ PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt,
   rep.max_compensated_speed = 0.0;
   rep.min_lateral_support = search_width;
   const double step = 0.01;  // lateral search resolution [m]
-  // Only the simulated span: a run shorter than its reference never meets the rest.
+  // Only the simulated span: a run shorter than its reference never meets the rest. At most
+  // kMaxPathSamples samples (a longer span is sampled more coarsely than dt).
   const double span = std::min(ref.duration(), scenario.duration);
-  for (double t = 0.0; t < span; t += dt) {
+  const double dt_used = std::max(dt, span / kMaxPathSamples);
+  for (double t = 0.0; t < span; t += dt_used) {
     const ReferenceSample<double> r = ref.evaluate(t);
     const sim::SurfacePoint s = map.surface_at(r.x, r.y);
     const double slope = s.slope_along(r.psi);

@@ -286,7 +286,7 @@ def cases_scenario(b):
         "huge_reference_length": ("reference.segments[0].length", sub(b, "length: 2.0, v_r0", "length: 1.0e6, v_r0")),
         "huge_reference_speed": ("reference.segments[0].v_r0", sub(b, "v_r0: 0.40", "v_r0: 400.0")),
         "huge_segment_count": ("reference.segments", sub(b, "    - {type: line, length: 0.8, v_r0: 0.25}\n", "    - {type: line, length: 0.8, v_r0: 0.25}\n" * 1001)),
-        "huge_section_count": ("terrain.strips[0].sections", sub(b, "        - {length: 0.3, slope_deg: 0.0}\n", "        - {length: 0.3, slope_deg: 0.0}\n" * 501)),
+        "huge_section_count": ("terrain.strips[0].sections", sub(b, "        - {length: 0.3, slope_deg: 0.0}\n", "        - {length: 0.3, slope_deg: 0.0}\n" * 201)),
         "huge_strip_width": ("terrain.strips[0].width", sub(b, "width: 1.0", "width: 1.0e9")),
         "huge_terrain_start": ("terrain.strips[0].start[0]", sub(b, "start: [0.4, 0.0, 0.0]", "start: [1.0e9, 0.0, 0.0]")),
         "huge_imu_rate": ("imu.rate_hz", sub(sub(b, "rate_hz: 100.0", "rate_hz: 100000.0"), "physics_dt: 0.001", "physics_dt: 0.00001")),

@@ -48,7 +48,7 @@ inline constexpr Range kOffset{-100.0, 100.0, "[m]"};           ///< initial_off
 
 // --- Scenario: terrain (every section is an ODE box, collided every physics step).
 inline constexpr double kMaxStrips = 100;                     ///< terrain.strips
-inline constexpr double kMaxSections = 500;                   ///< sections of all strips
+inline constexpr double kMaxSections = 200;                   ///< sections of all strips
 inline constexpr Range kSectionLength{1e-3, 1e4, "[m]"};      ///< sections[].length
 inline constexpr Range kStripWidth{1e-2, 1e4, "[m]"};         ///< strips[].width
 inline constexpr Range kFriction{0.0, 100.0, "[-]"};          ///< every friction coefficient

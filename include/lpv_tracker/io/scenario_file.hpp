@@ -69,9 +69,14 @@ struct PathTerrainReport {
   double time_at_min_support = 0.0;  ///< reference time of that sample [s]
 };
 
-/// Samples the reference every dt [s] over the simulated span, min(reference duration,
-/// scenario.duration), and queries the terrain under the path. The polytope check of
-/// docs/design.md section 5 is min/max_compensated_speed inside [p_min, p_max].
+/// At most this many reference samples in analyse_path_on_terrain() (bounded work: each
+/// sample queries the terrain up to 200 times across the path).
+inline constexpr double kMaxPathSamples = 5000;
+
+/// Samples the reference every dt [s] (or span / kMaxPathSamples when that is coarser) over
+/// the simulated span, min(reference duration, scenario.duration), and queries the terrain
+/// under the path. The polytope check of docs/design.md section 5 is
+/// min/max_compensated_speed inside [p_min, p_max].
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt = 0.02,
                                           double search_width = 1.0);
 
