@@ -27,13 +27,6 @@ include(CMakePackageConfigHelpers)
 # The shipped config files (gains/, robots/, scenarios/, calibration/) once installed, relative
 # to the prefix.
 set(LPV_TRACKER_INSTALL_CONFIG_DIR ${CMAKE_INSTALL_DATADIR}/lpv_tracker/config)
-# Shared libraries: the installed apps (PREFIX/bin) and ROS nodes (PREFIX/lib/lpv_tracker) find
-# them in PREFIX/lib wherever the prefix is.
-if(LPV_TRACKER_IS_TOP_LEVEL AND BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
-  file(RELATIVE_PATH _rel ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
-  file(RELATIVE_PATH _rel_node ${CMAKE_INSTALL_PREFIX}/lib/lpv_tracker ${CMAKE_INSTALL_FULL_LIBDIR})
-  set(CMAKE_INSTALL_RPATH "$ORIGIN/${_rel};$ORIGIN/${_rel_node}")
-endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/lpv_tracker_options.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -243,6 +236,26 @@ if(LPV_TRACKER_TESTS)
 endif()
 if(LPV_TRACKER_BENCH)
   add_subdirectory(bench)
+endif()
+
+# Shared libraries (BUILD_SHARED_LIBS=ON): the installed apps (PREFIX/bin) and ROS nodes
+# (PREFIX/lib/lpv_tracker) find them in PREFIX/lib wherever the prefix is.
+if(TARGET lpv_tracker_io AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  get_target_property(_type lpv_tracker_io TYPE)
+  if(_type STREQUAL "SHARED_LIBRARY")
+    file(RELATIVE_PATH _rel ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+    file(RELATIVE_PATH _rel_node ${CMAKE_INSTALL_PREFIX}/lib/lpv_tracker ${CMAKE_INSTALL_FULL_LIBDIR})
+    foreach(_t lpv_sim lpv_calibrate)
+      if(TARGET ${_t})
+        set_target_properties(${_t} PROPERTIES INSTALL_RPATH "$ORIGIN/${_rel}")
+      endif()
+    endforeach()
+    foreach(_t lpv_tracker_controller_node lpv_tracker_plant_node)
+      if(TARGET ${_t})
+        set_target_properties(${_t} PROPERTIES INSTALL_RPATH "$ORIGIN/${_rel_node}")
+      endif()
+    endforeach()
+  endif()
 endif()
 
 get_property(LPV_TRACKER_COMPONENTS GLOBAL PROPERTY LPV_TRACKER_COMPONENTS)

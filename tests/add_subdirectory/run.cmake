@@ -1,6 +1,7 @@
 # Configures tests/add_subdirectory (a parent project adding this source tree), builds its
 # program (lpv_tracker::core and ::io only) and runs it.
 #   cmake -DSOURCE_DIR=... -DWORK_DIR=... -DGENERATOR=... -P run.cmake
+cmake_minimum_required(VERSION 3.16)
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/add_subdirectory -B ${WORK_DIR}
                 -G ${GENERATOR} -DLPV_TRACKER_SOURCE_DIR=${SOURCE_DIR} RESULT_VARIABLE rc)

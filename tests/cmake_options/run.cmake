@@ -4,6 +4,7 @@
 #   - left at the default: the part switches itself off with a STATUS line saying why, and on
 #     again at the next configure once the package is there.
 #   cmake -DSOURCE_DIR=... -DWORK_DIR=... -DGENERATOR=... -P run.cmake
+cmake_minimum_required(VERSION 3.16)
 file(REMOVE_RECURSE ${WORK_DIR})
 set(base -DLPV_TRACKER_ROS=OFF -DLPV_TRACKER_TESTS=OFF -DLPV_TRACKER_BENCH=OFF
          -DLPV_TRACKER_EXAMPLES=OFF -DLPV_TRACKER_CALIB=OFF)

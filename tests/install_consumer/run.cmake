@@ -1,7 +1,9 @@
 # Installs the project into a scratch prefix, builds the consumer project against it (one
 # program per exported target, COMPONENTS), installs its programs into the same prefix and runs
-# them; then checks that asking for a component that does not exist fails naming it.
+# them; then checks that COMPONENTS io needs no Ceres and that an unknown component fails,
+# naming it.
 #   cmake -DSOURCE_DIR=... -DBINARY_DIR=... -DWORK_DIR=... -DCOMPONENTS="io;wiring;..." -P run.cmake
+cmake_minimum_required(VERSION 3.16)
 file(REMOVE_RECURSE ${WORK_DIR})
 unset(ENV{LPV_TRACKER_CONFIG_DIR})  # the installed lookup is what is tested
 set(prefix ${WORK_DIR}/prefix)
@@ -40,6 +42,17 @@ foreach(p IN LISTS programs)
     message(FATAL_ERROR "${p} returned ${rc}")
   endif()
 endforeach()
+
+# COMPONENTS io needs yaml-cpp, not Ceres (the dependencies of the components asked for only).
+if("io" IN_LIST COMPONENTS)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer
+                  -B ${WORK_DIR}/build_io -DCMAKE_PREFIX_PATH=${prefix} -DCOMPONENTS=io
+                  -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=TRUE
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc)
+    message(FATAL_ERROR "find_package(lpv_tracker COMPONENTS io) without Ceres failed:\n${err}")
+  endif()
+endif()
 
 # find_package(lpv_tracker COMPONENTS no_such_part) fails, naming the part and the components.
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer
