@@ -35,7 +35,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # ROS node links it PRIVATE as $<BUILD_INTERFACE:lpv_tracker_warnings> (never exported).
 add_library(lpv_tracker_warnings INTERFACE)
 target_compile_options(lpv_tracker_warnings INTERFACE
-  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-Wall -Wextra>)
+  "$<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-Wall;-Wextra>")
 
 # --- The header-only core: Eigen + std only ---------------------------------------------------
 add_library(lpv_tracker INTERFACE)
