@@ -20,7 +20,8 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS
   { cat "$build/configure.log"; exit 1; }
 # Only the test executables (and what they link), not the apps.
 targets=()
-for t in lpv_unit_tests lpv_io_tests lpv_node_tests lpv_sim_tests lpv_calibration_tests lpv_calibration_sim_tests; do
+for t in lpv_unit_tests lpv_io_tests lpv_node_tests lpv_app_tests lpv_sim_tests lpv_calibration_tests \
+         lpv_calibration_sim_tests; do
   if cmake --build "$build" --target help | grep -q "^$t:"; then targets+=("$t"); fi
 done
 cmake --build "$build" -j2 --target "${targets[@]}"

@@ -61,7 +61,7 @@ constexpr double kPi = 3.14159265358979323846;
 /// The inputs diagnostic stays WARN this long after an out-of-order odometry / IMU message [s].
 constexpr double kOutOfOrderWarnHold = 1.0;
 
-/// Every parameter of the node, with its default (README "ROS 1" table).
+/// Every parameter of the node, with its default (docs/ros.md, "lpv_tracker_controller").
 struct Params {
   std::string controller = "lpv";  ///< lpv | nonlinear | linear
   std::string gains;           ///< empty: config/gains/paper.yaml (linear: linear.yaml)
@@ -333,7 +333,8 @@ class ControllerNode {
     for (std::size_t i = 0; i < path.poses.size(); ++i) {
       geometry_msgs::PoseStamped& ps = path.poses[i];
       const lt::node::TimedPose& tp = taken.poses()[i];
-      const std::string& frame = ps.header.frame_id.empty() ? m.header.frame_id : ps.header.frame_id;
+      const std::string& frame =
+          ps.header.frame_id.empty() ? m.header.frame_id : ps.header.frame_id;
       if (frame == p_.odom_frame) continue;  // as sent
       ps.header.frame_id = p_.odom_frame;
       ps.pose.position.x = tp.x;
