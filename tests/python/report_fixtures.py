@@ -501,11 +501,34 @@ def write_robustness(
     finished FUZZ_FINISHED), "missing" (it points there, no file) or None (no manifest entry).
     `malformed`: "ok" (malformed_entry()), "skipped" or None (no manifest entry); `fuzz_crash` /
     `malformed_fail`: the loader that crashed / failed."""
-    from lpv_tracker_tools import campaign_stats
-    from lpv_tracker_tools.atomic_file import write_text_atomically
-
     rob = Path(root) / "robustness"
-    scen_dir = Path(root) / "fault_scenarios"
+    entries = _write_fault_runs(Path(root), rob, nan, failed)
+    camp = _write_campaign(rob, campaign_seeds, campaign_fail_seed)
+    failed_runs = 0 if campaign_fail_seed is None else len(FAULT_CONTROLLERS)
+    manifest = {
+        "jobs": 2,
+        "fault_seed": 1,
+        "faults_wall_time_s": 4.8,
+        "campaign_wall_time_s": 91.5,
+        "wall_time_s": 96.3,
+        "faults": entries,
+        "campaign": {
+            "ok": failed_runs == 0,
+            "out": str(camp),
+            "returncode": 1 if failed_runs else 0,
+            "runs": campaign_seeds * 3,
+            "failed": failed_runs,
+            "error": "lpv_campaign exited with status 1" if failed_runs else None,
+        },
+    }
+    _add_bad_input(manifest, Path(root), fuzz, fuzz_crash, malformed, malformed_fail)
+    (rob / "manifest.json").write_text(json.dumps(manifest, indent=2))
+    return rob
+
+
+def _write_fault_runs(root: Path, rob: Path, nan, failed) -> list:
+    """write_robustness's fault runs (ROOT/robustness/faults/S/C) and their manifest entries."""
+    scen_dir = root / "fault_scenarios"
     scen_dir.mkdir(parents=True, exist_ok=True)
     entries = []
     for s, (comment, extra) in FAULTS.items():
@@ -541,6 +564,14 @@ def write_robustness(
                 set_trace_cell(run_dir / "trace.csv", nan[2], 7, "nan")
                 entry["ok"] = False
             entries.append(entry)
+    return entries
+
+
+def _write_campaign(rob: Path, campaign_seeds: int, campaign_fail_seed) -> Path:
+    """write_robustness's campaign: run files as test_campaign.py's fake, the real summary."""
+    from lpv_tracker_tools import campaign_stats
+    from lpv_tracker_tools.atomic_file import write_text_atomically
+
     camp = rob / "campaign"
     for seed in range(1, campaign_seeds + 1):
         for k, c in enumerate(FAULT_CONTROLLERS, 1):
@@ -573,23 +604,11 @@ def write_robustness(
         "command": "lpv_campaign.py (fixture)",
     }
     campaign_stats.write_summary(camp, meta, no_plot=False)
-    failed_runs = 0 if campaign_fail_seed is None else len(FAULT_CONTROLLERS)
-    manifest = {
-        "jobs": 2,
-        "fault_seed": 1,
-        "faults_wall_time_s": 4.8,
-        "campaign_wall_time_s": 91.5,
-        "wall_time_s": 96.3,
-        "faults": entries,
-        "campaign": {
-            "ok": failed_runs == 0,
-            "out": str(camp),
-            "returncode": 1 if failed_runs else 0,
-            "runs": campaign_seeds * 3,
-            "failed": failed_runs,
-            "error": "lpv_campaign exited with status 1" if failed_runs else None,
-        },
-    }
+    return camp
+
+
+def _add_bad_input(manifest: dict, root: Path, fuzz, fuzz_crash, malformed, malformed_fail):
+    """write_robustness's malformed-corpus and fuzz entries (and the fuzz summary file)."""
     if malformed == "skipped":
         manifest["malformed"] = {
             "skipped": "/b/tests/lpv_io_tests is not built",
@@ -599,7 +618,7 @@ def write_robustness(
         }
     elif malformed is not None:
         manifest["malformed"] = malformed_entry(malformed_fail)
-    summary = Path(root) / "fuzz-build" / "fuzz-run" / "summary.json"
+    summary = root / "fuzz-build" / "fuzz-run" / "summary.json"
     if summary.exists():
         summary.unlink()
     if fuzz == "ok":
@@ -610,8 +629,6 @@ def write_robustness(
             "summary_file": str(summary),
             "exists": summary.is_file(),
         }
-    (rob / "manifest.json").write_text(json.dumps(manifest, indent=2))
-    return rob
 
 
 # ---------------------------------------------------------------------------------------------
