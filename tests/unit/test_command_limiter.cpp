@@ -105,8 +105,9 @@ TEST(CommandLimiter, JerkLimitBoundsTheChangeOfAcceleration) {
     const LimitedCommand<double> out = lim.limit({target, 0.0}, kDt);
     const double a = (out.command.v - v_prev) / kDt;
     EXPECT_LE(std::abs(a), 1.0 + 1e-9) << k;
-    if (!out.flags.has(ControlFlag::velocity_limited))
+    if (!out.flags.has(ControlFlag::velocity_limited)) {
       EXPECT_LE(std::abs(a - a_prev), 20.0 * kDt + 1e-9) << k;
+    }
     EXPECT_LE(std::abs(out.command.v), 1.0) << k;
     jerk_seen = jerk_seen || out.flags.has(ControlFlag::jerk_limited);
     v_prev = out.command.v;
@@ -188,9 +189,10 @@ TEST(CommandLimiter, ConstantTargetKeepsItsCurvatureWhileRampingAndSaturating) {
     const double curvature = target.omega / target.v;
     for (int k = 0; k < 200; ++k) {
       const Command<double> u = lim.limit(target, kDt).command;
-      if (std::abs(u.v) > 1e-9)
+      if (std::abs(u.v) > 1e-9) {
         ASSERT_NEAR(u.omega / u.v, curvature, 1e-6 * std::abs(curvature) + 1e-9)
             << trial << " " << k;
+      }
     }
   }
 }
