@@ -34,8 +34,6 @@ function(lpv_ros_node target output)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(${target} PRIVATE ${catkin_LIBRARIES})
   add_dependencies(${target} ${PROJECT_NAME}_generate_messages)  # C++, and Python for rostopic
-  target_compile_definitions(${target} PRIVATE
-    LPV_TRACKER_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   target_link_libraries(${target} PRIVATE lpv_tracker_warnings)
   install(TARGETS ${target} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endfunction()

@@ -2,8 +2,9 @@
 # Builds the unit and sim test suites under AddressSanitizer + UndefinedBehaviorSanitizer
 # (-fno-sanitize-recover=all: any report fails the test) and runs the ctest labels unit and sim.
 #   scripts/sanitize.sh [BUILD_DIR]      (default: build-asan)
-# Debug build at -O1 (Eigen's assertions on). The install_consumer test is skipped (it builds
-# an unsanitized project). Needs what scripts/setup.sh installs.
+# Debug build at -O1 (Eigen's assertions on). The CMake-project tests install_consumer,
+# add_subdirectory_consumer and cmake_options are skipped (they build or configure unsanitized
+# projects of their own; ctest runs them in build/). Needs what scripts/setup.sh installs.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$root/build-asan}
@@ -29,5 +30,5 @@ cmake --build "$build" -j2 --target "${targets[@]}"
 echo "== sanitize: ctest -L 'unit|sim' (${targets[*]})"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_init_order=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir "$build" -L 'unit|sim' -E '^install_consumer$' --output-on-failure -j2 \
+ctest --test-dir "$build" -L 'unit|sim' -E '^(install_consumer|add_subdirectory_consumer|cmake_options)$' --output-on-failure -j2 \
   --timeout 1200
