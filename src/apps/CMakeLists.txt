@@ -21,3 +21,15 @@ if(TARGET lpv_tracker::calibration)
     install(TARGETS lpv_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()
+
+# lpv_estimate reads imu.csv with the calibration library's reader (read_imu_csv) and builds its
+# estimators through the wiring layer.
+if(TARGET lpv_tracker::calibration)
+  add_executable(lpv_estimate lpv_estimate.cpp)
+  target_link_libraries(lpv_estimate PRIVATE lpv_tracker::calibration lpv_tracker::wiring
+                        lpv_tracker_app_support CLI11::CLI11 nlohmann_json::nlohmann_json
+                        lpv_tracker_warnings)
+  if(LPV_TRACKER_INSTALL)
+    install(TARGETS lpv_estimate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()

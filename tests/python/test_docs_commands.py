@@ -25,8 +25,13 @@ PYTHON_COMMANDS = {
     "lpv-campaign": ("campaign", "`lpv-campaign`"),
     "lpv-bag-metrics": ("bag_metrics", "`lpv-bag-metrics`"),
     "lpv-bag-to-imu-csv": ("bag_to_imu_csv", "`lpv-bag-to-imu-csv`"),
+    "lpv-broad-eval": ("broad_eval", "`lpv-broad-eval`"),
 }
-CXX_COMMANDS = {"lpv_sim": "`lpv_sim`", "lpv_calibrate": "`lpv_calibrate`"}
+CXX_COMMANDS = {
+    "lpv_sim": "`lpv_sim`",
+    "lpv_calibrate": "`lpv_calibrate`",
+    "lpv_estimate": "`lpv_estimate`",
+}
 
 
 def section(markdown: str, heading_text: str) -> str:

@@ -26,6 +26,7 @@ WRAPPERS = {
     "lpv_campaign.py": "lpv-campaign",
     "bag_metrics.py": "lpv-bag-metrics",
     "bag_to_imu_csv.py": "lpv-bag-to-imu-csv",
+    "broad_eval.py": "lpv-broad-eval",
 }
 #: What tests/ros and bench/ros use of tools/bag_metrics.py, imported from tools/ by path.
 BAG_METRICS_NAMES = ("read_rows", "compute_metrics", "control_period", "recording_problems",
