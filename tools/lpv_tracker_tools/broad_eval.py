@@ -118,9 +118,9 @@ def evaluate_trial(trial, app: Path, out: Path, estimators, extra: list, tau: fl
             raise RuntimeError(
                 f"{tdir / name}/estimate.csv: {len(roll)} rows, not {len(trial.acc)}"
             )
-        refs_q = quat_from_vertical(vertical_from_roll_pitch(roll, pitch))
-        rmse[name] = inclination_rmse_deg(refs_q, trial.quat, trial.movement)
-        rmse_z_up[name] = inclination_rmse_deg(refs_q, trial.quat, z_up)
+        q_est = quat_from_vertical(vertical_from_roll_pitch(roll, pitch))
+        rmse[name] = inclination_rmse_deg(q_est, trial.quat, trial.movement)
+        rmse_z_up[name] = inclination_rmse_deg(q_est, trial.quat, z_up)
     refs = {
         "accel_alone": inclination_references.accelerometer_alone(trial.acc),
         "complementary": inclination_references.complementary(trial.gyr, trial.acc, trial.dt, tau),
