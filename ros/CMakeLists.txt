@@ -46,8 +46,21 @@ lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)
 target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker::sim lpv_tracker_app_support
                       nlohmann_json::nlohmann_json)
 
-# The rviz helper of sim.launch (rviz:=true), next to the nodes.
-install(PROGRAMS scripts/terrain_markers.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Python programs next to the nodes (rosrun lpv_tracker NAME), with the shebang
+# #!/usr/bin/python3 (Debian's Python, which has rospy and rosbag): the rviz helper of sim.launch (rviz:=true) and the bag tools
+# bag_metrics.py and bag_to_imu_csv.py, whose modules go into the workspace's Python path as
+# the package lpv_tracker_tools (only those they import: the other tools need the venv and the
+# source checkout, docs/tools.md).
+catkin_install_python(PROGRAMS scripts/terrain_markers.py
+                      ${PROJECT_SOURCE_DIR}/tools/bag_metrics.py
+                      ${PROJECT_SOURCE_DIR}/tools/bag_to_imu_csv.py
+                      DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+set(_lpv_bag_tool_modules __init__ atomic_file bag_metrics bag_to_imu_csv bounded_file cli
+    metrics_file project)
+list(TRANSFORM _lpv_bag_tool_modules PREPEND ${PROJECT_SOURCE_DIR}/tools/lpv_tracker_tools/)
+list(TRANSFORM _lpv_bag_tool_modules APPEND .py)
+install(FILES ${_lpv_bag_tool_modules}
+        DESTINATION ${CATKIN_GLOBAL_PYTHON_DESTINATION}/lpv_tracker_tools)
 
 # Into share/lpv_tracker/ros (launch files use $(find lpv_tracker)/ros/...), except into a
 # prefix inside the source tree (tests/install_consumer's): `roslaunch lpv_tracker sim.launch`

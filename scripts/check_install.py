@@ -113,6 +113,9 @@ TABLE: List[Entry] = [
     Entry(B, "command", "rosparam", "python3-rosparam", "tests/ros/ros_harness.py"),
     Entry(B, "command", "rosnode", "python3-rosnode", "bench/ros/measure_performance.py"),
     Entry(B, "command", "rosbag", "python3-rosbag", "inspecting the bags of sim.launch record:=true"),
+    Entry(B, "command", "catkin_make_isolated", "catkin",
+          "tests/packaging/test_install_space.py (the catkin workspace build)"),
+    Entry(B, "command", "rospack", "rospack-tools", "tests/packaging/test_install_space.py"),
     # -- ROS 1: Python modules (imported by Debian's python3, or by the venv that sees it)
     Entry(B, "module", "rospy", "python3-rospy",
           "tests/ros, tests/python/test_bag_*.py, ros/scripts/terrain_markers.py"),
@@ -141,6 +144,16 @@ TABLE: List[Entry] = [
           "test_path_frames.py (/tf_static)"),
     Entry(B, "module", "visualization_msgs", "python3-visualization-msgs",
           "ros/scripts/terrain_markers.py"),
+    # -- ROS 1: the rest of what package.xml's keys resolve to (Debian's rosdep maps a ROS
+    #    package to its C++ and Python packages), so that `rosdep check` is clean
+    Entry(B, "command", "rosdep", "python3-rosdep2",
+          "tests/python/test_rosdep_keys.py (rosdep check of package.xml)"),
+    Entry(B, "module", "tf2_py", "python3-tf2", "package.xml (key tf2)"),
+    Entry(B, "module", "tf2_ros", "python3-tf2-ros", "package.xml (key tf2_ros)"),
+    Entry(B, "module", "diagnostic_updater", "python3-diagnostic-updater",
+          "package.xml (key diagnostic_updater)"),
+    Entry(B, "file", "/usr/share/tf2_msgs/action/LookupTransform.action", "ros-tf2-msgs",
+          "package.xml (key tf2_msgs)"),
     # -- Python: the venv
     Entry(B, "package", "python3-venv", "python3-venv",
           "scripts/setup.sh (/usr/bin/python3 -m venv: ensurepip)"),
@@ -152,6 +165,9 @@ TABLE: List[Entry] = [
           "ros/launch/sim.launch (rviz:=true)"),
     Entry(R, "command", "rosrun", "rosbash",
           "rosrun lpv_tracker terrain_markers.py (its usage line)"),
+    Entry(R, "package", "librviz-dev", "librviz-dev", "package.xml (key rviz)"),
+    Entry(R, "package", "librobot-state-publisher-dev", "librobot-state-publisher-dev",
+          "package.xml (key robot_state_publisher)"),
 ]
 # fmt: on
 #: Where commands are looked up: Debian's, not a pyenv shim or /usr/local.

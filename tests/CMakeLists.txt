@@ -80,3 +80,14 @@ if(LPV_TRACKER_SIM)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/add_subdirectory/run.cmake)
   set_tests_properties(add_subdirectory_consumer PROPERTIES LABELS unit TIMEOUT 1200)
 endif()
+
+# The ROS package as a user installs it: built in a catkin workspace from a copy of this source
+# tree (catkin_make_isolated --install), the copy deleted, sim.launch and the installed tools run
+# from the install space (tests/packaging/test_install_space.py; a build of its own: minutes).
+if(LPV_TRACKER_ROS)
+  add_test(NAME packaging_install_space
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_install_space.py
+            --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/install_space)
+  set_tests_properties(packaging_install_space PROPERTIES LABELS "ros;packaging" TIMEOUT 1800
+    RUN_SERIAL TRUE ENVIRONMENT "PATH=/usr/bin:$ENV{PATH}")
+endif()

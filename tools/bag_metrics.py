@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """tools/bag_metrics.py: the command lpv-bag-metrics (lpv_tracker_tools.bag_metrics), kept at
 this path with the same functions for the commands and tests that run or import it from tools/."""
 

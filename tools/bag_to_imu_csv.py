@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """tools/bag_to_imu_csv.py: the command lpv-bag-to-imu-csv (lpv_tracker_tools.bag_to_imu_csv),
 kept at this path."""
 

@@ -248,7 +248,10 @@ def record(
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
-    launch = str(REPO / "ros/launch/sim.launch")
+    # The checkout's launch file; an installed copy (rosrun lpv_tracker bag_metrics.py) has
+    # none beside it and launches the package's, found through the sourced ROS_PACKAGE_PATH.
+    checkout_launch = REPO / "ros/launch/sim.launch"
+    launch = [str(checkout_launch)] if checkout_launch.is_file() else ["lpv_tracker", "sim.launch"]
     env = {**os.environ, "PATH": "/usr/bin:" + os.environ.get("PATH", "")}
     out = subprocess.run(
         ["bash", "-c", f"source '{devel}/setup.bash' && env -0"],
@@ -264,7 +267,7 @@ def record(
         "roslaunch",
         "-p",
         str(port),
-        os.path.abspath(launch),
+        *launch,
         f"scenario:={os.path.abspath(scenario)}",
         f"controller:={controller}",
         "mode:=lockstep",
@@ -378,7 +381,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         "bag's own /lpv_tracker/recording summary)",
     )
     ap.add_argument("--record", metavar="SCENARIO", help="first record BAG with sim.launch")
-    ap.add_argument("--devel", help="<build>/devel of the ROS build (with --record)")
+    ap.add_argument(
+        "--devel", help="<build>/devel of the ROS build, or an install space (with --record)"
+    )
     ap.add_argument("--controller", default="lpv", help="controller of --record")
     ap.add_argument("--timeout", type=float, default=600.0, help="wall-time limit of --record [s]")
     ap.add_argument("--seed", type=int, help="--record: override the scenario's seed")
