@@ -4,9 +4,13 @@
      mode:=lockstep  the plant waits for each cmd_vel (deterministic, faster than real time);
      mode:=realtime  one control period per wall period.
      record:=true    the plant records the run into bag:=FILE (every message of odom, imu/data_raw,
-                     joint_states, tf, tf_static, clock, plant_truth, cmd_vel, tracking_status,
-                     diagnostics, reference_path; lossless at any speed, see
-                     ros/src/run_recorder.hpp); rviz:=true opens rviz. -->
+                     ground_truth/odom, joint_states, tf, tf_static, clock, plant_truth, cmd_vel,
+                     tracking_status, diagnostics (both nodes'), reference_path; lossless at any
+                     speed, see ros/src/run_recorder.hpp); rviz:=true opens rviz.
+     odom_source:=wheels|wheels_tilt  odom from the simulated wheel odometry (lpv_sim's pose
+                     sources odometry | odometry-tilt) instead of the truth; ground_truth/odom
+                     always has the truth.
+     publish_tf:=false  the plant leaves odom -> base_link to another node (robot_localization). -->
 <launch>
   <arg name="scenario" default="$(find lpv_tracker)/config/scenarios/paper_ramps.yaml"/>
   <arg name="controller" default="lpv"/>
@@ -29,6 +33,8 @@
   <!-- lockstep: at most this many simulated seconds per wall second, e.g. to watch in rviz;
        0 = as fast as the nodes go (recording needs no limit) -->
   <arg name="max_rate_factor" default="0.0"/>
+  <arg name="odom_source" default="truth"/>     <!-- truth | wheels | wheels_tilt -->
+  <arg name="publish_tf" default="true"/>       <!-- the plant's odom -> base_link -->
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find lpv_tracker)/ros/urdf/lpv_robot.urdf"/>
@@ -43,6 +49,10 @@
     <param name="end_delay" value="$(arg end_delay)"/>
     <param name="max_rate_factor" value="$(arg max_rate_factor)"/>
     <param name="stats_file" value="$(arg stats_file)"/>
+    <param name="odom_source" value="$(arg odom_source)"/>
+    <param name="publish_tf" value="$(arg publish_tf)"/>
+    <!-- the wheel tf: the plant's, or robot_state_publisher's with rviz (not both) -->
+    <param name="publish_wheel_tf" value="$(eval not arg('rviz'))"/>
     <param if="$(arg record)" name="bag" value="$(arg bag)"/>
   </node>
 

@@ -2,14 +2,20 @@
 // the wiring layer's sim::PlantRig (lpv_tracker/sim/plant_rig.hpp), as sim::ClosedLoop builds them.
 //
 //   subscribes  cmd_vel (geometry_msgs/Twist)                                    TCP_NODELAY
-//   publishes   odom (nav_msgs/Odometry: true 3D pose, twist in base_link), imu/data_raw
-//               (sensor_msgs/Imu: specific force, rate; no orientation), joint_states, tf
-//               odom -> base_link, static base_link -> imu_link, plant_truth
-//               (lpv_tracker/PlantTruth) and /clock when /use_sim_time is set.
+//   publishes   odom (nav_msgs/Odometry, twist in base_link: the truth or simulated wheel
+//               odometry, ~odom_source, simulated_odometry.hpp), ground_truth/odom (always the
+//               true 3D pose), imu/data_raw (sensor_msgs/Imu: specific force, rate; no
+//               orientation), joint_states (the wheels: angle, speed, torque), tf odom ->
+//               base_link (~publish_tf) and base_link -> the wheels (~publish_wheel_tf), static
+//               base_link -> imu_link, plant_truth (lpv_tracker/PlantTruth), diagnostics
+//               (plant_diagnostics.hpp) and /clock when /use_sim_time is set.
+// Parameter names follow diff_drive_controller's (cmd_vel_timeout, odom_frame_id,
+// base_frame_id, pose/twist_covariance_diagonal, enable_odom_tf = publish_tf, left/right_wheel);
+// the former names are still read with a deprecation WARN (ros_params.hpp).
 //
 // Modes:
 //   realtime  one control period per control_dt of wall time (/ rate_factor); the latest
-//             cmd_vel applies, zero wheel speeds when none came within cmd_timeout.
+//             cmd_vel applies, zero wheel speeds when none came within cmd_vel_timeout.
 //   lockstep  publish the sensors of instant t_k, wait for the controller's cmd_vel, apply it,
 //             advance one control period: deterministic and as fast as both nodes allow.
 // Per cycle the IMU samples of the period are published first and plant_truth last; its
@@ -44,6 +50,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -56,8 +63,10 @@
 #include "lpv_tracker/sim/imu_model.hpp"
 #include "lpv_tracker/sim/plant.hpp"
 #include "lpv_tracker/sim/plant_rig.hpp"
+#include "plant_diagnostics.hpp"
 #include "ros_params.hpp"
 #include "run_recorder.hpp"
+#include "simulated_odometry.hpp"
 
 namespace lt = lpv_tracker;
 using lt::ros_layer::ParamError;
@@ -74,18 +83,26 @@ struct Params {
   double duration = 0.0;           ///< > 0 overrides the scenario's duration [s]
   double start_time = 1.0;         ///< ROS time of plant time 0 under /use_sim_time [s]
   double rate_factor = 1.0;        ///< realtime: simulated seconds per wall second
-  double cmd_timeout = 0.5;        ///< realtime: zero wheel speeds without cmd_vel for this [s]
+  double cmd_vel_timeout = 0.5;    ///< realtime: zero wheel speeds without cmd_vel for this [s]
   double lockstep_timeout = 10.0;  ///< lockstep: give up after this wall time without cmd_vel [s]
   double start_delay = 0.0;        ///< wall time to wait once the controller is connected [s]
   double end_delay = 1.0;          ///< wall time to keep running after the last step [s]
   double connect_timeout = 30.0;   ///< lockstep: wall time to wait for the controller [s]
-  double pose_variance = 1e-6;     ///< odom pose covariance diagonal (truth) [m^2, rad^2]
-  double twist_variance = 1e-6;    ///< odom twist covariance diagonal [(m/s)^2, (rad/s)^2]
-  std::string odom_frame = "odom";
-  std::string base_frame = "base_link";
+  /// odom covariance diagonals: x, y, z, roll, pitch, yaw [m^2, rad^2]; the twist's [(m/s)^2,
+  /// (rad/s)^2] (the former scalars pose_variance / twist_variance set all six)
+  std::vector<double> pose_covariance_diagonal = std::vector<double>(6, 1e-6);
+  std::vector<double> twist_covariance_diagonal = std::vector<double>(6, 1e-6);
+  std::string odom_frame_id = "odom";
+  std::string base_frame_id = "base_link";
   std::string imu_frame = "imu_link";
-  std::string left_joint = "left_wheel_joint";
-  std::string right_joint = "right_wheel_joint";
+  std::string left_wheel = "left_wheel_joint";  ///< joint names in joint_states (URDF's)
+  std::string right_wheel = "right_wheel_joint";
+  std::string left_wheel_frame = "left_wheel";  ///< wheel frames of the wheel tf (URDF links)
+  std::string right_wheel_frame = "right_wheel";
+  std::string odom_source = "truth";  ///< truth | wheels | wheels_tilt (simulated_odometry.hpp)
+  bool publish_tf = true;             ///< odom -> base_link (diff_drive's enable_odom_tf)
+  bool publish_wheel_tf = true;       ///< base_link -> the wheel frames
+  double diagnostic_period = 1.0;     ///< [s] of simulated time between diagnostics
   std::string stats_file;  ///< JSON run statistics written here at the end (optional)
   std::string bag;         ///< record the run into this bag (empty: no recording)
   int queue_size = 10000;  ///< outgoing queue of every publisher [messages]
@@ -103,18 +120,26 @@ struct Params {
     r.get("duration", p.duration);
     r.get("start_time", p.start_time);
     r.get("rate_factor", p.rate_factor);
-    r.get("cmd_timeout", p.cmd_timeout);
+    r.get_renamed("cmd_vel_timeout", "cmd_timeout", p.cmd_vel_timeout);
     r.get("lockstep_timeout", p.lockstep_timeout);
     r.get("start_delay", p.start_delay);
     r.get("end_delay", p.end_delay);
     r.get("connect_timeout", p.connect_timeout);
-    r.get("pose_variance", p.pose_variance);
-    r.get("twist_variance", p.twist_variance);
-    r.get("odom_frame", p.odom_frame);
-    r.get("base_frame", p.base_frame);
+    read_covariance(r, "pose_covariance_diagonal", "pose_variance", p.pose_covariance_diagonal);
+    read_covariance(r, "twist_covariance_diagonal", "twist_variance",
+                    p.twist_covariance_diagonal);
+    r.get_renamed("odom_frame_id", "odom_frame", p.odom_frame_id);
+    r.get_renamed("base_frame_id", "base_frame", p.base_frame_id);
     r.get("imu_frame", p.imu_frame);
-    r.get("left_joint", p.left_joint);
-    r.get("right_joint", p.right_joint);
+    r.get_renamed("left_wheel", "left_joint", p.left_wheel);
+    r.get_renamed("right_wheel", "right_joint", p.right_wheel);
+    r.get("left_wheel_frame", p.left_wheel_frame);
+    r.get("right_wheel_frame", p.right_wheel_frame);
+    r.get_choice("odom_source", p.odom_source, {"truth", "wheels", "wheels_tilt"});
+    // diff_drive_controller calls it enable_odom_tf: a synonym, no WARN
+    r.get_renamed("publish_tf", "enable_odom_tf", p.publish_tf, /*deprecated=*/false);
+    r.get("publish_wheel_tf", p.publish_wheel_tf);
+    r.get("diagnostic_period", p.diagnostic_period);
     r.get("stats_file", p.stats_file);
     r.get("bag", p.bag);
     r.get("queue_size", p.queue_size);
@@ -132,7 +157,7 @@ struct Params {
             "must be finite and >= 0 [s] (0: the scenario's)");
     require(std::isfinite(start_time) && start_time > 0.0, "start_time", "must be > 0 [s]");
     require_positive(rate_factor, "rate_factor", "");
-    require_positive(cmd_timeout, "cmd_timeout", "[s]");
+    require_positive(cmd_vel_timeout, "cmd_vel_timeout", "[s]");
     require_positive(lockstep_timeout, "lockstep_timeout", "[s]");
     require(std::isfinite(start_delay) && start_delay >= 0.0, "start_delay", "must be >= 0 [s]");
     require(std::isfinite(end_delay) && end_delay >= 0.0, "end_delay", "must be >= 0 [s]");
@@ -140,11 +165,33 @@ struct Params {
     require(queue_size >= 1, "queue_size", "must be >= 1");
     require(std::isfinite(max_rate_factor) && max_rate_factor >= 0.0, "max_rate_factor",
             "must be finite and >= 0 (0: no limit)");
-    require(std::isfinite(pose_variance) && pose_variance >= 0.0, "pose_variance", "must be >= 0");
-    require(std::isfinite(twist_variance) && twist_variance >= 0.0, "twist_variance",
-            "must be >= 0");
-    require(!odom_frame.empty() && !base_frame.empty() && !imu_frame.empty(), "odom_frame",
-            "frame names must not be empty");
+    require_positive(diagnostic_period, "diagnostic_period", "[s]");
+    for (const auto* c : {&pose_covariance_diagonal, &twist_covariance_diagonal})
+      for (double v : *c)
+        require(std::isfinite(v) && v >= 0.0,
+                c == &pose_covariance_diagonal ? "pose_covariance_diagonal"
+                                               : "twist_covariance_diagonal",
+                "every value must be finite and >= 0");
+    require(!odom_frame_id.empty(), "odom_frame_id", "must not be empty");
+    require(!base_frame_id.empty(), "base_frame_id", "must not be empty");
+    require(!imu_frame.empty(), "imu_frame", "must not be empty");
+    require(!left_wheel.empty(), "left_wheel", "must not be empty");
+    require(!right_wheel.empty(), "right_wheel", "must not be empty");
+    require(!left_wheel_frame.empty() && left_wheel_frame != right_wheel_frame,
+            "left_wheel_frame", "must not be empty nor right_wheel_frame");
+    require(!right_wheel_frame.empty(), "right_wheel_frame", "must not be empty");
+  }
+
+  /// A covariance diagonal (6 values) or its former scalar name, which sets all six.
+  static void read_covariance(lt::ros_layer::ParamReader& r, const std::string& name,
+                              const std::string& old, std::vector<double>& diagonal) {
+    if (r.uses_former_name(old, name)) {
+      double variance = diagonal[0];
+      r.get(old, variance);
+      diagonal.assign(6, variance);
+    } else {
+      r.get(name, diagonal, 6);
+    }
   }
 };
 
@@ -167,7 +214,7 @@ double percentile(std::vector<double> v, double q) {
 class PlantNode {
  public:
   PlantNode(ros::NodeHandle& nh, const ros::NodeHandle& pnh)
-      : p_(Params::read(pnh)), scenario_(load(p_)), rig_(scenario_) {
+      : p_(Params::read(pnh)), scenario_(load(p_)), rig_(scenario_), nh_(nh) {
     const lt::io::Scenario& s = scenario_;
     const double ratio = s.control_dt * s.imu.rate_hz;
     if (mode_ == Mode::lockstep && std::abs(ratio - std::round(ratio)) > 1e-9)
@@ -186,8 +233,10 @@ class PlantNode {
       // while this node waits for the answer to a step. At most one of each per step.
       status_sub_ = subscribe<lpv_tracker::TrackingStatus>(
           nh, "tracking_status", [this](const auto& m) { on_status(m); });
+      // The controller's diagnostics; this node's own (same topic) are recorded as published.
       diag_sub_ = subscribe<diagnostic_msgs::DiagnosticArray>(
           nh, "diagnostics", [this](const auto& m) {
+            if (!m->status.empty() && m->status[0].name.rfind(diag_prefix_, 0) == 0) return;
             record(diag_sub_.getTopic(), *m);
             ++diags_;
           });
@@ -199,6 +248,7 @@ class PlantNode {
     // (rviz, a user's rosbag record) should lag behind rather than lose messages here.
     const int q = p_.queue_size;
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", q);
+    truth_odom_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", q);
     imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data_raw", q);
     joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", q);
     truth_pub_ = nh.advertise<lpv_tracker::PlantTruth>("plant_truth", q);
@@ -206,18 +256,25 @@ class PlantNode {
     if (p_.use_sim_time) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", q);
     init_messages();
     latencies_us_.reserve(std::size_t(duration_ / s.control_dt) + 16);
-    ROS_INFO("lpv_tracker_plant: %s, %s mode, %.2f s at control_dt %.4f s, seed %llu%s%s%s",
-             p_.scenario.c_str(), p_.mode.c_str(), duration_, s.control_dt,
-             static_cast<unsigned long long>(s.seed), p_.use_sim_time ? ", publishing /clock" : "",
-             recorder_ ? ", recording " : "", recorder_ ? p_.bag.c_str() : "");
+    ROS_INFO(
+        "lpv_tracker_plant: %s, %s mode, %.2f s at control_dt %.4f s, seed %llu, odom from %s%s%s"
+        "%s%s",
+        p_.scenario.c_str(), p_.mode.c_str(), duration_, s.control_dt,
+        static_cast<unsigned long long>(s.seed), p_.odom_source.c_str(),
+        p_.publish_tf ? "" : ", no odom tf", p_.use_sim_time ? ", publishing /clock" : "",
+        recorder_ ? ", recording " : "", recorder_ ? p_.bag.c_str() : "");
   }
 
   int run() {
     if (!wait_for_peers()) return 4;
+    // Advertised once the controller is connected: this node's own publisher would count as
+    // a diagnostics publisher in wait_for_peers, which must wait for the controller's.
+    diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", p_.queue_size);
     const double dt = scenario_.control_dt;
-    const auto wall0 = Clock::now();
+    wall0_ = Clock::now();
+    const auto wall0 = wall0_;
     auto next = wall0;
-    publish_state();
+    if (!publish_state()) return 3;
     while (ros::ok() && !finished()) {
       if (mode_ == Mode::lockstep) {
         if (!wait_for_cmd()) return 5;
@@ -229,12 +286,17 @@ class PlantNode {
         next += std::chrono::duration_cast<Clock::duration>(
             std::chrono::duration<double>(dt / p_.rate_factor));
         cmd_queue_.callAvailable(ros::WallDuration(0));
+        // late by more than a period: the node cannot keep this pace (clock diagnostic)
+        if (Clock::now() > next + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(dt / p_.rate_factor)))
+          ++health_.late_steps;
         std::this_thread::sleep_until(next);
         cmd_queue_.callAvailable(ros::WallDuration(0));
-        if (have_cmd_ &&
-            std::chrono::duration<double>(Clock::now() - last_cmd_wall_).count() > p_.cmd_timeout) {
+        if (have_cmd_ && std::chrono::duration<double>(Clock::now() - last_cmd_wall_).count() >
+                             p_.cmd_vel_timeout) {
           ROS_WARN_THROTTLE(1.0, "lpv_tracker_plant: no cmd_vel for %.2f s: wheels stopped",
-                            p_.cmd_timeout);
+                            p_.cmd_vel_timeout);
+          ++health_.timeouts;
           wheels_ = {};
           have_cmd_ = false;
         }
@@ -243,12 +305,14 @@ class PlantNode {
         plant_->set_wheel_speed_targets(wheels_.left, wheels_.right);
         plant_->step(dt, &*imu_);
       } catch (const lt::sim::PhysicsBlowUp& e) {
-        ROS_FATAL("lpv_tracker_plant: physics blew up at t = %.3f s: %s", plant_->time(), e.what());
-        return 3;
+        return fail("physics blew up at t = " + std::to_string(plant_->time()) + " s: " +
+                    e.what());
       }
       ++steps_;
-      if (!finished()) publish_state();  // states t_0 .. t_{N-1}: lpv_sim's trace rows
+      // states t_0 .. t_{N-1}: lpv_sim's trace rows
+      if (!finished() && !publish_state()) return 3;
     }
+    publish_diagnostics(stamp_of(plant_->time()));  // the run's final counts
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
     // SIGINT: no bag (the run is not complete), the statistics as far as it got
     if (recorder_ && ros::ok() && !finish_recording()) return 6;
@@ -263,6 +327,26 @@ class PlantNode {
   }
 
  private:
+  /// The physics failed (a blow-up, a non-finite state): ERROR diagnostic and FATAL log;
+  /// returns the exit status 3.
+  int fail(const std::string& why) {
+    ROS_FATAL("lpv_tracker_plant: %s", why.c_str());
+    health_.failure = why;
+    publish_diagnostics(stamp_of(plant_->time()));
+    return 3;
+  }
+
+  /// The three statuses of plant_diagnostics.hpp, stamped `stamp`, recorded.
+  void publish_diagnostics(const ros::Time& stamp) {
+    const double wall = std::chrono::duration<double>(Clock::now() - wall0_).count();
+    health_.odometry_rejected = odometry_.rejected();
+    health_.report(diag_prefix_.substr(0, diag_prefix_.size() - 1), p_.mode, plant_->time(),
+                   wall, mode_ == Mode::lockstep ? 0.0 : p_.rate_factor,
+                   plant_->physics_steps(), plant_->state().push_active, diag_);
+    diag_.header.stamp = stamp;
+    publish(diag_pub_, diag_);
+  }
+
   static lt::io::Scenario load(const Params& p) {
     lt::io::Scenario s;
     try {
@@ -427,12 +511,15 @@ class PlantNode {
     got_cmd_ = true;
     have_cmd_ = true;
     last_cmd_wall_ = Clock::now();
+    ++health_.commands;
     const double v = m->linear.x, w = m->angular.z;
     // Non-finite, or finite with overflowing wheel speeds (to_wheel_speeds: invalid): zero
     // wheel speeds. ERROR at the first of a run of bad commands, then every 5 s while it lasts.
     const lt::WheelSpeeds<double> ws = lt::to_wheel_speeds(lt::Command<double>{v, w}, diff_drive_);
+    health_.cmd_invalid = ws.invalid;
     if (ws.invalid) {
       ++invalid_cmds_;
+      ++health_.invalid;
       if (!cmd_invalid_)
         ROS_ERROR(
             "lpv_tracker_plant: non-finite or overflowing cmd_vel (%g m/s, %g rad/s): "
@@ -448,6 +535,7 @@ class PlantNode {
     if (cmd_invalid_) ROS_INFO("lpv_tracker_plant: cmd_vel valid again");
     cmd_invalid_ = false;
     if (ws.saturated) {  // both wheels scaled to wheels.max_speed, curvature kept
+      ++health_.scaled;
       const lt::Command<double> applied = lt::from_wheel_speeds(ws.left, ws.right, diff_drive_);
       ROS_WARN_THROTTLE(1.0,
                         "lpv_tracker_plant: cmd_vel (%g m/s, %g rad/s) beyond the wheel speed "
@@ -458,12 +546,16 @@ class PlantNode {
   }
 
   void init_messages() {
-    odom_.header.frame_id = p_.odom_frame;
-    odom_.child_frame_id = p_.base_frame;
+    odom_.header.frame_id = p_.odom_frame_id;
+    odom_.child_frame_id = p_.base_frame_id;
     for (int i = 0; i < 6; ++i) {
-      odom_.pose.covariance[i * 7] = p_.pose_variance;
-      odom_.twist.covariance[i * 7] = p_.twist_variance;
+      odom_.pose.covariance[i * 7] = p_.pose_covariance_diagonal[i];
+      odom_.twist.covariance[i * 7] = p_.twist_covariance_diagonal[i];
     }
+    // The truth: exact (zero covariance), in odom_frame_id, which is the simulated world (the
+    // wheel odometry starts at the true pose of t = 0).
+    truth_odom_.header.frame_id = p_.odom_frame_id;
+    truth_odom_.child_frame_id = p_.base_frame_id;
     imu_msg_.header.frame_id = p_.imu_frame;
     imu_msg_.orientation_covariance[0] = -1.0;  // no orientation (REP-145)
     const auto& ip = scenario_.imu;
@@ -471,17 +563,36 @@ class PlantNode {
       imu_msg_.angular_velocity_covariance[i * 4] = ip.gyro_noise_std * ip.gyro_noise_std;
       imu_msg_.linear_acceleration_covariance[i * 4] = ip.accel_noise_std * ip.accel_noise_std;
     }
-    joints_.name = {p_.left_joint, p_.right_joint};
+    joints_.name = {p_.left_wheel, p_.right_wheel};
     joints_.position.assign(2, 0.0);
     joints_.velocity.assign(2, 0.0);
     joints_.effort.assign(2, 0.0);
-    tf_.header.frame_id = p_.odom_frame;
-    tf_.child_frame_id = p_.base_frame;
-    truth_.header.frame_id = p_.odom_frame;
+    // One tf message per state: odom -> base_link (publish_tf), then base_link -> the wheels
+    // (publish_wheel_tf): the centres at (0, +-track/2, wheel_radius), as ros/urdf's joints.
+    if (p_.publish_tf) {
+      odom_tf_ = tf_msg_.transforms.size();
+      auto& t = tf_msg_.transforms.emplace_back();
+      t.header.frame_id = p_.odom_frame_id;
+      t.child_frame_id = p_.base_frame_id;
+    }
+    if (p_.publish_wheel_tf) {
+      wheel_tf_ = tf_msg_.transforms.size();
+      const auto& robot = scenario_.robot;
+      for (int side = 0; side < 2; ++side) {
+        auto& t = tf_msg_.transforms.emplace_back();
+        t.header.frame_id = p_.base_frame_id;
+        t.child_frame_id = side == 0 ? p_.left_wheel_frame : p_.right_wheel_frame;
+        t.transform.translation.y = (side == 0 ? 0.5 : -0.5) * robot.track;
+        t.transform.translation.z = robot.wheel_radius;
+        t.transform.rotation.w = 1.0;
+      }
+    }
+    truth_.header.frame_id = p_.odom_frame_id;
+    diag_.status.resize(3);
 
     geometry_msgs::TransformStamped imu_tf;
     imu_tf.header.stamp = stamp_of(0.0);
-    imu_tf.header.frame_id = p_.base_frame;
+    imu_tf.header.frame_id = p_.base_frame_id;
     imu_tf.child_frame_id = p_.imu_frame;
     imu_tf.transform.translation.x = ip.position.x();
     imu_tf.transform.translation.y = ip.position.y();
@@ -501,14 +612,18 @@ class PlantNode {
     if (record_it) record(clock_pub_.getTopic(), clock_);
   }
 
-  /// Sensors of the current instant: /clock, the period's IMU samples, then odom, tf, joints.
-  void publish_state() {
+  /// Sensors of the current instant: /clock, the period's IMU samples, then odom,
+  /// ground_truth/odom, tf, joints, plant_truth (and the diagnostics when due). False (after
+  /// fail()) when the state is not finite: nothing of it is published.
+  bool publish_state() {
     const lt::sim::PlantState& st = plant_->state();
+    if (!finite(st)) return fail("non-finite plant state at t = " + std::to_string(st.time) + " s");
     const ros::Time stamp = stamp_of(st.time);
     state_stamp_ = stamp;
     publish_clock(/*record=*/true);
     while (imu_->has_sample()) {
       const lt::sim::StampedImuSample m = imu_->pop();
+      odometry_.on_imu(m);
       imu_msg_.header.stamp = p_.use_sim_time
                                   ? stamp_of(m.time)
                                   : stamp - ros::Duration(std::max(0.0, st.time - m.time));
@@ -524,34 +639,36 @@ class PlantNode {
       last_imu_stamp_ = imu_msg_.header.stamp;
       ++imu_published_;
     }
-    odom_.header.stamp = stamp;
-    auto& pp = odom_.pose.pose;
-    pp.position.x = st.position.x();
-    pp.position.y = st.position.y();
-    pp.position.z = st.position.z();
-    pp.orientation.x = st.orientation.x();
-    pp.orientation.y = st.orientation.y();
-    pp.orientation.z = st.orientation.z();
-    pp.orientation.w = st.orientation.w();
-    auto& tw = odom_.twist.twist;  // in child_frame_id (base_link, FLU)
-    tw.linear.x = st.velocity_body.x();
-    tw.linear.y = st.velocity_body.y();
-    tw.linear.z = st.velocity_body.z();
-    tw.angular.x = st.angular_velocity_body.x();
-    tw.angular.y = st.angular_velocity_body.y();
-    tw.angular.z = st.angular_velocity_body.z();
-
+    const lt::ros_layer::OdometryOutput o = odometry_.update(st);
+    fill(odom_, stamp, o.position, o.orientation, o.linear, o.angular);
     published_wall_ = Clock::now();
     awaiting_answer_ = true;
     got_cmd_ = false;
     publish(odom_pub_, odom_);
+    fill(truth_odom_, stamp, st.position, st.orientation, st.velocity_body,
+         st.angular_velocity_body);
+    publish(truth_odom_pub_, truth_odom_);
 
-    tf_.header.stamp = stamp;
-    tf_.transform.translation.x = pp.position.x;
-    tf_.transform.translation.y = pp.position.y;
-    tf_.transform.translation.z = pp.position.z;
-    tf_.transform.rotation = pp.orientation;
-    publish(tf_pub_, tf_msg_);
+    if (odom_tf_ < tf_msg_.transforms.size()) {  // the published odometry's pose
+      auto& t = tf_msg_.transforms[odom_tf_];
+      const auto& pp = odom_.pose.pose;
+      t.transform.translation.x = pp.position.x;
+      t.transform.translation.y = pp.position.y;
+      t.transform.translation.z = pp.position.z;
+      t.transform.rotation = pp.orientation;
+    }
+    if (wheel_tf_ < tf_msg_.transforms.size()) {  // rotations about the axle (y), + = forward
+      const double angle[2] = {st.left.angle, st.right.angle};
+      for (int side = 0; side < 2; ++side) {
+        auto& q = tf_msg_.transforms[wheel_tf_ + side].transform.rotation;
+        q.y = std::sin(angle[side] / 2);
+        q.w = std::cos(angle[side] / 2);
+      }
+    }
+    if (!tf_msg_.transforms.empty()) {
+      for (auto& t : tf_msg_.transforms) t.header.stamp = stamp;
+      publish(tf_pub_, tf_msg_);
+    }
 
     joints_.header.stamp = stamp;
     joints_.position[0] = st.left.angle;
@@ -561,6 +678,10 @@ class PlantNode {
     joints_.effort[0] = st.left.torque;
     joints_.effort[1] = st.right.torque;
     publish(joint_pub_, joints_);
+    const double max_torque = scenario_.robot.wheel_max_torque * (1.0 - 1e-9);
+    if (steps_ > 0 && (std::abs(st.left.torque) >= max_torque ||
+                       std::abs(st.right.torque) >= max_torque))
+      ++health_.torque_limited_steps;
 
     truth_.header.stamp = stamp;
     truth_.pitch = st.pitch;
@@ -576,7 +697,44 @@ class PlantNode {
     truth_.imu_stamp = last_imu_stamp_;
     publish(truth_pub_, truth_);
     ++states_published_;
+    if (st.time >= next_diagnostics_ - 1e-9) {  // every diagnostic_period of simulated time
+      publish_diagnostics(stamp);
+      next_diagnostics_ += p_.diagnostic_period;
+    }
     if (recorder_) recorder_->flush();  // written while the controller computes the answer
+    return true;
+  }
+
+  /// The NaN guard: every value a state message carries is finite.
+  static bool finite(const lt::sim::PlantState& st) {
+    return st.position.allFinite() && st.orientation.coeffs().allFinite() &&
+           st.velocity_body.allFinite() && st.angular_velocity_body.allFinite() &&
+           std::isfinite(st.pitch) && std::isfinite(st.roll) && std::isfinite(st.yaw) &&
+           std::isfinite(st.ground_speed) && std::isfinite(st.left.angle) &&
+           std::isfinite(st.right.angle) && std::isfinite(st.left.speed) &&
+           std::isfinite(st.right.speed) && std::isfinite(st.left.torque) &&
+           std::isfinite(st.right.torque);
+  }
+
+  static void fill(nav_msgs::Odometry& m, const ros::Time& stamp, const Eigen::Vector3d& p,
+                   const Eigen::Quaterniond& q, const Eigen::Vector3d& v,
+                   const Eigen::Vector3d& w) {
+    m.header.stamp = stamp;
+    auto& pp = m.pose.pose;
+    pp.position.x = p.x();
+    pp.position.y = p.y();
+    pp.position.z = p.z();
+    pp.orientation.x = q.x();
+    pp.orientation.y = q.y();
+    pp.orientation.z = q.z();
+    pp.orientation.w = q.w();
+    auto& tw = m.twist.twist;  // in child_frame_id (base_link, FLU)
+    tw.linear.x = v.x();
+    tw.linear.y = v.y();
+    tw.linear.z = v.z();
+    tw.angular.x = w.x();
+    tw.angular.y = w.y();
+    tw.angular.z = w.z();
   }
 
   void report(double wall) {
@@ -620,6 +778,14 @@ class PlantNode {
   lt::sim::ImuModel* const imu_ = &rig_.imu;
   const lt::DiffDriveConfig<double>& diff_drive_ = rig_.diff_drive;
   const double duration_ = rig_.duration;
+  ros::NodeHandle nh_;
+  lt::ros_layer::SimulatedOdometry odometry_{lt::ros_layer::parse_odom_source(p_.odom_source),
+                                             scenario_, plant_->state(), imu_->period()};
+  lt::ros_layer::PlantHealth health_;
+  /// "<node name>:", the prefix of this node's diagnostic status names
+  const std::string diag_prefix_ = ros::this_node::getName().substr(1) + ":";
+  double next_diagnostics_ = 0.0;  ///< plant time of the next diagnostics [s]
+  Clock::time_point wall0_ = Clock::now();  ///< start of the run
 
   ros::CallbackQueue cmd_queue_;  ///< cmd_vel and, when recording, the controller's topics
   ros::Subscriber cmd_sub_, status_sub_, diag_sub_, path_sub_;
@@ -629,7 +795,8 @@ class PlantNode {
   std::uint64_t status_diags_ = 0;        ///< its diagnostics_published
   std::uint64_t status_lost_ = 0, status_out_of_order_ = 0, diags_ = 0;
   bool have_status_ = false;
-  ros::Publisher odom_pub_, imu_pub_, joint_pub_, truth_pub_, clock_pub_, tf_pub_;
+  ros::Publisher odom_pub_, truth_odom_pub_, imu_pub_, joint_pub_, truth_pub_, clock_pub_,
+      tf_pub_, diag_pub_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 
   lt::WheelSpeeds<double> wheels_{};
@@ -640,11 +807,12 @@ class PlantNode {
   std::vector<double> latencies_us_;
   std::uint64_t steps_ = 0, states_published_ = 0, imu_published_ = 0, invalid_cmds_ = 0;
 
-  nav_msgs::Odometry odom_;
+  nav_msgs::Odometry odom_, truth_odom_;
+  diagnostic_msgs::DiagnosticArray diag_;
   sensor_msgs::Imu imu_msg_;
   sensor_msgs::JointState joints_;
-  tf2_msgs::TFMessage tf_msg_{};  ///< one transform: odom -> base_link
-  geometry_msgs::TransformStamped& tf_ = tf_msg_.transforms.emplace_back();
+  tf2_msgs::TFMessage tf_msg_{};  ///< odom -> base_link (publish_tf), the wheels (publish_wheel_tf)
+  std::size_t odom_tf_ = SIZE_MAX, wheel_tf_ = SIZE_MAX;  ///< their indices (SIZE_MAX: none)
   lpv_tracker::PlantTruth truth_;
   rosgraph_msgs::Clock clock_;
 };

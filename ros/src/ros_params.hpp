@@ -1,6 +1,8 @@
 // Strict reading of a node's private parameters: every parameter is read in one place (the
 // node's Params::read), a parameter of the wrong type or an unknown private parameter (a typo)
-// is an error naming it ("~control_rate: ..."), and the node exits non-zero at start.
+// is an error naming it ("~control_rate: ..."), and the node exits non-zero at start. A renamed
+// parameter (e.g. to diff_drive_controller's name) is still accepted under its former name with
+// a deprecation WARN naming the new one; both names set is an error naming both.
 #pragma once
 
 #include <ros/ros.h>
@@ -39,6 +41,52 @@ class ParamReader {
   void get(const std::string& name, int& v) { get<int>(name, v, "an integer"); }
   void get(const std::string& name, bool& v) { get<bool>(name, v, "a boolean"); }
   void get(const std::string& name, std::string& v) { get<std::string>(name, v, "a string"); }
+
+  /// A list of exactly n numbers (integers accepted), e.g. a covariance diagonal.
+  void get(const std::string& name, std::vector<double>& v, std::size_t n) {
+    known_.insert(name);
+    XmlRpc::XmlRpcValue x;
+    if (!pnh_.getParam(name, x)) return;
+    if (x.getType() != XmlRpc::XmlRpcValue::TypeArray)
+      throw ParamError(name, "must be a list of " + std::to_string(n) + " numbers");
+    if (std::size_t(x.size()) != n)
+      throw ParamError(name, "must be a list of " + std::to_string(n) + " numbers, not " +
+                                 std::to_string(x.size()));
+    std::vector<double> out(n);
+    for (int i = 0; i < x.size(); ++i) {
+      if (x[i].getType() == XmlRpc::XmlRpcValue::TypeDouble)
+        out[i] = static_cast<double>(x[i]);
+      else if (x[i].getType() == XmlRpc::XmlRpcValue::TypeInt)
+        out[i] = static_cast<int>(x[i]);
+      else
+        throw ParamError(name, "[" + std::to_string(i) + "] must be a number");
+    }
+    v = out;
+  }
+
+  /// For a parameter renamed from ~old to ~name: marks both known; throws when both are set;
+  /// when only ~old is, WARNs naming the new name (`deprecated`; an accepted synonym does not
+  /// warn) and returns true: the caller then reads ~old.
+  bool uses_former_name(const std::string& old, const std::string& name,
+                        bool deprecated = true) {
+    known_.insert(old);
+    known_.insert(name);
+    const bool has_old = pnh_.hasParam(old);
+    if (has_old && pnh_.hasParam(name))
+      throw ParamError(name, "set together with ~" + old + (deprecated ? ", its former name" : "") +
+                                 ": set only ~" + name);
+    if (has_old && deprecated)
+      ROS_WARN("%s: ~%s is deprecated: use ~%s", ros::this_node::getName().c_str(), old.c_str(),
+               name.c_str());
+    return has_old;
+  }
+
+  /// ~name, or ~old (its former name, see uses_former_name), into value.
+  template <typename T>
+  void get_renamed(const std::string& name, const std::string& old, T& value,
+                   bool deprecated = true) {
+    get(uses_former_name(old, name, deprecated) ? old : name, value);
+  }
 
   /// A string that must be one of `choices`.
   void get_choice(const std::string& name, std::string& v,

@@ -3,7 +3,8 @@
 only cmd_vel publisher. NaN / inf commands and a finite one whose wheel speeds overflow stop the
 wheels with an ERROR log, a huge finite command is scaled down to the motors' speed limit
 (curvature kept) without blowing the physics up, the odometry stays finite throughout, and a
-good command afterwards moves the robot again."""
+good command afterwards moves the robot again. The plant's cmd_vel diagnostic says so: ERROR
+while a bad command stands, WARN while commands are scaled, OK again on good ones."""
 
 import math
 import sys
@@ -38,6 +39,8 @@ MOVING_SPEED = 0.2  # [m/s] in the last MOVING_WINDOW of a good phase
 MOVING_WINDOW = 0.3  # [s]
 LOG_REACT = 0.5  # [s] allowed for an ERROR / WARN log to reach /rosout
 PLANT = "/lpv_tracker_plant"
+DIAGNOSTIC_PERIOD = 0.2  # [s] the plant's ~diagnostic_period here (realtime: wall time)
+CMD_STATUS = "lpv_tracker_plant: cmd_vel"
 
 
 class Recorder:
@@ -46,6 +49,7 @@ class Recorder:
 
     def __init__(self):
         import rospy
+        from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Log
@@ -54,9 +58,11 @@ class Recorder:
         self.cmd = None  # (v, omega) or None: publish nothing
         self.odom = []  # (wall time, forward speed [m/s], yaw rate [rad/s], every field finite)
         self.logs = []  # (wall time, level, text)
+        self.diags = []  # (wall time, level, message) of the plant's cmd_vel status
         self.pub = rospy.Publisher("cmd_vel", Twist, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("odom", Odometry, self.on_odom, tcp_nodelay=True)
         rospy.Subscriber("/rosout", Log, self.on_log)
+        rospy.Subscriber("diagnostics", DiagnosticArray, self.on_diag)
         self.running = True
         self.thread = threading.Thread(target=self.publish_loop, daemon=True)
         self.thread.start()
@@ -85,6 +91,11 @@ class Recorder:
             with self.lock:
                 self.logs.append((time.time(), m.level, m.msg))
 
+    def on_diag(self, m):
+        with self.lock:
+            self.diags.extend((time.time(), s.level, s.message) for s in m.status
+                              if s.name == CMD_STATUS)
+
     def window(self, series, t0, t1):
         with self.lock:
             return [x for x in series if t0 <= x[0] <= t1]
@@ -98,7 +109,8 @@ class PlantCmdFaults(unittest.TestCase):
         devel = Path(ARGS.devel) / "lib/lpv_tracker"
         cls.plant = ros_harness.spawn(
             [str(devel / "lpv_tracker_plant"), f"_scenario:={SCENARIO}", "_mode:=realtime",
-             "_duration:=60"], ENV, WORK / "plant.log")
+             "_duration:=60", f"_diagnostic_period:={DIAGNOSTIC_PERIOD}"], ENV,
+            WORK / "plant.log")
         rospy.init_node("plant_cmd_faults", anonymous=True, disable_signals=True)
         cls.rec = Recorder()
 
@@ -139,7 +151,14 @@ class PlantCmdFaults(unittest.TestCase):
         logs = self.rec.window(self.rec.logs, t0, t1 + LOG_REACT)
         errors = [m for _, level, m in logs if level == 8]  # rosgraph_msgs/Log.ERROR
         self.assertTrue(any("cmd_vel" in m for m in errors), f"{what}: logs {logs}")
+        self.assert_diagnostic(t0, t1, 2, "invalid cmd_vel", what)  # ERROR
         return t_stop
+
+    def assert_diagnostic(self, t0, t1, level, needle, what):
+        """The plant's cmd_vel status reached `level` with `needle` in [t0 + STOP, t1]."""
+        diags = self.rec.window(self.rec.diags, t0 + STOP, t1)
+        self.assertTrue(any(lv == level and needle in m for _, lv, m in diags),
+                        f"{what}: cmd_vel diagnostics {diags}")
 
     def test_bad_commands_in_sequence(self):
         deadline = time.time() + 20
@@ -147,14 +166,18 @@ class PlantCmdFaults(unittest.TestCase):
                 self.rec.pub.get_num_connections() == 0 or not self.rec.odom):
             time.sleep(0.05)
         self.assertTrue(self.rec.odom, "no odometry from the plant")
-        self.assert_moving(*self.phase(GOOD, 1.2), "start")
+        t0, t1 = self.phase(GOOD, 1.2)
+        self.assert_moving(t0, t1, "start")
+        self.assert_diagnostic(t0, t1, 0, "commands applied", "start")  # OK
 
         stops = {}
         for name, bad in [("NaN v", (math.nan, GOOD[1])), ("inf omega", (GOOD[0], math.inf)),
                           ("-inf v, NaN omega", (-math.inf, math.nan)),
                           ("overflowing v", OVERFLOW)]:
             stops[name] = self.assert_stopped_with_error(*self.phase(bad, 1.0), name)
-            self.assert_moving(*self.phase(GOOD, 1.0), f"after {name}")
+            t0, t1 = self.phase(GOOD, 1.0)
+            self.assert_moving(t0, t1, f"after {name}")
+            self.assert_diagnostic(t0, t1, 0, "commands applied", f"after {name}")
 
         # huge but finite: scaled down to the wheel speed limit, curvature kept, no blow-up
         t0, t1 = self.phase(HUGE, 1.2)
@@ -172,6 +195,7 @@ class PlantCmdFaults(unittest.TestCase):
         logs = self.rec.window(self.rec.logs, t0, t1 + LOG_REACT)
         self.assertTrue(any(level == 4 and "limit" in m for _, level, m in logs),  # WARN
                         f"no saturation warning: {logs}")
+        self.assert_diagnostic(t0, t1, 1, "wheel speed limit", "huge command")  # WARN
         stops["after huge"] = self.assert_stopped_with_error(
             *self.phase((math.nan, 0.0), 1.0), "NaN after huge")
         self.assert_moving(*self.phase(GOOD, 1.2), "after huge")

@@ -118,8 +118,8 @@ class SimLockstep(unittest.TestCase):
 
         with rosbag.Bag(str(self.bag)) as bag:
             for _, msg, _ in bag.read_messages(topics=["/diagnostics"]):
-                inputs = [s for s in msg.status if s.name.endswith("inputs")][0]
-                self.assertEqual(inputs.level, 0, inputs.message)
+                for inputs in [s for s in msg.status if s.name.endswith("inputs")]:
+                    self.assertEqual(inputs.level, 0, inputs.message)  # the controller's
 
     def test_05_same_metrics_as_lpv_sim(self):
         lpv_sim = Path(ARGS.devel).parent / "src/apps/lpv_sim"
@@ -161,7 +161,8 @@ class SimLockstepImuDropout(unittest.TestCase):
         last = None
         with rosbag.Bag(str(self.bag)) as bag:
             for _, msg, _ in bag.read_messages(topics=["/diagnostics"]):
-                last = [s for s in msg.status if s.name.endswith("inputs")][0]
+                # the controller's (the plant's diagnostics share the topic)
+                last = next((s for s in msg.status if s.name.endswith("inputs")), last)
         values = {v.key: v.value for v in last.values}
         self.assertEqual(values["imu gaps coasted"], "1")
 
