@@ -9,6 +9,8 @@
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/kinematics.hpp"
+#include "lpv_tracker/path_smoothing.hpp"
+#include "lpv_tracker/path_timing.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
 #include "lpv_tracker/region_verifier.hpp"

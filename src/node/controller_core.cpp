@@ -67,6 +67,7 @@ void ControllerCoreConfig::validate() const {
   need(std::isfinite(control_period) && control_period > 0, "control_period",
        "must be finite and > 0 [s]");
   safety.validate();
+  path_timing.validate();
 }
 
 ControllerCore::ControllerCore(ControllerCoreConfig config)
@@ -116,7 +117,8 @@ class PathTimedReference final : public TimedReference {
 const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, Stamp now) {
   std::shared_ptr<const PathTimedReference> path;
   try {  // the whole new reference first: the current one stays if this throws
-    path = std::make_shared<const PathTimedReference>(PathReference(std::move(poses)));
+    path = std::make_shared<const PathTimedReference>(
+        make_path_reference(std::move(poses), path_timing_now(), seconds(now)));
   } catch (const std::invalid_argument& e) {
     reject_path(e.what(), now);
     return nullptr;
@@ -124,6 +126,18 @@ const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, St
   timed_ = path;
   safety_.restart_reference();  // a new reference: a latched pose jump clears
   return &path->path();
+}
+
+/// config().path_timing with the slope hook: the speed capped to cos(theta_hat) of the limit
+/// (eq. 11's compensated command within it) while the tilt compensation is on.
+PathTimingConfig<double> ControllerCore::path_timing_now() const {
+  PathTimingConfig<double> timing = cfg_.path_timing;
+  const PitchEstimate<double>* est =
+      estimators_ ? estimators_->selected(cfg_.estimator) : nullptr;
+  const TiltCompensationConfig<double>& tilt = cfg_.controller.tilt;
+  if (est && std::isfinite(est->pitch) && tilt.mode != TiltCompensationMode::off)
+    timing.speed_factor *= slope_speed_factor(std::min(std::abs(est->pitch), tilt.max_tilt));
+  return timing;
 }
 
 void ControllerCore::reject_path(const std::string& why, Stamp now) {

@@ -325,6 +325,10 @@ std::vector<ln::TimedPose> line(ln::ControllerCore& core, double y0, int n = 100
 
 }  // namespace
 
+constexpr const char* kNotIncreasing =
+    "path: poses[3]: stamp does not increase (timed: increasing throughout; untimed: all equal "
+    "or unset)";
+
 TEST(PathUpdate, RejectedPathKeepsThePreviousOneAndSaysWhy) {
   Core f(config(/*scenario_reference=*/false));
   double t = kT0;
@@ -338,7 +342,7 @@ TEST(PathUpdate, RejectedPathKeepsThePreviousOneAndSaysWhy) {
   std::vector<ln::TimedPose> bad = line(f.core, -0.5);
   bad[3].t = bad[2].t;  // stamps must increase
   EXPECT_EQ(f.core.offer_path(bad, at(t)), nullptr);
-  EXPECT_EQ(f.core.path_error(), "path: poses[3]: stamp does not increase");
+  EXPECT_EQ(f.core.path_error(), kNotIncreasing);
   const ln::ControlStep& s = f.period(t += kDt);
   EXPECT_EQ(s.status.y_r, 0.5);  // the previous path
   EXPECT_NEAR(s.status.x_r, kSpeed * (t - kT0), 1e-9);
@@ -347,7 +351,7 @@ TEST(PathUpdate, RejectedPathKeepsThePreviousOneAndSaysWhy) {
   EXPECT_EQ(s.status.paths_rejected, 1u);
   EXPECT_EQ(f.inputs.level, DiagnosticLevel::warn);
   EXPECT_STREQ(f.inputs.message, "new reference path rejected: following the previous one");
-  EXPECT_STREQ(f.inputs.path_error, "path: poses[3]: stamp does not increase");
+  EXPECT_STREQ(f.inputs.path_error, kNotIncreasing);
 
   f.core.reject_path("path: poses[0]: no transform odom <- nowhere in tf: ...", at(t));
   EXPECT_EQ(f.period(t += kDt).status.y_r, 0.5);
@@ -370,4 +374,39 @@ TEST(PathUpdate, RejectedFirstPathLeavesTheRobotStoppedAndSaysSo) {
   EXPECT_EQ(s.cmd.v, 0.0);
   EXPECT_EQ(f.inputs.level, DiagnosticLevel::error);
   EXPECT_STREQ(f.inputs.message, "reference path rejected, no earlier one: cmd_vel zero");
+}
+
+TEST(PathUpdate, UntimedPathStartsWhenOfferedWithinItsLimitsAndTheSlopeCap) {
+  ln::ControllerCoreConfig c = config(/*scenario_reference=*/false);
+  c.path_timing.max_velocity = 0.4;
+  c.path_timing.max_acceleration = 0.4;
+  Core f(c);
+  double t = kT0;
+  for (int k = 0; k < 50; ++k) f.period(t += kDt);  // the Kalman pitch settles at kPitch
+  std::vector<ln::TimedPose> untimed;               // planner-style: no stamps, no headings
+  for (int k = 0; k <= 30; ++k) untimed.push_back({NAN, 0.1 * k, 0.2, 0.0});
+  const ln::PathReference* path = f.core.offer_path(untimed, at(t));
+  ASSERT_NE(path, nullptr) << f.core.path_error();
+  EXPECT_FALSE(path->timed());
+  EXPECT_NEAR(path->start_time(), f.core.seconds(at(t)), 1e-9);
+  // the slope hook: the speed is capped to cos(theta_hat) of max_velocity (eq. 11 within it)
+  const double cap = path->timing()->config().max_velocity * path->timing()->config().speed_factor;
+  EXPECT_NEAR(cap, 0.4 * std::cos(kPitch), 2e-3);
+  const double t_start = t, duration = path->timing()->duration();
+  double v_top = 0.0, v_prev = 0.0;
+  while (t < t_start + duration + 0.5) {
+    const ln::ControlStep& s = f.period(t += kDt);
+    EXPECT_FALSE(s.status.no_reference);
+    EXPECT_NEAR(s.status.reference_time, t - t_start, 1e-6);
+    EXPECT_EQ(s.status.y_r, 0.2);
+    EXPECT_LE(s.status.v_r0, cap + 1e-12);
+    EXPECT_LE(std::abs(s.status.v_r0 - v_prev), 0.4 * kDt + 1e-9);  // a_max
+    v_top = std::max(v_top, s.status.v_r0);
+    v_prev = s.status.v_r0;
+  }
+  EXPECT_NEAR(v_top, cap, 1e-9);
+  const ln::ControlStep& end = f.period(t += kDt);
+  EXPECT_TRUE(end.status.reference_finished);
+  EXPECT_NEAR(end.status.x_r, 3.0, 1e-9);
+  EXPECT_EQ(end.status.v_r0, 0.0);
 }

@@ -49,6 +49,7 @@
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/node/command_safety.hpp"
 #include "lpv_tracker/node/path_reference.hpp"
+#include "lpv_tracker/path_timing.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
 #include "lpv_tracker/tracking_controller.hpp"
@@ -110,6 +111,11 @@ struct ControllerCoreConfig {
   double control_period = 0.01;
   /// Command limits, plausibility gate, end of the reference (command_safety.hpp).
   CommandSafetyConfig safety{};
+  /// The limits an untimed path is time-parameterised within (path_timing.hpp; e.g.
+  /// path_timing_within(safety.limits, ...)). Its speed_factor is multiplied by the slope hook
+  /// slope_speed_factor(theta_hat) of the pitch estimate when the path arrives, unless the
+  /// tilt compensation is off.
+  PathTimingConfig<double> path_timing{};
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
@@ -239,9 +245,10 @@ class ControllerCore {
 
   /// Replaces the timed reference (used when the config has no scenario reference).
   void set_timed_reference(std::shared_ptr<const TimedReference> reference);
-  /// A planner's path (poses in the odometry frame, stamps in seconds()) at clock `now`: built
-  /// and validated completely, then it replaces the timed reference; the new path, or nullptr
-  /// when rejected (PathReference's error, see reject_path: the current reference stays).
+  /// A planner's path (poses in the odometry frame, stamps in seconds(), NaN for none) at clock
+  /// `now`: built by make_path_reference (an untimed one within config().path_timing, starting
+  /// at `now`) and validated completely, then it replaces the timed reference; the new path, or
+  /// nullptr when rejected (its error, see reject_path: the current reference stays).
   const PathReference* offer_path(std::vector<TimedPose> poses, Stamp now);
   /// A path the adapter could not convert (e.g. no transform): counted, the inputs diagnostic
   /// says why (WARN for out_of_order_warn_hold; ERROR while there is no reference at all).
@@ -267,6 +274,7 @@ class ControllerCore {
 
  private:
   void build_estimators(double pitch0);
+  PathTimingConfig<double> path_timing_now() const;
   Reaction try_control_on_odom(InputVerdict verdict);
   const ControlStep& control(double t_now, Stamp stamp);
   void fill_status(const ControlResult<double>& u, const ReferenceSample<double>& ref, double tr);
