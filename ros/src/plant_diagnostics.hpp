@@ -10,9 +10,9 @@
 //            stopped); WARN when, since the last report, cmd_vel timed out (realtime, wheels
 //            stopped) or a command was scaled to the wheel speed limit (curvature kept);
 //            else OK (before the first command: OK "waiting for cmd_vel").
-//   physics  ERROR after a blow-up or a non-finite state (the node stops, exit 3); WARN when
-//            a motor was at its torque limit (wheels.max_torque) since the last report or a
-//            wheel odometry update was rejected; else OK.
+//   physics  ERROR after a blow-up or a non-finite state (the node stops, exit 3); WARN when,
+//            since the last report, a motor was at its torque limit (wheels.max_torque) at a
+//            control instant or a wheel odometry update was rejected; else OK.
 //   clock    simulated time, wall time and the real-time factor; realtime: WARN when steps
 //            started late (the node could not keep up with control_dt / rate_factor).
 #pragma once
@@ -40,7 +40,7 @@ struct PlantHealth {
   std::uint64_t timeouts = 0;  ///< realtime: no cmd_vel for cmd_vel_timeout (wheels stopped)
   bool cmd_invalid = false;    ///< the newest cmd_vel was invalid
   // physics
-  std::uint64_t torque_limited_steps = 0;  ///< control periods with a motor at its torque limit
+  std::uint64_t torque_limited_steps = 0;  ///< control instants with a motor at its torque limit
   std::uint64_t odometry_rejected = 0;     ///< wheel odometry updates skipped (non-finite)
   std::string failure;                     ///< a blow-up or non-finite state (empty: none)
   // clock
@@ -83,7 +83,7 @@ struct PlantHealth {
     else
       physics.summary(kOk, "ok");
     physics.add("physics steps", physics_steps);
-    physics.add("torque-limited control periods", torque_limited_steps);
+    physics.add("control instants at the torque limit", torque_limited_steps);
     physics.add("wheel odometry updates rejected", odometry_rejected);
     physics.add("push active", push_active);
 

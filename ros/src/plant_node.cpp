@@ -102,6 +102,9 @@ struct Params {
   std::string odom_source = "truth";  ///< truth | wheels | wheels_tilt (simulated_odometry.hpp)
   bool publish_tf = true;             ///< odom -> base_link (diff_drive's enable_odom_tf)
   bool publish_wheel_tf = true;       ///< base_link -> the wheel frames
+  /// the wheel odometry's radius and track: the robot file's times these (diff_drive's names)
+  double wheel_radius_multiplier = 1.0;
+  double wheel_separation_multiplier = 1.0;
   double diagnostic_period = 1.0;     ///< [s] of simulated time between diagnostics
   std::string stats_file;  ///< JSON run statistics written here at the end (optional)
   std::string bag;         ///< record the run into this bag (empty: no recording)
@@ -139,6 +142,8 @@ struct Params {
     // diff_drive_controller calls it enable_odom_tf: a synonym, no WARN
     r.get_renamed("publish_tf", "enable_odom_tf", p.publish_tf, /*deprecated=*/false);
     r.get("publish_wheel_tf", p.publish_wheel_tf);
+    r.get("wheel_radius_multiplier", p.wheel_radius_multiplier);
+    r.get("wheel_separation_multiplier", p.wheel_separation_multiplier);
     r.get("diagnostic_period", p.diagnostic_period);
     r.get("stats_file", p.stats_file);
     r.get("bag", p.bag);
@@ -166,6 +171,8 @@ struct Params {
     require(std::isfinite(max_rate_factor) && max_rate_factor >= 0.0, "max_rate_factor",
             "must be finite and >= 0 (0: no limit)");
     require_positive(diagnostic_period, "diagnostic_period", "[s]");
+    require_positive(wheel_radius_multiplier, "wheel_radius_multiplier", "");
+    require_positive(wheel_separation_multiplier, "wheel_separation_multiplier", "");
     for (const auto* c : {&pose_covariance_diagonal, &twist_covariance_diagonal})
       for (double v : *c)
         require(std::isfinite(v) && v >= 0.0,
@@ -780,7 +787,11 @@ class PlantNode {
   const double duration_ = rig_.duration;
   ros::NodeHandle nh_;
   lt::ros_layer::SimulatedOdometry odometry_{lt::ros_layer::parse_odom_source(p_.odom_source),
-                                             scenario_, plant_->state(), imu_->period()};
+                                             scenario_,
+                                             plant_->state(),
+                                             imu_->period(),
+                                             p_.wheel_radius_multiplier,
+                                             p_.wheel_separation_multiplier};
   lt::ros_layer::PlantHealth health_;
   /// "<node name>:", the prefix of this node's diagnostic status names
   const std::string diag_prefix_ = ros::this_node::getName().substr(1) + ":";

@@ -9,6 +9,9 @@
 // theta_hat is the pitch of a Kalman filter (eqs. 23-25) on the IMU samples the node publishes,
 // set up as lpv_sim's default one: q default, R from the scenario's accelerometer noise
 // (eq. 25), started at the true initial pitch, IMU gaps over 0.05 s coasted (ImuSampleTiming).
+// The odometry believes the wheel radius and track of the robot file times
+// diff_drive_controller's wheel_radius_multiplier / wheel_separation_multiplier (1: the true
+// ones), so a miscalibrated base can be simulated.
 // The wheel odometry starts at the true pose and wheel angles of t = 0 and is updated once per
 // control instant after that instant's IMU samples, as sim::ClosedLoop's, so in lockstep the
 // controller sees the poses lpv_sim's controller sees. No ROS here: plain data in, pose out.
@@ -46,13 +49,15 @@ struct OdometryOutput {
 
 class SimulatedOdometry {
  public:
-  /// `start`: the plant's state at t = 0.
+  /// `start`: the plant's state at t = 0; the multipliers scale the robot file's wheel radius
+  /// and track for the odometry (> 0).
   SimulatedOdometry(OdomSource source, const io::Scenario& s, const sim::PlantState& start,
-                    double imu_period)
+                    double imu_period, double radius_multiplier = 1.0,
+                    double separation_multiplier = 1.0)
       : source_(source),
-        radius_(s.robot.wheel_radius),
-        track_(s.robot.track),
-        odometry_(config(source, s)),
+        radius_(s.robot.wheel_radius * radius_multiplier),
+        track_(s.robot.track * separation_multiplier),
+        odometry_(config(source, radius_, track_)),
         estimators_(sim::make_estimators(estimator_spec(s, start.pitch))),
         timing_(sim::imu_timing_config(kImuGapTimeout, imu_period)),
         theta_hat_(start.pitch) {
@@ -103,10 +108,10 @@ class SimulatedOdometry {
  private:
   static constexpr double kImuGapTimeout = 0.05;  ///< [s] sim::ClosedLoopOptions' default
 
-  static WheelOdometryConfig<double> config(OdomSource source, const io::Scenario& s) {
+  static WheelOdometryConfig<double> config(OdomSource source, double radius, double track) {
     WheelOdometryConfig<double> c;
-    c.wheel_radius = s.robot.wheel_radius;
-    c.track_width = s.robot.track;
+    c.wheel_radius = radius;
+    c.track_width = track;
     c.tilt_correction = source == OdomSource::wheels_tilt;
     return c;
   }
@@ -119,7 +124,7 @@ class SimulatedOdometry {
   }
 
   OdomSource source_;
-  double radius_, track_;
+  double radius_, track_;  ///< what the odometry believes [m]
   WheelOdometry<double> odometry_;
   sim::Estimators estimators_;
   ImuSampleTiming<double> timing_;

@@ -4,7 +4,9 @@ the former names (cmd_timeout, odom_frame, base_frame, pose_variance, twist_vari
 left_joint, right_joint) still work, each with a deprecation WARN naming the new one; the new
 names work without one; a parameter set under both names, or publish_tf with its synonym
 enable_odom_tf, stops the node naming both; bad covariance lists and odom sources are refused
-naming the parameter. The plant runs alone in real time (no controller needed)."""
+naming the parameter; the wheel odometry's wheel_radius_multiplier and
+wheel_separation_multiplier scale its twist against the encoder rates. The plant runs alone in
+real time (no controller; this test publishes cmd_vel)."""
 
 import subprocess
 import sys
@@ -21,6 +23,8 @@ SCENARIO = str(Path(ARGS.source) / "config/scenarios/short_test.yaml")
 PLANT = Path(ARGS.devel) / "lib/lpv_tracker/lpv_tracker_plant"
 NODE_TIMEOUT = 30.0  # [s] a node refusing its parameters exits long before this
 RUN = 1.5  # [s] of simulated (= wall, realtime) time of an accepted run
+WHEEL_R, TRACK = 0.075, 0.34  # config/robots/default.yaml [m]
+CMD = (0.2, 0.4)  # [m/s, rad/s] this test's cmd_vel during a run
 RENAMED = {  # former name -> diff_drive_controller's
     "cmd_timeout": "cmd_vel_timeout", "odom_frame": "odom_frame_id",
     "base_frame": "base_frame_id", "pose_variance": "pose_covariance_diagonal",
@@ -41,28 +45,45 @@ def command(name: str, params: dict) -> list:
 
 
 class Capture:
-    """The first odom and joint_states message of a run."""
+    """The odom and joint_states messages of a run; publishes CMD on cmd_vel at 50 Hz."""
 
     def __init__(self):
         import rospy
+        from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
         from sensor_msgs.msg import JointState
 
         self.lock = threading.Lock()
-        self.odom, self.joints = None, None
-        self.subs = [rospy.Subscriber("odom", Odometry, self.on_odom),
-                     rospy.Subscriber("joint_states", JointState, self.on_joints)]
+        self.odom, self.joints = [], []
+        self.subs = [rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=None),
+                     rospy.Subscriber("joint_states", JointState, self.on_joints,
+                                      queue_size=None)]
+        self.pub = rospy.Publisher("cmd_vel", Twist, queue_size=10)
+        self.running = True
+        self.thread = threading.Thread(target=self.publish_loop, daemon=True)
+        self.thread.start()
+
+    def publish_loop(self):
+        from geometry_msgs.msg import Twist
+
+        cmd = Twist()
+        cmd.linear.x, cmd.angular.z = CMD
+        while self.running:
+            self.pub.publish(cmd)
+            time.sleep(0.02)
 
     def on_odom(self, m):
         with self.lock:
-            self.odom = self.odom or m
+            self.odom.append(m)
 
     def on_joints(self, m):
         with self.lock:
-            self.joints = self.joints or m
+            self.joints.append(m)
 
     def close(self):
-        for s in self.subs:
+        self.running = False
+        self.thread.join()
+        for s in self.subs + [self.pub]:
             s.unregister()
 
 
@@ -74,7 +95,8 @@ class PlantParameters(unittest.TestCase):
         rospy.init_node("plant_parameters", anonymous=True, disable_signals=True)
 
     def accepted_run(self, name, params):
-        """Runs the plant for RUN s; (exit status, log, first odom, first joint_states)."""
+        """Runs the plant for RUN s; (exit status, log, odom messages, joint_states
+        messages)."""
         cap = Capture()
         log = WORK / f"{name}.log"
         try:
@@ -82,21 +104,22 @@ class PlantParameters(unittest.TestCase):
                 command(name, {"mode": "realtime", "duration": RUN, "end_delay": 0, **params}),
                 ENV, log, timeout=NODE_TIMEOUT)
             deadline = time.time() + 5  # the last messages in flight
-            while time.time() < deadline and (cap.odom is None or cap.joints is None):
+            while time.time() < deadline and not (cap.odom and cap.joints):
                 time.sleep(0.05)
         finally:
             cap.close()
+        self.assertTrue(cap.odom and cap.joints, "no odom / joint_states: " + log.read_text())
         return rc, log.read_text(), cap.odom, cap.joints
 
     def test_former_names_warn_and_apply(self):
         params = {"cmd_timeout": 0.3, "odom_frame": "odom_old", "base_frame": "base_old",
                   "pose_variance": 0.0025, "twist_variance": 4, "left_joint": "lj",
                   "right_joint": "rj"}  # an integer variance is a number too
-        rc, log, odom, joints = self.accepted_run("former_names", params)
+        rc, log, odoms, joints = self.accepted_run("former_names", params)
         self.assertEqual(rc, 0, log[-2000:])
         for old, new in RENAMED.items():
             self.assertIn(f"~{old} is deprecated: use ~{new}", log)
-        self.assertIsNotNone(odom, "no odom: " + log[-2000:])
+        odom, joints = odoms[0], joints[0]
         self.assertEqual((odom.header.frame_id, odom.child_frame_id), ("odom_old", "base_old"))
         self.assertEqual([odom.pose.covariance[i * 7] for i in range(6)], [0.0025] * 6)
         self.assertEqual([odom.twist.covariance[i * 7] for i in range(6)], [4.0] * 6)
@@ -108,9 +131,22 @@ class PlantParameters(unittest.TestCase):
         params = {"cmd_vel_timeout": 0.3, "odom_frame_id": "odom_new",
                   "base_frame_id": "base_new", "left_wheel": "lw", "right_wheel": "rw",
                   "pose_covariance_diagonal": pose, "twist_covariance_diagonal": twist,
-                  "enable_odom_tf": False}
-        rc, log, odom, joints = self.accepted_run("new_names", params)
+                  "enable_odom_tf": False, "odom_source": "wheels",
+                  "wheel_radius_multiplier": 1.1, "wheel_separation_multiplier": 0.8}
+        rc, log, odoms, joints = self.accepted_run("new_names", params)
         self.assertEqual(rc, 0, log[-2000:])
+        # the odometry's twist: its wheel radius and track (the true ones times the
+        # multipliers) on the encoder rates of the same instant
+        rates = {j.header.stamp: j.velocity for j in joints}
+        pairs = [(o.twist.twist, rates[o.header.stamp]) for o in odoms
+                 if o.header.stamp in rates]
+        self.assertGreater(len(pairs), 10)
+        self.assertGreater(max(w[0] + w[1] for _, w in pairs), 2.0, "the robot did not move")
+        for tw, (wl, wr) in pairs:
+            self.assertAlmostEqual(tw.linear.x, 1.1 * WHEEL_R * (wl + wr) / 2, delta=1e-12)
+            self.assertAlmostEqual(tw.angular.z, 1.1 * WHEEL_R * (wr - wl) / (0.8 * TRACK),
+                                   delta=1e-12)
+        odom, joints = odoms[0], joints[0]
         self.assertNotIn("deprecated", log)
         self.assertIn("no odom tf", log)  # enable_odom_tf = publish_tf
         self.assertEqual((odom.header.frame_id, odom.child_frame_id), ("odom_new", "base_new"))
@@ -155,6 +191,8 @@ class PlantParameters(unittest.TestCase):
                   "~odom_source: 'gps' is not one of truth|wheels|wheels_tilt"),
                  ({"publish_tf": "maybe"}, "~publish_tf: must be a boolean"),
                  ({"diagnostic_period": 0}, "~diagnostic_period: must be finite and > 0"),
+                 ({"wheel_radius_multiplier": -1},
+                  "~wheel_radius_multiplier: must be finite and > 0"),
                  ({"left_wheel_frame": "w", "right_wheel_frame": "w"},
                   "~left_wheel_frame: must not be empty nor right_wheel_frame")]
         for i, (params, needle) in enumerate(cases):
