@@ -3,8 +3,9 @@
 only cmd_vel publisher. NaN / inf commands and a finite one whose wheel speeds overflow stop the
 wheels with an ERROR log, a huge finite command is scaled down to the motors' speed limit
 (curvature kept) without blowing the physics up, the odometry stays finite throughout, and a
-good command afterwards moves the robot again. The plant's cmd_vel diagnostic says so: ERROR
-while a bad command stands, WARN while commands are scaled, OK again on good ones."""
+good command afterwards moves the robot again; without any cmd_vel the wheels stop after
+cmd_vel_timeout. The plant's cmd_vel diagnostic says so: ERROR while a bad command stands, WARN
+while commands are scaled or after the timeout, OK again on good ones."""
 
 import math
 import sys
@@ -33,6 +34,7 @@ LIMIT_RTOL = 0.05  # [-] measured speeds may exceed the saturated command by thi
 REACH_RTOL = 0.15  # [-] ... and must reach it to within this (motor ramp 3 m/s^2, 1 s phase)
 CURVATURE_RTOL = 0.10  # [-] omega / v of the saturated command vs HUGE's
 STOP = 0.5  # [s] a bad command stops the robot within this (ramp 0.84 m/s / 3 m/s^2 + latency)
+TIMEOUT = 0.5  # [s] the plant's default cmd_vel_timeout
 STOPPED_SPEED = 0.03  # [m/s]
 STOPPED_RATE = 0.05  # [rad/s]
 MOVING_SPEED = 0.2  # [m/s] in the last MOVING_WINDOW of a good phase
@@ -199,6 +201,16 @@ class PlantCmdFaults(unittest.TestCase):
         stops["after huge"] = self.assert_stopped_with_error(
             *self.phase((math.nan, 0.0), 1.0), "NaN after huge")
         self.assert_moving(*self.phase(GOOD, 1.2), "after huge")
+        # no cmd_vel at all: stopped after cmd_vel_timeout (0.5 s), WARN log and diagnostic
+        t0, t1 = self.phase(None, 1.5)
+        self.assert_odom_finite(t0, t1, "cmd_vel timeout")
+        quiet = self.rec.window(self.rec.odom, t0 + TIMEOUT + STOP, t1)
+        self.assertTrue(quiet and all(abs(v) < STOPPED_SPEED for _, v, _, _ in quiet),
+                        f"cmd_vel timeout: still moving {[round(v, 3) for _, v, _, _ in quiet]}")
+        logs = self.rec.window(self.rec.logs, t0, t1 + LOG_REACT)
+        self.assertTrue(any(level == 4 and "no cmd_vel" in m for _, level, m in logs), logs)
+        self.assert_diagnostic(t0, t1, 1, "cmd_vel timed out", "cmd_vel timeout")
+        self.assert_moving(*self.phase(GOOD, 1.2), "after the timeout")
         print("time to stop [s]: " + ", ".join(f"{k} {v:.3f}" for k, v in stops.items()) +
               f"; saturated v max {v_max:.3f} m/s (limit {HUGE_V:.3f}), "
               f"omega max {w_max:.3f} rad/s (limit {HUGE_W:.3f})")
