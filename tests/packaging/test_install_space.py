@@ -15,7 +15,9 @@
      private master: the bag and the plant's stats file are written;
    - the installed bag_metrics.py (rosrun lpv_tracker bag_metrics.py) checks the bag against its
      RecordingSummary and its metrics against lpv_sim's (1 %), and bag_to_imu_csv.py writes
-     imu.csv; both have Debian's /usr/bin/python3 as their shebang.
+     imu.csv; both have Debian's /usr/bin/python3 as their shebang;
+   - bag_metrics.py --record --devel install_isolated records a run itself with the installed
+     package's sim.launch and compares it with lpv_sim's.
 Exit 0 when every check passed, else 1 naming the first failed one. ctest: packaging_install_space
 (tests/CMakeLists.txt, labels ros and packaging).
 """
@@ -254,6 +256,23 @@ def run_installed(work: Path) -> None:
         and len(rows) - 1 == imu_count,
         f"the installed bag_to_imu_csv.py wrote imu.csv: {max(len(rows) - 1, 0)} rows, one per "
         f"IMU message published ({imu_count})",
+    )
+
+    # --record from an install: the package's sim.launch (no checkout beside the tool).
+    recorded, metrics2 = out / "recorded.bag", out / "recorded_metrics.json"
+    status = run(
+        [str(install / "lib/lpv_tracker/bag_metrics.py"), str(recorded), "--record",
+         str(scenario), "--devel", str(install), "--out", str(metrics2), "--compare",
+         str(out / "sim/metrics.json")],
+        env,
+        out / "bag_metrics_record.log",
+        600,
+        out,
+    )  # fmt: skip
+    check(
+        status == 0 and recorded.is_file() and metrics2.is_file(),
+        f"the installed bag_metrics.py --record --devel install_isolated (exit {status})"
+        + ("" if status == 0 else f":\n{tail(out / 'bag_metrics_record.log')}"),
     )
 
 
