@@ -1,18 +1,29 @@
 <?xml version="1.0"?>
 <!-- The tracking controller alone, for a real robot (wall time, REP-105 frames):
-       roslaunch lpv_tracker controller.launch scenario:=/path/to/path.yaml odom:=/wheel/odom
+       roslaunch lpv_tracker controller.launch reference:=/path/to/reference.yaml odom:=/wheel/odom
+       roslaunch lpv_tracker controller.launch reference_topic:=/move_base/NavfnROS/plan
+       roslaunch lpv_tracker controller.launch scenario:=/path/to/scenario.yaml
      It needs odometry (nav_msgs/Odometry) and a raw IMU (sensor_msgs/Imu, specific force and
      angular rate) whose mounting is in tf (base_frame -> the message's frame_id, e.g. from
      robot_state_publisher; samples are rejected until it is), and drives cmd_vel.
-     The reference is the `reference` section of a scenario file (docs/design.md section 6); it
-     starts at the first odometry message with a nonzero stamp on time against the clock.
+     The reference is one of: a reference-only file (reference:=, a `reference` section and
+     nothing of the simulation, e.g. config/references/l_turn.yaml), the `reference` section of
+     a scenario file (scenario:=), both starting at the first odometry message with a nonzero
+     stamp on time against the clock; or a nav_msgs/Path topic (reference_topic:=): timed (its
+     stamps) or untimed (a planner's: all stamps equal), time-parameterised within path_max_*
+     and the command limits below, starting at the first control step after it arrives
+     (docs/ros.md "Planner paths").
      Command limits (diff_drive_controller's names) for the default robot
      (config/robots/default.yaml: wheels 0.075 m, 15 rad/s = 1.125 m/s, track 0.34 m): 1.0 m/s
      forward, 0.3 m/s back, 1.5 m/s^2, 3 rad/s, 6 rad/s^2; a pose jump or a tracking error
      beyond 1 m / 90 deg stops the robot (ERROR); at the end of the reference it stops and
      cmd_vel goes quiet after 0.5 s (docs/ros.md). -->
 <launch>
-  <arg name="scenario"/>
+  <arg name="scenario" default=""/>             <!-- one of scenario, reference, reference_topic -->
+  <arg name="reference" default=""/>            <!-- a reference-only file -->
+  <arg name="reference_topic" default=""/>      <!-- nav_msgs/Path, timed or untimed -->
+  <arg name="path_max_velocity" default="0.3"/>   <!-- [m/s] untimed paths -->
+  <arg name="path_max_curvature" default="2.0"/>  <!-- [1/m] corner fillets (radius 0.5 m) -->
   <arg name="controller" default="lpv"/>
   <arg name="gains" default=""/>                <!-- empty: paper.yaml (lpv), linear.yaml (linear) -->
   <arg name="estimator" default="kf"/>
@@ -45,6 +56,10 @@
   <node pkg="lpv_tracker" type="lpv_tracker_controller" name="lpv_tracker_controller"
         output="screen" required="true">
     <param name="scenario" value="$(arg scenario)"/>
+    <param name="reference_file" value="$(arg reference)"/>
+    <param name="reference_topic" value="$(arg reference_topic)"/>
+    <param name="path_max_velocity" value="$(arg path_max_velocity)"/>
+    <param name="path_max_curvature" value="$(arg path_max_curvature)"/>
     <param name="controller" value="$(arg controller)"/>
     <param name="gains" value="$(arg gains)"/>
     <param name="estimator" value="$(arg estimator)"/>

@@ -20,7 +20,7 @@
   <arg name="mode" default="realtime"/>
   <arg name="seed" default="-1"/>               <!-- -1: the scenario's -->
   <arg name="duration" default="0"/>            <!-- [s], 0: the scenario's -->
-  <arg name="reference_topic" default=""/>      <!-- nav_msgs/Path with stamps instead of the scenario's reference -->
+  <arg name="reference_topic" default=""/>      <!-- nav_msgs/Path (timed or untimed) instead of the scenario's reference -->
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/lpv_tracker.bag"/>
   <arg name="rviz" default="false"/>

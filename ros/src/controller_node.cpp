@@ -6,7 +6,7 @@
 //
 //   subscribes  odom (nav_msgs/Odometry), imu/data_raw (sensor_msgs/Imu)        TCP_NODELAY
 //               plant_truth (lpv_tracker/PlantTruth), with sync_imu
-//               ~reference_topic (nav_msgs/Path with a stamp per pose), when set
+//               ~reference_topic (nav_msgs/Path, timed or untimed), when set
 //   publishes   cmd_vel (geometry_msgs/Twist), tracking_status (lpv_tracker/TrackingStatus),
 //               reference_path (nav_msgs/Path, latched), diagnostics (diagnostic_msgs)
 //
@@ -34,6 +34,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -43,10 +44,12 @@
 
 #include "conversions.hpp"
 #include "frames.hpp"
+#include "lpv_tracker/io/reference_file.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/node/controller_core.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
 #include "lpv_tracker/node/path_reference.hpp"
+#include "path_timing_params.hpp"
 #include "ros_params.hpp"
 #include "safety_params.hpp"
 
@@ -78,6 +81,7 @@ struct Params {
   std::string initial_pitch_source = "accel";  ///< odom | accel | value
   double initial_pitch = 0.0;                  ///< [rad] for initial_pitch_source = value
   std::string scenario;                        ///< scenario file holding the reference
+  std::string reference_file;  ///< or a reference-only file (io/reference_file.hpp)
   std::string reference_topic;          ///< nav_msgs/Path topic of a timed reference (replaces it)
   double odom_timeout = 0.1;            ///< [s]
   double imu_timeout = 0.1;             ///< [s]
@@ -103,6 +107,8 @@ struct Params {
   /// Command limits (~linear/x/..., ~angular/z/...), plausibility gate, end of the reference,
   /// clock tolerance (safety_params.hpp).
   lt::ros_layer::SafetyParams safety;
+  /// Limits of untimed paths' time-parameterisation (~path_*, path_timing_params.hpp).
+  lt::ros_layer::PathTimingParams path_timing;
 
   static Params read(const ros::NodeHandle& pnh) {
     lt::ros_layer::ParamReader r(pnh);
@@ -122,6 +128,7 @@ struct Params {
     r.get_choice("initial_pitch_source", p.initial_pitch_source, {"odom", "accel", "value"});
     r.get("initial_pitch", p.initial_pitch);
     r.get("scenario", p.scenario);
+    r.get("reference_file", p.reference_file);
     r.get("reference_topic", p.reference_topic);
     r.get("odom_timeout", p.odom_timeout);
     r.get("imu_timeout", p.imu_timeout);
@@ -140,6 +147,7 @@ struct Params {
     r.get("path_resolution", p.path_resolution);
     r.get("queue_size", p.queue_size);
     p.safety.read(r);
+    p.path_timing.read(r);
     r.reject_unknown();
     p.validate();
     return p;
@@ -156,8 +164,11 @@ struct Params {
     require(std::isfinite(kalman_initial_bias), "kalman_initial_bias", "must be finite [rad/s]");
     require(std::isfinite(initial_pitch) && std::abs(initial_pitch) < kPi / 2, "initial_pitch",
             "must be finite and within (-pi/2, pi/2) [rad]");
-    require(!scenario.empty() || !reference_topic.empty(), "scenario",
-            "is required (the scenario file of the reference) unless ~reference_topic is set");
+    require(!scenario.empty() || !reference_file.empty() || !reference_topic.empty(), "scenario",
+            "is required (the scenario file of the reference) unless ~reference_file or "
+            "~reference_topic is set");
+    require(scenario.empty() || reference_file.empty(), "reference_file",
+            "must not be set with ~scenario (which holds a reference already)");
     require_positive(odom_timeout, "odom_timeout", "[s]");
     require_positive(imu_timeout, "imu_timeout", "[s]");
     require_positive(accel_range, "accel_range", "[m/s^2]");
@@ -226,6 +237,13 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
                                                                : InitialPitchSource::accel;
   c.initial_pitch = p.initial_pitch;
   if (!p.scenario.empty() && p.reference_topic.empty()) c.reference = scenario.reference;
+  if (!p.reference_file.empty() && p.reference_topic.empty()) {
+    try {
+      c.reference = lt::io::load_reference_file(p.reference_file);
+    } catch (const std::exception& e) {
+      throw ParamError("reference_file", e.what());
+    }
+  }
   c.odom_timeout = p.odom_timeout;
   c.imu_timeout = p.imu_timeout;
   c.accel_range = p.accel_range;
@@ -237,6 +255,7 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
   c.clock_tolerance = p.safety.clock_tolerance;
   c.control_period = 1.0 / p.control_rate;
   c.safety = p.safety.config();
+  c.path_timing = p.path_timing.config(c.safety.limits);
   return c;
 }
 
@@ -267,7 +286,9 @@ class ControllerNode {
     timer_ = nh.createTimer(ros::Duration(1.0 / p_.control_rate), &ControllerNode::on_timer, this);
     init_messages();
     if (core_.reference()) publish_path();
-    const std::string source = core_.reference() ? p_.scenario : "topic " + path_sub_.getTopic();
+    const std::string source = !core_.reference()          ? "topic " + path_sub_.getTopic()
+                               : p_.reference_file.empty() ? p_.scenario
+                                                           : p_.reference_file;
     ROS_INFO(
         "lpv_tracker_controller: %s controller, estimator %s, tilt %s, trigger %s%s, "
         "reference %s",
@@ -288,21 +309,32 @@ class ControllerNode {
   }
 
   void publish_path() {
+    const lt::ReferenceTrajectory<double>& ref = *core_.reference();
+    publish_samples([&ref](double t) { return ref.evaluate(t); }, ref.duration());
+  }
+
+  /// A reference evaluate(t) over [0, duration] every path_resolution (and its end), latched on
+  /// reference_path.
+  template <typename Evaluate>
+  void publish_samples(Evaluate evaluate, double duration) {
     nav_msgs::Path path;
     path.header.frame_id = p_.odom_frame;
     path.header.stamp = ros::Time::now();
-    for (const auto& s : core_.reference()->sample(p_.path_resolution)) {
+    for (std::size_t i = 0;; ++i) {
+      const double t = std::min(double(i) * p_.path_resolution, duration);
+      const lt::ReferenceSample<double> s = evaluate(t);
       geometry_msgs::PoseStamped ps;
       ps.header.frame_id = p_.odom_frame;
       ps.pose.position.x = s.x;
       ps.pose.position.y = s.y;
       ps.pose.orientation = lt::ros_layer::quaternion_from_yaw(s.psi);
       path.poses.push_back(ps);
+      if (t >= duration) break;
     }
     path_pub_.publish(path);
   }
 
-  /// A planner's timed path, in odom_frame: replaces the reference once it is built and valid;
+  /// A planner's path, in odom_frame: replaces the reference once it is built and valid;
   /// a bad one is rejected naming why (the previous one stays, or the robot stays stopped).
   void on_path(const nav_msgs::Path::ConstPtr& m) {
     const lt::node::PathReference* path = nullptr;
@@ -322,12 +354,24 @@ class ControllerNode {
       return;
     }
     publish_path(*m, *path);
-    ROS_INFO("lpv_tracker_controller: new reference path, %zu poses over %.2f s", m->poses.size(),
-             path->end_time() - path->start_time());
+    if (path->timed())
+      ROS_INFO("lpv_tracker_controller: new reference path, %zu poses over %.2f s",
+               m->poses.size(), path->end_time() - path->start_time());
+    else
+      ROS_INFO("lpv_tracker_controller: new untimed reference path, %zu poses: %.2f m in %.2f s "
+               "(%zu corners, %zu tightened)",
+               m->poses.size(), path->timing()->length(), path->timing()->duration(),
+               path->timing()->smoothed().corners, path->timing()->smoothed().corners_tightened);
   }
 
-  /// The path as taken (`taken`: m's poses in odom_frame), latched on reference_path.
+  /// The path as taken (`taken`: m's poses in odom_frame), latched on reference_path; an untimed
+  /// one as time-parameterised (fillets, headings), every path_resolution.
   void publish_path(const nav_msgs::Path& m, const lt::node::PathReference& taken) {
+    if (!taken.timed()) {
+      const lt::TimedPath<double>& timing = *taken.timing();
+      publish_samples([&timing](double t) { return timing.evaluate(t); }, timing.duration());
+      return;
+    }
     nav_msgs::Path path = m;
     path.header.frame_id = p_.odom_frame;
     for (std::size_t i = 0; i < path.poses.size(); ++i) {

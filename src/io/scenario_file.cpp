@@ -8,6 +8,7 @@
 
 #include "lpv_tracker/angles.hpp"
 #include "lpv_tracker/io/robot_file.hpp"
+#include "reference_section.hpp"
 #include "strict_yaml_reader.hpp"
 
 namespace lpv_tracker {
@@ -299,6 +300,13 @@ CommandLimits<double> read_command_limits(const detail::StrictReader& rd, const 
 }
 
 }  // namespace
+
+namespace detail {
+ReferenceTrajectoryConfig<double> read_reference_section(const StrictReader& rd,
+                                                         const YAML::Node& n) {
+  return read_reference(rd, n);
+}
+}  // namespace detail
 
 sim::PlantConfig Scenario::plant_config() const {
   sim::PlantConfig c;

@@ -95,10 +95,9 @@ void ControllerCore::build_estimators(double pitch0) {
 
 void ControllerCore::set_timed_reference(std::shared_ptr<const TimedReference> reference) {
   timed_ = std::move(reference);
+  unanchored_.reset();
   safety_.restart_reference();  // a new reference: a latched pose jump clears
 }
-
-namespace {
 
 /// A planner's path as the core's timed reference.
 class PathTimedReference final : public TimedReference {
@@ -107,22 +106,24 @@ class PathTimedReference final : public TimedReference {
   ReferenceSample<double> evaluate(double t) const noexcept override { return path_.evaluate(t); }
   double start_time() const noexcept override { return path_.start_time(); }
   const PathReference& path() const noexcept { return path_; }
+  void start_at(double t) noexcept { path_.start_at(t); }
 
  private:
   PathReference path_;
 };
 
-}  // namespace
-
 const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, Stamp now) {
-  std::shared_ptr<const PathTimedReference> path;
+  std::shared_ptr<PathTimedReference> path;
   try {  // the whole new reference first: the current one stays if this throws
-    path = std::make_shared<const PathTimedReference>(
+    path = std::make_shared<PathTimedReference>(
         make_path_reference(std::move(poses), path_timing_now(), seconds(now)));
   } catch (const std::invalid_argument& e) {
     reject_path(e.what(), now);
     return nullptr;
   }
+  // An untimed path starts at the first control step with fresh odometry (in lockstep the
+  // clock may not run yet when it arrives); until then it holds its start.
+  unanchored_ = path->path().timed() ? nullptr : path;
   timed_ = path;
   safety_.restart_reference();  // a new reference: a latched pose jump clears
   return &path->path();
@@ -355,6 +356,10 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
     tr = have_ref_start_ ? odom_t_ - ref_t0_ : 0.0;
     ref = reference_->evaluate(tr);
   } else if (timed_) {  // a planner's: absolute stamps
+    if (unanchored_ && !odom_stale) {  // an untimed path starts now
+      unanchored_->start_at(odom_t_);
+      unanchored_.reset();
+    }
     tr = odom_t_ - timed_->start_time();
     ref = timed_->evaluate(odom_t_);
   }

@@ -376,7 +376,7 @@ TEST(PathUpdate, RejectedFirstPathLeavesTheRobotStoppedAndSaysSo) {
   EXPECT_STREQ(f.inputs.message, "reference path rejected, no earlier one: cmd_vel zero");
 }
 
-TEST(PathUpdate, UntimedPathStartsWhenOfferedWithinItsLimitsAndTheSlopeCap) {
+TEST(PathUpdate, UntimedPathStartsAtTheNextStepWithinItsLimitsAndTheSlopeCap) {
   ln::ControllerCoreConfig c = config(/*scenario_reference=*/false);
   c.path_timing.max_velocity = 0.4;
   c.path_timing.max_acceleration = 0.4;
@@ -388,11 +388,11 @@ TEST(PathUpdate, UntimedPathStartsWhenOfferedWithinItsLimitsAndTheSlopeCap) {
   const ln::PathReference* path = f.core.offer_path(untimed, at(t));
   ASSERT_NE(path, nullptr) << f.core.path_error();
   EXPECT_FALSE(path->timed());
-  EXPECT_NEAR(path->start_time(), f.core.seconds(at(t)), 1e-9);
   // the slope hook: the speed is capped to cos(theta_hat) of max_velocity (eq. 11 within it)
   const double cap = path->timing()->config().max_velocity * path->timing()->config().speed_factor;
   EXPECT_NEAR(cap, 0.4 * std::cos(kPitch), 2e-3);
-  const double t_start = t, duration = path->timing()->duration();
+  // it starts at the next control step's odometry
+  const double t_start = t + kDt, duration = path->timing()->duration();
   double v_top = 0.0, v_prev = 0.0;
   while (t < t_start + duration + 0.5) {
     const ln::ControlStep& s = f.period(t += kDt);
@@ -405,6 +405,7 @@ TEST(PathUpdate, UntimedPathStartsWhenOfferedWithinItsLimitsAndTheSlopeCap) {
     v_prev = s.status.v_r0;
   }
   EXPECT_NEAR(v_top, cap, 1e-9);
+  EXPECT_NEAR(path->start_time(), f.core.seconds(at(t_start)), 1e-9);
   const ln::ControlStep& end = f.period(t += kDt);
   EXPECT_TRUE(end.status.reference_finished);
   EXPECT_NEAR(end.status.x_r, 3.0, 1e-9);

@@ -12,6 +12,7 @@ import ros_harness  # noqa: E402
 
 ARGS, ENV, PORT, WORK = ros_harness.setup(sys.argv[1:] if __name__ == "__main__" else [])
 SCENARIO = str(Path(ARGS.source) / "config/scenarios/short_test.yaml")
+REFERENCE = str(Path(ARGS.source) / "config/references/l_turn.yaml")
 NODE_TIMEOUT = 20.0  # [s] a node refusing its parameters exits long before this
 
 
@@ -52,6 +53,13 @@ class BadParameters(unittest.TestCase):
             ({**ok, "on_reference_end": "park"}, "~on_reference_end: 'park' is not one of"),
             ({**ok, "max_tracking_error": -1}, "~max_tracking_error: must be finite and >= 0"),
             ({**ok, "clock_tolerance": "soon"}, "~clock_tolerance: must be a number"),
+            # references without a scenario, untimed paths' limits
+            ({**ok, "reference_file": REFERENCE}, "~reference_file: must not be set with"),
+            ({"reference_file": SCENARIO}, f"~reference_file: {SCENARIO}: robot: unknown key"),
+            ({"reference_file": REFERENCE, "path_limit_fraction": 0},
+             "~path_limit_fraction: must be in (0, 1]"),
+            ({"reference_file": REFERENCE, "path_max_curvature": -1},
+             "~path_max_curvature: must be finite and > 0"),
         ]
         for params, needle in cases:
             with self.subTest(needle=needle):

@@ -25,8 +25,10 @@
 //     gyro_range (in the sensor's axes), or whose mounting is unknown, is rejected (not fed to
 //     the estimators, counted; a missing sample for the timing); an accepted one is rotated into
 //     the body axes by its mounting.
-//   - Paths: a planner's path is built and validated completely before it replaces the current
-//     reference; a rejected one is counted and reported, and the current reference stays.
+//   - Paths: a planner's path is built (make_path_reference: timed, or untimed and
+//     time-parameterised within path_timing, starting at the first control step with fresh
+//     odometry) and validated completely before it replaces the current reference; a rejected
+//     one is counted and reported, and the current reference stays.
 //   - Triggering: timer (a step per tick) or odom (a step per odometry message, the timer being a
 //     watchdog for stopped odometry); with sync_imu, the step waits for the plant's sync stamps
 //     of the odometry's instant and for the IMU sample they name (deterministic lockstep).
@@ -71,6 +73,8 @@ enum class Trigger { timer, odom };
 /// at the pitch it reports: the estimators are built then), the first accelerometer sample, or
 /// a given value.
 enum class InitialPitchSource { odom, accel, value };
+
+class PathTimedReference;
 
 /// A reference in stamp time (seconds since the core's first stamp, see seconds()), e.g. a
 /// planner's timed path.
@@ -247,7 +251,7 @@ class ControllerCore {
   void set_timed_reference(std::shared_ptr<const TimedReference> reference);
   /// A planner's path (poses in the odometry frame, stamps in seconds(), NaN for none) at clock
   /// `now`: built by make_path_reference (an untimed one within config().path_timing, starting
-  /// at `now`) and validated completely, then it replaces the timed reference; the new path, or
+  /// at the first control step with fresh odometry) and validated completely, then it replaces the timed reference; the new path, or
   /// nullptr when rejected (its error, see reject_path: the current reference stays).
   const PathReference* offer_path(std::vector<TimedPose> poses, Stamp now);
   /// A path the adapter could not convert (e.g. no transform): counted, the inputs diagnostic
@@ -302,6 +306,7 @@ class ControllerCore {
   bool odom_stamp_zero_ = false, imu_stamp_zero_ = false;  ///< the newest message's
   std::optional<ReferenceTrajectory<double>> reference_;
   std::shared_ptr<const TimedReference> timed_;
+  std::shared_ptr<PathTimedReference> unanchored_;  ///< an untimed path before its first step
   std::optional<sim::Estimators> estimators_;
   ImuSampleTiming<double> imu_timing_;
   ControlStep out_{};

@@ -130,6 +130,11 @@ class PathReference {
     return timing_ ? start_ + timing_->duration() : poses_.back().t;
   }
   bool timed() const noexcept { return !timing_; }
+  /// Untimed: moves the start to t [s] (finite; ControllerCore anchors it at the first control
+  /// step with fresh odometry). A timed path keeps its stamps.
+  void start_at(double t) noexcept {
+    if (timing_ && std::isfinite(t)) start_ = t;
+  }
   /// The time-parameterisation of an untimed path (nullptr for a timed one).
   const TimedPath<double>* timing() const noexcept { return timing_ ? &*timing_ : nullptr; }
   /// The poses as given (an untimed path's stamps and orientations are not used).
