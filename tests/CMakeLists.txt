@@ -84,10 +84,19 @@ endif()
 # The ROS package as a user installs it: built in a catkin workspace from a copy of this source
 # tree (catkin_make_isolated --install), the copy deleted, sim.launch and the installed tools run
 # from the install space (tests/packaging/test_install_space.py; a build of its own: minutes).
+# The workspace is outside the source tree (one per build tree, kept for incremental rebuilds):
+# in a devel space roslaunch searches the whole source tree for `lpv_tracker sim.launch` and
+# would find the install space's copy too.
 if(LPV_TRACKER_ROS)
+  string(MD5 _lpv_build_hash "${CMAKE_BINARY_DIR}")
+  set(_lpv_tmp /tmp)
+  if(DEFINED ENV{TMPDIR})
+    set(_lpv_tmp $ENV{TMPDIR})
+  endif()
   add_test(NAME packaging_install_space
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_install_space.py
-            --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/install_space)
+            --source ${PROJECT_SOURCE_DIR}
+            --work ${_lpv_tmp}/lpv_tracker_install_space_${_lpv_build_hash})
   set_tests_properties(packaging_install_space PROPERTIES LABELS "ros;packaging" TIMEOUT 1800
     RUN_SERIAL TRUE ENVIRONMENT "PATH=/usr/bin:$ENV{PATH}")
 endif()

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import fnmatch
 import json
 import math
 import os
@@ -283,9 +282,10 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2, help="build jobs (default 2)")
     a = ap.parse_args(argv)
     source, work = Path(a.source).resolve(), Path(a.work).resolve()
-    inside = source in work.parents and not fnmatch.fnmatch(work.parts[len(source.parts)], "build*")
-    if work == source or inside:
-        print("test_install_space: --work must be outside the source tree (or in a build tree)")
+    if work == source or source in work.parents:
+        # In a devel space roslaunch searches the whole source tree for a package's launch
+        # files: an install space in it would make `roslaunch lpv_tracker sim.launch` ambiguous.
+        print("test_install_space: --work must be outside the source tree", file=sys.stderr)
         return 2
     work.mkdir(parents=True, exist_ok=True)
     start = time.monotonic()
