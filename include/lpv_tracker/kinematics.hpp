@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/body_rate.hpp"
 #include "lpv_tracker/types.hpp"
 
 namespace lpv_tracker {
@@ -66,6 +67,27 @@ inline TiltedPose<Scalar> step_tilted(const TiltedPose<Scalar>& pose, const Comm
   const Scalar mid = pose.psi + half;
   return {pose.x + chord * cos(mid), pose.y + chord * sin(mid), pose.z + cmd.v * sin(theta) * dt,
           wrap_angle(pose.psi + cmd.omega * dt)};
+}
+
+/// eq. (5) with cmd.omega the body z rate omega_z [rad/s] the motors turn (body_rate.hpp):
+/// psi' = omega_z cos(phi) / cos(theta); phi [rad] is the roll (+ = left side up). With
+/// theta = phi = 0 this equals tilted_rates.
+template <typename Scalar = double>
+inline TiltedRates<Scalar> tilted_rates_body_rate(const TiltedPose<Scalar>& pose,
+                                                  const Command<Scalar>& cmd, const Scalar& theta,
+                                                  const Scalar& phi) noexcept {
+  const Command<Scalar> yaw{cmd.v, yaw_rate_from_body_rate(cmd.omega, theta, phi)};
+  return tilted_rates(pose, yaw, theta);
+}
+
+/// step_tilted with cmd.omega the body z rate [rad/s] and constant roll phi [rad]: the ground
+/// track turns at psi' = omega_z cos(phi) / cos(theta).
+template <typename Scalar = double>
+inline TiltedPose<Scalar> step_tilted_body_rate(const TiltedPose<Scalar>& pose,
+                                                const Command<Scalar>& cmd, const Scalar& theta,
+                                                const Scalar& phi, const Scalar& dt) noexcept {
+  const Command<Scalar> yaw{cmd.v, yaw_rate_from_body_rate(cmd.omega, theta, phi)};
+  return step_tilted(pose, yaw, theta, dt);
 }
 
 /// Planar part of a tilted pose.

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/body_rate.hpp"
 #include "lpv_tracker/command_limiter.hpp"
 #include "lpv_tracker/control_status.hpp"
 #include "lpv_tracker/diff_drive.hpp"

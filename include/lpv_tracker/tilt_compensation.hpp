@@ -27,6 +27,11 @@ struct TiltCompensationConfig {
   TiltCompensationMode mode = TiltCompensationMode::feedforward_only;
   /// |theta_hat| is clamped at max_tilt [rad] (in (0, pi/2)); default 60 deg (factor 2).
   Scalar max_tilt = deg_to_rad(Scalar(60));
+  /// TrackingController::compute_body_rate sends the body z rate omega_z = psi' cos(theta) /
+  /// cos(phi) instead of the yaw rate psi' (body_rate.hpp); false (default) = the paper's
+  /// psi' = omega, which keeps the paper reproduction bit for bit (its feedback turns on the
+  /// ramps, with a noisy theta_hat on flat ground). Mode off never converts.
+  bool body_rate = false;
 
   void validate() const {
     if (!is_finite(max_tilt) || !(max_tilt > Scalar(0)) || !(max_tilt < pi<Scalar>() / Scalar(2)))

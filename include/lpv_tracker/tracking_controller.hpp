@@ -9,6 +9,9 @@
 //   feedforward_only: v_r = v_r0 / cos(theta_hat) in the feedforward and as p / in the gains;
 //   whole_command:    the flat-ground law with v_r = v_r0 (p = v_r0), then v /= cos(theta_hat);
 //   off:              v_r = v_r0.
+// compute() returns the yaw rate psi' of eq. (8) as omega; compute_body_rate() converts it to
+// the body z rate the motors turn, omega_z = psi' cos(theta_hat) / cos(phi_hat) (body_rate.hpp),
+// the identity on flat ground.
 // compute() is noexcept, allocation-free and never returns NaN: a non-finite input gives a zero
 // command and the invalid_input flag (ControlFlag, control_status.hpp).
 #pragma once
@@ -19,6 +22,7 @@
 #include <string>
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/body_rate.hpp"
 #include "lpv_tracker/control_status.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/tilt_compensation.hpp"
@@ -33,6 +37,9 @@ struct ControlResult {
   Vector3<Scalar> error = Vector3<Scalar>::Zero();  ///< (e1 [m], e2 [m], e3 [rad]), eq. (6)
   Scalar v_r = Scalar(0);  ///< compensated feedforward speed, eq. (11) [m/s] (v_r0 if mode off)
   Scalar p = Scalar(0);    ///< scheduling parameter actually used [m/s]
+  /// Yaw rate psi' of eq. (8) [rad/s]; command.omega equals it unless compute_body_rate()
+  /// converted it to the body z rate.
+  Scalar yaw_rate = Scalar(0);
   ControlFlags status{};  ///< control_status.hpp; empty = ok
 
   bool ok() const noexcept { return status.empty(); }
@@ -50,6 +57,29 @@ class TrackingController {
                                         const ReferenceSample<Scalar>& reference,
                                         const Scalar& theta_hat) const noexcept = 0;
   virtual const char* name() const noexcept = 0;
+
+  /// compute() with the command's omega as the body z rate: omega_z = psi' cos(theta_hat) /
+  /// cos(phi_hat) (body_rate.hpp), phi_hat = the estimated roll [rad] (+ = left side up; 0 when
+  /// the estimator gives none). Both angles are clamped at tilt_config().max_tilt. Unchanged
+  /// when tilt_config().body_rate is false or the tilt mode is off; a non-finite phi_hat then
+  /// gives the zero command and invalid_input like any other bad input.
+  ControlResult<Scalar> compute_body_rate(const Pose2<Scalar>& pose,
+                                          const ReferenceSample<Scalar>& reference,
+                                          const Scalar& theta_hat,
+                                          const Scalar& phi_hat) const noexcept {
+    ControlResult<Scalar> r = compute(pose, reference, theta_hat);
+    if (!r.valid() || !tilt_.body_rate || tilt_.mode == TiltCompensationMode::off) return r;
+    const Scalar omega_z = body_rate_from_yaw_rate(
+        r.yaw_rate, clamp_tilt(theta_hat, tilt_.max_tilt), clamp_tilt(phi_hat, tilt_.max_tilt));
+    if (!is_finite(phi_hat) || !is_finite(omega_z)) {
+      ControlResult<Scalar> bad;
+      bad.status = ControlFlag::invalid_input;
+      return bad;
+    }
+    r.command.omega = omega_z;
+    return r;
+  }
+
   const TiltCompensationConfig<Scalar>& tilt_config() const noexcept { return tilt_; }
 
  protected:
@@ -101,6 +131,7 @@ class TrackingController {
     }
     r.command.v = v;
     r.command.omega = omega;
+    r.yaw_rate = omega;
     r.error = pr.e;
     r.v_r = pr.tilt.v_r;
     r.p = p;

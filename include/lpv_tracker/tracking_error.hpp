@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/body_rate.hpp"
 #include "lpv_tracker/types.hpp"
 
 namespace lpv_tracker {
@@ -40,6 +41,20 @@ inline Vector3<Scalar> error_dynamics(const Vector3<Scalar>& e, const Command<Sc
   using std::sin;
   return Vector3<Scalar>(cmd.omega * e(1) - cmd.v + v_r * cos(e(2)),
                          -cmd.omega * e(0) + v_r * sin(e(2)), omega_r - cmd.omega);
+}
+
+/// eq. (7) for the tilted model eq. (5) driven by body commands: cmd = (v along the surface
+/// [m/s], body z rate omega_z [rad/s]), pitch theta and roll phi [rad]. The ground speed is
+/// v cos(theta), the yaw rate psi' = omega_z cos(phi) / cos(theta) (body_rate.hpp); v_r0 [m/s]
+/// is the reference's ground speed. Equals error_dynamics for theta = phi = 0.
+template <typename Scalar = double>
+inline Vector3<Scalar> error_dynamics_body_rate(const Vector3<Scalar>& e,
+                                                const Command<Scalar>& cmd, const Scalar& v_r0,
+                                                const Scalar& omega_r, const Scalar& theta,
+                                                const Scalar& phi) noexcept {
+  using std::cos;
+  const Command<Scalar> ground{cmd.v * cos(theta), yaw_rate_from_body_rate(cmd.omega, theta, phi)};
+  return error_dynamics(e, ground, v_r0, omega_r);
 }
 
 /// eq. (10)/(12): A(v_r, omega_r) = [[0, omega_r, 0], [-omega_r, 0, v_r], [0, 0, 0]].

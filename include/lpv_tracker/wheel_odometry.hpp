@@ -5,8 +5,9 @@
 // Without tilt correction (the planar model, eq. (1)): ground distance dp = ds, dpsi = dg.
 // With tilt correction (eq. (5), theta_hat = estimated inclination [rad], + = climbing):
 //   dp = ds cos(theta_hat),  dz = ds sin(theta_hat),
-//   dpsi = dg / cos(theta_hat)   (exact for zero roll: a turn in the tilted plane projects
-//                                 onto the ground plane as dg / cos(theta)).
+//   dpsi = dg cos(phi_hat) / cos(theta_hat)   (body_rate.hpp: a turn dg about the body z axis
+//                                 turns the ground-plane heading by dg cos(phi) / cos(theta);
+//                                 phi_hat = estimated roll [rad], 0 when none is given).
 // The planar step is the exact arc for constant rates: dx = dp sinc(dpsi/2) cos(psi + dpsi/2).
 #pragma once
 
@@ -14,6 +15,7 @@
 #include <stdexcept>
 
 #include "lpv_tracker/angles.hpp"
+#include "lpv_tracker/body_rate.hpp"
 #include "lpv_tracker/types.hpp"
 
 namespace lpv_tracker {
@@ -23,7 +25,7 @@ struct WheelOdometryConfig {
   Scalar wheel_radius = Scalar(0.075);  ///< r [m], > 0
   Scalar track_width = Scalar(0.34);    ///< b, distance between the wheel contact points [m], > 0
   bool tilt_correction = true;          ///< use theta_hat (see the header comment)
-  /// |theta_hat| is clamped here for the correction [rad], in (0, pi/2).
+  /// |theta_hat| and |phi_hat| are clamped here for the correction [rad], in (0, pi/2).
   Scalar max_tilt = Scalar(1.2);
 
   /// Throws std::invalid_argument naming the bad field.
@@ -58,8 +60,8 @@ class WheelOdometry {
 
   /// Update from absolute wheel angles [rad] (encoders, + = forward). The first call after
   /// construction only latches the angles. Non-finite input is ignored (returns false).
-  bool update_angles(const Scalar& left_angle, const Scalar& right_angle,
-                     const Scalar& theta_hat) noexcept {
+  bool update_angles(const Scalar& left_angle, const Scalar& right_angle, const Scalar& theta_hat,
+                     const Scalar& phi_hat = Scalar(0)) noexcept {
     if (!is_finite(left_angle) || !is_finite(right_angle)) return false;
     if (!has_angles_) {
       left_ = left_angle;
@@ -71,14 +73,15 @@ class WheelOdometry {
     const Scalar dr = right_angle - right_;
     left_ = left_angle;
     right_ = right_angle;
-    return update_increments(dl, dr, theta_hat);
+    return update_increments(dl, dr, theta_hat, phi_hat);
   }
 
-  /// Update from wheel angle increments [rad] and the inclination estimate theta_hat [rad].
+  /// Update from wheel angle increments [rad], the inclination estimate theta_hat [rad] and the
+  /// roll estimate phi_hat [rad] (+ = left side up).
   /// Non-finite input, or an update that would make the pose non-finite (absurd increments),
   /// is ignored (returns false).
-  bool update_increments(const Scalar& d_left, const Scalar& d_right,
-                         const Scalar& theta_hat) noexcept {
+  bool update_increments(const Scalar& d_left, const Scalar& d_right, const Scalar& theta_hat,
+                         const Scalar& phi_hat = Scalar(0)) noexcept {
     using std::cos;
     using std::sin;
     if (!is_finite(d_left) || !is_finite(d_right)) return false;
@@ -89,13 +92,10 @@ class WheelOdometry {
     Scalar dpsi = dg;
     TiltedPose<Scalar> next = pose_;
     if (config_.tilt_correction) {
-      if (!is_finite(theta_hat)) return false;
-      Scalar th = theta_hat;
-      if (th > config_.max_tilt) th = config_.max_tilt;
-      if (th < -config_.max_tilt) th = -config_.max_tilt;
-      const Scalar c = cos(th);
-      dp = ds * c;
-      dpsi = dg / c;
+      if (!is_finite(theta_hat) || !is_finite(phi_hat)) return false;
+      const Scalar th = clamp_tilt(theta_hat, config_.max_tilt);
+      dp = ds * cos(th);
+      dpsi = yaw_rate_from_body_rate(dg, th, clamp_tilt(phi_hat, config_.max_tilt));
       next.z += ds * sin(th);
     }
     const Scalar half = dpsi / Scalar(2);

@@ -40,6 +40,7 @@ struct Args {
   std::string estimator = "kf";
   std::string tilt_mode = "feedforward";
   bool no_tilt_compensation = false;
+  bool body_rate = false;
   std::string pose_source = "truth";
   std::optional<std::uint64_t> seed;
   std::optional<double> duration;
@@ -100,6 +101,7 @@ lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& s
   choice.tilt.mode = a.no_tilt_compensation ? lt::TiltCompensationMode::off
                                             : lt::sim::parse_tilt_mode(a.tilt_mode);
   choice.tilt.max_tilt = a.max_tilt_deg * M_PI / 180.0;
+  choice.tilt.body_rate = a.body_rate;
   spec = lt::sim::load_controller_spec(choice);
   lt::sim::ClosedLoopOptions opt;
   opt.set_controller(spec);
@@ -190,6 +192,7 @@ std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
   j["estimator"] = lt::sim::to_string(opt.estimator);
   j["tilt_compensation"] = opt.tilt_mode != lt::TiltCompensationMode::off;
   j["tilt_mode"] = lt::sim::to_string(opt.tilt_mode);
+  j["body_rate"] = opt.body_rate;
   j["pose_source"] = lt::sim::to_string(opt.pose_source);
   j["seed"] = scenario.seed;
   j["control_dt"] = scenario.control_dt;
@@ -302,6 +305,9 @@ int main(int argc, char** argv) {
                  "command divided by cos(theta_hat)")
       ->check(CLI::IsMember({"feedforward", "whole"}))
       ->capture_default_str();
+  app.add_flag("--body-rate", a.body_rate,
+               "Send the body z rate omega_z = psi' cos(theta_hat) / cos(phi_hat) instead of the "
+               "yaw rate psi' (the paper's psi' = omega, default)");
   app.add_option("--max-tilt-deg", a.max_tilt_deg, "Clamp of |theta_hat| in eq. (11) [deg]")
       ->check(lt::apps::finite_in(0.1, 89.9))
       ->capture_default_str();

@@ -367,7 +367,7 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   const PitchEstimate<double>* est =
       estimators_ ? estimators_->selected(cfg_.estimator) : nullptr;
   if (!odom_stale && !imu_stale && !invalid && !no_reference && est)
-    u = controller_->compute(pose_, ref, est->pitch);
+    u = controller_->compute_body_rate(pose_, ref, est->pitch, 0.0);  // no roll estimate yet
   const bool zero = !u.valid();
   out_.cmd.v = zero ? 0.0 : u.command.v;
   out_.cmd.omega = zero ? 0.0 : u.command.omega;

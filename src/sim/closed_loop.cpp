@@ -37,6 +37,7 @@ ControllerSpec ClosedLoopOptions::controller_spec() const {
   c.nonlinear = nonlinear;
   c.tilt.mode = tilt_mode;
   c.tilt.max_tilt = max_tilt;
+  c.tilt.body_rate = body_rate;
   c.polytope_min = polytope_min;
   c.polytope_max = polytope_max;
   return c;
@@ -48,6 +49,7 @@ void ClosedLoopOptions::set_controller(const ControllerSpec& c) {
   nonlinear = c.nonlinear;
   tilt_mode = c.tilt.mode;
   max_tilt = c.tilt.max_tilt;
+  body_rate = c.tilt.body_rate;
   polytope_min = c.polytope_min;
   polytope_max = c.polytope_max;
 }
@@ -184,17 +186,19 @@ struct ClosedLoop::Impl {
     const PlantState& st = plant.state();
     const PitchEstimate<double>* selected = estimators.selected(options.estimator);
     const double theta_hat = selected ? selected->pitch : st.pitch;  // truth: the plant's
+    const double phi_hat = selected ? 0.0 : st.roll;  // the estimators give no roll yet
 
     Pose2<double> pose = st.pose2();
     if (options.pose_source != PoseSource::truth) {
-      odometry.update_angles(st.left.angle, st.right.angle, theta_hat);
+      odometry.update_angles(st.left.angle, st.right.angle, theta_hat,
+                             options.body_rate ? phi_hat : 0.0);
       const TiltedPose<double>& q = odometry.pose();
       pose = {q.x, q.y, q.psi};
     }
 
     // Control and actuate.
     const ReferenceSample<double> ref = reference.evaluate(st.time);
-    ControlResult<double> u = controller->compute(pose, ref, theta_hat);
+    ControlResult<double> u = controller->compute_body_rate(pose, ref, theta_hat, phi_hat);
     // the scenario's command limits (none by default: the command passes unchanged)
     const LimitedCommand<double> lim = limiter.limit(u.command, scenario.control_dt);
     u.command = lim.command;
