@@ -33,6 +33,8 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
+  <depend>actionlib</depend>                <!-- the follow_path action server -->
+  <depend>actionlib_msgs</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>

@@ -5,20 +5,22 @@
 # inside a catkin workspace through the top-level package.xml.
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs diagnostic_msgs
-  diagnostic_updater rosgraph_msgs message_generation)
+  diagnostic_updater rosgraph_msgs message_generation actionlib actionlib_msgs)
 
 # The package manifest sits at the project root, not in ros/.
 catkin_package_xml(DIRECTORY ${PROJECT_SOURCE_DIR})
 
 add_message_files(DIRECTORY msg FILES TrackingStatus.msg PlantTruth.msg RecordingSummary.msg)
-generate_messages(DEPENDENCIES std_msgs)
+add_action_files(DIRECTORY action FILES FollowPath.action)
+generate_messages(DEPENDENCIES std_msgs actionlib_msgs nav_msgs geometry_msgs)
 
 # catkin_package() installs ${CMAKE_CURRENT_SOURCE_DIR}/package.xml: point it at the root's.
 set(_lpv_ros_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(CMAKE_CURRENT_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 catkin_package(
   CATKIN_DEPENDS roscpp tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs
-                 diagnostic_msgs diagnostic_updater rosgraph_msgs message_runtime)
+                 diagnostic_msgs diagnostic_updater rosgraph_msgs message_runtime actionlib
+                 actionlib_msgs)
 set(CMAKE_CURRENT_SOURCE_DIR ${_lpv_ros_dir})
 
 # Launch files refer to $(find lpv_tracker)/ros/... and $(find lpv_tracker)/config/...: the
@@ -47,11 +49,12 @@ target_link_libraries(lpv_tracker_plant_node PRIVATE lpv_tracker::sim lpv_tracke
                       nlohmann_json::nlohmann_json)
 
 # Python programs next to the nodes (rosrun lpv_tracker NAME), with the shebang
-# #!/usr/bin/python3 (Debian's Python, which has rospy and rosbag): the rviz helper of sim.launch (rviz:=true) and the bag tools
+# #!/usr/bin/python3 (Debian's Python, which has rospy and rosbag): the rviz helper of
+# sim.launch (rviz:=true), the FollowPath example client and the bag tools
 # bag_metrics.py and bag_to_imu_csv.py, whose modules go into the workspace's Python path as
 # the package lpv_tracker_tools (only those they import: the other tools need the venv and the
 # source checkout, docs/tools.md).
-catkin_install_python(PROGRAMS scripts/terrain_markers.py
+catkin_install_python(PROGRAMS scripts/terrain_markers.py scripts/follow_path_client.py
                       ${PROJECT_SOURCE_DIR}/tools/bag_metrics.py
                       ${PROJECT_SOURCE_DIR}/tools/bag_to_imu_csv.py
                       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -106,6 +106,10 @@ TABLE: List[Entry] = [
           "libros-rosgraph-msgs-dev", "ros/CMakeLists.txt"),
     Entry(B, "file", "/usr/share/tf2_msgs/cmake/tf2_msgsConfig.cmake", "libtf2-msgs-dev",
           "ros/CMakeLists.txt"),
+    Entry(B, "file", "/usr/lib/*/cmake/actionlib/actionlibConfig.cmake", "libactionlib-dev",
+          "ros/CMakeLists.txt, ros/src/controller_node.cpp (the FollowPath action server)"),
+    Entry(B, "file", "/usr/share/actionlib_msgs/cmake/actionlib_msgsConfig.cmake",
+          "libactionlib-msgs-dev", "ros/CMakeLists.txt (add_action_files)"),
     # -- ROS 1: commands the tests and tools run
     Entry(B, "command", "roscore", "python3-roslaunch", "tests/ros/ros_harness.py"),
     Entry(B, "command", "roslaunch", "python3-roslaunch",
@@ -144,6 +148,10 @@ TABLE: List[Entry] = [
           "test_path_frames.py (/tf_static)"),
     Entry(B, "module", "visualization_msgs", "python3-visualization-msgs",
           "ros/scripts/terrain_markers.py"),
+    Entry(B, "module", "actionlib", "python3-actionlib",
+          "ros/scripts/follow_path_client.py, tests/ros/test_follow_path_action.py"),
+    Entry(B, "module", "actionlib_msgs", "python3-actionlib-msgs",
+          "the generated lpv_tracker FollowPath action messages (Python)"),
     # -- ROS 1: the rest of what package.xml's keys resolve to (Debian's rosdep maps a ROS
     #    package to its C++ and Python packages), so that `rosdep check` is clean
     Entry(B, "command", "rosdep", "python3-rosdep2",

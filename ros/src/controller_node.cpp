@@ -7,6 +7,8 @@
 //   subscribes  odom (nav_msgs/Odometry), imu/data_raw (sensor_msgs/Imu)        TCP_NODELAY
 //               plant_truth (lpv_tracker/PlantTruth), with sync_imu
 //               ~reference_topic (nav_msgs/Path, timed or untimed), when set
+//   action      follow_path (lpv_tracker/FollowPath: a path, progress feedback, preempt and
+//               cancel; follow_path_server.hpp over the core's FollowPathGoals)
 //   publishes   cmd_vel (geometry_msgs/Twist), tracking_status (lpv_tracker/TrackingStatus),
 //               reference_path (nav_msgs/Path, latched), diagnostics (diagnostic_msgs)
 //
@@ -43,6 +45,7 @@
 #include <vector>
 
 #include "conversions.hpp"
+#include "follow_path_server.hpp"
 #include "frames.hpp"
 #include "lpv_tracker/io/reference_file.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
@@ -101,6 +104,7 @@ struct Params {
   std::string imu_frame = "imu_link";    ///< the IMU's frame when a message's frame_id is empty
   double tf_timeout = 2.0;  ///< [s] of wall time at start waiting for base_frame <- imu_frame
   double path_resolution = 0.05;  ///< reference_path sample spacing [s]
+  double feedback_period = 0.1;   ///< [s] of stamp time between follow_path feedbacks (0: all)
   /// Outgoing queue of the publishers [messages]: small on a robot (a late cmd_vel is a wrong
   /// one); sim.launch makes it deep so that rosbag keeps up with lockstep.
   int queue_size = 10;
@@ -145,6 +149,7 @@ struct Params {
     r.get("imu_frame", p.imu_frame);
     r.get("tf_timeout", p.tf_timeout);
     r.get("path_resolution", p.path_resolution);
+    r.get("feedback_period", p.feedback_period);
     r.get("queue_size", p.queue_size);
     p.safety.read(r);
     p.path_timing.read(r);
@@ -186,6 +191,8 @@ struct Params {
     require(std::isfinite(tf_timeout) && tf_timeout >= 0.0, "tf_timeout",
             "must be finite and >= 0 [s]");
     require_positive(path_resolution, "path_resolution", "[s]");
+    require(std::isfinite(feedback_period) && feedback_period >= 0.0, "feedback_period",
+            "must be finite and >= 0 [s] (0: every control step)");
     require(queue_size >= 1, "queue_size", "must be >= 1");
   }
 };
@@ -284,6 +291,7 @@ class ControllerNode {
     if (p_.sync_imu)
       truth_sub_ = nh.subscribe("plant_truth", 10, &ControllerNode::on_truth, this, hints);
     timer_ = nh.createTimer(ros::Duration(1.0 / p_.control_rate), &ControllerNode::on_timer, this);
+    start_action_server(nh);
     init_messages();
     if (core_.reference()) publish_path();
     const std::string source = !core_.reference()          ? "topic " + path_sub_.getTopic()
@@ -298,6 +306,15 @@ class ControllerNode {
 
  private:
   static lt::node::Stamp now() { return lt::ros_layer::to_stamp(ros::Time::now()); }
+
+  /// The follow_path action: a goal's path, as taken, is published on reference_path.
+  void start_action_server(ros::NodeHandle& nh) {
+    action_ = std::make_unique<lt::ros_layer::FollowPathServer>(
+        nh, core_, tf_, p_.odom_frame, p_.feedback_period,
+        [this](const nav_msgs::Path& m, const lt::node::PathReference& taken) {
+          publish_path(m, taken);
+        });
+  }
 
   void init_messages() {
     status_.header.frame_id = p_.odom_frame;
@@ -354,6 +371,7 @@ class ControllerNode {
       return;
     }
     publish_path(*m, *path);
+    action_->on_topic_path();  // a goal being followed ends (aborted, REPLACED)
     if (path->timed())
       ROS_INFO("lpv_tracker_controller: new reference path, %zu poses over %.2f s",
                m->poses.size(), path->end_time() - path->start_time());
@@ -440,6 +458,7 @@ class ControllerNode {
     if (step.publish_diagnostics) publish_diagnostics(step);
     lt::ros_layer::to_msg(step.status, status_);
     status_pub_.publish(status_);
+    action_->on_step(step);  // the goal's feedback and end
   }
 
   void publish_diagnostics(const lt::node::ControlStep& step) {
@@ -472,6 +491,7 @@ class ControllerNode {
   ros::Publisher cmd_pub_, status_pub_, path_pub_, diag_pub_;
   ros::Subscriber odom_sub_, imu_sub_, truth_sub_, path_sub_;
   ros::Timer timer_;
+  std::unique_ptr<lt::ros_layer::FollowPathServer> action_;
 
   // preallocated outgoing messages
   geometry_msgs::Twist cmd_;

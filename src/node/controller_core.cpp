@@ -113,10 +113,21 @@ class PathTimedReference final : public TimedReference {
 };
 
 const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, Stamp now) {
+  PathOffer offer;
+  offer.end = cfg_.safety.on_reference_end;
+  return offer_path(std::move(poses), now, offer);
+}
+
+const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, Stamp now,
+                                                const PathOffer& offer) {
+  PathTimingConfig<double> timing = path_timing_now();  // an untimed path's limits
+  if (offer.speed_scale > 0.0 && offer.speed_scale < 1.0) timing.speed_factor *= offer.speed_scale;
+  if (offer.max_speed > 0.0) timing.max_velocity = std::min(timing.max_velocity, offer.max_speed);
+  const double start = std::isnan(offer.start_time) ? seconds(now) : offer.start_time;
   std::shared_ptr<PathTimedReference> path;
   try {  // the whole new reference first: the current one stays if this throws
     path = std::make_shared<PathTimedReference>(
-        make_path_reference(std::move(poses), path_timing_now(), seconds(now)));
+        make_path_reference(std::move(poses), timing, start));
   } catch (const std::invalid_argument& e) {
     reject_path(e.what(), now);
     return nullptr;
@@ -125,7 +136,8 @@ const PathReference* ControllerCore::offer_path(std::vector<TimedPose> poses, St
   // clock may not run yet when it arrives); until then it holds its start.
   unanchored_ = path->path().timed() ? nullptr : path;
   timed_ = path;
-  safety_.restart_reference();  // a new reference: a latched pose jump clears
+  reference_.reset();  // a goal's path also replaces the scenario's reference
+  safety_.restart_reference(offer.end);  // a new reference: a latched pose jump, a halt clear
   return &path->path();
 }
 
@@ -153,6 +165,12 @@ double ControllerCore::seconds(Stamp t) noexcept {
     have_origin_ = true;
   }
   return to_seconds(t - origin_);
+}
+
+double ControllerCore::path_start_time(Stamp now) noexcept {
+  const double clock = seconds(now);
+  if (have_odom_ && cfg_.sync_imu) return odom_t_;  // lockstep: the plant's stamps are the clock
+  return have_odom_ && std::abs(clock - odom_t_) <= cfg_.odom_timeout ? odom_t_ : clock;
 }
 
 bool ControllerCore::recent(std::uint64_t count, Stamp last) const noexcept {
@@ -329,6 +347,7 @@ void ControllerCore::apply_safety(const ControlResult<double>& u,
                               have_reference && ref.finished, t_now, step_dt(t_now));
   out_.cmd = safety_step_.cmd;
   out_.publish_cmd = safety_step_.publish;
+  out_.halted = safety_step_.halted;
 }
 
 const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
@@ -372,6 +391,7 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   out_.cmd.v = zero ? 0.0 : u.command.v;
   out_.cmd.omega = zero ? 0.0 : u.command.omega;
   apply_safety(u, ref, t_now);  // gate, end of the reference, limits: out_.cmd, publish_cmd
+  out_.reference_s = ref.s;
 
   TrackingStatusData& s = out_.status;
   s.stamp = stamp;
@@ -513,6 +533,9 @@ ControlDiagnostic ControllerCore::control_level(const ControlResult<double>& u) 
     d.level = error;
     d.message = "unreachable reference: tracking error beyond max_tracking_error / "
                 "max_heading_error: stopped";
+  } else if (safety_step_.halted) {  // OK: a goal canceled or aborted
+    d.message = out_.publish_cmd ? "stop requested: stopping"
+                                 : "stop requested: stopped (cmd_vel quiet)";
   } else if (safety_step_.at_end) {  // OK at rest
     d.message = out_.publish_cmd ? "reference finished: stopping"
                                  : "reference finished: stopped (cmd_vel quiet)";

@@ -13,6 +13,8 @@
 //      core sets it unless in lockstep, where the plant needs an answer per step);
 //   3. command limits (command_limiter.hpp) on every command, stops included: the robot brakes
 //      at the acceleration limits.
+// A requested stop (halt(): a FollowPath goal canceled or aborted) makes the target zero like
+// the end of the reference with `stop`, until the next reference.
 // noexcept and allocation-free.
 #pragma once
 
@@ -59,6 +61,7 @@ struct SafetyStep {
   ControlFlags limits{};  ///< velocity/acceleration/jerk_limited
   GateFault fault = GateFault::none;
   bool at_end = false;  ///< the reference ended and on_reference_end is stop: stopping / quiet
+  bool halted = false;  ///< a requested stop (halt()): stopping / quiet
   bool publish = true;  ///< false: quiet after the end (no cmd_vel)
 };
 
@@ -75,8 +78,17 @@ class CommandSafety {
 
   /// A finite odometry pose at t [s]: checks the move from the previous one (a jump latches).
   void on_pose(const Pose2<double>& pose, double t) noexcept;
-  /// A new reference (path): clears a latched pose jump and the end-of-reference state.
+  /// A new reference (path): clears a latched pose jump, the end-of-reference state and a
+  /// requested stop; its end is handled as config().on_reference_end says.
   void restart_reference() noexcept;
+  /// The same, the end of this reference handled as `end` (a FollowPath goal's option).
+  void restart_reference(ReferenceEnd end) noexcept;
+  /// Stop (target zero, through the limits; quiet once stopped, as at the end with `stop`)
+  /// until the next restart_reference().
+  void halt() noexcept { halted_ = true; }
+  bool halted() const noexcept { return halted_; }
+  /// How the end of the current reference is handled.
+  ReferenceEnd reference_end() const noexcept { return end_mode_; }
 
   /// One step of dt [s]: `desired` is the controller's command (zero when it did not run),
   /// `error` eq. (6) (checked when error_known), reference_finished from the reference, t [s]
@@ -96,6 +108,8 @@ class CommandSafety {
   double jump_distance_ = 0.0;
   bool end_started_ = false;
   double end_t0_ = 0.0;
+  bool halted_ = false;
+  ReferenceEnd end_mode_ = ReferenceEnd::stop;
 };
 
 // --- implementation (header-only: the node library has no extra source) ---------------------
@@ -137,7 +151,9 @@ inline void CommandSafetyConfig::validate() const {
 
 inline CommandSafety::CommandSafety(const CommandSafetyConfig& config,
                                     CommandLimiter<double> limiter)
-    : cfg_((config.validate(), config)), limiter_(std::move(limiter)) {
+    : cfg_((config.validate(), config)),
+      limiter_(std::move(limiter)),
+      end_mode_(cfg_.on_reference_end) {
   const AxisLimits<double>& l = cfg_.limits.linear;
   const AxisLimits<double>& a = cfg_.limits.angular;
   if (l.has_velocity_limits) v_max_ = std::max(l.max_velocity, -l.min_velocity);
@@ -165,8 +181,14 @@ inline void CommandSafety::on_pose(const Pose2<double>& pose, double t) noexcept
 }
 
 inline void CommandSafety::restart_reference() noexcept {
+  restart_reference(cfg_.on_reference_end);
+}
+
+inline void CommandSafety::restart_reference(ReferenceEnd end) noexcept {
   jump_latched_ = false;
   end_started_ = false;
+  halted_ = false;
+  end_mode_ = end;
 }
 
 inline bool CommandSafety::error_out_of_range(const Vector3<double>& e) const noexcept {
@@ -178,16 +200,17 @@ inline SafetyStep CommandSafety::step(const Command<double>& desired, const Vect
                                       bool error_known, bool reference_finished, double t,
                                       double dt) noexcept {
   SafetyStep out;
-  out.at_end = reference_finished && cfg_.on_reference_end == ReferenceEnd::stop;
+  out.at_end = reference_finished && end_mode_ == ReferenceEnd::stop;
+  out.halted = halted_;
   if (jump_latched_)
     out.fault = GateFault::pose_jump;
-  else if (error_known && !out.at_end && error_out_of_range(error))
+  else if (error_known && !out.at_end && !halted_ && error_out_of_range(error))
     out.fault = GateFault::tracking_error;
-  const bool stop = out.fault != GateFault::none || out.at_end;
+  const bool stop = out.fault != GateFault::none || out.at_end || halted_;
   const LimitedCommand<double> lim = limiter_.limit(stop ? Command<double>{} : desired, dt);
   out.cmd = lim.command;
   out.limits = lim.flags;
-  if (!out.at_end) {
+  if (!out.at_end && !halted_) {
     end_started_ = false;
     return out;
   }

@@ -206,6 +206,8 @@ enum class InputsTransition { none, to_error, recovered };
 struct ControlStep {
   Command<double> cmd{};  ///< zero unless the controller ran on good input (within the limits)
   bool publish_cmd = true;  ///< false: quiet after the end of the reference (no cmd_vel)
+  double reference_s = 0.0;  ///< [m] arc length of the step's reference sample (progress)
+  bool halted = false;       ///< stopping on request (halt(): a goal canceled or aborted)
   TrackingStatusData status{};
   bool publish_diagnostics = false;
   InputsDiagnostic inputs{};    ///< valid when publish_diagnostics
@@ -254,6 +256,22 @@ class ControllerCore {
   /// at the first control step with fresh odometry) and validated completely, then it replaces the timed reference; the new path, or
   /// nullptr when rejected (its error, see reject_path: the current reference stays).
   const PathReference* offer_path(std::vector<TimedPose> poses, Stamp now);
+  /// How a FollowPath goal's path is taken (the topic's path: the defaults).
+  struct PathOffer {
+    ReferenceEnd end = ReferenceEnd::stop;  ///< how its end is handled
+    double start_time = NAN;  ///< [s] where an untimed path starts (NaN: seconds(now))
+    double speed_scale = 1.0;  ///< an untimed path's velocity bound times this, in (0, 1]
+    double max_speed = 0.0;    ///< [m/s] an untimed path's velocity bound at most this (0: none)
+  };
+  /// The same, taken as `offer` says. An accepted path also replaces the scenario's reference.
+  const PathReference* offer_path(std::vector<TimedPose> poses, Stamp now,
+                                  const PathOffer& offer);
+  /// Stop at the command limits (target zero; quiet once stopped, as at the end of the
+  /// reference with `stop`) until the next accepted path.
+  void halt() noexcept { safety_.halt(); }
+  /// The command limits, gate and end rule in force, and how this reference's end is handled.
+  const CommandSafetyConfig& command_safety() const noexcept { return safety_.config(); }
+  ReferenceEnd reference_end() const noexcept { return safety_.reference_end(); }
   /// A path the adapter could not convert (e.g. no transform): counted, the inputs diagnostic
   /// says why (WARN for out_of_order_warn_hold; ERROR while there is no reference at all).
   void reject_path(const std::string& why, Stamp now);
@@ -263,6 +281,11 @@ class ControllerCore {
   const std::string& path_error() const noexcept { return path_error_; }
   /// Seconds since the first stamp the core saw; the first call fixes that origin.
   double seconds(Stamp t) noexcept;
+  /// Where a new path starts [s, as seconds()]: the newest odometry's time (the robot's own)
+  /// when it is within odom_timeout of the clock `now`, else the clock's; in lockstep
+  /// (sync_imu) always the newest odometry's (the plant's stamps are the clock there, /clock
+  /// itself may arrive late).
+  double path_start_time(Stamp now) noexcept;
 
   const ControllerCoreConfig& config() const noexcept { return cfg_; }
   const TrackingController<double>& controller() const noexcept { return *controller_; }

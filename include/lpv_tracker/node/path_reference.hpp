@@ -137,6 +137,8 @@ class PathReference {
   }
   /// The time-parameterisation of an untimed path (nullptr for a timed one).
   const TimedPath<double>* timing() const noexcept { return timing_ ? &*timing_ : nullptr; }
+  /// Arc length [m]: of the polyline through the poses (timed), of the smoothed path (untimed).
+  double length() const noexcept { return timing_ ? timing_->length() : s_.back(); }
   /// The poses as given (an untimed path's stamps and orientations are not used).
   const std::vector<TimedPose>& poses() const noexcept { return poses_; }
 
