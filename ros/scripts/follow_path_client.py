@@ -131,7 +131,7 @@ def main(argv=None):
         goal.path.header.frame_id = a.frame
         for t, x, y, yaw in poses:
             ps = PoseStamped()
-            ps.header.stamp = rospy.Time.from_sec(t)  # only the differences count
+            ps.header.stamp = rospy.Time.from_sec(1.0 + t)  # differences count; 0 = unset
             ps.pose.position.x, ps.pose.position.y = x, y
             ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
             goal.path.poses.append(ps)
