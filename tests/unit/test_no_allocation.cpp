@@ -41,6 +41,9 @@ void exercise_step_functions() {
   const LpvController<S> lpv;
   const NonlinearController<S> nl;
   const LinearController<S> lin(GainSchedule<S>{}.at(S(0.35)).K);
+  TiltCompensationConfig<S> body_rate;
+  body_rate.body_rate = true;
+  const LpvController<S> lpv_body({}, body_rate);
   const std::vector<const TrackingController<S>*> ctrls{&lpv, &nl, &lin};
   KalmanPitchFilter<S> kf;
   AccelerometerPitch<S> acc;
@@ -73,6 +76,10 @@ void exercise_step_functions() {
           Command<S>{out.command.v * S(k % 7), out.command.omega * S(k % 5)}, S(0.02));
       sink += lim.command.v + lim.command.omega + S(lim.flags.bits());
       pose = step_tilted(pose, out.command, theta, S(0.02));
+      const ControlResult<S> body = lpv_body.compute_body_rate(planar(pose), r, theta, S(0.2));
+      sink += step_tilted_body_rate(pose, body.command, theta, S(0.2), S(0.02)).psi;
+      sink += error_dynamics_body_rate(body.error, body.command, r.v_r0, r.omega_r, theta, S(0.2))
+                  .sum();
       kf.predict(S(0.01), S(0.01));
       kf.correct(S(0.1));
       // a 0.1 s dropout every 50 samples
