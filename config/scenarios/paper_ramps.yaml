@@ -41,7 +41,9 @@
 #                                  {type: arc, radius [m], angle_deg (+ = left), v_r0 [m/s]};
 #                                  v_r0 is the base feedforward ground speed before eq. (11)
 #   imu.rate_hz                    sample rate [Hz]; period a whole multiple of physics_dt
-#   imu.position                   mount point in base_link [m] (axes aligned with base_link)
+#   imu.position                   mount point in base_link [m]
+#   imu.mounting_deg (optional)    [roll, pitch, yaw] of the IMU's axes on base_link [deg]
+#                                  (docs/design.md section 12.2); default 0: aligned
 #   imu.accel_noise_std            white noise per sample [m/s^2]
 #   imu.gyro_noise_std             white noise per sample [rad/s]
 #   imu.accel_bias                 constant [m/s^2], 3 values

@@ -7,6 +7,7 @@
 #include "lpv_tracker/control_status.hpp"
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
+#include "lpv_tracker/imu_mounting.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/kinematics.hpp"

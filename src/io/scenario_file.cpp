@@ -135,12 +135,17 @@ ReferenceTrajectoryConfig<double> read_reference(const detail::StrictReader& rd,
 sim::ImuParams read_imu(const detail::StrictReader& rd, const YAML::Node& n) {
   rd.check_keys(n, "imu",
                 {"rate_hz", "position", "accel_noise_std", "gyro_noise_std", "accel_bias",
-                 "gyro_bias", "gyro_bias_random_walk"});
+                 "gyro_bias", "gyro_bias_random_walk"},
+                {"mounting_deg"});
   sim::ImuParams m;
   const limits::Range accel_bias{-limits::kAccelNoise.hi, limits::kAccelNoise.hi, "[m/s^2]"};
   const limits::Range gyro_bias{-limits::kGyroNoise.hi, limits::kGyroNoise.hi, "[rad/s]"};
   m.rate_hz = rd.in_range(n["rate_hz"], "imu.rate_hz", limits::kImuRate);
   m.position = rd.vector_in_range<3>(n["position"], "imu.position", limits::kImuLever);
+  if (rd.has(n, "mounting_deg"))  // roll, pitch, yaw of the sensor's axes [deg] -> [rad]
+    m.mounting = rd.vector_in_range<3>(n["mounting_deg"], "imu.mounting_deg",
+                                       limits::kImuMountingDeg) *
+                 (M_PI / 180.0);
   m.accel_noise_std = rd.in_range(n["accel_noise_std"], "imu.accel_noise_std", limits::kAccelNoise);
   m.gyro_noise_std = rd.in_range(n["gyro_noise_std"], "imu.gyro_noise_std", limits::kGyroNoise);
   m.accel_bias = rd.vector_in_range<3>(n["accel_bias"], "imu.accel_bias", accel_bias);

@@ -1,6 +1,8 @@
 // IMU model (see imu_model.hpp for the maths).
 #include "lpv_tracker/sim/imu_model.hpp"
 
+#include "lpv_tracker/imu_mounting.hpp"
+
 namespace lpv_tracker {
 namespace sim {
 
@@ -16,6 +18,9 @@ ImuModel::ImuModel(const ImuParams& params, const Eigen::Vector3d& gravity_world
   if (!gravity_.allFinite())
     throw std::invalid_argument("ImuModel: gravity must be finite [m/s^2]");
   period_ = 1.0 / params_.rate_hz;
+  sensor_from_body_ = imu_mounting_rotation(params_.mounting(0), params_.mounting(1),
+                                            params_.mounting(2))
+                          .transpose();
 }
 
 Eigen::Vector3d ImuModel::mount_velocity(const PlantState& s) const noexcept {
@@ -36,8 +41,8 @@ void ImuModel::on_physics_step(const PlantState& before, const PlantState& after
 void ImuModel::emit(double time) noexcept {
   StampedImuSample s;
   s.time = time;
-  s.truth.specific_force = sum_force_ / sum_time_;
-  s.truth.angular_rate = sum_rate_ / sum_time_;
+  s.truth.specific_force = sensor_from_body_ * (sum_force_ / sum_time_);  // f_s = R_bs^T f
+  s.truth.angular_rate = sensor_from_body_ * (sum_rate_ / sum_time_);
   s.gyro_bias = bias_;
   Eigen::Vector3d na, ng, nb;
   for (int i = 0; i < 3; ++i) na[i] = normal_(rng_);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/sim/imu_model.hpp"
 #include "lpv_tracker/sim/plant.hpp"
 #include "sim_test_support.hpp"
@@ -73,6 +74,32 @@ TEST(ImuModel, NoseUpGivesPositiveAx) {
   EXPECT_NEAR(s.truth.specific_force.x(), 9.81 * std::sin(theta), 1e-12);
   EXPECT_NEAR(s.truth.specific_force.y(), 0.0, 1e-12);
   EXPECT_NEAR(s.truth.specific_force.z(), 9.81 * std::cos(theta), 1e-12);
+}
+
+// A mounted IMU (imu.mounting, imu_mounting.hpp): nose up by 2 deg on the body, on level
+// ground it reads eq. (21)'s pitch as 2 deg; a yawed one sees the body's x rate on its own axes.
+TEST(ImuModel, MountingTurnsTheReadingsIntoTheSensorsAxes) {
+  ImuParams p = ideal();
+  p.mounting = {0.0, deg(2.0), 0.0};
+  ImuModel imu(p, kGravity, 1);
+  feed_still(imu, 10, 0.001, Eigen::Matrix3d::Identity());
+  const StampedImuSample s = imu.pop();
+  EXPECT_NEAR(accelerometer_pitch(s.measured.specific_force), deg(2.0), 1e-12);
+  EXPECT_NEAR(s.measured.specific_force.norm(), 9.81, 1e-12);
+
+  p.mounting = {0.0, 0.0, deg(90.0)};  // sensor x = body y
+  ImuModel yawed(p, kGravity, 1);
+  const double dt = 0.001;
+  for (int k = 0; k < 10; ++k) {
+    PlantState b = still(k * dt), c = still((k + 1) * dt);
+    b.angular_velocity_body = c.angular_velocity_body = {0.3, 0.0, 0.0};  // rolling
+    yawed.on_physics_step(b, c, dt);
+  }
+  const StampedImuSample y = yawed.pop();
+  EXPECT_NEAR(y.measured.angular_rate.x(), 0.0, 1e-12);
+  EXPECT_NEAR(y.measured.angular_rate.y(), -0.3, 1e-12);  // body x = -sensor y
+  p.mounting = {0.0, 4.0, 0.0};
+  EXPECT_THROW(ImuModel(p, kGravity, 1), std::invalid_argument);
 }
 
 TEST(ImuModel, OffsetMountSeesCentripetalAcceleration) {

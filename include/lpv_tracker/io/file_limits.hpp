@@ -55,6 +55,7 @@ inline constexpr Range kFriction{0.0, 100.0, "[-]"};          ///< every frictio
 
 // --- Scenario: IMU, disturbances, faults.
 inline constexpr Range kImuLever{-10.0, 10.0, "[m]"};             ///< imu.position
+inline constexpr Range kImuMountingDeg{-180.0, 180.0, "[deg]"};  ///< imu.mounting_deg
 inline constexpr Range kAccelNoise{0.0, 100.0, "[m/s^2]"};        ///< accel noise std and bias
 inline constexpr Range kGyroNoise{0.0, 10.0, "[rad/s]"};          ///< gyro noise std and bias
 inline constexpr Range kGyroRandomWalk{0.0, 1.0, "[rad/s/sqrt(s)]"};

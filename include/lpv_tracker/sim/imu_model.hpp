@@ -8,8 +8,11 @@
 //   when nose up by theta, docs/design.md section 2),   w_k = R_k^T w_world.
 // A sample is the mean of f_k and w_k over its period (a boxcar anti-alias filter, as the
 // digital low-pass of a MEMS IMU) plus errors:
-//   accel = f + accel_bias + N(0, accel_noise_std^2),
-//   gyro  = w + b_g + N(0, gyro_noise_std^2),  b_g <- b_g + gyro_bias_random_walk sqrt(T) N(0, 1)
+// The sensor's axes are those of base_link turned by the mounting offsets (roll, pitch, yaw;
+// imu_mounting.hpp, R_bs): f and w above are taken into them, f_s = R_bs^T f, w_s = R_bs^T w
+// (identity by default; `truth` is in the sensor's axes too). Then
+//   accel = f_s + accel_bias + N(0, accel_noise_std^2),
+//   gyro  = w_s + b_g + N(0, gyro_noise_std^2),  b_g <- b_g + gyro_bias_random_walk sqrt(T) N(0, 1)
 // (per axis, per sample; the bias steps after each sample). Noise from std::mt19937_64(seed)
 // and std::normal_distribution, drawn in a fixed order: deterministic for a given seed and
 // standard library.
@@ -72,6 +75,9 @@ struct ImuFault {
 struct ImuParams {
   double rate_hz = 100.0;                                ///< sample rate [Hz]
   Eigen::Vector3d position = {0.10, 0.0, 0.11};          ///< mount point in base_link [m]
+  /// Mounting offsets (roll, pitch, yaw) of the sensor's axes relative to base_link [rad]
+  /// (imu_mounting.hpp); zero: aligned.
+  Eigen::Vector3d mounting = Eigen::Vector3d::Zero();
   double accel_noise_std = 0.05;                         ///< white, per sample [m/s^2]
   double gyro_noise_std = 0.002;                         ///< white, per sample [rad/s]
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  ///< constant [m/s^2]
@@ -86,6 +92,8 @@ struct ImuParams {
     };
     if (!std::isfinite(rate_hz) || rate_hz <= 0.0) bad("rate_hz", "must be finite and > 0 [Hz]");
     if (!position.allFinite()) bad("position", "must be finite [m]");
+    if (!mounting.allFinite() || mounting.cwiseAbs().maxCoeff() > 3.14159265358979323846)
+      bad("mounting", "must be finite, each offset in [-pi, pi] [rad]");
     if (!std::isfinite(accel_noise_std) || accel_noise_std < 0.0)
       bad("accel_noise_std", "must be finite and >= 0 [m/s^2]");
     if (!std::isfinite(gyro_noise_std) || gyro_noise_std < 0.0)
@@ -147,6 +155,7 @@ class ImuModel final : public PhysicsStepObserver {
 
   ImuParams params_;
   Eigen::Vector3d gravity_;
+  Eigen::Matrix3d sensor_from_body_;  ///< R_bs^T of the mounting
   double period_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
