@@ -110,8 +110,11 @@ lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& s
 
   opt.kalman.r = lt::sim::kalman_r_from_accel_noise(scenario.imu.accel_noise_std);  // eq. (25)
   // lpv_calibrate's q, R and initial bias; explicit --kalman-q / --kalman-r still win.
-  if (!a.calibration.empty())
-    opt.kalman = lt::io::load_calibration_file(a.calibration).apply_to(opt.kalman);
+  if (!a.calibration.empty()) {
+    const lt::io::CalibrationFile cal = lt::io::load_calibration_file(a.calibration);
+    opt.kalman = cal.apply_to(opt.kalman);
+    if (cal.mounting) opt.imu_correction = cal.mounting->correction();  // mounting, gyro bias
+  }
   if (a.kalman_r) opt.kalman.r = *a.kalman_r;
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
   if (a.innovation_gate > 0) opt.kalman.innovation_gate = a.innovation_gate;
@@ -334,8 +337,9 @@ int main(int argc, char** argv) {
                  "(accel_noise_std / g)^2 of the scenario's IMU)")
       ->check(lt::apps::finite_in(lt::apps::kKalmanR.lo, lt::apps::kKalmanR.hi));
   app.add_option("--calibration", a.calibration,
-                 "Pitch-filter calibration YAML from lpv_calibrate (sets the Kalman q, R and "
-                 "initial gyro bias; --kalman-q/--kalman-r override it)")
+                 "Calibration YAML from lpv_calibrate: its kalman block sets the Kalman q, R and "
+                 "initial gyro bias (--kalman-q/--kalman-r override it), its mounting block "
+                 "rotates every IMU sample into the body's axes and removes the gyro bias")
       ->check(CLI::ExistingFile);
   app.add_flag("--allow-unverified-gains", a.allow_unverified,
                "Accept a gain that fails its D-region re-verification at load");

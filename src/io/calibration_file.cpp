@@ -47,20 +47,83 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
+constexpr double kPi = 3.14159265358979323846;
+
+MountingCalibration read_mounting(const detail::StrictReader& rd, const YAML::Node& m) {
+  rd.check_keys(m, "mounting", {"offsets", "gyro_bias"}, {"standard_errors", "fit"});
+  MountingCalibration c;
+  c.offsets = rd.vector<3>(m["offsets"], "mounting.offsets");
+  for (int k = 0; k < 3; ++k)
+    if (!(std::fabs(c.offsets(k)) <= kPi / 2))
+      rd.fail(m["offsets"], "mounting.offsets", "each offset must be in [-pi/2, pi/2] [rad]");
+  c.gyro_bias = rd.vector<3>(m["gyro_bias"], "mounting.gyro_bias");
+  for (int k = 0; k < 3; ++k)
+    if (!(std::fabs(c.gyro_bias(k)) <= 10.0))
+      rd.fail(m["gyro_bias"], "mounting.gyro_bias", "each axis must be in [-10, 10] [rad/s]");
+  if (rd.has(m, "standard_errors")) {
+    const YAML::Node s = m["standard_errors"];
+    rd.check_keys(s, "mounting.standard_errors", {"offsets", "gyro_bias"});
+    c.se_offsets = rd.vector<3>(s["offsets"], "mounting.standard_errors.offsets");
+    c.se_gyro_bias = rd.vector<3>(s["gyro_bias"], "mounting.standard_errors.gyro_bias");
+    if (c.se_offsets->minCoeff() < 0.0)
+      rd.fail(s["offsets"], "mounting.standard_errors.offsets", "must be >= 0 [rad]");
+    if (c.se_gyro_bias->minCoeff() < 0.0)
+      rd.fail(s["gyro_bias"], "mounting.standard_errors.gyro_bias", "must be >= 0 [rad/s]");
+  }
+  if (rd.has(m, "fit")) {
+    const YAML::Node f = m["fit"];
+    rd.check_keys(f, "mounting.fit",
+                  {"gravity", "accel_chi_square", "accel_dof", "accel_chi_square_bound",
+                   "gyro_chi_square", "gyro_dof", "gyro_chi_square_bound", "confidence",
+                   "consistent", "identified", "windows"});
+    MountingFit fit;
+    const std::string p = "mounting.fit.";
+    fit.gravity = rd.positive(f["gravity"], p + "gravity");
+    fit.accel_chi_square = rd.non_negative(f["accel_chi_square"], p + "accel_chi_square");
+    fit.accel_dof = rd.unsigned_integer(f["accel_dof"], p + "accel_dof");
+    fit.accel_chi_square_bound =
+        rd.non_negative(f["accel_chi_square_bound"], p + "accel_chi_square_bound");
+    fit.gyro_chi_square = rd.non_negative(f["gyro_chi_square"], p + "gyro_chi_square");
+    fit.gyro_dof = rd.unsigned_integer(f["gyro_dof"], p + "gyro_dof");
+    fit.gyro_chi_square_bound =
+        rd.non_negative(f["gyro_chi_square_bound"], p + "gyro_chi_square_bound");
+    fit.confidence = rd.positive(f["confidence"], p + "confidence");
+    if (!(fit.confidence < 1.0)) rd.fail(f["confidence"], p + "confidence", "must be in (0, 1)");
+    fit.consistent = boolean(rd, f["consistent"], p + "consistent");
+    fit.identified = boolean(rd, f["identified"], p + "identified");
+    fit.windows = rd.unsigned_integer(f["windows"], p + "windows");
+    c.fit = fit;
+  }
+  return c;
+}
+
+std::string vec(const Eigen::Vector3d& v) {
+  return "[" + num(v(0)) + ", " + num(v(1)) + ", " + num(v(2)) + "]";
+}
+
 }  // namespace
 
 CalibrationFile load_calibration_file(const std::string& path) {
   const detail::StrictReader rd(path);
   const YAML::Node root = rd.load_root();
-  rd.check_keys(root, "", {"kalman"}, {"standard_errors", "fit", "source"});
+  rd.check_keys(root, "", {}, {"kalman", "mounting", "standard_errors", "fit", "source"});
   CalibrationFile c;
   c.file = path;
+  c.has_kalman = rd.has(root, "kalman");
+  if (!c.has_kalman && !rd.has(root, "mounting"))
+    rd.fail(root, "kalman", "missing required key (a calibration needs kalman, mounting or both)");
+  if (!c.has_kalman && (rd.has(root, "standard_errors") || rd.has(root, "fit")))
+    rd.fail(root, rd.has(root, "fit") ? "fit" : "standard_errors",
+            "belongs to a kalman block, which is missing");
 
-  const YAML::Node k = root["kalman"];
-  rd.check_keys(k, "kalman", {"q", "r", "initial_bias"});
-  c.q = rd.positive(k["q"], "kalman.q");
-  c.r = rd.positive(k["r"], "kalman.r");
-  c.initial_bias = rd.number(k["initial_bias"], "kalman.initial_bias");
+  if (c.has_kalman) {
+    const YAML::Node k = root["kalman"];
+    rd.check_keys(k, "kalman", {"q", "r", "initial_bias"});
+    c.q = rd.positive(k["q"], "kalman.q");
+    c.r = rd.positive(k["r"], "kalman.r");
+    c.initial_bias = rd.number(k["initial_bias"], "kalman.initial_bias");
+  }
+  if (rd.has(root, "mounting")) c.mounting = read_mounting(rd, root["mounting"]);
 
   if (rd.has(root, "standard_errors")) {
     const YAML::Node s = root["standard_errors"];
@@ -119,11 +182,41 @@ CalibrationFile load_calibration_file(const std::string& path) {
 
 std::string format_calibration_yaml(const CalibrationFile& c) {
   std::string y;
-  y += "# Pitch-filter calibration (eqs. 23-25): lpv_sim --calibration FILE uses kalman.*.\n";
-  y += "kalman:\n";
-  y += "  q: " + num(c.q) + "  # process-noise scale of eq. (25), Q = q diag(Ts^2/2, Ts)\n";
-  y += "  r: " + num(c.r) + "  # R = Var(eta_a) [rad^2]\n";
-  y += "  initial_bias: " + num(c.initial_bias) + "  # gyro bias, paper sign [rad/s]\n";
+  if (c.has_kalman) {
+    y += "# Pitch-filter calibration (eqs. 23-25): lpv_sim --calibration FILE uses kalman.*.\n";
+    y += "kalman:\n";
+    y += "  q: " + num(c.q) + "  # process-noise scale of eq. (25), Q = q diag(Ts^2/2, Ts)\n";
+    y += "  r: " + num(c.r) + "  # R = Var(eta_a) [rad^2]\n";
+    y += "  initial_bias: " + num(c.initial_bias) + "  # gyro bias, paper sign [rad/s]\n";
+  }
+  if (c.mounting) {
+    const MountingCalibration& m = *c.mounting;
+    y += "# IMU mounting (lpv_calibrate --fit mounting): the estimators take every sample into\n";
+    y += "# the body's axes, f_b = R_bs f, w_b = R_bs (w - gyro_bias) (lpv_sim --calibration).\n";
+    y += "mounting:\n";
+    y += "  offsets: " + vec(m.offsets) + "  # roll, pitch, yaw of the IMU on the body [rad]\n";
+    y += "  gyro_bias: " + vec(m.gyro_bias) + "  # IMU axes [rad/s]\n";
+    if (m.se_offsets && m.se_gyro_bias) {
+      y += "  standard_errors:  # one sigma, ceres::Covariance / least squares\n";
+      y += "    offsets: " + vec(*m.se_offsets) + "  # [rad]\n";
+      y += "    gyro_bias: " + vec(*m.se_gyro_bias) + "  # [rad/s]\n";
+    }
+    if (m.fit) {
+      const MountingFit& f = *m.fit;
+      y += "  fit:\n";
+      y += "    gravity: " + num(f.gravity) + "  # fitted |g| [m/s^2]\n";
+      y += "    accel_chi_square: " + num(f.accel_chi_square) + "\n";
+      y += "    accel_dof: " + std::to_string(f.accel_dof) + "\n";
+      y += "    accel_chi_square_bound: " + num(f.accel_chi_square_bound) + "\n";
+      y += "    gyro_chi_square: " + num(f.gyro_chi_square) + "\n";
+      y += "    gyro_dof: " + std::to_string(f.gyro_dof) + "\n";
+      y += "    gyro_chi_square_bound: " + num(f.gyro_chi_square_bound) + "\n";
+      y += "    confidence: " + num(f.confidence) + "  # of the chi-square bounds\n";
+      y += std::string("    consistent: ") + (f.consistent ? "true" : "false") + "\n";
+      y += std::string("    identified: ") + (f.identified ? "true" : "false") + "\n";
+      y += "    windows: " + std::to_string(f.windows) + "\n";
+    }
+  }
   if (c.standard_errors) {
     const CalibrationStandardErrors& s = *c.standard_errors;
     y += "standard_errors:  # one sigma, from the inverse Hessian of -log-likelihood\n";

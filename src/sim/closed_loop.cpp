@@ -152,6 +152,7 @@ struct ClosedLoop::Impl {
   static EstimatorSpec estimator_spec(const ClosedLoopOptions& o, double pitch0) {
     EstimatorSpec e;
     e.kalman = o.kalman;
+    e.imu_correction = o.imu_correction;
     if (o.estimators_start_at_known_pitch) e.initial_pitch = pitch0;
     return e;
   }

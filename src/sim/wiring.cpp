@@ -193,8 +193,10 @@ Estimators make_estimators(const EstimatorSpec& spec) {
     g.init_pitch_from_accel = true;  // eq. (22) needs a start
     g.initial_pitch = 0.0;
   }
+  if (!spec.imu_correction.rotation.allFinite() || !spec.imu_correction.gyro_bias.allFinite())
+    throw std::invalid_argument("EstimatorSpec.imu_correction: must be finite");
   return Estimators{KalmanPitchFilter<double>(k), AccelerometerPitch<double>(),
-                    GyroPitch<double>(g)};
+                    GyroPitch<double>(g), spec.imu_correction};
 }
 
 ImuSampleTimingConfig<double> imu_timing_config(double gap_timeout, double imu_period) {

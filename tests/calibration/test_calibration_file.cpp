@@ -111,3 +111,74 @@ TEST(CalibrationFile, BadFilesNameTheKey) {
                "fit.nis_consistent", "true or false");
   expect_error(write("notmap.yaml", "- 1\n- 2\n"), "", "mapping");
 }
+
+// The mounting block (lpv_calibrate --fit mounting): written, read back, alone (the Kalman
+// settings untouched) or beside a kalman block; bad values name their key.
+TEST(CalibrationFile, MountingBlockRoundTripsAndAppliesAlone) {
+  lio::CalibrationFile c;
+  c.has_kalman = false;
+  lio::MountingCalibration m;
+  m.offsets = {0.0089, 0.0351, -0.0193};
+  m.gyro_bias = {0.004, 0.0163, -0.0031};
+  m.se_offsets = Eigen::Vector3d(2.4e-4, 1.9e-4, 1.8e-3);
+  m.se_gyro_bias = Eigen::Vector3d(5.2e-4, 5.2e-4, 5.2e-4);
+  lio::MountingFit f;
+  f.gravity = 9.8104;
+  f.accel_chi_square = 7.6;
+  f.accel_dof = 7;
+  f.accel_chi_square_bound = 18.5;
+  f.gyro_chi_square = 3.7;
+  f.gyro_dof = 9;
+  f.gyro_chi_square_bound = 21.7;
+  f.confidence = 0.99;
+  f.consistent = true;
+  f.identified = true;
+  f.windows = 4;
+  m.fit = f;
+  c.mounting = m;
+  const std::string text = lio::format_calibration_yaml(c);
+  EXPECT_EQ(text.find("kalman:"), std::string::npos);
+  const lio::CalibrationFile r = lio::load_calibration_file(write("mounting.yaml", text));
+  EXPECT_FALSE(r.has_kalman);
+  ASSERT_TRUE(r.mounting && r.mounting->fit && r.mounting->se_offsets);
+  EXPECT_LT((r.mounting->offsets - m.offsets).norm(), 1e-12);
+  EXPECT_LT((r.mounting->gyro_bias - m.gyro_bias).norm(), 1e-12);
+  EXPECT_LT((*r.mounting->se_offsets - *m.se_offsets).norm(), 1e-12);
+  EXPECT_EQ(r.mounting->fit->accel_dof, 7u);
+  EXPECT_TRUE(r.mounting->fit->consistent);
+  lpv_tracker::KalmanPitchConfig<double> base;
+  base.q = 0.02;
+  EXPECT_DOUBLE_EQ(r.apply_to(base).q, 0.02);  // no kalman block: unchanged
+  const lpv_tracker::ImuCorrection<double> k = r.mounting->correction();
+  EXPECT_LT((lpv_tracker::imu_mounting_offsets(k.rotation) - m.offsets).norm(), 1e-12);
+
+  const lio::CalibrationFile both = lio::load_calibration_file(
+      write("both.yaml", std::string(kMinimal) + "mounting: {offsets: [0, 0.035, 0], "
+                                                 "gyro_bias: [0, 0, 0]}\n"));
+  EXPECT_TRUE(both.has_kalman);
+  EXPECT_DOUBLE_EQ(both.apply_to({}).q, 2.5e-7);
+  ASSERT_TRUE(both.mounting);
+  EXPECT_DOUBLE_EQ(both.mounting->offsets(1), 0.035);
+
+  expect_error(write("m_nothing.yaml", "source: {tool: x}\n"), "kalman", "mounting or both");
+  expect_error(write("m_bigoff.yaml", "mounting: {offsets: [0, 2, 0], gyro_bias: [0, 0, 0]}\n"),
+               "mounting.offsets", "[-pi/2, pi/2]");
+  expect_error(write("m_nobias.yaml", "mounting: {offsets: [0, 0, 0]}\n"), "mounting.gyro_bias",
+               "missing required key");
+  expect_error(write("m_fitnokalman.yaml",
+                     "mounting: {offsets: [0, 0, 0], gyro_bias: [0, 0, 0]}\nfit: {}\n"),
+               "fit", "kalman block");
+  expect_error(write("m_negse.yaml",
+                     "mounting: {offsets: [0, 0, 0], gyro_bias: [0, 0, 0], standard_errors: "
+                     "{offsets: [0, -1, 0], gyro_bias: [0, 0, 0]}}\n"),
+               "mounting.standard_errors.offsets", ">= 0");
+}
+
+TEST(CalibrationFile, ShippedMountingExampleLoads) {
+  const lio::CalibrationFile m = lio::load_calibration_file(std::string(LPV_TRACKER_SOURCE_DIR) +
+                                                            "/config/calibration/mounting.yaml");
+  EXPECT_FALSE(m.has_kalman);
+  ASSERT_TRUE(m.mounting && m.mounting->fit);
+  EXPECT_TRUE(m.mounting->fit->identified);
+  EXPECT_NEAR(m.mounting->offsets(1), 2.0 * 3.14159265358979323846 / 180.0, 0.2 * 3.14159265358979323846 / 180.0);
+}

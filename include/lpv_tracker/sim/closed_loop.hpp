@@ -34,6 +34,9 @@ struct ClosedLoopOptions {
   PoseSource pose_source = PoseSource::truth;
   /// The pitch filter, eqs. (23)-(25) (q, R, initial state).
   KalmanPitchConfig<double> kalman{};
+  /// The IMU's calibrated mounting and gyro bias (lpv_sim --calibration with a mounting block):
+  /// the estimators rotate every sample by it (EstimatorSpec::imu_correction).
+  ImuCorrection<double> imu_correction{};
   /// The robot starts at rest on known ground: the Kalman and gyro-only estimators start from
   /// its true initial pitch instead of the first accelerometer sample (which, taken as the
   /// robot starts to move, is off by the start-up acceleration: ~17 deg on paper_ramps).

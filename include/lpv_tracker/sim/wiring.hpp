@@ -15,6 +15,7 @@
 
 #include "lpv_tracker/command_limiter.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
+#include "lpv_tracker/imu_mounting.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
@@ -114,6 +115,10 @@ struct EstimatorSpec {
   /// gyro-only estimators start from it. Without: the gyro-only estimator starts from the first
   /// accelerometer sample, the Kalman filter as `kalman` says (by default from that sample too).
   std::optional<double> initial_pitch;
+  /// A calibrated IMU mounting and gyro bias (io::MountingCalibration::correction(), from
+  /// lpv_calibrate --fit mounting): every sample is taken into the body's axes with it before
+  /// any estimator sees it. Identity by default.
+  ImuCorrection<double> imu_correction{};
 };
 
 /// The three estimators of docs/design.md section 3.8, run side by side on every IMU sample.
@@ -121,10 +126,14 @@ struct Estimators {
   KalmanPitchFilter<double> kalman;
   AccelerometerPitch<double> accel;
   GyroPitch<double> gyro;
+  ImuCorrection<double> correction{};  ///< applied to every sample first (EstimatorSpec)
 
-  /// One IMU sample with its timing (ImuSampleTiming::next): the Kalman filter coasts over a
-  /// gap, then all three take the sample. noexcept, allocation-free.
-  void update(const ImuSample<double>& sample, const ImuSampleInterval<double>& in) noexcept {
+  /// One IMU sample with its timing (ImuSampleTiming::next): the sample is taken into the
+  /// body's axes by the calibrated mounting (the one place every estimator's input goes
+  /// through), the Kalman filter coasts over a gap, then all three take the sample. noexcept,
+  /// allocation-free.
+  void update(const ImuSample<double>& raw, const ImuSampleInterval<double>& in) noexcept {
+    const ImuSample<double> sample = correction.to_body(raw);
     kalman.coast(in.gap);
     kalman.update(sample, in.dt_rate);  // eqs. (23)-(25)
     accel.update(sample, in.dt);        // eq. (21)
