@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "calib_test_support.hpp"
+#include "lpv_tracker/imu_mounting.hpp"
 #include "lpv_tracker/io/calibration_file.hpp"
 
 namespace lc = lpv_tracker::calibration;
@@ -135,3 +137,78 @@ TEST(Cli, SkippingTheWholeRecordingIsAnError) {
   EXPECT_NE(err.find("--skip: 20 s is not shorter than the recording"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out));
 }
+
+namespace {
+
+// Three 20 s poses at 100 Hz with 1 s of turning between them: level, 10 deg up the fall
+// line, 10 deg down it; the IMU mounted `pitch_deg` nose up on the body (and moved by
+// `moved_deg` for the last pose).
+lc::ImuRecording mounted_recording(double pitch_deg, double moved_deg = 0.0) {
+  lc::ImuRecording rec;
+  rec.file = "mounted";
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const double kPi = 3.14159265358979323846, g = 9.81, slope = 10.0 * kPi / 180.0;
+  const double tilt[3] = {0.0, slope, -slope};
+  double t = 0.0;
+  for (int p = 0; p < 3; ++p) {
+    const double m = (pitch_deg + (p == 2 ? moved_deg : 0.0)) * kPi / 180.0;
+    const Eigen::Matrix3d R = lpv_tracker::imu_mounting_rotation(0.0, m, 0.0);
+    const Eigen::Vector3d u(std::sin(tilt[p]), 0.0, std::cos(tilt[p]));
+    for (int k = 0; k < 2100; ++k, t += 0.01) {
+      lpv_tracker::ImuSample<double> x;
+      const bool turning = k >= 2000;
+      x.specific_force = g * (R.transpose() * u) + 0.15 * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      x.angular_rate = Eigen::Vector3d(0.0, 0.01, turning ? 3.0 : 0.0) +
+                       0.002 * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      rec.time.push_back(t);
+      rec.samples.push_back(x);
+    }
+  }
+  return rec;
+}
+
+const std::string kWindows =
+    " --fit mounting --window 1:19:level --window 22:40:fall-line --window 43:61:reverse:2";
+
+}  // namespace
+
+// --fit mounting: exit 0 and a mounting block the loader reads (2 deg recovered), exit 3 when
+// the windows cannot show an offset, exit 4 when the chi-square rejects the recording.
+TEST(Cli, MountingFitWritesOrRefuses) {
+  const std::string csv = write_csv("mounted.csv", mounted_recording(2.0));
+  const std::string out = (kDir / "mounted.yaml").string();
+  fs::remove(out);
+  std::string err;
+  ASSERT_EQ(run("--imu " + csv + " --out " + out + kWindows, &err), 0) << err;
+  const lpv_tracker::io::CalibrationFile f = lpv_tracker::io::load_calibration_file(out);
+  EXPECT_FALSE(f.has_kalman);
+  ASSERT_TRUE(f.mounting && f.mounting->fit && f.mounting->se_offsets);
+  EXPECT_NEAR(f.mounting->offsets(1) * 180.0 / 3.14159265358979323846, 2.0, 0.05);
+  EXPECT_NEAR(f.mounting->gyro_bias(1), 0.01, 1e-4);
+  EXPECT_TRUE(f.mounting->fit->consistent);
+
+  const std::string one = (kDir / "one.yaml").string();
+  fs::remove(one);
+  EXPECT_EQ(run("--imu " + csv + " --out " + one + " --fit mounting --window 1:19:level", &err), 3);
+  EXPECT_NE(err.find("yaw offset is not observable"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(one));
+
+  const std::string moved_csv = write_csv("moved.csv", mounted_recording(2.0, 0.5));
+  const std::string moved = (kDir / "moved.yaml").string();
+  fs::remove(moved);
+  EXPECT_EQ(run("--imu " + moved_csv + " --out " + moved + kWindows +
+                    " --window 63:62.5:same:1",
+                &err),
+            1);  // a bad window: named
+  EXPECT_NE(err.find("window 4"), std::string::npos) << err;
+  const std::string both = kWindows;  // the reverse window's mounting moved by 0.5 deg
+  EXPECT_EQ(run("--imu " + moved_csv + " --out " + moved + both, &err), 4);
+  EXPECT_NE(err.find("inconsistent with the model"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(moved));
+  EXPECT_EQ(run("--imu " + moved_csv + " --out " + moved + both + " --force", &err), 0) << err;
+  EXPECT_FALSE(lpv_tracker::io::load_calibration_file(moved).mounting->fit->consistent);
+  EXPECT_EQ(run("--imu " + csv + " --out " + out + " --window 1:19:level", &err), 1);
+  EXPECT_NE(err.find("--window and --keep-kalman need --fit mounting"), std::string::npos) << err;
+}
+
