@@ -49,7 +49,7 @@ CMAKE_ARGS = [
     "-DLPV_TRACKER_EXAMPLES=OFF",
     "-DLPV_TRACKER_CALIB=OFF",
 ]
-BAG_TOOLS = ("bag_metrics.py", "bag_to_imu_csv.py", "terrain_markers.py")
+PROGRAMS = ("bag_metrics.py", "bag_to_imu_csv.py", "terrain_markers.py", "follow_path_client.py")
 
 
 class Failed(Exception):
@@ -146,7 +146,7 @@ def run_installed(work: Path) -> None:
     ).stdout.strip()
     check(Path(found) == share, f"rospack find lpv_tracker is {share} (got {found!r})")
     check((share / "config/gains/paper.yaml").is_file(), "share/lpv_tracker/config is installed")
-    for tool in BAG_TOOLS:
+    for tool in PROGRAMS:
         path = install / "lib/lpv_tracker" / tool
         first = path.read_text().splitlines()[0] if path.is_file() else ""
         check(
