@@ -2,7 +2,10 @@
 // straight lines and circular fillet arcs (Segment, reference_trajectory.hpp) whose curvature
 // stays within a bound (docs/design.md section 3.9):
 //   1. a pose closer than duplicate_tolerance to the last one kept is dropped; a pose where the
-//      path goes straight on (turn below collinear_tolerance) is merged into its line;
+//      path goes straight on (turn below collinear_tolerance) is merged into its line; with
+//      simplify_tolerance > 0 the poses are thinned by Douglas-Peucker (a pose is kept only if
+//      the polyline of the kept ones would pass farther than simplify_tolerance from it), which
+//      turns a grid planner's staircase into its diagonal;
 //   2. every remaining interior pose i is a corner of turn phi_i (the change of the legs'
 //      heading, in (-pi, pi)) replaced by an arc of radius R = 1 / max_curvature tangent to both
 //      legs: it starts and ends d_i = R tan(|phi_i| / 2) from the corner;
@@ -15,10 +18,12 @@
 // (allocates): once per path, not in the control loop.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lpv_tracker/angles.hpp"
@@ -41,6 +46,8 @@ struct PathSmoothingConfig {
   Scalar collinear_tolerance = Scalar(1e-6);  ///< smaller turns are straight on [rad], >= 0
   /// Turns larger than pi minus this are reversals, rejected [rad], in (0, pi/2).
   Scalar reversal_tolerance = Scalar(0.0175);
+  /// Douglas-Peucker tolerance [m], >= 0 (0: off): poses within it of the thinned polyline go.
+  Scalar simplify_tolerance = Scalar(0);
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -56,6 +63,8 @@ struct PathSmoothingConfig {
     need(is_finite(reversal_tolerance) && reversal_tolerance > Scalar(0) &&
              reversal_tolerance < pi<Scalar>() / Scalar(2),
          "reversal_tolerance", "must be in (0, pi/2) [rad]");
+    need(is_finite(simplify_tolerance) && !(simplify_tolerance < Scalar(0)),
+         "simplify_tolerance", "must be finite and >= 0 [m] (0: off)");
   }
 };
 
@@ -113,6 +122,36 @@ SmoothedPath<Scalar> smooth_path(const std::vector<Waypoint<Scalar>>& poses,
   }
   if (p.size() < 2)
     fail("all poses within duplicate_tolerance of " + at(0) + ": the path has no length");
+  if (config.simplify_tolerance > Scalar(0) && p.size() > 2) {  // Douglas-Peucker
+    std::vector<char> keep(p.size(), 0);
+    keep.front() = keep.back() = 1;
+    std::vector<std::pair<std::size_t, std::size_t>> todo{{0, p.size() - 1}};
+    while (!todo.empty()) {
+      const auto [a, b] = todo.back();
+      todo.pop_back();
+      const Scalar ex = p[b].x - p[a].x, ey = p[b].y - p[a].y, len2 = ex * ex + ey * ey;
+      Scalar worst = Scalar(0);
+      std::size_t far = a;
+      for (std::size_t i = a + 1; i < b; ++i) {  // distance to the segment a-b
+        const Scalar qx = p[i].x - p[a].x, qy = p[i].y - p[a].y;
+        const Scalar u = len2 > Scalar(0)
+                             ? std::max(Scalar(0), std::min(Scalar(1), (qx * ex + qy * ey) / len2))
+                             : Scalar(0);
+        const Scalar dist = hypot(qx - u * ex, qy - u * ey);
+        if (dist > worst) worst = dist, far = i;
+      }
+      if (worst > config.simplify_tolerance) {
+        keep[far] = 1;
+        todo.push_back({a, far});
+        todo.push_back({far, b});
+      }
+    }
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (keep[i]) p[n] = p[i], index[n] = index[i], ++n;
+    p.resize(n);
+    index.resize(n);
+  }
 
   // Step 2: legs and corners.
   const std::size_t m = p.size();

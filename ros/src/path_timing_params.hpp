@@ -21,6 +21,7 @@ struct PathTimingParams {
   double path_max_angular_acceleration = 0.0;  ///< [rad/s^2] inside arcs, 0 = no bound
   double path_max_curvature = 2.0;             ///< [1/m] of the corner fillets (radius 0.5 m)
   double path_limit_fraction = 0.8;            ///< of the command limits, in (0, 1]
+  double path_simplify_tolerance = 0.05;       ///< [m] Douglas-Peucker, 0 = off
 
   void read(ParamReader& r) {
     r.get("path_max_velocity", path_max_velocity);
@@ -29,6 +30,7 @@ struct PathTimingParams {
     r.get("path_max_angular_acceleration", path_max_angular_acceleration);
     r.get("path_max_curvature", path_max_curvature);
     r.get("path_limit_fraction", path_limit_fraction);
+    r.get("path_simplify_tolerance", path_simplify_tolerance);
     require_positive(path_max_velocity, "path_max_velocity", "[m/s]");
     require_positive(path_max_acceleration, "path_max_acceleration", "[m/s^2]");
     require_positive(path_max_angular_velocity, "path_max_angular_velocity", "[rad/s]");
@@ -38,6 +40,8 @@ struct PathTimingParams {
     require(std::isfinite(path_limit_fraction) && path_limit_fraction > 0.0 &&
                 path_limit_fraction <= 1.0,
             "path_limit_fraction", "must be in (0, 1]");
+    require(std::isfinite(path_simplify_tolerance) && path_simplify_tolerance >= 0.0,
+            "path_simplify_tolerance", "must be finite and >= 0 [m] (0: off)");
   }
 
   /// The core's timing limits within `limits` (validated by SafetyParams::read).
@@ -50,6 +54,7 @@ struct PathTimingParams {
                                      ? path_max_angular_acceleration
                                      : std::numeric_limits<double>::infinity();
     c.smoothing.max_curvature = path_max_curvature;
+    c.smoothing.simplify_tolerance = path_simplify_tolerance;
     return path_timing_within(limits, c, path_limit_fraction);
   }
 };

@@ -243,3 +243,30 @@ TEST(PathTiming, LimitsComeFromTheCommandLimiterWithHeadroom) {
   EXPECT_NEAR(lt::slope_speed_factor(kPi / 6), std::sqrt(3.0) / 2, 1e-15);
   EXPECT_EQ(lt::slope_speed_factor(NAN), 1.0);
 }
+
+TEST(PathTiming, SimplificationTurnsAGridStaircaseIntoItsDiagonal) {
+  // a grid planner's diagonal: 5 cm steps in x then y. Filleted as it is, every step is a
+  // tightened corner and the crawl takes 12 times as long as the diagonal (125 s vs 10.4 s).
+  std::vector<W> stair;
+  for (int k = 0; k < 40; ++k) {
+    stair.push_back(W{0.05 * k, 0.05 * k});
+    stair.push_back(W{0.05 * (k + 1), 0.05 * k});
+  }
+  stair.push_back(W{2.0, 2.0});
+  lt::PathTimingConfig<double> c = limits(0.3, 0.3, 1.0, 2.0);
+  const lt::TimedPath<double> raw(stair, c);
+  EXPECT_EQ(raw.smoothed().corners_tightened, raw.smoothed().corners);
+  c.smoothing.simplify_tolerance = 0.05;  // the steps' corners are 0.035 m off the diagonal
+  const lt::TimedPath<double> thin(stair, c);
+  EXPECT_EQ(thin.smoothed().corners, 0u);
+  EXPECT_NEAR(thin.length(), 2.0 * std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(thin.duration(), thin.length() / 0.3 + 0.3 / 0.3, 1e-9);  // the trapezoid
+  EXPECT_GT(raw.duration(), 10 * thin.duration());
+  // a real corner survives: 1 m out and 1 m up keeps its fillet
+  const lt::TimedPath<double> corner({W{0, 0}, W{0.5, 0.01}, W{1, 0}, W{1, 1}}, c);
+  EXPECT_EQ(corner.smoothed().corners, 1u);
+  EXPECT_EQ(corner.smoothed().corner_pose[1], 2u);
+  c.smoothing.simplify_tolerance = -1;
+  EXPECT_EQ(error_of([&] { c.validate(); }),
+            "PathSmoothingConfig.simplify_tolerance: must be finite and >= 0 [m] (0: off)");
+}
