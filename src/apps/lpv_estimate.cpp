@@ -39,7 +39,10 @@ ls::EstimatorSpec estimator_spec(const Args& a) {
   ls::EstimatorSpec spec;
   if (a.kalman_q) spec.kalman.q = *a.kalman_q;
   if (a.kalman_r) spec.kalman.r = *a.kalman_r;
-  return spec;  // no known initial pitch: every estimator starts from the first sample
+  // No known initial pitch: every estimator starts from the first sample. imu_correction stays
+  // the identity: the y-axis instance is fed the turned sample, which a mounting rotation applied
+  // inside Estimators::update would not commute with.
+  return spec;
 }
 
 std::string format_row(double t, const lt::apps::RollPitch& rp, lt::EstimatorStatus sx,
