@@ -9,6 +9,7 @@
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/imu_mounting.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
+#include "lpv_tracker/inclined_error_model.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/kinematics.hpp"
 #include "lpv_tracker/path_smoothing.hpp"

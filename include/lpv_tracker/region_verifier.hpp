@@ -12,6 +12,8 @@
 // Constraints (strict, as the LMIs): strip max_real < strip_h (eq. 17), cone max_angle_deg <
 // cone_deg (eq. 18), disk max_modulus < disk_r (eq. 19). An absent constraint counts as met.
 // K(p) is the gain the controller applies, i.e. GainSchedule::at(p) (clamped to its range).
+// verify_slope_region() computes the same figures for the inclined-plane model
+// (inclined_error_model.hpp, docs/design.md section 3.10) over (v_r0, theta, omega_r).
 #pragma once
 
 #include <Eigen/Eigenvalues>
@@ -23,6 +25,7 @@
 
 #include "lpv_tracker/angles.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
+#include "lpv_tracker/inclined_error_model.hpp"
 #include "lpv_tracker/tracking_error.hpp"
 #include "lpv_tracker/types.hpp"
 
@@ -79,6 +82,23 @@ template <typename Scalar = double>
 struct OperatingPoint {
   Scalar p = Scalar(0);        ///< [m/s]
   Scalar omega_r = Scalar(0);  ///< [rad/s]
+  Scalar theta = Scalar(0);    ///< inclination [rad] (0 on the flat model)
+};
+
+/// Inclination range of the slope check: n_theta values of theta spanning
+/// [-theta_max, theta_max], both ends included.
+template <typename Scalar = double>
+struct SlopeRange {
+  Scalar theta_max = Scalar(0);  ///< [rad], in (0, pi/2)
+  int n_theta = 61;              ///< >= 2
+  OmegaCommand command = OmegaCommand::body_rate;
+
+  void validate() const {
+    if (!is_finite(theta_max) || !(theta_max > Scalar(0)) ||
+        !(theta_max < pi<Scalar>() / Scalar(2)))
+      throw std::invalid_argument("SlopeRange.theta_max: must be in (0, pi/2) [rad]");
+    if (n_theta < 2) throw std::invalid_argument("SlopeRange.n_theta: must be >= 2");
+  }
 };
 
 template <typename Scalar = double>
@@ -114,6 +134,66 @@ inline void pole_figures(const Matrix3<Scalar>& closed_loop, Scalar& max_real, S
     max_modulus = std::max(max_modulus, std::abs(ev(i)));
     max_angle_deg = std::max(max_angle_deg, rad_to_deg(atan2(abs(im), -re)));
   }
+}
+
+namespace detail {
+template <typename Scalar>
+inline Scalar grid_value(const Scalar& a, const Scalar& b, int i, int n) {
+  if (n <= 1) return a;
+  if (i == n - 1) return b;
+  return a + (b - a) * Scalar(i) / Scalar(n - 1);
+}
+
+template <typename Scalar>
+inline void accumulate(RegionReport<Scalar>& rep, const Matrix3<Scalar>& closed_loop,
+                       const OperatingPoint<Scalar>& op) {
+  Scalar re, mod, ang;
+  pole_figures<Scalar>(closed_loop, re, mod, ang);
+  const bool first = rep.points == 0;
+  if (first || re > rep.max_real) rep.max_real = re, rep.worst_real_at = op;
+  if (first || mod > rep.max_modulus) rep.max_modulus = mod, rep.worst_modulus_at = op;
+  if (first || ang > rep.max_angle_deg) rep.max_angle_deg = ang, rep.worst_angle_at = op;
+  ++rep.points;
+}
+
+template <typename Scalar>
+inline void judge(RegionReport<Scalar>& rep, const DRegion<Scalar>& region) {
+  if (region.strip_h) rep.strip_ok = rep.max_real < *region.strip_h;
+  if (region.disk_r) rep.disk_ok = rep.max_modulus < *region.disk_r;
+  if (region.cone_deg) rep.cone_ok = rep.max_angle_deg < *region.cone_deg;
+}
+}  // namespace detail
+
+/// The figures of RegionReport for the inclined-plane model: poles of
+/// inclined_closed_loop_matrix(v_r0, omega_r, theta, K) with K = applied_gain(schedule, v_r0,
+/// theta), v_r0 over the grid's p values, omega_r over its omega_r values and theta over
+/// `slope`. Throws std::invalid_argument on an invalid schedule, region, grid or slope range.
+template <typename Scalar = double>
+RegionReport<Scalar> verify_slope_region(const GainSchedule<Scalar>& schedule,
+                                         const DRegion<Scalar>& region,
+                                         const VerificationGrid<Scalar>& grid,
+                                         const SlopeRange<Scalar>& slope) {
+  schedule.validate();
+  region.validate();
+  grid.validate();
+  slope.validate();
+  RegionReport<Scalar> rep;
+  const int n_p = grid.p_max > grid.p_min ? grid.n_p : 1;
+  const int n_w = grid.omega_r_max > grid.omega_r_min ? grid.n_omega : 1;
+  for (int i = 0; i < n_p; ++i) {
+    const Scalar v = detail::grid_value(grid.p_min, grid.p_max, i, n_p);
+    for (int k = 0; k < slope.n_theta; ++k) {
+      const Scalar th = detail::grid_value(-slope.theta_max, slope.theta_max, k, slope.n_theta);
+      const Matrix23<Scalar> K = applied_gain(schedule, v, th);
+      for (int j = 0; j < n_w; ++j) {
+        const Scalar w = detail::grid_value(grid.omega_r_min, grid.omega_r_max, j, n_w);
+        detail::accumulate(rep, inclined_closed_loop_matrix(v, w, th, K, slope.command),
+                           OperatingPoint<Scalar>{v, w, th});
+      }
+    }
+  }
+  detail::judge(rep, region);
+  return rep;
 }
 
 /// Evaluates the figures of RegionReport over the grid. Throws std::invalid_argument on an

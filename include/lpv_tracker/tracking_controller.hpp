@@ -143,7 +143,9 @@ class TrackingController {
   TiltCompensationConfig<Scalar> tilt_;
 };
 
-/// The paper's LPV controller: eq. (8) with K(p) = K0 + p K1 and p = v_r (eq. 11).
+/// The paper's LPV controller: eq. (8) with K(p) = K0 + p K1 and p = v_r (eq. 11); with a
+/// slope-aware schedule K(v_r0, cos theta_hat) = K0 + v_r0 K1 + cos(theta_hat) K2 (theta_hat
+/// after the max_tilt clamp; cos = 1 in tilt mode off). ControlResult::p reports v_r0 then.
 template <typename Scalar = double>
 class LpvController final : public TrackingController<Scalar> {
   using Base = TrackingController<Scalar>;
@@ -160,7 +162,10 @@ class LpvController final : public TrackingController<Scalar> {
     using std::cos;
     const typename Base::Prepared pr = this->prepare(pose, ref, theta_hat);
     if (!pr.valid) return Base::finish(pr, Scalar(0), Scalar(0), Scalar(0), false);
-    const ScheduledGain<Scalar> g = schedule_.at(pr.v_law);
+    // A slope-aware schedule is evaluated at (v_r0, cos(theta_hat)) (docs/design.md 3.10).
+    const ScheduledGain<Scalar> g = schedule_.slope_aware
+                                        ? schedule_.at(ref.v_r0, Scalar(1) / pr.tilt.scale)
+                                        : schedule_.at(pr.v_law);
     const Scalar v = pr.out_scale * (pr.v_law * cos(pr.e(2)) + g.K.row(0).dot(pr.e));  // eq. (8)
     const Scalar omega = ref.omega_r + g.K.row(1).dot(pr.e);                           // eq. (8)
     return Base::finish(pr, v, omega, g.p_used, g.clamped);

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <limits>
+#include <utility>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -26,7 +28,8 @@ using Keys = std::initializer_list<const char*>;
 
 const Keys kRequired = {"p_min", "p_max", "K0", "K1", "region"};
 const Keys kOptional = {"source",       "omega_range", "design", "certificate",
-                        "verification", "solver",      "timing"};
+                        "verification", "solver",      "timing", "slope"};
+const Keys kSlope = {"theta_max_deg", "omega_command", "n_theta", "K2", "Y2"};
 const Keys kRegion = {"strip_h", "disk_r", "cone_deg"};
 const Keys kDesign = {"objective", "margin"};
 const Keys kCertificate = {"W", "Y0", "Y1"};
@@ -171,7 +174,10 @@ void read_region(const Reader& r, const YAML::Node& node, DRegion<double>& regio
 
 std::string describe_failures(const GainFile& g) {
   const RegionReport<double>& rep = g.report;
-  auto at = [](const OperatingPoint<double>& op) {
+  auto at = [&g](const OperatingPoint<double>& op) {
+    if (g.slope)
+      return " at v_r0 = " + fmt(op.p) + " m/s, theta = " + fmt(op.theta * 180.0 / pi<double>()) +
+             " deg, omega_r = " + fmt(op.omega_r) + " rad/s";
     return " at p = " + fmt(op.p) + " m/s, omega_r = " + fmt(op.omega_r) + " rad/s";
   };
   std::vector<std::string> parts;
@@ -206,33 +212,77 @@ void GainLoadOptions::validate() const {
     throw std::invalid_argument("GainLoadOptions.n_omega: must be >= 0 (0 = the file's)");
 }
 
+namespace {
+
+/// Largest eigenvalue of the region's LMIs, eqs. (16)-(19), for M and W.
+double region_lmi_max_eig(const DRegion<double>& region, const Matrix3<double>& W,
+                          const Matrix3<double>& M) {
+  double worst = -std::numeric_limits<double>::infinity();
+  const Matrix3<double> S = M + M.transpose();
+  if (region.strip_h)
+    worst = std::max(worst, sym_max_eig(S - 2.0 * *region.strip_h * W));  // eq. (17)
+  if (region.cone_deg) {                                                  // eq. (18)
+    const double phi = *region.cone_deg * pi<double>() / 180.0;
+    Eigen::Matrix<double, 6, 6> L;
+    L << std::sin(phi) * S, std::cos(phi) * (M - M.transpose()),
+        std::cos(phi) * (M.transpose() - M), std::sin(phi) * S;
+    worst = std::max(worst, sym_max_eig(L));
+  }
+  if (region.disk_r) {  // eq. (19)
+    Eigen::Matrix<double, 6, 6> L;
+    L << -*region.disk_r * W, M.transpose(), M, -*region.disk_r * W;
+    worst = std::max(worst, sym_max_eig(L));
+  }
+  if (!region.strip_h && !region.cone_deg) worst = std::max(worst, sym_max_eig(S));  // eq. (16)
+  return worst;
+}
+
+double minus_min_eig(const Matrix3<double>& W) {
+  return -Eigen::SelfAdjointEigenSolver<Matrix3<double>>(W, Eigen::EigenvaluesOnly)
+              .eigenvalues()
+              .minCoeff();
+}
+
+}  // namespace
+
 double certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
                                   double p_min, double p_max, double omega_r_min,
                                   double omega_r_max) {
   const Matrix3<double> W = (c.W + c.W.transpose()) / 2.0;
-  double worst = -Eigen::SelfAdjointEigenSolver<Matrix3<double>>(W, Eigen::EigenvaluesOnly)
-                      .eigenvalues()
-                      .minCoeff();
+  double worst = minus_min_eig(W);
   const Matrix32<double> B = linearised_B<double>();
   for (const double p : {p_min, p_max}) {
     for (const double w : {omega_r_min, omega_r_max}) {
       const Matrix3<double> M = linearised_A(p, w) * W - B * (c.Y0 + p * c.Y1);
-      const Matrix3<double> S = M + M.transpose();
-      if (region.strip_h)
-        worst = std::max(worst, sym_max_eig(S - 2.0 * *region.strip_h * W));  // eq. (17)
-      if (region.cone_deg) {                                                  // eq. (18)
-        const double phi = *region.cone_deg * pi<double>() / 180.0;
-        Eigen::Matrix<double, 6, 6> L;
-        L << std::sin(phi) * S, std::cos(phi) * (M - M.transpose()),
-            std::cos(phi) * (M.transpose() - M), std::sin(phi) * S;
-        worst = std::max(worst, sym_max_eig(L));
+      worst = std::max(worst, region_lmi_max_eig(region, W, M));
+    }
+  }
+  return worst;
+}
+
+double slope_certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
+                                        double p_min, double p_max, double omega_r_min,
+                                        double omega_r_max, const SlopeSection& slope) {
+  const Matrix3<double> W = (c.W + c.W.transpose()) / 2.0;
+  double worst = minus_min_eig(W);
+  // (c, d) vertices of the polytope holding (cos theta, 1 / cos theta), |theta| <= theta_max.
+  const double cm = std::cos(slope.theta_max_deg * pi<double>() / 180.0);
+  const bool body = slope.omega_command == OmegaCommand::body_rate;
+  std::vector<std::pair<double, double>> cd = {{cm, body ? 1.0 / cm : 1.0}, {1.0, 1.0}};
+  if (body) cd.emplace_back(2.0 * cm / (1.0 + cm), 2.0 / (1.0 + cm));
+  for (const double p : {p_min, p_max}) {
+    for (const double w : {omega_r_min, omega_r_max}) {
+      for (const auto& [cv, dv] : cd) {
+        const Matrix23<double> Y = c.Y0 + p * c.Y1;
+        Matrix3<double> BY = Matrix3<double>::Zero();
+        BY.row(0) = cv * Y.row(0);
+        if (body)
+          BY.row(2) = dv * Y.row(1) + c.Y2.row(1);  // d c K2 W = Y2 on the model (c d = 1)
+        else
+          BY.row(2) = Y.row(1) + cv * c.Y2.row(1);
+        const Matrix3<double> M = linearised_A(p, body ? w * dv : w) * W - BY;
+        worst = std::max(worst, region_lmi_max_eig(region, W, M));
       }
-      if (region.disk_r) {  // eq. (19)
-        Eigen::Matrix<double, 6, 6> L;
-        L << -*region.disk_r * W, M.transpose(), M, -*region.disk_r * W;
-        worst = std::max(worst, sym_max_eig(L));
-      }
-      if (!region.strip_h && !region.cone_deg) worst = std::max(worst, sym_max_eig(S));  // eq. (16)
     }
   }
   return worst;
@@ -324,6 +374,49 @@ GainCertificate read_certificate(const Reader& r, const YAML::Node& c, const Gai
   return cert;
 }
 
+/// slope: theta_max_deg in (0, 90), omega_command, n_theta >= 2, K2 and Y2 (null exactly
+/// without a certificate; K2 W = Y2). Makes the schedule slope-aware.
+void read_slope(const Reader& r, const YAML::Node& s, GainFile& g) {
+  r.check_mapping(s, "slope", kSlope);
+  SlopeSection sec;
+  sec.theta_max_deg = r.number(s["theta_max_deg"], "slope.theta_max_deg");
+  if (!(sec.theta_max_deg > 0 && sec.theta_max_deg < 90))
+    r.fail("slope.theta_max_deg", "must be in (0, 90) [deg], got " + fmt(sec.theta_max_deg));
+  const std::string cmd = r.string(s["omega_command"], "slope.omega_command");
+  if (cmd == "body-rate") {
+    sec.omega_command = OmegaCommand::body_rate;
+  } else if (cmd == "yaw-rate") {
+    sec.omega_command = OmegaCommand::yaw_rate;
+  } else {
+    r.fail("slope.omega_command", "must be one of body-rate, yaw-rate");
+  }
+  sec.n_theta = r.integer(s["n_theta"], "slope.n_theta", 2);
+  // The grid reverify() uses (one value along a point range), as gain_file.py's
+  // verification_grid().
+  const bool p_point = g.schedule.p_min == g.schedule.p_max;
+  const bool w_point = g.omega_r_min == g.omega_r_max;
+  const long long n_p = p_point ? 1 : (g.recorded ? g.recorded->n_p : 101);
+  const long long n_w = w_point ? 1 : (g.recorded ? g.recorded->n_omega : 21);
+  if (n_p * n_w * sec.n_theta > kMaxGridPoints)
+    r.fail("slope.n_theta",
+           "n_p x n_omega x n_theta must be <= " + std::to_string(kMaxGridPoints));
+  g.schedule.K2 = r.matrix<2, 3>(s["K2"], "slope.K2");
+  g.schedule.slope_aware = true;
+  g.schedule.cos_theta_min = std::cos(sec.theta_max_deg * pi<double>() / 180.0);
+  const bool has_y2 = Reader::present(s, "Y2");
+  if (has_y2 != g.certificate.has_value())
+    r.fail("slope.Y2", "must be given exactly when the file has a certificate");
+  if (has_y2) {
+    g.certificate->Y2 = r.matrix<2, 3>(s["Y2"], "slope.Y2");
+    const Matrix3<double>& W = g.certificate->W;
+    const double scale = std::max(g.certificate->Y2.cwiseAbs().maxCoeff(),
+                                  g.schedule.K2.cwiseAbs().maxCoeff() * W.cwiseAbs().maxCoeff());
+    if ((g.schedule.K2 * W - g.certificate->Y2).cwiseAbs().maxCoeff() > kCertificateRelTol * scale)
+      r.fail("slope.Y2", "does not match the gain (K2 W != Y2)");
+  }
+  g.slope = sec;
+}
+
 /// verification: the recorded worst case and grid (bounded: kMaxGridPoints).
 RecordedVerification read_verification(const Reader& r, const YAML::Node& v) {
   r.check_mapping(v, "verification", kVerification);
@@ -365,9 +458,21 @@ void reverify(const Reader& r, const std::string& name, const GainLoadOptions& o
   if (!p_point && g.grid.n_p < 2) r.fail("verification.n_p", "must be >= 2 for a p range");
   if (!w_point && g.grid.n_omega < 2)
     r.fail("verification.n_omega", "must be >= 2 for an omega range");
-  g.report = verify_region(g.schedule, g.region, g.grid);
+  if (g.slope) {
+    SlopeRange<double> range;
+    range.theta_max = g.slope->theta_max_deg * pi<double>() / 180.0;
+    range.n_theta = g.slope->n_theta;
+    range.command = g.slope->omega_command;
+    g.report = verify_slope_region(g.schedule, g.region, g.grid, range);
+  } else {
+    g.report = verify_region(g.schedule, g.region, g.grid);
+  }
   g.stable = g.report.max_real < 0.0;
-  if (g.certificate)
+  if (g.certificate && g.slope)
+    g.certificate_max_eig =
+        slope_certificate_max_eigenvalue(*g.certificate, g.region, g.schedule.p_min,
+                                         g.schedule.p_max, g.omega_r_min, g.omega_r_max, *g.slope);
+  else if (g.certificate)
     g.certificate_max_eig = certificate_max_eigenvalue(
         *g.certificate, g.region, g.schedule.p_min, g.schedule.p_max, g.omega_r_min, g.omega_r_max);
 
@@ -375,7 +480,11 @@ void reverify(const Reader& r, const std::string& name, const GainLoadOptions& o
     if (!g.report.ok() || !g.stable)
       throw GainVerificationError(name, "region",
                                   "gain fails re-verification on a " + std::to_string(g.grid.n_p) +
-                                      " x " + std::to_string(g.grid.n_omega) + " grid: " +
+                                      " x " + std::to_string(g.grid.n_omega) +
+                                      (g.slope ? " x " + std::to_string(g.slope->n_theta) +
+                                                     " (theta, inclined-plane model)"
+                                               : std::string()) +
+                                      " grid: " +
                                       describe_failures(g) + " (allow_unverified accepts it)");
     if (g.certificate_max_eig && !(*g.certificate_max_eig < 0.0))
       throw GainVerificationError(name, "certificate",
@@ -401,6 +510,7 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
   if (Reader::present(doc, "verification"))
     g.recorded = read_verification(r, doc["verification"]);
   read_provenance(r, doc, g);
+  if (Reader::present(doc, "slope")) read_slope(r, doc["slope"], g);
   reverify(r, name, options, g);
   return g;
 }

@@ -55,6 +55,23 @@ certificate:
 solver: {name: CLARABEL, version: "0.9.0"}
 """
 
+# A slope-aware gain (config/gains/slope_lpv.yaml rounded, no certificate): K = K0 + v_r0 K1 +
+# cos(theta) K2 on the inclined-plane model, |theta| <= 30 deg.
+GAIN_SLOPE = """\
+p_min: 0.2
+p_max: 0.5
+K0: [[2.916, 0.0, 0.0], [0.0, -30.73, -5.699]]
+K1: [[1.173, 0.0, 0.0], [0.0, 0.2585, 7.555]]
+region: {strip_h: -1.7, disk_r: 5.0, cone_deg: 25.0}
+certificate: null
+slope:
+  theta_max_deg: 30.0
+  omega_command: body-rate
+  n_theta: 13
+  K2: [[0.0, 0.0, 0.0], [0.0, 72.89, 10.54]]
+  Y2: null
+"""
+
 ROBOT = """\
 name: default
 chassis:
@@ -226,6 +243,15 @@ def cases_gain(b):
         "certificate_fails_its_lmi": ("certificate", sub(sub(c, "strip_h: -0.5", "strip_h: -0.55"), "", "")),
         "certificate_missing_Y1": ("certificate.Y1", cut(c, "  Y1:") + "solver: null\n"),
         "design_missing_margin": ("design.margin", sub(c, "margin: 0.0", "").replace("feasibility, }", "feasibility}")),
+        "ok_slope": ("ok", GAIN_SLOPE),
+        "slope_theta_out_of_range": ("slope.theta_max_deg", sub(GAIN_SLOPE, "theta_max_deg: 30.0", "theta_max_deg: 95.0")),
+        "slope_unknown_omega_command": ("slope.omega_command", sub(GAIN_SLOPE, "body-rate", "wheel-rate")),
+        "slope_n_theta_one": ("slope.n_theta", sub(GAIN_SLOPE, "n_theta: 13", "n_theta: 1")),
+        "slope_unknown_key": ("slope.K3", GAIN_SLOPE + "  K3: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n"),
+        "slope_Y2_without_certificate": ("slope.Y2", sub(GAIN_SLOPE, "Y2: null", "Y2: [[0.0, 0.0, 0.0], [0.0, 1.0, 1.0]]")),
+        "slope_missing_K2": ("slope.K2", sub(GAIN_SLOPE, "  K2: [[0.0, 0.0, 0.0], [0.0, 72.89, 10.54]]\n", "")),
+        # The paper's gain declared slope-aware (K2 = 0) leaves the region on 30 deg.
+        "slope_paper_gain_fails_region": ("region", b + "slope: {theta_max_deg: 30.0, omega_command: body-rate, n_theta: 13, K2: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], Y2: null}\n"),
         "unstable_gain": ("region", sub(b, "[[2.85, 0.0, 0.0], [0.0, 41.54, 4.66]]", "[[-2.85, 0.0, 0.0], [0.0, 41.54, 4.66]]")),
     }
 

@@ -101,6 +101,42 @@ TEST(GainFileShipped, EachLoadsVerifiesAndAgreesWithThePythonFigures) {
   }
 }
 
+TEST(GainFileShipped, SlopeAwareFileLoadsVerifiesAndAgreesWithThePythonFigures) {
+  const GainFile g = load_gain_file(gains_dir() + "slope_lpv.yaml");
+  ASSERT_TRUE(g.slope.has_value());
+  EXPECT_TRUE(g.verified());
+  EXPECT_TRUE(g.schedule.slope_aware);
+  EXPECT_EQ(g.slope->theta_max_deg, 30.0);
+  EXPECT_EQ(g.slope->omega_command, lpv_tracker::OmegaCommand::body_rate);
+  EXPECT_NEAR(g.schedule.cos_theta_min, std::cos(30.0 * M_PI / 180.0), 1e-15);
+  EXPECT_GT(g.schedule.K2.cwiseAbs().maxCoeff(), 1.0);
+  ASSERT_TRUE(g.recorded.has_value());
+  EXPECT_EQ(g.report.points, g.recorded->n_p * g.recorded->n_omega * g.slope->n_theta);
+  expect_rel_near(g.report.max_real, g.recorded->worst_real_part, "worst real part");
+  expect_rel_near(g.report.max_modulus, g.recorded->worst_modulus, "worst modulus");
+  expect_rel_near(g.report.max_angle_deg, g.recorded->worst_angle_deg, "worst angle");
+  // The paper's region on every slope |theta| <= 30 deg.
+  EXPECT_LT(g.report.max_real, -1.7);
+  EXPECT_LT(g.report.max_modulus, 5.0);
+  EXPECT_LT(g.report.max_angle_deg, 25.0);
+  ASSERT_TRUE(g.certificate_max_eig.has_value());
+  EXPECT_LT(*g.certificate_max_eig, 0.0);
+  // The same certificate with the slope range widened to 50 deg no longer proves it.
+  lpv_tracker::io::SlopeSection wider = *g.slope;
+  wider.theta_max_deg = 50.0;
+  EXPECT_GT(lpv_tracker::io::slope_certificate_max_eigenvalue(
+                *g.certificate, g.region, g.schedule.p_min, g.schedule.p_max, 0.0, 0.0, wider),
+            0.0);
+}
+
+TEST(GainFileShipped, OneParameterFilesHaveNoSlopeSection) {
+  for (const char* name : {"paper.yaml", "paper_lpv.yaml", "paper_lpv_omega.yaml", "linear.yaml"}) {
+    const GainFile g = load_gain_file(gains_dir() + name);
+    EXPECT_FALSE(g.slope.has_value()) << name;
+    EXPECT_FALSE(g.schedule.slope_aware) << name;
+  }
+}
+
 TEST(GainFileShipped, PaperFileHoldsThePublishedGain) {
   const GainFile g = load_gain_file(gains_dir() + "paper.yaml");
   EXPECT_EQ(g.source, "published");

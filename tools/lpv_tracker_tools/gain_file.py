@@ -19,6 +19,15 @@ Layout (all numbers SI; the C++ loader src/io/gain_file.cpp accepts exactly this
                                                              are null without a ZOH check
   solver: {name: CLARABEL, version: 0.11.1}                 optional / null
   timing: {solve_s: 0.05, verify_s: 0.002}                  optional / null; entries may be null
+  slope: {theta_max_deg: 30.0, omega_command: body-rate, n_theta: 61, K2: 2x3, Y2: 2x3 | null}
+                                           optional / null: the slope-aware two-parameter
+                                           schedule K = K0 + v_r0 K1 + cos(theta) K2 with
+                                           v_r0 in [p_min, p_max], cos(theta) in
+                                           [cos(theta_max), 1] (0 < theta_max_deg < 90),
+                                           checked on the inclined-plane model of
+                                           slope_model.py (omega_command body-rate | yaw-rate)
+                                           over n_theta (>= 2) values of theta; Y2 (with a
+                                           certificate) = K2 W; absent = K(p), p = v_r
 
 Unknown keys at any level are errors (they are usually typos).
 """
@@ -47,7 +56,10 @@ OPTIONAL_KEYS = (
     "verification",
     "solver",
     "timing",
+    "slope",
 )
+SLOPE_KEYS = ("theta_max_deg", "omega_command", "n_theta", "K2", "Y2")
+OMEGA_COMMANDS = ("body-rate", "yaw-rate")
 REGION_KEYS = ("strip_h", "disk_r", "cone_deg")
 DESIGN_KEYS = ("objective", "margin")
 CERTIFICATE_SHAPES = {"W": (3, 3), "Y0": (2, 3), "Y1": (2, 3)}
@@ -91,6 +103,16 @@ class GainFile:
     solver: Optional[dict] = None
     timing: Optional[dict] = None
     header: list = field(default_factory=list)  # leading comment lines, without "# "
+    # {"theta_max_deg", "omega_command", "n_theta", "K2", "Y2"} of a slope-aware schedule
+    slope: Optional[dict] = None
+
+    @property
+    def k2(self) -> Optional[np.ndarray]:
+        return None if self.slope is None else self.slope["K2"]
+
+    @property
+    def theta_max_deg(self) -> float:
+        return 0.0 if self.slope is None else self.slope["theta_max_deg"]
 
 
 # ---------------------------------------------------------------------------------- reading
@@ -343,6 +365,38 @@ def _optional_sections(r: _Reader, doc: dict, gf: GainFile) -> None:
     if r.present(doc, "timing"):
         t = r.mapping(doc["timing"], "timing", TIMING_KEYS)
         gf.timing = {k: r.opt_number(t[k], f"timing.{k}") for k in TIMING_KEYS}
+    if r.present(doc, "slope"):
+        gf.slope = _slope(r, doc["slope"], gf)
+
+
+def _slope(r: _Reader, node, gf: GainFile) -> dict:
+    """The slope section: theta_max_deg in (0, 90), omega_command, n_theta >= 2, K2 and Y2
+    (null, or K2 W = Y2 when the file has a certificate)."""
+    s = r.mapping(node, "slope", SLOPE_KEYS)
+    out = {"theta_max_deg": r.number(s["theta_max_deg"], "slope.theta_max_deg")}
+    if not 0 < out["theta_max_deg"] < 90:
+        r.fail("slope.theta_max_deg", f"must be in (0, 90) [deg], got {out['theta_max_deg']:g}")
+    out["omega_command"] = r.string(s["omega_command"], "slope.omega_command")
+    if out["omega_command"] not in OMEGA_COMMANDS:
+        r.fail("slope.omega_command", f"must be one of {', '.join(OMEGA_COMMANDS)}")
+    out["n_theta"] = r.integer(s["n_theta"], "slope.n_theta", 2)
+    n_p, n_omega = verification_grid(gf)
+    if n_p * n_omega * out["n_theta"] > MAX_GRID_POINTS:
+        r.fail("slope.n_theta", f"n_p x n_omega x n_theta must be <= {MAX_GRID_POINTS}")
+    out["K2"] = r.matrix(s["K2"], "slope.K2", (2, 3))
+    out["Y2"] = None
+    if r.present(s, "Y2"):
+        out["Y2"] = r.matrix(s["Y2"], "slope.Y2", (2, 3))
+    if (out["Y2"] is None) != (gf.certificate is None):
+        r.fail("slope.Y2", "must be given exactly when the file has a certificate")
+    if out["Y2"] is not None:
+        w = gf.certificate["W"]
+        scale = max(
+            float(np.abs(out["Y2"]).max()), float(np.abs(out["K2"]).max()) * float(np.abs(w).max())
+        )
+        if np.abs(out["K2"] @ w - out["Y2"]).max() > CERTIFICATE_REL_TOL * scale:
+            r.fail("slope.Y2", "does not match the gain (K2 W != Y2)")
+    return out
 
 
 def verification_grid(gf: GainFile) -> tuple:
@@ -390,6 +444,8 @@ def load_verified(path: str) -> GainFile:
     gf = load(path)
     n_p, n_omega = verification_grid(gf)
     p_range = (gf.p_min, gf.p_max)
+    if gf.slope is not None:
+        return _load_verified_slope(path, gf, n_p, n_omega)
     ver = verify(gf.k0, gf.k1, p_range, gf.region, p_range, gf.omega_range, n_p, n_omega)
     if not ver.passed:
         raise GainFileError(
@@ -402,6 +458,54 @@ def load_verified(path: str) -> GainFile:
         c = gf.certificate
         eig, where = certificate_max_eig(
             gf.region, p_range, gf.omega_range, c["W"], c["Y0"], c["Y1"]
+        )
+        if not eig < 0:
+            raise GainFileError(
+                path,
+                "certificate",
+                f"the certificate does not satisfy its LMIs (largest eigenvalue {eig:g} >= 0, "
+                f"{where})",
+            )
+    return gf
+
+
+def _load_verified_slope(path: str, gf: GainFile, n_p: int, n_omega: int) -> GainFile:
+    """load_verified for a slope-aware gain: the inclined-plane model on the file's grid and
+    the certificate at every (v_r0, omega_r, slope) vertex."""
+    from .slope_synthesis import certificate_max_eig
+    from .slope_verification import verify_slope
+
+    s, p_range = gf.slope, (gf.p_min, gf.p_max)
+    ver = verify_slope(
+        gf,
+        gf.region,
+        p_range,
+        s["theta_max_deg"],
+        gf.omega_range,
+        s["omega_command"],
+        n_p,
+        s["n_theta"],
+        n_omega,
+    )
+    if not ver.passed:
+        raise GainFileError(
+            path,
+            "region",
+            f"gain fails re-verification on the inclined-plane model ({ver.n_p} x "
+            f"{ver.n_theta} x {ver.n_omega} grid): {'; '.join(ver.violations)}",
+        )
+    if gf.certificate is not None:
+        c = gf.certificate
+        eig, where = certificate_max_eig(
+            gf.region,
+            p_range,
+            gf.omega_range,
+            s["theta_max_deg"],
+            s["omega_command"],
+            c["W"],
+            c["Y0"],
+            c["Y1"],
+            s["Y2"],
         )
         if not eig < 0:
             raise GainFileError(
@@ -503,6 +607,15 @@ def dumps(gf: GainFile) -> str:
             f"timing: {{solve_s: {fmt_number(gf.timing['solve_s'])}, "
             f"verify_s: {fmt_number(gf.timing['verify_s'])}}}  # [s]"
         )
+    if gf.slope is not None:
+        s = gf.slope
+        lines.append("slope:  # K = K0 + v_r0 K1 + cos(theta) K2 (docs/design.md section 3.10)")
+        lines.append(f"  theta_max_deg: {fmt_number(s['theta_max_deg'])}  # [deg]")
+        lines.append(f"  omega_command: {_fmt_str(s['omega_command'])}")
+        lines.append(f"  n_theta: {int(s['n_theta'])}")
+        lines.append(f"  K2: {_fmt_matrix(s['K2'])}  # [per unit cos(theta)]")
+        y2 = "null" if s["Y2"] is None else _fmt_matrix(s["Y2"])
+        lines.append(f"  Y2: {y2}  # K2 = Y2 W^-1")
     return "\n".join(lines) + "\n"
 
 

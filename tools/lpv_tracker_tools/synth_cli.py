@@ -37,6 +37,10 @@ examples:
   %(prog)s --p-range 0.35 0.35 --strip -1.7 --disk 5 --cone-deg 25 --objective min-gain --out lin.yaml
   # robust to omega_r in [-0.5, 0.5] rad/s, checked for a 20 ms ZOH control loop
   %(prog)s --p-range 0.2 0.5 --omega-range -0.5 0.5 --strip -1.7 --disk 5 --cone-deg 25 --ts 0.02
+  # slope-aware: K = K0 + v_r0 K1 + cos(theta) K2 for |theta| <= 30 deg
+  %(prog)s --p-range 0.2 0.5 --theta-max 30 --strip -1.7 --disk 5 --cone-deg 25 --out slope.yaml
+  # the paper's gain on the inclined-plane model up to 30 deg (exits 1: it leaves the region)
+  %(prog)s --check config/gains/paper.yaml --theta-max 30
   # verify the paper's published gain against a tighter disk (exits 1)
   %(prog)s --check config/gains/paper.yaml --disk 4 --strip -1.7 --cone-deg 25
 """
@@ -92,6 +96,25 @@ def _add_range_and_region(ap: argparse.ArgumentParser) -> None:
         help="robustness range of the feedforward yaw rate omega_r [rad/s]: the LMIs "
         "hold at every (p, omega_r) vertex, the gain is scheduled on p only. "
         "Default: omega_r = 0 as in the paper (with --check: the file's range)",
+    )
+    g.add_argument(
+        "--theta-max",
+        type=_finite,
+        metavar="DEG",
+        help="slope range |theta| <= DEG [deg], 0 < DEG < 90: design the slope-aware gain "
+        "K = K0 + v_r0 K1 + cos(theta) K2 on the inclined-plane error model "
+        "(docs/design.md section 3.10; --p-range is then the range of the reference's "
+        "ground speed v_r0), its LMIs at every (v_r0, omega_r, slope) vertex; with "
+        "--check: verify the file's gain on that model (default: the file's slope range, "
+        "none for a one-parameter gain)",
+    )
+    g.add_argument(
+        "--omega-command",
+        choices=("body-rate", "yaw-rate"),
+        default=None,
+        help="with --theta-max: how the controller's omega reaches the robot. body-rate "
+        "(default, today's core): sent as the body z rate, so the ground yaw rate is "
+        "omega / cos(theta); yaw-rate: converted to the body rate first",
     )
     g = ap.add_argument_group("D-region (any non-empty subset; eqs. 17-19)")
     g.add_argument(
@@ -161,6 +184,13 @@ def _add_verification_and_files(ap: argparse.ArgumentParser) -> None:
         "single value (default 21, >= 2)",
     )
     g.add_argument(
+        "--grid-theta",
+        type=int,
+        default=61,
+        metavar="T",
+        help="with --theta-max: number of theta values [-] spanning [-DEG, DEG] (default 61, >= 2)",
+    )
+    g.add_argument(
         "--ts",
         type=_finite,
         metavar="SECONDS",
@@ -227,6 +257,17 @@ def _validate(ap: argparse.ArgumentParser, args) -> None:
             f"argument --grid: N x M = {args.grid} x {args.grid_omega} must be <= "
             f"{MAX_GRID_POINTS} grid points (the C++ gain loader's limit)"
         )
+    if args.theta_max is not None and not 0 < args.theta_max < 90:
+        ap.error(f"argument --theta-max: DEG must be in (0, 90), got {args.theta_max:g}")
+    if args.grid_theta < 2:
+        ap.error(f"argument --grid-theta: T must be >= 2, got {args.grid_theta}")
+    if args.omega_command is not None and args.theta_max is None and args.check is None:
+        ap.error("argument --omega-command: only with --theta-max")
+    if args.theta_max is not None and args.check is None:
+        if args.p_range is not None and not args.p_range[0] < args.p_range[1]:
+            ap.error("argument --p-range: the slope-aware design needs PMIN < PMAX")
+        if args.objective not in (None, "feasibility"):
+            ap.error("argument --objective: the slope-aware design supports feasibility only")
     if args.ts is not None and not args.ts > 0:
         ap.error(f"argument --ts: SECONDS must be > 0, got {args.ts:g}")
     if args.margin is not None and not args.margin > 0:
@@ -297,6 +338,8 @@ def run_check(args) -> int:
         gf = gain_file.load(args.check)
     except gain_file.GainFileError as exc:
         raise UsageError(str(exc))
+    if args.theta_max is not None or gf.slope is not None:
+        return _run_check_slope(args, gf)
     given = any(x is not None for x in (args.strip, args.disk, args.cone_deg))
     region = _region_from_args(args) if given else gf.region
     p_range = tuple(args.p_range) if args.p_range is not None else (gf.p_min, gf.p_max)
@@ -331,6 +374,167 @@ def run_check(args) -> int:
         gain_file.write_atomic(args.out, gain_file.dumps(gf))
         print(f"wrote {args.out}")
     return EXIT_OK
+
+
+def _run_check_slope(args, gf) -> int:
+    """--check on the inclined-plane model (a slope-aware file, or --theta-max)."""
+    from . import gain_file
+    from .slope_verification import summary, verify_slope
+
+    given = any(x is not None for x in (args.strip, args.disk, args.cone_deg))
+    region = _region_from_args(args) if given else gf.region
+    p_range = tuple(args.p_range) if args.p_range is not None else (gf.p_min, gf.p_max)
+    omega_range = tuple(args.omega_range) if args.omega_range is not None else gf.omega_range
+    theta_max = args.theta_max if args.theta_max is not None else gf.theta_max_deg
+    command = args.omega_command or (gf.slope or {}).get("omega_command", "body-rate")
+    n_p = 1 if p_range[0] == p_range[1] else args.grid
+    ver = verify_slope(
+        gf,
+        region,
+        p_range,
+        theta_max,
+        omega_range,
+        command,
+        n_p,
+        args.grid_theta,
+        _n_omega(omega_range, args.grid_omega),
+        args.ts,
+    )
+    where = (
+        f"{region.describe()} on the inclined-plane model ({command}), v_r0 in "
+        f"[{p_range[0]:g}, {p_range[1]:g}] m/s x |theta| <= {theta_max:g} deg x omega_r in "
+        f"[{omega_range[0]:g}, {omega_range[1]:g}] rad/s ({ver.n_p} x {ver.n_theta} x "
+        f"{ver.n_omega} grid)"
+    )
+    if not ver.passed:
+        print(f"FAIL: {args.check}: {'; '.join(ver.violations)} -- {where}; {summary(ver)}")
+        return EXIT_VERIFY
+    print(f"PASS: {args.check}: {where}; {summary(ver)}")
+    if args.out is not None:
+        if gf.slope is None:
+            raise UsageError("--out with --theta-max: only a slope-aware file is rewritten")
+        gf.region, gf.omega_range = region, omega_range
+        gf.slope["n_theta"] = ver.n_theta
+        gf.verification = _verification_dict(ver)
+        gf.timing = {"solve_s": (gf.timing or {}).get("solve_s"), "verify_s": ver.verify_s}
+        if args.comment:
+            gf.header = list(args.comment)
+        gain_file.write_atomic(args.out, gain_file.dumps(gf))
+        print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def run_design_slope(args, argv) -> int:
+    """--theta-max: the slope-aware design, its certificate and its grid check."""
+    import time
+
+    from . import gain_file
+    from .slope_synthesis import certificate_max_eig, synthesise_slope
+    from .slope_verification import summary, verify_slope
+    from .synthesis import SynthesisError
+
+    region = _region_from_args(args)
+    p_range = tuple(args.p_range)
+    omega_range = tuple(args.omega_range) if args.omega_range is not None else (0.0, 0.0)
+    solver = args.solver or "CLARABEL"
+    margin = args.margin if args.margin is not None else 1e-4
+    command = args.omega_command or "body-rate"
+    try:
+        design = synthesise_slope(
+            p_range, omega_range, args.theta_max, region, command, solver, margin
+        )
+    except SynthesisError as exc:
+        return _synthesis_failed(exc, region, p_range, omega_range)
+    t0 = time.perf_counter()
+    cert_eig, cert_where = certificate_max_eig(
+        region,
+        p_range,
+        omega_range,
+        args.theta_max,
+        command,
+        design.w,
+        design.y0,
+        design.y1,
+        design.y2,
+    )
+    slope = {
+        "theta_max_deg": args.theta_max,
+        "omega_command": command,
+        "n_theta": args.grid_theta,
+        "K2": design.k2,
+        "Y2": design.y2,
+    }
+    gf = gain_file.GainFile(
+        p_min=p_range[0],
+        p_max=p_range[1],
+        k0=design.k0,
+        k1=design.k1,
+        region=region,
+        omega_range=omega_range,
+        source="lpv_synth",
+        design={"objective": "feasibility", "margin": margin},
+        certificate={"W": design.w, "Y0": design.y0, "Y1": design.y1},
+        solver={"name": solver, "version": design.solver_version},
+        header=list(args.comment) + [f"Generated by: {_command_line(argv)}"],
+        slope=slope,
+    )
+    ver = verify_slope(
+        gf,
+        region,
+        p_range,
+        args.theta_max,
+        omega_range,
+        command,
+        args.grid,
+        args.grid_theta,
+        _n_omega(omega_range, args.grid_omega),
+        args.ts,
+    )
+    verify_s = time.perf_counter() - t0
+    print(
+        f"slope-aware feasibility design, {region.describe()}, v_r0 in [{p_range[0]:g}, "
+        f"{p_range[1]:g}] m/s, |theta| <= {args.theta_max:g} deg, omega_r in "
+        f"[{omega_range[0]:g}, {omega_range[1]:g}] rad/s, {command}: {design.vertices} "
+        f"vertices; solver {solver} {design.solver_version}: {design.status}"
+    )
+    _print_gain(design.k0, design.k1, True)
+    _print_k2(design.k2)
+    print(f"max over the vertices of ||K||_2 = {design.gain_norm:.6g}")
+    print(summary(ver))
+    print(f"certificate: largest LMI eigenvalue {cert_eig:.3g} ({cert_where})")
+    print(
+        f"timing: solve {design.solve_s * 1e3:.1f} ms, verify {verify_s * 1e3:.1f} ms, "
+        f"total {(design.solve_s + verify_s) * 1e3:.1f} ms"
+    )
+    for note in design.notes:
+        print(f"note: {note}")
+    if not cert_eig < 0:
+        print(
+            f"{PROG}: verification failed: the certificate violates the {cert_where} "
+            f"(largest eigenvalue {cert_eig:.3g} >= 0); nothing written",
+            file=sys.stderr,
+        )
+        return EXIT_VERIFY
+    if not ver.passed:
+        print(
+            f"{PROG}: verification failed: {'; '.join(ver.violations)}; nothing written",
+            file=sys.stderr,
+        )
+        return EXIT_VERIFY
+    if args.out is not None:
+        gf.verification = _verification_dict(ver)
+        gf.timing = {"solve_s": design.solve_s, "verify_s": verify_s}
+        gain_file.write_atomic(args.out, gain_file.dumps(gf))
+        print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _print_k2(k2) -> None:
+    import numpy as np
+
+    with np.printoptions(precision=4, suppress=True):
+        text = np.array2string(k2, separator=", ")
+        print(f"K2 = {text}  [per unit cos(theta)]".replace("\n", ""))
 
 
 def _command_line(argv) -> str:
@@ -468,7 +672,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     _validate(ap, args)
     try:
-        return run_check(args) if args.check is not None else run_design(args, argv)
+        if args.check is not None:
+            return run_check(args)
+        if args.theta_max is not None:
+            return run_design_slope(args, argv)
+        return run_design(args, argv)
     except UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -12,6 +12,11 @@
 // does not imply), and, when the file has a certificate, the certificate's own LMIs at every
 // (p, omega_r) vertex. A gain that fails is refused (GainVerificationError) unless
 // GainLoadOptions::allow_unverified is set.
+//
+// The optional `slope` section makes the schedule slope-aware (docs/design.md section 3.10):
+// K = K0 + v_r0 K1 + cos(theta) K2, re-verified with verify_slope_region() on the inclined-plane
+// model over |theta| <= theta_max_deg, and its certificate (with Y2 = K2 W) checked at every
+// (v_r0, omega_r, slope) vertex.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,6 +43,14 @@ struct GainCertificate {
   Matrix3<double> W = Matrix3<double>::Identity();
   Matrix23<double> Y0 = Matrix23<double>::Zero();
   Matrix23<double> Y1 = Matrix23<double>::Zero();
+  Matrix23<double> Y2 = Matrix23<double>::Zero();  ///< slope-aware files: K2 = Y2 W^-1
+};
+
+/// The `slope` section of a slope-aware gain file.
+struct SlopeSection {
+  double theta_max_deg = 0;                        ///< slope range |theta| <= this, (0, 90) [deg]
+  OmegaCommand omega_command = OmegaCommand::body_rate;  ///< model of the omega command
+  int n_theta = 61;                                ///< theta values of the re-verification [-]
 };
 
 /// The figures tools/lpv_synth.py wrote into the file (`verification:`), same definitions as
@@ -77,6 +90,7 @@ struct GainFile {
   std::string solver_version;     ///< solver.version; empty when absent
   std::optional<GainCertificate> certificate;
   std::optional<RecordedVerification> recorded;  ///< the tool's figures
+  std::optional<SlopeSection> slope;             ///< set for a slope-aware schedule
   VerificationGrid<double> grid;                 ///< grid of the load-time re-verification
   RegionReport<double> report;                   ///< the load-time re-verification
   bool stable = false;                           ///< report.max_real < 0
@@ -104,6 +118,13 @@ GainFile parse_gain_file(const std::string& yaml_text, const std::string& name,
 double certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
                                   double p_min, double p_max, double omega_r_min,
                                   double omega_r_max);
+
+/// The same for a slope-aware certificate (W, Y0, Y1, Y2) on the inclined-plane model: the LMIs
+/// at every (v_r0, omega_r, (cos, 1/cos)-polytope) vertex of tools/lpv_tracker_tools/
+/// slope_synthesis.py. Negative when it proves the region on every slope |theta| <= theta_max.
+double slope_certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
+                                        double p_min, double p_max, double omega_r_min,
+                                        double omega_r_max, const SlopeSection& slope);
 
 }  // namespace io
 }  // namespace lpv_tracker
