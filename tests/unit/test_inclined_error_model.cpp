@@ -29,19 +29,17 @@ Pose2<double> pose_with_error(const Pose2<double>& ref, const Eigen::Vector3d& e
   return {ref.x - (c * e(0) - s * e(1)), ref.y - (s * e(0) + c * e(1)), psi};
 }
 
-/// e' at error e: the controller's command applied to the 3D plant, the reference moving with
-/// ground speed v_r0 and yaw rate omega_r, by a central difference in time.
+/// e' at error e: the controller's command (compute_body_rate, zero roll) applied to the 3D
+/// plant, the reference moving with ground speed v_r0 and yaw rate omega_r, by a central
+/// difference in time.
 Eigen::Vector3d error_rate(const TrackingController<double>& ctrl, const Eigen::Vector3d& e,
-                           double v_r0, double omega_r, double theta, OmegaCommand command) {
+                           double v_r0, double omega_r, double theta) {
   const ReferenceSample<double> ref{1.0, -0.5, 0.7, v_r0, omega_r};
   const Pose2<double> ref_pose{ref.x, ref.y, ref.psi};
   const Pose2<double> pose = pose_with_error(ref_pose, e);
-  const ControlResult<double> u = ctrl.compute(pose, ref, theta);
+  const ControlResult<double> u = ctrl.compute_body_rate(pose, ref, theta, 0.0);
   EXPECT_TRUE(u.ok());
-  // yaw-rate: the command is a ground yaw rate, sent as the body rate omega cos(theta).
-  const double omega_z =
-      command == OmegaCommand::body_rate ? u.command.omega : u.command.omega * std::cos(theta);
-  const Eigen::Vector3d rp = plant_rates(pose.psi, theta, u.command.v, omega_z);
+  const Eigen::Vector3d rp = plant_rates(pose.psi, theta, u.command.v, u.command.omega);
   const Eigen::Vector3d rr(v_r0 * std::cos(ref.psi), v_r0 * std::sin(ref.psi), omega_r);
   const double h = 1e-6;
   auto err_at = [&](double t) {
@@ -53,14 +51,14 @@ Eigen::Vector3d error_rate(const TrackingController<double>& ctrl, const Eigen::
 
 /// Jacobian of e' at e = 0 by central differences in e.
 Eigen::Matrix3d error_jacobian(const TrackingController<double>& ctrl, double v_r0, double omega_r,
-                               double theta, OmegaCommand command) {
+                               double theta) {
   Eigen::Matrix3d J;
   const double h = 1e-5;
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d d = h * Eigen::Vector3d::Unit(j);
-    J.col(j) = (error_rate(ctrl, d, v_r0, omega_r, theta, command) -
-                error_rate(ctrl, -d, v_r0, omega_r, theta, command)) /
-               (2 * h);
+    J.col(j) =
+        (error_rate(ctrl, d, v_r0, omega_r, theta) - error_rate(ctrl, -d, v_r0, omega_r, theta)) /
+        (2 * h);
   }
   return J;
 }
@@ -78,8 +76,11 @@ GainSchedule<double> slope_schedule() {
 TEST(InclinedErrorModel, MatchesAFiniteDifferenceOfThe3DKinematics) {
   for (const bool slope_aware : {false, true}) {
     const GainSchedule<double> g = slope_aware ? slope_schedule() : GainSchedule<double>{};
-    const LpvController<double> ctrl(g);
     for (const OmegaCommand cmd : {OmegaCommand::body_rate, OmegaCommand::yaw_rate}) {
+      // yaw-rate: the controller's omega is converted to the body rate (body_rate.hpp).
+      TiltCompensationConfig<double> tilt;
+      tilt.body_rate = cmd == OmegaCommand::yaw_rate;
+      const LpvController<double> ctrl(g, tilt);
       for (const double theta_deg : {0.0, 12.0, -20.0, 30.0}) {
         for (const double omega_r : {0.0, 0.4}) {
           const double theta = deg_to_rad(theta_deg), v_r0 = 0.3;
@@ -88,7 +89,7 @@ TEST(InclinedErrorModel, MatchesAFiniteDifferenceOfThe3DKinematics) {
                                             << static_cast<int>(cmd));
           const Matrix3<double> model = inclined_closed_loop_matrix(
               v_r0, omega_r, theta, applied_gain(g, v_r0, theta), cmd);
-          const Eigen::Matrix3d fd = error_jacobian(ctrl, v_r0, omega_r, theta, cmd);
+          const Eigen::Matrix3d fd = error_jacobian(ctrl, v_r0, omega_r, theta);
           EXPECT_LT((model - fd).cwiseAbs().maxCoeff(), 1e-4) << "model\n"
                                                               << model << "\nfd\n"
                                                               << fd;
