@@ -1,4 +1,5 @@
-// One control step of each controller, one Kalman predict+update, one reference evaluation.
+// One control step of each controller, one Kalman predict+update, one odometry-aided
+// inclination update, one reference evaluation.
 // Inputs change every iteration (and pass through DoNotOptimize) so nothing is constant-folded.
 #include <benchmark/benchmark.h>
 
@@ -89,6 +90,71 @@ void BM_KalmanPredictCorrect(benchmark::State& state) {
   }
 }
 
+/// A stream of IMU samples and wheel odometry of a robot driving S-curves on a 15 deg slope
+/// (speed 0.2..0.5 m/s, turning +-0.6 rad/s; exact kinematics plus a little noise), 100 Hz.
+struct InclinationStream {
+  static constexpr int kSize = 4096;
+  ImuSample<double> imu[kSize];
+  OdometrySample<double> odo[kSize];
+
+  InclinationStream() {
+    const double dt = 0.01, slope = 0.26, g = 9.81, radius = 0.075;
+    const Vector3<double> lever(0.10, 0.0, 0.035);
+    double psi = 0, v_prev = 0.35;  // v(0): the stream starts in steady motion
+    Vector3<double> w_prev = Vector3<double>::Zero();
+    unsigned noise = 12345;
+    auto jitter = [&noise]() {  // small deterministic noise in [-0.5, 0.5)
+      noise = noise * 1664525u + 1013904223u;
+      return double(noise >> 8) / double(1u << 24) - 0.5;
+    };
+    for (int k = 0; k < kSize; ++k) {
+      const double t = k * dt;
+      const double v = 0.35 + 0.15 * std::sin(0.5 * t);
+      const Vector3<double> w(0, 0, 0.6 * std::sin(0.3 * t));
+      psi += w.z() * dt;
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(slope, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Vector3<double> a =
+          own_acceleration((v + v_prev) / 2, (v - v_prev) / dt, w,
+                           Vector3<double>((w - w_prev) / dt), lever);
+      imu[k].specific_force = a + R.transpose() * Vector3<double>(0, 0, g);
+      imu[k].angular_rate = w;
+      for (int i = 0; i < 3; ++i) {
+        imu[k].specific_force(i) += 0.05 * jitter();
+        imu[k].angular_rate(i) += 0.002 * jitter();
+      }
+      const double half = w.z() * 0.17 / radius;
+      odo[k] = odometry_from_wheel_rates(v / radius - half, v / radius + half, radius);
+      v_prev = v;
+      w_prev = w;
+    }
+  }
+};
+
+// One odometry-aided inclination update (predict, own-acceleration removal, gated 3-axis
+// gravity update) on a streamed realistic input; the status must be ok.
+void BM_InclinationAidedUpdate(benchmark::State& state) {
+  static const InclinationStream stream;
+  InclinationFilter<double> f;
+  f.update_with_odometry(stream.imu[0], stream.odo[0], 0.0);  // initialise
+  int k = 1;
+  for (auto _ : state) {
+    const PitchEstimate<double>& e = f.update_with_odometry(stream.imu[k], stream.odo[k], 0.01);
+    benchmark::DoNotOptimize(e);
+    if (e.status != EstimatorStatus::ok) {
+      state.SkipWithError("inclination update not ok");
+      break;
+    }
+    if (++k == InclinationStream::kSize) {  // the stream is not periodic: start again, untimed
+      state.PauseTiming();
+      f.reset();
+      f.update_with_odometry(stream.imu[0], stream.odo[0], 0.0);
+      k = 1;
+      state.ResumeTiming();
+    }
+  }
+}
+
 template <typename S>
 void BM_ReferenceEvaluate(benchmark::State& state) {
   const ReferenceTrajectory<S> ref = bench_reference<S>();
@@ -120,6 +186,7 @@ BENCHMARK_TEMPLATE(BM_LinearStep, double);
 BENCHMARK_TEMPLATE(BM_KalmanStep, double);
 BENCHMARK_TEMPLATE(BM_KalmanStep, float);
 BENCHMARK(BM_KalmanPredictCorrect);
+BENCHMARK(BM_InclinationAidedUpdate);
 BENCHMARK_TEMPLATE(BM_ReferenceEvaluate, double);
 BENCHMARK(BM_WheelSpeeds);
 

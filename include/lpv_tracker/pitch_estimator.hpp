@@ -13,6 +13,10 @@
 //    estimate (invalid_input), the Kalman filter resets and re-initialises (reset);
 //  - unusable accelerometer sample (non-finite, |a| < min_specific_force, or outside the
 //    innovation gate): no measurement update, status measurement_rejected.
+// update_with_odometry(imu, odometry, dt) also hands over the wheel odometry of the sample's
+// time; estimators that do not use it (accelerometer, gyro, the paper's Kalman filter) ignore it
+// and step exactly as update(imu, dt). The inclination filter (inclination_filter.hpp) removes
+// the robot's own acceleration with it.
 #pragma once
 
 #include <cmath>
@@ -60,7 +64,34 @@ struct PitchEstimate {
   Vector2<Scalar> gain = Vector2<Scalar>::Zero();  ///< Kalman gain (Kalman only)
   bool measurement_used = false;  ///< an accelerometer measurement was fused in this step
   EstimatorStatus status = EstimatorStatus::initialized;
+  Scalar roll = Scalar(0);  ///< phi [rad], + = left side up (inclination filter only, else 0)
+  /// Wheel slip: odometry and IMU disagreed beyond the gate in this step, so the odometry-aided
+  /// measurement was not fused (inclination filter only).
+  bool slip = false;
 };
+
+/// The wheel odometry at an IMU sample's time: what the robot's encoders give.
+template <typename Scalar = double>
+struct OdometrySample {
+  Scalar left_rate = Scalar(0);   ///< left wheel rate relative to the chassis, + = forward [rad/s]
+  Scalar right_rate = Scalar(0);  ///< right wheel rate [rad/s]
+  Scalar speed = Scalar(0);       ///< r (left_rate + right_rate) / 2 [m/s]
+  bool valid = false;             ///< false: no odometry (the estimators run without it)
+};
+
+/// An OdometrySample from the wheel rates [rad/s] and the wheel radius [m]; not valid if any
+/// input is non-finite.
+template <typename Scalar = double>
+inline OdometrySample<Scalar> odometry_from_wheel_rates(const Scalar& left_rate,
+                                                        const Scalar& right_rate,
+                                                        const Scalar& wheel_radius) noexcept {
+  OdometrySample<Scalar> o;
+  o.left_rate = left_rate;
+  o.right_rate = right_rate;
+  o.speed = wheel_radius * (left_rate + right_rate) / Scalar(2);
+  o.valid = is_finite(o.speed);
+  return o;
+}
 
 /// eq. (21) in FLU: theta_a = atan2(a_x, sqrt(a_y^2 + a_z^2)) [rad] from specific force [m/s^2].
 template <typename Scalar = double>
@@ -92,6 +123,12 @@ class PitchEstimator {
   virtual ~PitchEstimator() = default;
   /// One step with the sample and the time since the previous sample dt [s] (rules above).
   virtual PitchEstimate<Scalar> update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept = 0;
+  /// The same step with the wheel odometry of the sample's time; by default it is ignored.
+  virtual PitchEstimate<Scalar> update_with_odometry(const ImuSample<Scalar>& imu,
+                                                     const OdometrySample<Scalar>& /*odometry*/,
+                                                     const Scalar& dt) noexcept {
+    return update(imu, dt);
+  }
   /// Back to the configured initial state; the next sample initialises again.
   virtual void reset() noexcept = 0;
   /// The latest estimate.

@@ -48,12 +48,13 @@ void exercise_step_functions() {
   KalmanPitchFilter<S> kf;
   AccelerometerPitch<S> acc;
   GyroPitch<S> gyro;
+  InclinationFilter<S> incl;
   ImuSampleTiming<S> timing;
   CommandLimits<S> limits;
   limits.linear = {true, S(-0.5), S(0.8), true, S(-2), S(1), true, S(20)};
   limits.angular = {true, S(-2), S(2), true, S(-4), S(4), false, S(0)};
   CommandLimiter<S> limiter(limits);
-  const std::vector<PitchEstimator<S>*> ests{&kf, &acc, &gyro};
+  const std::vector<PitchEstimator<S>*> ests{&kf, &acc, &gyro, &incl};
   const DiffDriveConfig<S> dd{S(0.1), S(0.4), S(8)};
   ImuSample<S> imu;
   imu.specific_force << S(1.2), S(0.1), S(9.7);
@@ -85,6 +86,14 @@ void exercise_step_functions() {
       // a 0.1 s dropout every 50 samples
       const ImuSampleInterval<S> in = timing.next(t + (k % 50 == 0 ? S(0.1) : S(0)));
       kf.coast(in.gap);
+      incl.coast(in.gap);
+      // odometry-aided, with a wheel speed that slips every 40 samples
+      const OdometrySample<S> odo =
+          odometry_from_wheel_rates(S(4) + S(k % 40 == 0 ? 30 : 0), S(4.4), S(0.075));
+      sink += incl.update_with_odometry(imu, odo, in.dt_rate).roll + incl.nis();
+      sink += own_acceleration(S(0.3), S(0.1), imu.angular_rate, imu.angular_rate,
+                               Vector3<S>(S(0.1), S(0), S(0.03)))
+                  .sum();
       sink += in.dt_rate;
       sink += compensate_tilt(r.v_r0, theta, TiltCompensationConfig<S>{}).v_r;
       sink += tracking_error(planar(pose), r).norm() + wrap_angle(t * S(5));
@@ -98,6 +107,8 @@ void exercise_step_functions() {
     ImuSample<S> bad = imu;
     bad.angular_rate.y() = nan;
     sink += kf.update(bad, S(0.01)).pitch + kf.update(imu, nan).pitch + kf.update(imu, S(-1)).pitch;
+    sink += incl.update(bad, S(0.01)).pitch + incl.update(imu, nan).pitch +
+            incl.update(imu, S(-1)).pitch;
   });
   EXPECT_EQ(news, 0);
   EXPECT_TRUE(std::isfinite(sink));
