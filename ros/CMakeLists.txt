@@ -5,7 +5,8 @@
 # inside a catkin workspace through the top-level package.xml.
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs diagnostic_msgs
-  diagnostic_updater rosgraph_msgs message_generation actionlib actionlib_msgs)
+  diagnostic_updater rosgraph_msgs message_generation actionlib actionlib_msgs
+  dynamic_reconfigure)
 
 # The package manifest sits at the project root, not in ros/.
 catkin_package_xml(DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -13,6 +14,8 @@ catkin_package_xml(DIRECTORY ${PROJECT_SOURCE_DIR})
 add_message_files(DIRECTORY msg FILES TrackingStatus.msg PlantTruth.msg RecordingSummary.msg)
 add_action_files(DIRECTORY action FILES FollowPath.action)
 generate_messages(DEPENDENCIES std_msgs actionlib_msgs nav_msgs geometry_msgs)
+# The controller's runtime tuning (~tuning: limits, Kalman q and R, tilt mode; docs/ros.md).
+generate_dynamic_reconfigure_options(${CMAKE_CURRENT_SOURCE_DIR}/cfg/Controller.cfg)
 
 # catkin_package() installs ${CMAKE_CURRENT_SOURCE_DIR}/package.xml: point it at the root's.
 set(_lpv_ros_dir ${CMAKE_CURRENT_SOURCE_DIR})
@@ -20,7 +23,7 @@ set(CMAKE_CURRENT_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 catkin_package(
   CATKIN_DEPENDS roscpp tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs
                  diagnostic_msgs diagnostic_updater rosgraph_msgs message_runtime actionlib
-                 actionlib_msgs)
+                 actionlib_msgs dynamic_reconfigure)
 set(CMAKE_CURRENT_SOURCE_DIR ${_lpv_ros_dir})
 
 # Launch files refer to $(find lpv_tracker)/ros/... and $(find lpv_tracker)/config/...: the
@@ -42,6 +45,7 @@ endfunction()
 
 lpv_ros_node(lpv_tracker_controller_node lpv_tracker_controller src/controller_node.cpp)
 target_link_libraries(lpv_tracker_controller_node PRIVATE lpv_tracker::node)
+add_dependencies(lpv_tracker_controller_node ${PROJECT_NAME}_gencfg)  # ControllerConfig.h
 
 find_package(nlohmann_json 3 REQUIRED)
 lpv_ros_node(lpv_tracker_plant_node lpv_tracker_plant src/plant_node.cpp)

@@ -110,6 +110,9 @@ TABLE: List[Entry] = [
           "ros/CMakeLists.txt, ros/src/controller_node.cpp (the FollowPath action server)"),
     Entry(B, "file", "/usr/share/actionlib_msgs/cmake/actionlib_msgsConfig.cmake",
           "libactionlib-msgs-dev", "ros/CMakeLists.txt (add_action_files)"),
+    Entry(B, "file", "/usr/include/dynamic_reconfigure/server.h",
+          "libdynamic-reconfigure-config-init-mutex-dev",
+          "ros/CMakeLists.txt, ros/cfg/Controller.cfg (the controller's ~tuning server)"),
     # -- ROS 1: commands the tests and tools run
     Entry(B, "command", "roscore", "python3-roslaunch", "tests/ros/ros_harness.py"),
     Entry(B, "command", "roslaunch", "python3-roslaunch",
@@ -152,6 +155,8 @@ TABLE: List[Entry] = [
           "ros/scripts/follow_path_client.py, tests/ros/test_follow_path_action.py"),
     Entry(B, "module", "actionlib_msgs", "python3-actionlib-msgs",
           "the generated lpv_tracker FollowPath action messages (Python)"),
+    Entry(B, "module", "dynamic_reconfigure", "python3-dynamic-reconfigure",
+          "ros/cfg/Controller.cfg (generator), tests/ros/test_reconfigure.py (client)"),
     # -- ROS 1: the rest of what package.xml's keys resolve to (Debian's rosdep maps a ROS
     #    package to its C++ and Python packages), so that `rosdep check` is clean
     Entry(B, "command", "rosdep", "python3-rosdep2",

@@ -93,6 +93,12 @@ class CommandLimiter {
   }
 
   const CommandLimits<Scalar>& limits() const noexcept { return limits_; }
+  /// New limits from the next step on, the last command (the robot's state) kept. Validates
+  /// first (std::invalid_argument naming the field, nothing changed).
+  void set_limits(const CommandLimits<Scalar>& limits) {
+    limits.validate();
+    limits_ = limits;
+  }
   /// The command of the last step (the robot's state as the limiter sees it).
   const Command<Scalar>& last() const noexcept { return last_; }
   /// Starts again from `command` with zero acceleration (e.g. the robot known at rest).

@@ -190,6 +190,15 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   const State& state() const noexcept { return x_; }
   const Covariance& covariance() const noexcept { return P_; }
   const KalmanPitchConfig<Scalar>& config() const noexcept { return cfg_; }
+  /// New process noise q and measurement variance R [rad^2] of eq. (25) from the next step on;
+  /// the state and covariance are kept. Validates first (std::invalid_argument, nothing changed).
+  void set_noise(const Scalar& q, const Scalar& r) {
+    KalmanPitchConfig<Scalar> c = cfg_;
+    c.q = q;
+    c.r = r;
+    c.validate();
+    cfg_ = c;
+  }
   bool initialized() const noexcept { return initialized_; }
 
  private:

@@ -81,6 +81,8 @@ class TrackingController {
   }
 
   const TiltCompensationConfig<Scalar>& tilt_config() const noexcept { return tilt_; }
+  /// Switches the tilt compensation of eq. (11) between steps (runtime tuning).
+  void set_tilt_mode(TiltCompensationMode mode) noexcept { tilt_.mode = mode; }
 
  protected:
   explicit TrackingController(const TiltCompensationConfig<Scalar>& tilt) : tilt_(tilt) {

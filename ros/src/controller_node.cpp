@@ -11,6 +11,9 @@
 //               cancel; follow_path_server.hpp over the core's FollowPathGoals)
 //   publishes   cmd_vel (geometry_msgs/Twist), tracking_status (lpv_tracker/TrackingStatus),
 //               reference_path (nav_msgs/Path, latched), diagnostics (diagnostic_msgs)
+//   reconfigure ~tuning (dynamic_reconfigure, ros/cfg/Controller.cfg): command limits, Kalman
+//               q and R, tilt mode; applied between control steps (ControllerCore::retune) or
+//               refused with the previous values kept and ~tuning's last_rejection saying why
 //
 // Stale (older than the timeouts) or non-finite input gives a zero cmd_vel and an ERROR
 // diagnostic; control resumes when good input returns. An IMU sample beyond ~accel_range /
@@ -26,7 +29,9 @@
 // before that step's tracking_status (whose diagnostics_published counts them).
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <diagnostic_updater/DiagnosticStatusWrapper.h>
+#include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/Twist.h>
+#include <lpv_tracker/ControllerConfig.h>
 #include <lpv_tracker/PlantTruth.h>
 #include <lpv_tracker/TrackingStatus.h>
 #include <nav_msgs/Odometry.h>
@@ -153,6 +158,7 @@ struct Params {
     r.get("queue_size", p.queue_size);
     p.safety.read(r);
     p.path_timing.read(r);
+    r.owned_elsewhere("tuning");  // the dynamic_reconfigure server's (start_tuning_server)
     r.reject_unknown();
     p.validate();
     return p;
@@ -292,6 +298,7 @@ class ControllerNode {
       truth_sub_ = nh.subscribe("plant_truth", 10, &ControllerNode::on_truth, this, hints);
     timer_ = nh.createTimer(ros::Duration(1.0 / p_.control_rate), &ControllerNode::on_timer, this);
     start_action_server(nh);
+    start_tuning_server();
     init_messages();
     if (core_.reference()) publish_path();
     const std::string source = !core_.reference()          ? "topic " + path_sub_.getTopic()
@@ -314,6 +321,84 @@ class ControllerNode {
         [this](const nav_msgs::Path& m, const lt::node::PathReference& taken) {
           publish_path(m, taken);
         });
+  }
+
+  using TuningConfig = lpv_tracker::ControllerConfig;
+
+  /// ~tuning, started at the values in force (the ~ parameters'), then every change through
+  /// on_tuning. Its service runs on the node's one spinner thread: between control steps.
+  void start_tuning_server() {
+    tuning_ = std::make_unique<dynamic_reconfigure::Server<TuningConfig>>(
+        tuning_mutex_, ros::NodeHandle("~tuning"));
+    tuning_->updateConfig(to_tuning_config(core_.tuning(), ""));
+    tuning_->setCallback([this](TuningConfig& c, std::uint32_t) { on_tuning(c); });
+  }
+
+  static TuningConfig to_tuning_config(const lt::node::RuntimeTuning& t,
+                                       const std::string& rejection) {
+    TuningConfig c;
+    const lt::AxisLimits<double>& l = t.limits.linear;
+    const lt::AxisLimits<double>& a = t.limits.angular;
+    c.linear_has_velocity_limits = l.has_velocity_limits;
+    c.linear_max_velocity = l.max_velocity;
+    c.linear_min_velocity = l.min_velocity;
+    c.linear_has_acceleration_limits = l.has_acceleration_limits;
+    c.linear_max_acceleration = l.max_acceleration;
+    c.linear_min_acceleration = l.min_acceleration;
+    c.angular_has_velocity_limits = a.has_velocity_limits;
+    c.angular_max_velocity = a.max_velocity;
+    c.angular_min_velocity = a.min_velocity;
+    c.angular_has_acceleration_limits = a.has_acceleration_limits;
+    c.angular_max_acceleration = a.max_acceleration;
+    c.angular_min_acceleration = a.min_acceleration;
+    c.kalman_q = t.kalman_q;
+    c.kalman_r = t.kalman_r;
+    c.tilt_mode = lt::sim::to_string(t.tilt_mode);
+    c.last_rejection = rejection;
+    return c;
+  }
+
+  /// A requested change: applied as a whole, or refused (c reset to the values in force, with
+  /// last_rejection naming the field: the client's answer).
+  void on_tuning(TuningConfig& c) {
+    lt::node::RuntimeTuning t = core_.tuning();
+    lt::AxisLimits<double>& l = t.limits.linear;
+    lt::AxisLimits<double>& a = t.limits.angular;
+    l.has_velocity_limits = c.linear_has_velocity_limits;
+    l.max_velocity = c.linear_max_velocity;
+    l.min_velocity = c.linear_min_velocity;
+    l.has_acceleration_limits = c.linear_has_acceleration_limits;
+    l.max_acceleration = c.linear_max_acceleration;
+    l.min_acceleration = c.linear_min_acceleration;
+    a.has_velocity_limits = c.angular_has_velocity_limits;
+    a.max_velocity = c.angular_max_velocity;
+    a.min_velocity = c.angular_min_velocity;
+    a.has_acceleration_limits = c.angular_has_acceleration_limits;
+    a.max_acceleration = c.angular_max_acceleration;
+    a.min_acceleration = c.angular_min_acceleration;
+    t.kalman_q = c.kalman_q;
+    t.kalman_r = c.kalman_r;
+    std::string why;
+    try {
+      t.tilt_mode = lt::sim::parse_tilt_mode(c.tilt_mode);
+    } catch (const lt::sim::SpecError& e) {
+      why = std::string("tilt_mode: ") + e.what();
+    }
+    try {  // untimed paths within the new limits, as at start
+      t.path_timing = p_.path_timing.config(t.limits);
+    } catch (const std::invalid_argument&) {  // invalid limits: retune names the field
+    }
+    if (why.empty()) why = core_.retune(t);
+    if (!why.empty()) {
+      ROS_ERROR("lpv_tracker_controller: ~tuning change refused, previous values kept: %s",
+                why.c_str());
+      c = to_tuning_config(core_.tuning(), why);
+      return;
+    }
+    c.last_rejection = "";
+    ROS_INFO("lpv_tracker_controller: ~tuning applied: |v| <= %g m/s, kalman q %g R %g, tilt %s",
+             l.has_velocity_limits ? std::max(l.max_velocity, -l.min_velocity) : INFINITY,
+             t.kalman_q, t.kalman_r, c.tilt_mode.c_str());
   }
 
   void init_messages() {
@@ -492,6 +577,8 @@ class ControllerNode {
   ros::Subscriber odom_sub_, imu_sub_, truth_sub_, path_sub_;
   ros::Timer timer_;
   std::unique_ptr<lt::ros_layer::FollowPathServer> action_;
+  boost::recursive_mutex tuning_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<TuningConfig>> tuning_;
 
   // preallocated outgoing messages
   geometry_msgs::Twist cmd_;

@@ -38,6 +38,8 @@ class ParamReader {
     value = v;
   }
   void get(const std::string& name, double& v) { get<double>(name, v, "a number"); }
+  /// ~name/... belongs to another reader (e.g. a dynamic_reconfigure server): not unknown.
+  void owned_elsewhere(const std::string& name) { known_.insert(name); }
   void get(const std::string& name, int& v) { get<int>(name, v, "an integer"); }
   void get(const std::string& name, bool& v) { get<bool>(name, v, "a boolean"); }
   void get(const std::string& name, std::string& v) { get<std::string>(name, v, "a string"); }

@@ -99,6 +99,50 @@ void ControllerCore::set_timed_reference(std::shared_ptr<const TimedReference> r
   safety_.restart_reference();  // a new reference: a latched pose jump clears
 }
 
+RuntimeTuning ControllerCore::tuning() const {
+  RuntimeTuning t;
+  t.limits = safety_.config().limits;
+  t.kalman_q = cfg_.kalman.q;
+  t.kalman_r = cfg_.kalman.r;
+  t.tilt_mode = controller_->tilt_config().mode;
+  t.path_timing = cfg_.path_timing;
+  return t;
+}
+
+std::string ControllerCore::retune(const RuntimeTuning& t) {
+  // Everything checked before anything changes.
+  const std::pair<const AxisLimits<double>*, const char*> axes[] = {
+      {&t.limits.linear, "linear"}, {&t.limits.angular, "angular"}};
+  for (const auto& [axis, name] : axes) {
+    try {
+      axis->validate(name);
+    } catch (const std::invalid_argument& e) {  // "linear.max_velocity: why"
+      std::string what = e.what();
+      what[std::strlen(name)] = '_';
+      return what;
+    }
+  }
+  if (!(std::isfinite(t.kalman_q) && t.kalman_q > 0.0))
+    return "kalman_q: must be finite and > 0";
+  if (!(std::isfinite(t.kalman_r) && t.kalman_r > 0.0))
+    return "kalman_r: must be finite and > 0 [rad^2]";
+  try {
+    t.path_timing.validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  // Then applied: nothing below throws on validated values.
+  safety_.set_limits(t.limits);
+  cfg_.safety.limits = t.limits;
+  cfg_.kalman.q = t.kalman_q;
+  cfg_.kalman.r = t.kalman_r;
+  if (estimators_) estimators_->kalman.set_noise(t.kalman_q, t.kalman_r);
+  controller_->set_tilt_mode(t.tilt_mode);
+  cfg_.controller.tilt.mode = t.tilt_mode;
+  cfg_.path_timing = t.path_timing;
+  return "";
+}
+
 /// A planner's path as the core's timed reference.
 class PathTimedReference final : public TimedReference {
  public:

@@ -82,3 +82,23 @@ def test_the_launch_files_set_only_parameters_that_are_read():
                 continue
             names = {p.get("name") for p in node.iter("param")}
             assert names and names <= read, (launch.name, names - read)
+
+
+def tuning_section() -> str:
+    text = DOC.read_text()
+    start = text.index("## Runtime tuning (`~tuning`)")
+    return text[start : text.index("\n## ", start + 1)]
+
+
+def test_the_tuning_fields_are_the_documented_ones():
+    """ros/cfg/Controller.cfg's fields = the first column of docs/ros.md's tuning table."""
+    cfg = re.findall(r'gen\.add\("(\w+)"', (ROOT / "ros/cfg/Controller.cfg").read_text())
+    assert len(cfg) >= 15, "no gen.add(...) found: the scan is broken"
+    doc = set()
+    for line in tuning_section().splitlines():
+        if line.startswith("| `"):
+            doc |= set(re.findall(r"`(\w+)`", line.split("|")[1]))
+    assert set(cfg) == doc
+    node = NODE.read_text()
+    for name in cfg:  # each read or written by the node's adapter
+        assert re.search(rf"c\.{name}\b", node), name

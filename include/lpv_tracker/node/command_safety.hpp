@@ -72,6 +72,10 @@ class CommandSafety {
   CommandSafety(const CommandSafetyConfig& config, CommandLimiter<double> limiter);
 
   const CommandSafetyConfig& config() const noexcept { return cfg_; }
+  /// New command limits from the next step on (runtime tuning); the limiter's last command,
+  /// the gate's and the end's state are kept. Validates first (std::invalid_argument, nothing
+  /// changed).
+  void set_limits(const CommandLimits<double>& limits);
   bool jump_latched() const noexcept { return jump_latched_; }
   /// Distance [m] and heading change [rad] of the jump that latched the gate.
   double jump_distance() const noexcept { return jump_distance_; }
@@ -113,6 +117,15 @@ class CommandSafety {
 };
 
 // --- implementation (header-only: the node library has no extra source) ---------------------
+
+inline void CommandSafety::set_limits(const CommandLimits<double>& limits) {
+  limiter_.set_limits(limits);  // validates
+  cfg_.limits = limits;
+  const AxisLimits<double>& l = cfg_.limits.linear;
+  const AxisLimits<double>& a = cfg_.limits.angular;
+  v_max_ = l.has_velocity_limits ? std::max(l.max_velocity, -l.min_velocity) : 0.0;
+  w_max_ = a.has_velocity_limits ? std::max(a.max_velocity, -a.min_velocity) : 0.0;
+}
 
 inline const char* to_string(ReferenceEnd e) noexcept {
   return e == ReferenceEnd::stop ? "stop" : "hold";

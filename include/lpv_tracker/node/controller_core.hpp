@@ -125,6 +125,17 @@ struct ControllerCoreConfig {
   void validate() const;
 };
 
+/// What can change while the node runs (dynamic_reconfigure, docs/ros.md "Runtime tuning"):
+/// the command limits, the Kalman filter's q and R of eq. (25), the tilt mode of eq. (11), and
+/// the untimed paths' limits derived from the command limits.
+struct RuntimeTuning {
+  CommandLimits<double> limits{};
+  double kalman_q = 0.01;  ///< eq. (25), > 0
+  double kalman_r = 0.0;   ///< eq. (25) [rad^2], > 0
+  TiltCompensationMode tilt_mode = TiltCompensationMode::feedforward_only;
+  PathTimingConfig<double> path_timing{};  ///< for paths that arrive later
+};
+
 /// An odometry message as the core needs it. `finite`: every number of the message (pose,
 /// orientation, twist) is finite and the quaternion is not zero; pose and pitch are only read
 /// then.
@@ -288,6 +299,13 @@ class ControllerCore {
   double path_start_time(Stamp now) noexcept;
 
   const ControllerCoreConfig& config() const noexcept { return cfg_; }
+  /// The tuning in force.
+  RuntimeTuning tuning() const;
+  /// Applies `t` from the next control step on, all of it or nothing: "" when applied, else
+  /// why not, naming the field as the tuning server does ("linear_max_velocity: must be
+  /// finite and > 0", "kalman_r: ...") with the previous tuning kept. The controller's,
+  /// estimators', limiter's and gate's state carry on.
+  std::string retune(const RuntimeTuning& t);
   const TrackingController<double>& controller() const noexcept { return *controller_; }
   /// The scenario's reference, or nullptr.
   const ReferenceTrajectory<double>* reference() const noexcept {
