@@ -83,6 +83,20 @@ def test_rmse_leaves_out_lost_reference_samples():
     assert got == pytest.approx(np.rad2deg(np.sqrt(np.mean([0.01, 0.09, 0.16]))))
 
 
+def test_rmse_counts_a_failed_estimate_instead_of_leaving_it_out():
+    q_ref = np.tile([1.0, 0, 0, 0], (3, 1))
+    q_est = np.array([axis_angle([1, 0, 0], a) for a in (0.1, 0.2, 0.3)])
+    q_est[2] = np.nan
+    assert np.isnan(inclination_rmse_deg(q_est, q_ref, np.ones(3, bool)))
+
+
+def test_quat_from_vertical_upside_down_is_half_a_turn():
+    q = quat_from_vertical(np.array([[0.0, 0.0, -1.0], [0.0, 0.0, -2.0]]))
+    assert np.all(np.isfinite(q))
+    np.testing.assert_allclose(reference_tilt_deg(q), 180.0)
+    np.testing.assert_allclose(vertical_of(q), [[0, 0, -1.0]] * 2, atol=1e-12)
+
+
 def test_quat_from_vertical_and_roll_pitch_conventions():
     roll, pitch = np.array([0.3, -1.0, 0.0]), np.array([-0.2, 0.5, 1.2])
     g = vertical_from_roll_pitch(roll, pitch)

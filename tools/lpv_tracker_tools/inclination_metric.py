@@ -59,10 +59,12 @@ def inclination_error(q_diff_earth: np.ndarray) -> np.ndarray:
 
 def inclination_rmse_deg(q_est: np.ndarray, q_ref: np.ndarray, movement: np.ndarray) -> float:
     """RMS of the inclination error over the samples where `movement` is true [deg]; samples
-    with a NaN reference (optical markers lost) are left out."""
-    movement = np.asarray(movement, bool)
-    err = inclination_error(earth_error_quaternion(q_est, q_ref))[movement]
-    return float(np.rad2deg(np.sqrt(np.nanmean(err * err))))
+    with a NaN reference (optical markers lost) are left out. A non-finite estimate is not left
+    out: it makes the result NaN, so an estimator that fails cannot score better for it."""
+    q_ref = np.asarray(q_ref, float)
+    use = np.asarray(movement, bool) & np.all(np.isfinite(q_ref), axis=-1)
+    err = inclination_error(earth_error_quaternion(np.asarray(q_est, float)[use], q_ref[use]))
+    return float(np.rad2deg(np.sqrt(np.mean(err * err))))
 
 
 def reference_tilt_deg(q: np.ndarray) -> np.ndarray:
@@ -79,8 +81,11 @@ def quat_from_vertical(up_in_sensor: np.ndarray) -> np.ndarray:
     taking that vector to +z. The inclination error does not depend on the heading."""
     g = np.asarray(up_in_sensor, float)
     g = g / np.linalg.norm(g, axis=-1, keepdims=True)
-    # u -> v shortest arc: (1 + u.v, u x v) normalised; u = g, v = (0, 0, 1).
+    # u -> v shortest arc: (1 + u.v, u x v) normalised; u = g, v = (0, 0, 1). Upside down
+    # (g = -z, where that arc is undefined): half a turn about x.
     q = np.stack([1.0 + g[..., 2], g[..., 1], -g[..., 0], np.zeros_like(g[..., 0])], axis=-1)
+    flipped = np.linalg.norm(q, axis=-1) < 1e-9
+    q[flipped] = (0.0, 1.0, 0.0, 0.0)
     return normalized(q)
 
 
