@@ -1,7 +1,7 @@
 // Odometry-aided inclination filter (issue 15): roll and pitch from the whole specific-force
 // vector and the three gyro axes, with the three gyro biases in the state, and the robot's own
 // acceleration (own_acceleration.hpp) removed from the specific force before it is fused.
-// docs/design.md section 3.9 gives the model; the paper's 2-state filter (eqs. 23-25,
+// docs/design.md section 3.11 gives the model; the paper's 2-state filter (eqs. 23-25,
 // kalman_pitch_filter.hpp) stays the reference.
 //
 // State x = [phi, beta, b_x, b_y, b_z]: ZYX roll phi and pitch beta of the body (FLU) [rad] and

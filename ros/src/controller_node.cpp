@@ -82,7 +82,7 @@ struct Params {
   double nonlinear_zeta = 0.6;            ///< [-]
   std::string tilt_mode = "feedforward";  ///< feedforward | whole | off
   double max_tilt_deg = 60.0;             ///< clamp of |theta_hat| in eq. (11) [deg]
-  std::string estimator = "kf";           ///< kf | accel | gyro
+  std::string estimator = "kf";           ///< kf | accel | gyro | inclination
   double kalman_q = 0.01;                 ///< eq. (25)
   double kalman_r = 0.0;  ///< eq. (25) [rad^2]; 0 = (accel_noise_std / g)^2 of the scenario
   double kalman_initial_bias = 0.0;            ///< [rad/s], paper sign
@@ -130,7 +130,7 @@ struct Params {
     r.get("nonlinear_zeta", p.nonlinear_zeta);
     r.get_choice("tilt_mode", p.tilt_mode, {"feedforward", "whole", "off"});
     r.get("max_tilt_deg", p.max_tilt_deg);
-    r.get_choice("estimator", p.estimator, {"kf", "accel", "gyro"});
+    r.get_choice("estimator", p.estimator, {"kf", "accel", "gyro", "inclination"});
     r.get("kalman_q", p.kalman_q);
     r.get("kalman_r", p.kalman_r);
     r.get("kalman_initial_bias", p.kalman_initial_bias);

@@ -41,6 +41,7 @@ struct Args {
   std::string tilt_mode = "feedforward";
   bool no_tilt_compensation = false;
   bool body_rate = false;
+  bool inclination_no_odometry = false;
   std::string pose_source = "truth";
   std::optional<std::uint64_t> seed;
   std::optional<double> duration;
@@ -109,6 +110,8 @@ lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& s
   opt.pose_source = lt::sim::parse_pose_source(a.pose_source);
 
   opt.kalman.r = lt::sim::kalman_r_from_accel_noise(scenario.imu.accel_noise_std);  // eq. (25)
+  opt.inclination.accel_noise_std = scenario.imu.accel_noise_std;
+  opt.inclination_odometry = !a.inclination_no_odometry;
   // lpv_calibrate's q, R and initial bias; explicit --kalman-q / --kalman-r still win.
   if (!a.calibration.empty()) {
     const lt::io::CalibrationFile cal = lt::io::load_calibration_file(a.calibration);
@@ -225,6 +228,12 @@ std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
   const double wall = rec.wall_time_s;
   mj.set("real_time_factor", wall > 0 ? std::optional<double>(m.duration_s / wall) : std::nullopt);
   j["physics_steps"] = rec.physics_steps;
+  // Appended after the keys of earlier versions (their names and order are kept).
+  j["inclination_odometry"] = opt.inclination_odometry;
+  mj.set("pitch_rmse_incl", m.pitch_rmse_incl);
+  mj.set("max_abs_pitch_error_incl", m.max_abs_pitch_error_incl);
+  mj.set("roll_rmse_incl", m.roll_rmse_incl);
+  mj.set("incl_slip_time", m.incl_slip_time);
   mj.finish();
   // A scenario name that is not UTF-8 fails here, before anything is written.
   return j.dump(2) + "\n";
@@ -298,11 +307,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--estimator", a.estimator,
                  "Pitch fed to the controller: kf (Kalman, eqs. 23-25), accel (eq. 21), gyro "
-                 "(eq. 22) or truth")
-      ->check(CLI::IsMember({"kf", "accel", "gyro", "truth"}))
+                 "(eq. 22), inclination (odometry-aided roll/pitch filter) or truth")
+      ->check(CLI::IsMember({"kf", "accel", "gyro", "truth", "inclination"}))
       ->capture_default_str();
   app.add_flag("--no-tilt-compensation", a.no_tilt_compensation,
                "Use v_r = v_r0 instead of eq. (11)");
+  app.add_flag("--inclination-no-odometry", a.inclination_no_odometry,
+               "Run the inclination filter without the wheel odometry (the plain roll/pitch "
+               "filter)");
   app.add_option("--tilt-mode", a.tilt_mode,
                  "feedforward: eq. (11) in the feedforward (the paper); whole: the whole linear "
                  "command divided by cos(theta_hat)")

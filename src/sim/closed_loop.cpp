@@ -26,6 +26,7 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument(std::string("ClosedLoopOptions.") + e.what());
   }
   kalman.validate();
+  inclination.validate();
   if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
     throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
 }
@@ -86,7 +87,11 @@ const std::vector<std::string>& trace_columns() {
                                                    "param_clamped",
                                                    "tilt_clamped",
                                                    "outside_polytope",
-                                                   "push_active"};
+                                                   "push_active",
+                                                   "roll_true",
+                                                   "theta_incl",
+                                                   "roll_incl",
+                                                   "incl_slip"};
   return columns;
 }
 
@@ -102,9 +107,12 @@ void append_csv(const TraceRow& r, std::string& out) {
     std::snprintf(buf, sizeof buf, "%.9g,", v);
     out += buf;
   }
-  std::snprintf(buf, sizeof buf, "%u,%d,%d,%d,%d\n", static_cast<unsigned>(r.status),
+  std::snprintf(buf, sizeof buf, "%u,%d,%d,%d,%d,", static_cast<unsigned>(r.status),
                 int(r.param_clamped), int(r.tilt_clamped), int(r.outside_polytope),
                 int(r.push_active));
+  out += buf;
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%d\n", r.roll_true, r.theta_incl, r.roll_incl,
+                int(r.incl_slip));
   out += buf;
 }
 
@@ -131,7 +139,7 @@ struct ClosedLoop::Impl {
         rig(s),
         controller(make_controller(o.controller_spec())),
         limiter(limiter_for(s)),
-        estimators(make_estimators(estimator_spec(o, plant.state().pitch))),
+        estimators(make_estimators(estimator_spec(s, o, plant.state()))),
         odometry(odometry_config(s, o)),
         imu_timing(timing_config(o, imu.period())) {
     const PlantState& st = plant.state();
@@ -149,11 +157,18 @@ struct ClosedLoop::Impl {
     }
   }
 
-  static EstimatorSpec estimator_spec(const ClosedLoopOptions& o, double pitch0) {
+  static EstimatorSpec estimator_spec(const io::Scenario& s, const ClosedLoopOptions& o,
+                                      const PlantState& start) {
     EstimatorSpec e;
     e.kalman = o.kalman;
     e.imu_correction = o.imu_correction;
-    if (o.estimators_start_at_known_pitch) e.initial_pitch = pitch0;
+    e.inclination = o.inclination;
+    e.inclination.imu_position = s.imu.position;  // the robot's geometry
+    e.inclination.axle_height = s.robot.wheel_radius;
+    if (o.estimators_start_at_known_pitch) {
+      e.initial_pitch = start.pitch;
+      e.initial_roll = start.roll;
+    }
     return e;
   }
 
@@ -178,11 +193,18 @@ struct ClosedLoop::Impl {
   const TraceRow& step() {
     // Sense: drain the IMU samples of the last period into all three estimators.
     samples.clear();
+    bool slip_in_period = false;
     while (imu.has_sample() && samples.size() < samples.capacity()) {
       samples.push_back(imu.pop());
       const StampedImuSample& m = samples.back();
       // dropouts: the Kalman filter coasts (ImuSampleTiming, KalmanPitchFilter::coast)
-      estimators.update(m.measured, imu_timing.next(m.time));
+      const OdometrySample<double> odo =
+          options.inclination_odometry
+              ? odometry_from_wheel_rates(m.wheel_left_rate, m.wheel_right_rate,
+                                          scenario.robot.wheel_radius)
+              : OdometrySample<double>{};
+      estimators.update(m.measured, odo, imu_timing.next(m.time));
+      slip_in_period = slip_in_period || estimators.inclination.estimate().slip;
     }
     const PlantState& st = plant.state();
     const PitchEstimate<double>* selected = estimators.selected(options.estimator);
@@ -220,6 +242,9 @@ struct ClosedLoop::Impl {
     r.theta_kf = estimators.kalman.estimate().pitch;
     r.theta_accel = estimators.accel.estimate().pitch;
     r.theta_gyro = estimators.gyro.estimate().pitch;
+    r.roll_true = st.roll;
+    r.theta_incl = estimators.inclination.estimate().pitch;
+    r.roll_incl = estimators.inclination.estimate().roll;
     r.x_r = ref.x;
     r.y_r = ref.y;
     r.psi_r = ref.psi;
@@ -241,6 +266,7 @@ struct ClosedLoop::Impl {
     r.outside_polytope = !ref.finished && (u.v_r < options.polytope_min - 1e-9 ||
                                            u.v_r > options.polytope_max + 1e-9);
     r.push_active = st.push_active;
+    r.incl_slip = slip_in_period;
 
     plant.step(scenario.control_dt, &imu);
     ++steps;

@@ -35,14 +35,16 @@ void ImuModel::on_physics_step(const PlantState& before, const PlantState& after
   sum_rate_ += dt * after.angular_velocity_body;
   sum_time_ += dt;
   // Emit when the period is complete (tolerance: physics_dt need not divide the period).
-  if (sum_time_ >= period_ - 1e-9 * period_) emit(after.time);
+  if (sum_time_ >= period_ - 1e-9 * period_) emit(after);
 }
 
-void ImuModel::emit(double time) noexcept {
+void ImuModel::emit(const PlantState& after) noexcept {
   StampedImuSample s;
-  s.time = time;
+  s.time = after.time;
   s.truth.specific_force = sensor_from_body_ * (sum_force_ / sum_time_);  // f_s = R_bs^T f
   s.truth.angular_rate = sensor_from_body_ * (sum_rate_ / sum_time_);
+  s.wheel_left_rate = after.left.speed;
+  s.wheel_right_rate = after.right.speed;
   s.gyro_bias = bias_;
   Eigen::Vector3d na, ng, nb;
   for (int i = 0; i < 3; ++i) na[i] = normal_(rng_);

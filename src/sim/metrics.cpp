@@ -17,7 +17,8 @@ Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions&
   Metrics m;
   m.duration_s = double(rows.size()) * o.control_dt;
   double s1 = 0, s2 = 0, s3 = 0, sp = 0, skf = 0, sacc = 0, sgyr = 0, sgs = 0;
-  std::size_t n_slope = 0, n_outside = 0;
+  double sincl = 0, sroll = 0;
+  std::size_t n_slope = 0, n_outside = 0, n_slip = 0;
   for (const TraceRow& r : rows) {
     s1 += r.e1 * r.e1;
     s2 += r.e2 * r.e2;
@@ -30,6 +31,11 @@ Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions&
     sgyr += sq(r.theta_gyro);
     m.max_abs_pitch_error_kf =
         std::max(m.max_abs_pitch_error_kf, std::abs(r.theta_kf - r.theta_true));
+    sincl += sq(r.theta_incl);
+    sroll += (r.roll_incl - r.roll_true) * (r.roll_incl - r.roll_true);
+    m.max_abs_pitch_error_incl =
+        std::max(m.max_abs_pitch_error_incl, std::abs(r.theta_incl - r.theta_true));
+    n_slip += r.incl_slip ? 1 : 0;
     if (std::abs(r.theta_true) > o.slope_threshold && r.v_r0 > 0) {
       sgs += (r.ground_speed - r.v_r0) * (r.ground_speed - r.v_r0);
       ++n_slope;
@@ -44,6 +50,9 @@ Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions&
   m.pitch_rmse_kf = rms(skf, n);
   m.pitch_rmse_accel = rms(sacc, n);
   m.pitch_rmse_gyro = rms(sgyr, n);
+  m.pitch_rmse_incl = rms(sincl, n);
+  m.roll_rmse_incl = rms(sroll, n);
+  m.incl_slip_time = double(n_slip) * o.control_dt;
   if (n_slope) m.ground_speed_rms_error = rms(sgs, n_slope);
   m.time_outside_polytope = double(n_outside) * o.control_dt;
 

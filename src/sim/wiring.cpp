@@ -32,6 +32,8 @@ const char* to_string(EstimatorKind k) noexcept {
       return "gyro";
     case EstimatorKind::truth:
       return "truth";
+    case EstimatorKind::inclination:
+      return "inclination";
   }
   return "unknown";
 }
@@ -93,7 +95,8 @@ ControllerKind parse_controller_kind(const std::string& name) {
 
 EstimatorKind parse_estimator_kind(const std::string& name) {
   static const EstimatorKind all[] = {EstimatorKind::kalman, EstimatorKind::accelerometer,
-                                      EstimatorKind::gyro, EstimatorKind::truth};
+                                      EstimatorKind::gyro, EstimatorKind::truth,
+                                      EstimatorKind::inclination};
   return parse(name, "estimator", all);
 }
 
@@ -195,8 +198,14 @@ Estimators make_estimators(const EstimatorSpec& spec) {
   }
   if (!spec.imu_correction.rotation.allFinite() || !spec.imu_correction.gyro_bias.allFinite())
     throw std::invalid_argument("EstimatorSpec.imu_correction: must be finite");
+  InclinationFilterConfig<double> incl = spec.inclination;
+  if (spec.initial_pitch) {
+    incl.init_from_accel = false;
+    incl.initial_pitch = *spec.initial_pitch;
+    incl.initial_roll = spec.initial_roll.value_or(0.0);
+  }
   return Estimators{KalmanPitchFilter<double>(k), AccelerometerPitch<double>(),
-                    GyroPitch<double>(g), spec.imu_correction};
+                    GyroPitch<double>(g), InclinationFilter<double>(incl), spec.imu_correction};
 }
 
 ImuSampleTimingConfig<double> imu_timing_config(double gap_timeout, double imu_period) {

@@ -81,8 +81,8 @@ def test_robustness_section_all_survive(holds_report):
     n_rows = int(rf.DURATION / rf.DT)
     assert rows["NaN outputs (must be 0)"][0].startswith(
         f"0 non-finite values in the commands and estimates (v_cmd, omega_cmd, wheel_left, "
-        f"wheel_right, theta_hat, bias_hat, theta_kf, theta_accel, theta_gyro) of 6 fault-run "
-        f"trace.csv files ({6 * n_rows * n_output_columns():,} cells)"
+        f"wheel_right, theta_hat, bias_hat, theta_kf, theta_accel, theta_gyro, theta_incl, "
+        f"roll_incl) of 6 fault-run trace.csv files ({6 * n_rows * n_output_columns():,} cells)"
     )
     assert (
         "malformed-file corpus ok; fuzzing not run by this job (latest scripts/fuzz.sh "

@@ -47,7 +47,8 @@ TEST(Wiring, NamesParseBackToTheirEnums) {
        {ls::ControllerKind::lpv, ls::ControllerKind::nonlinear, ls::ControllerKind::linear})
     EXPECT_EQ(ls::parse_controller_kind(ls::to_string(k)), k);
   for (auto k : {ls::EstimatorKind::kalman, ls::EstimatorKind::accelerometer,
-                 ls::EstimatorKind::gyro, ls::EstimatorKind::truth})
+                 ls::EstimatorKind::gyro, ls::EstimatorKind::truth,
+                 ls::EstimatorKind::inclination})
     EXPECT_EQ(ls::parse_estimator_kind(ls::to_string(k)), k);
   for (auto k : {ls::PoseSource::truth, ls::PoseSource::odometry, ls::PoseSource::odometry_tilt})
     EXPECT_EQ(ls::parse_pose_source(ls::to_string(k)), k);
@@ -56,6 +57,7 @@ TEST(Wiring, NamesParseBackToTheirEnums) {
     EXPECT_EQ(ls::parse_tilt_mode(ls::to_string(m)), m);
   // the command line's and the ROS parameters' spellings
   EXPECT_EQ(ls::parse_estimator_kind("kf"), ls::EstimatorKind::kalman);
+  EXPECT_EQ(ls::parse_estimator_kind("inclination"), ls::EstimatorKind::inclination);
   EXPECT_EQ(ls::parse_pose_source("odometry-tilt"), ls::PoseSource::odometry_tilt);
   EXPECT_EQ(ls::parse_tilt_mode("whole"), lt::TiltCompensationMode::whole_command);
 }
@@ -140,11 +142,38 @@ TEST(Wiring, EstimatorsStartAtAKnownPitchOrFromTheAccelerometer) {
   EXPECT_DOUBLE_EQ(known.accel.estimate().pitch, 0.0);
   EXPECT_EQ(known.selected(ls::EstimatorKind::gyro), &known.gyro.estimate());
   EXPECT_EQ(known.selected(ls::EstimatorKind::truth), nullptr);
+  // the inclination filter starts at the known pitch too (roll 0 unless given)
+  EXPECT_EQ(known.selected(ls::EstimatorKind::inclination), &known.inclination.estimate());
+  EXPECT_DOUBLE_EQ(known.inclination.estimate().pitch, 0.3);
+  EXPECT_DOUBLE_EQ(known.inclination.estimate().roll, 0.0);
 
   ls::Estimators first = ls::make_estimators(ls::EstimatorSpec{});
   first.update(level, {0.0, 0.0, 0.0});
   EXPECT_DOUBLE_EQ(first.kalman.estimate().pitch, 0.0);
   EXPECT_DOUBLE_EQ(first.gyro.estimate().pitch, 0.0);
+  EXPECT_DOUBLE_EQ(first.inclination.estimate().pitch, 0.0);
+  EXPECT_DOUBLE_EQ(first.inclination.estimate().roll, 0.0);
+}
+
+TEST(Wiring, TheInclinationFilterTakesTheMountingCorrectedSample) {
+  // A sensor turned by roll 0.1 rad and pitch 0.2 rad on a level body: it reads gravity in its
+  // own axes, f_s = R_bs^T f_b. With the correction every estimator, the inclination filter's
+  // roll included, starts level; without it they start at the mounting's tilt.
+  const lt::Matrix3<double> r_bs = lt::imu_mounting_rotation(0.1, 0.2, 0.0);
+  lt::ImuSample<double> raw;
+  raw.specific_force = r_bs.transpose() * lt::Vector3<double>(0.0, 0.0, 9.81);
+  ls::EstimatorSpec spec;
+  spec.imu_correction.rotation = r_bs;
+  ls::Estimators corrected = ls::make_estimators(spec);
+  corrected.update(raw, {0.0, 0.0, 0.0});
+  EXPECT_NEAR(corrected.accel.estimate().pitch, 0.0, 1e-12);
+  EXPECT_NEAR(corrected.inclination.estimate().pitch, 0.0, 1e-12);
+  EXPECT_NEAR(corrected.inclination.estimate().roll, 0.0, 1e-12);
+
+  ls::Estimators uncorrected = ls::make_estimators(ls::EstimatorSpec{});
+  uncorrected.update(raw, {0.0, 0.0, 0.0});
+  EXPECT_NEAR(uncorrected.inclination.estimate().pitch, 0.2, 1e-9);
+  EXPECT_GT(std::abs(uncorrected.inclination.estimate().roll), 0.05);
 }
 
 TEST(Wiring, TheGapTimeoutMustExceedTheImuPeriod) {

@@ -38,6 +38,8 @@ OUTPUT_COLUMNS = (
     "theta_kf",
     "theta_accel",
     "theta_gyro",
+    "theta_incl",
+    "roll_incl",
 )
 
 

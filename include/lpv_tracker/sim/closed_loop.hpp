@@ -1,8 +1,9 @@
 // The closed loop of docs/design.md section 1 on the ODE plant, one control period per step():
 //   reference -> tilt compensation -> error model -> controller -> wheel speeds -> plant
 //   -> IMU -> pitch fusion -> back into tilt compensation.
-// The accelerometer-only, gyro-only and Kalman estimators all run side by side on every IMU
-// sample (so a trace can compare them); the one chosen in the options feeds the controller.
+// The accelerometer-only, gyro-only, Kalman and inclination estimators all run side by side on
+// every IMU sample (so a trace can compare them); the one chosen in the options feeds the
+// controller. The inclination filter gets the wheel encoder rates read with each sample.
 // It is built through the wiring layer (wiring.hpp, plant_rig.hpp), as lpv_sim and the ROS nodes
 // are; it has no I/O of its own.
 #pragma once
@@ -37,6 +38,12 @@ struct ClosedLoopOptions {
   /// The IMU's calibrated mounting and gyro bias (lpv_sim --calibration with a mounting block):
   /// the estimators rotate every sample by it (EstimatorSpec::imu_correction).
   ImuCorrection<double> imu_correction{};
+  /// The odometry-aided inclination filter (inclination_filter.hpp); its imu_position and
+  /// axle_height are taken from the scenario (imu.position, the robot's wheel radius).
+  InclinationFilterConfig<double> inclination{};
+  /// Feed the inclination filter the plant's wheel encoder rates (read with each IMU sample);
+  /// false: it runs without odometry (the plain roll/pitch filter).
+  bool inclination_odometry = true;
   /// The robot starts at rest on known ground: the Kalman and gyro-only estimators start from
   /// its true initial pitch instead of the first accelerometer sample (which, taken as the
   /// robot starts to move, is off by the start-up acceleration: ~17 deg on paper_ramps).
@@ -72,6 +79,7 @@ struct TraceRow {
   double x = 0, y = 0, z = 0, psi = 0;
   double theta_true = 0, theta_hat = 0, bias_hat = 0, bias_true = 0;
   double theta_kf = 0, theta_accel = 0, theta_gyro = 0;
+  double roll_true = 0, theta_incl = 0, roll_incl = 0;  ///< plant roll, inclination filter [rad]
   double x_r = 0, y_r = 0, psi_r = 0;
   double v_r0 = 0, v_r = 0, omega_r = 0;
   double v_cmd = 0, omega_cmd = 0;
@@ -81,6 +89,7 @@ struct TraceRow {
   double wheel_left = 0, wheel_right = 0;
   std::uint32_t status = 0;
   bool param_clamped = false, tilt_clamped = false, outside_polytope = false, push_active = false;
+  bool incl_slip = false;  ///< the inclination filter flagged wheel slip in this period
 };
 
 /// The column names of TraceRow, in order, and one row as CSV text (for writers).

@@ -118,6 +118,10 @@ struct StampedImuSample {
   ImuSample<double> measured;                           ///< what the sensor reports
   ImuSample<double> truth;                              ///< the same without noise and bias
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< true gyro bias in `measured` [rad/s]
+  /// The wheel encoders read with the sample (a robot's driver stamps both): hinge rates
+  /// relative to the chassis at `time`, + = forward [rad/s] (odometry for the estimators).
+  double wheel_left_rate = 0.0;
+  double wheel_right_rate = 0.0;
 };
 
 class ImuModel final : public PhysicsStepObserver {
@@ -149,7 +153,7 @@ class ImuModel final : public PhysicsStepObserver {
 
  private:
   Eigen::Vector3d mount_velocity(const PlantState& s) const noexcept;
-  void emit(double time) noexcept;
+  void emit(const PlantState& after) noexcept;
   /// Applies the faults to the sample s about to be emitted; false when it is withheld.
   bool apply_faults(StampedImuSample& s) noexcept;
 

@@ -35,6 +35,10 @@ struct Metrics {
   /// there for recovery_hold [s]; empty without a disturbance or when they never settle.
   std::optional<double> recovery_time;
   double max_abs_pitch_error_kf = 0;  ///< max |theta_kf - theta_true| [rad]
+  /// The inclination filter: RMS and max of (theta_incl - theta_true), RMS of (roll_incl -
+  /// roll_true) [rad], and the time it flagged wheel slip [s].
+  double pitch_rmse_incl = 0, max_abs_pitch_error_incl = 0, roll_rmse_incl = 0;
+  double incl_slip_time = 0;
   /// Time from pitch_event_time until the Kalman pitch has re-converged [s]; empty without an
   /// event time or when it never re-converges.
   std::optional<double> pitch_reconvergence_time;

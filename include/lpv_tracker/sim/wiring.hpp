@@ -17,6 +17,7 @@
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/imu_mounting.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
+#include "lpv_tracker/inclination_filter.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/tilt_compensation.hpp"
@@ -26,11 +27,11 @@ namespace lpv_tracker {
 namespace sim {
 
 enum class ControllerKind { lpv, nonlinear, linear };
-enum class EstimatorKind { kalman, accelerometer, gyro, truth };
+enum class EstimatorKind { kalman, accelerometer, gyro, truth, inclination };
 enum class PoseSource { truth, odometry, odometry_tilt };
 
 /// The names of the command line and the ROS parameters: lpv|nonlinear|linear,
-/// kf|accel|gyro|truth, truth|odometry|odometry-tilt, feedforward|whole|off.
+/// kf|accel|gyro|truth|inclination, truth|odometry|odometry-tilt, feedforward|whole|off.
 const char* to_string(ControllerKind k) noexcept;
 const char* to_string(EstimatorKind k) noexcept;
 const char* to_string(PoseSource k) noexcept;
@@ -119,25 +120,38 @@ struct EstimatorSpec {
   /// lpv_calibrate --fit mounting): every sample is taken into the body's axes with it before
   /// any estimator sees it. Identity by default.
   ImuCorrection<double> imu_correction{};
+  /// The odometry-aided inclination filter (inclination_filter.hpp); with initial_pitch it
+  /// starts from that pitch and initial_roll (default 0) instead of the first sample.
+  InclinationFilterConfig<double> inclination{};
+  std::optional<double> initial_roll;
 };
 
-/// The three estimators of docs/design.md section 3.8, run side by side on every IMU sample.
+/// The estimators of docs/design.md sections 3.8 and 3.11, run side by side on every IMU sample.
 struct Estimators {
   KalmanPitchFilter<double> kalman;
   AccelerometerPitch<double> accel;
   GyroPitch<double> gyro;
+  InclinationFilter<double> inclination;
   ImuCorrection<double> correction{};  ///< applied to every sample first (EstimatorSpec)
 
-  /// One IMU sample with its timing (ImuSampleTiming::next): the sample is taken into the
-  /// body's axes by the calibrated mounting (the one place every estimator's input goes
-  /// through), the Kalman filter coasts over a gap, then all three take the sample. noexcept,
-  /// allocation-free.
-  void update(const ImuSample<double>& raw, const ImuSampleInterval<double>& in) noexcept {
+  /// One IMU sample with its timing (ImuSampleTiming::next) and the wheel odometry of its time
+  /// (OdometrySample::valid false: none): the sample is taken into the body's axes by the
+  /// calibrated mounting (the one place every estimator's input goes through, the inclination
+  /// filter's included), the Kalman and inclination filters coast over a gap, then all take the
+  /// sample; only the inclination filter uses the odometry. noexcept, allocation-free.
+  void update(const ImuSample<double>& raw, const OdometrySample<double>& odometry,
+              const ImuSampleInterval<double>& in) noexcept {
     const ImuSample<double> sample = correction.to_body(raw);
     kalman.coast(in.gap);
     kalman.update(sample, in.dt_rate);  // eqs. (23)-(25)
     accel.update(sample, in.dt);        // eq. (21)
     gyro.update(sample, in.dt_rate);    // eq. (22): held over a gap
+    inclination.coast(in.gap);
+    inclination.update_with_odometry(sample, odometry, in.dt_rate);
+  }
+  /// The same without odometry.
+  void update(const ImuSample<double>& sample, const ImuSampleInterval<double>& in) noexcept {
+    update(sample, OdometrySample<double>{}, in);
   }
 
   /// The estimate that feeds the controller; nullptr for EstimatorKind::truth.
@@ -149,6 +163,8 @@ struct Estimators {
         return &accel.estimate();
       case EstimatorKind::gyro:
         return &gyro.estimate();
+      case EstimatorKind::inclination:
+        return &inclination.estimate();
       case EstimatorKind::truth:
         break;
     }
