@@ -47,6 +47,8 @@ OUT_OF_ORDER_WARN = 1.0  # [s] the inputs diagnostic stays WARN after out-of-ord
 # the measured gravity by up to 0.3 rad (the filter's transient, with or without stamp faults;
 # 0.04-0.11 rad left 1 s after the restart).
 PITCH_TOL = 0.05  # [rad]
+CRUISE_WINDOW = 0.5  # [s] wall time either side of a status message
+CRUISE_PITCH_SPAN = 0.01  # [rad] of true pitch within it: cruising
 PITCH_SANE = 1.0  # [rad]
 RESET_TOL = 1e-9  # [rad/s], [rad]: right after a reset, bias = kalman_initial_bias (0) and the
 #                   Kalman pitch = the accelerometer pitch of the sample it restarted from
@@ -236,13 +238,19 @@ class InputFaults(unittest.TestCase):
 
     def pitch_errors(self, t0, t1):
         """|Kalman pitch - true pitch| [rad] of the tracking_status messages in [t0, t1], each
-        against the newest plant_truth received before it."""
+        against the newest plant_truth received before it, while cruising: a message is left
+        out when the true pitch moves by more than CRUISE_PITCH_SPAN within CRUISE_WINDOW of
+        it (a ramp crease, where the paper's filter alone errs by up to 0.09 rad and the
+        wall-time pairing of two topics adds the slope's change over their relative lag)."""
         status = self.relay.window(self.relay.status, t0, t1)
-        truth = self.relay.window(self.relay.truth, t0 - 1.0, t1)
+        truth = self.relay.window(self.relay.truth, t0 - 1.0, t1 + CRUISE_WINDOW)
         errors, k = [], 0
         for t, s in status:
             while k + 1 < len(truth) and truth[k + 1][0] <= t:
                 k += 1
+            near = [p for tt, p in truth if abs(tt - t) <= CRUISE_WINDOW]
+            if not near or max(near) - min(near) > CRUISE_PITCH_SPAN:
+                continue
             if truth and truth[k][0] <= t:
                 errors.append(abs(s.pitch_kf - truth[k][1]))
         return errors
