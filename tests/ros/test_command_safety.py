@@ -305,6 +305,11 @@ class RealTime(unittest.TestCase):
             t0 = time.time()
             relay.fault = fault
             time.sleep(PHASE)
+            # The diagnostics come at 1 Hz: the first one after t0 may have been made before
+            # the fault reached the controller. Wait for the next (a handshake, not a window).
+            while time.time() < t0 + 3 * PHASE and not any(
+                    lv == level and needle in m for lv, m in self.inputs(t0, time.time())):
+                time.sleep(0.05)
             self.assert_alive()
             got = self.inputs(t0, time.time())
             self.assertTrue(any(lv == level and needle in m for lv, m in got), f"{fault}: {got}")
