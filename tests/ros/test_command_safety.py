@@ -10,8 +10,9 @@ ERROR in the control diagnostic and the flag in tracking_status; the plant got o
 step to the end (lockstep is never quiet).
 
 Real time (trigger timer, as controller.launch): odometry and IMU through a relay that stamps
-the first odometry 0, then one odometry and one IMU message 2^31 s ahead, then one odometry
-5 s back: the node keeps running, names each in the inputs diagnostic, commands zero (or keeps
+the first odometry 0, then the odometry and then the IMU 2^31 s ahead (each until the inputs
+diagnostic names it: a handshake, as a single such message may fall between two timer steps and
+never be seen stale), then one odometry 5 s back: the node keeps running, names each in the inputs diagnostic, commands zero (or keeps
 tracking the newest pose for the old one) and tracks again; after the end of the reference it
 publishes a stop, then no cmd_vel at all, and its control diagnostic is OK."""
 
@@ -215,9 +216,8 @@ class Relay:
         fault = self.fault
         if fault == "zero":
             m.header.stamp = rospy.Time(0)
-        elif fault == "odom_far":
+        elif fault == "odom_far":  # until the test has seen the diagnostic and clears it
             m.header.stamp += rospy.Duration(BIG)
-            self.fault = "pass"
         elif fault == "odom_back":
             m.header.stamp -= rospy.Duration(5.0)
             self.fault = "pass"
@@ -226,9 +226,8 @@ class Relay:
     def on_imu(self, m):
         import rospy
 
-        if self.fault == "imu_far":
+        if self.fault == "imu_far":  # until the test has seen the diagnostic and clears it
             m.header.stamp += rospy.Duration(BIG)
-            self.fault = "pass"
         self.pub_imu.publish(m)
 
     def on_cmd(self, m):
@@ -304,12 +303,14 @@ class RealTime(unittest.TestCase):
                                      ("odom_back", "odometry out of order", 1)):
             t0 = time.time()
             relay.fault = fault
-            time.sleep(PHASE)
-            # The diagnostics come at 1 Hz: the first one after t0 may have been made before
-            # the fault reached the controller. Wait for the next (a handshake, not a window).
-            while time.time() < t0 + 3 * PHASE and not any(
+            # A handshake, not a window: the far stamps go on until the diagnostic names them
+            # (a diagnostic is published on every change, so the first stale step shows);
+            # the deadline only bounds a failure.
+            while time.time() < t0 + 10 * PHASE and not any(
                     lv == level and needle in m for lv, m in self.inputs(t0, time.time())):
-                time.sleep(0.05)
+                time.sleep(0.01)
+            if relay.fault == fault:
+                relay.fault = "pass"  # odom_back is a single message; the relay cleared it
             self.assert_alive()
             got = self.inputs(t0, time.time())
             self.assertTrue(any(lv == level and needle in m for lv, m in got), f"{fault}: {got}")
