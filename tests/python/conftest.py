@@ -87,5 +87,6 @@ def fake_setup(tmp_path):
         str(scen / "paper_ramps.yaml"),
         "--campaign-seeds",
         "2",
+        "--no-scheduling",  # its runs need the real scenario (test_scheduling.py)
     ]
     return tmp_path, argv, gains

@@ -121,7 +121,7 @@ def test_paper_gain_figures_match_the_characteristic_polynomial():
 
 
 def test_shipped_files_carry_figures_that_recompute():
-    for name in ("paper.yaml", "paper_lpv.yaml", "linear.yaml"):
+    for name in ("paper.yaml", "paper_lpv.yaml", "linear.yaml", *FIXED_AT_ENDS):
         gf = gain_file.load(str(GAINS / name))
         v = gf.verification
         ver = verify(gf.k0, gf.k1, (gf.p_min, gf.p_max), gf.region, (gf.p_min, gf.p_max),
@@ -135,7 +135,7 @@ def test_shipped_files_carry_figures_that_recompute():
 
 
 def test_shipped_headers_survive_and_files_load():
-    for name in ("paper.yaml", "paper_lpv.yaml", "linear.yaml"):
+    for name in ("paper.yaml", "paper_lpv.yaml", "linear.yaml", *FIXED_AT_ENDS):
         text = (GAINS / name).read_text()
         assert text.startswith("# "), name
         assert set(yaml.safe_load(text)) == ALL_KEYS, name
@@ -150,6 +150,20 @@ def test_linear_gain_is_fixed_and_leaves_the_region_off_its_design_point(run):
     assert np.all(gf.k1 == 0.0)
     res = run("--check", GAINS / "linear.yaml", *PAPER_RANGE)
     assert res.rc == 1 and "strip" in res.out
+
+
+#: The fixed gains of the scheduling test (config/scenarios/scheduling_sweep.yaml), designed at
+#: the polytope's ends: file -> (design point [m/s], the D-region bound it breaks at the far end).
+FIXED_AT_ENDS = {"linear_pmin.yaml": (0.2, "cone"), "linear_pmax.yaml": (0.5, "strip")}
+
+
+def test_end_point_gains_are_fixed_at_their_end_and_leave_the_region_at_the_other(run):
+    for name, (p, broken) in FIXED_AT_ENDS.items():
+        gf = gain_file.load(str(GAINS / name))
+        assert gf.p_min == gf.p_max == p, name
+        assert np.all(gf.k1 == 0.0), name
+        res = run("--check", GAINS / name, *PAPER_RANGE, *PAPER_REGION)
+        assert res.rc == 1 and broken in res.out, name + res.out
 
 
 # ----------------------------------------------------------------------- synthesis

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-from . import bounded_file
+from . import bounded_file, report_scheduling
 from .atomic_file import write_bytes_atomically, write_text_atomically
 from .calibration import Calibration, calibration_section, resolve_calibration
 from .claims import derived_metrics, evaluate_claims
@@ -380,6 +380,7 @@ def build_report(
     text = render_report(
         coll, claims, written, poly, source, cal, cal_error, rob, rob_error, (camp_fig, spread_fig)
     )
+    text += "\n".join(report_scheduling.section(runs_dir.parent / "scheduling")) + "\n"
     write_text_atomically(out / "report.md", text)
     return claims
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from . import bounded_file, paper_stage, robustness_stage
+from . import bounded_file, paper_stage, robustness_stage, scheduling
 from .atomic_file import output_dir_problem, write_text_atomically
 from .cli import UserError, user_errors
 from .paper_stage import build_matrix, calibrated_specs, run_entry, run_matrix, sum_of_run_times
@@ -210,6 +210,19 @@ def _add_robustness_options(ap: argparse.ArgumentParser) -> None:
         "default: $LPV_FUZZ_BUILD/fuzz-run/summary.json, else build-fuzz/fuzz-run/summary.json in "
         "the repository",
     )
+    ap.add_argument(
+        "--no-scheduling",
+        action="store_true",
+        help="skip the scheduling stage (LPV against fixed gains at p_min, the midpoint and "
+        "p_max on config/scenarios/scheduling_sweep.yaml)",
+    )
+    ap.add_argument(
+        "--scheduling-seeds",
+        type=int,
+        default=scheduling.DEFAULT_SEEDS,
+        metavar="N",
+        help="scheduling stage: seeds 1..N of each design",
+    )
     ap.add_argument("--dry-run", action="store_true", help="print the commands and exit")
     ap.add_argument(
         "--ros",
@@ -233,6 +246,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--calibration-skip must be >= 0")
     if args.campaign_seeds < 1:
         ap.error("--campaign-seeds must be >= 1")
+    if args.scheduling_seeds < 1:
+        ap.error("--scheduling-seeds must be >= 1")
     return args
 
 
@@ -360,6 +375,11 @@ def print_dry_run(args, plan: Plan) -> None:
         )
     for _, cmd in plan.jobs + plan.cal_jobs:
         print(" ".join(cmd))
+    if not args.no_scheduling:
+        for _, cmd, _, _ in scheduling.stage_runs(
+            plan.lpv_sim, args.out / "scheduling", args.scheduling_seeds
+        ):
+            print(" ".join(cmd))
     if not args.no_robustness:
         rob = args.out / "robustness"
         for spec in fault_specs(
@@ -515,6 +535,21 @@ def main(argv=None) -> int:
     matrix = paper_simulations(args, plan)
     failed = [r for r in matrix.results if not r.ok]
     cal_failed = matrix.calibration is not None and not matrix.calibration.ok
+    sched_failed = []
+    if not args.no_scheduling:  # docs/experiments.md "Scheduling"
+        sched = scheduling.run_stage(
+            plan.lpv_sim,
+            args.out / "scheduling",
+            plan.logs_dir / "scheduling",
+            args.scheduling_seeds,
+            args.jobs,
+            args.timeout,
+        )
+        sched_failed = [f"scheduling: {f}" for f in sched["failed"]]
+        print(
+            f"reproduce: scheduling stage: {len(scheduling.DESIGNS) * args.scheduling_seeds} runs, "
+            f"{len(sched_failed)} failed, wall time {sched['wall_time_s']:.1f} s"
+        )
     rob_manifest = None
     rob_failed = []
     if not args.no_robustness:
@@ -527,6 +562,7 @@ def main(argv=None) -> int:
         )
         rob_failed = robustness_stage.failures(rob_manifest)
         robustness_stage.print_summary(rob_manifest)
+    rob_failed += sched_failed
     print(
         f"reproduce: wall time: paper simulations {matrix.wall_time_s:.1f} s"
         + (
