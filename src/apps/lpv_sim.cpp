@@ -50,6 +50,8 @@ struct Args {
   std::optional<double> kalman_r;
   std::string calibration;
   double max_tilt_deg = 60.0;
+  double model_wheel_radius = 0.0;  ///< 0: the scenario robot's
+  double model_track = 0.0;         ///< 0: the scenario robot's
   bool allow_unverified = false;
   bool quiet = false;
 };
@@ -121,6 +123,8 @@ lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& s
   if (a.kalman_r) opt.kalman.r = *a.kalman_r;
   if (a.kalman_q) opt.kalman.q = *a.kalman_q;
   if (a.innovation_gate > 0) opt.kalman.innovation_gate = a.innovation_gate;
+  opt.model_wheel_radius = a.model_wheel_radius;
+  opt.model_track = a.model_track;
   return opt;
 }
 
@@ -326,6 +330,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-tilt-deg", a.max_tilt_deg, "Clamp of |theta_hat| in eq. (11) [deg]")
       ->check(lt::apps::finite_in(0.1, 89.9))
       ->capture_default_str();
+  app.add_option("--model-wheel-radius", a.model_wheel_radius,
+                 "Wheel radius the controller side assumes (command to wheel speeds, odometry) "
+                 "[m]; default: the scenario robot's (a physics campaign perturbs that one)")
+      ->check(lt::apps::finite_in(0.001, 10.0));
+  app.add_option("--model-track", a.model_track,
+                 "Wheel track the controller side assumes [m]; default: the scenario robot's")
+      ->check(lt::apps::finite_in(0.001, 10.0));
   app.add_option("--pose-source", a.pose_source,
                  "Pose the controller sees: truth, odometry (wheel odometry), odometry-tilt "
                  "(wheel odometry with ground distance = wheel distance x cos(theta_hat))")

@@ -29,7 +29,24 @@ void ClosedLoopOptions::validate() const {
   inclination.validate();
   if (!(imu_gap_timeout > 0.0) || !std::isfinite(imu_gap_timeout))
     throw std::invalid_argument("ClosedLoopOptions.imu_gap_timeout: must be finite and > 0 [s]");
+  if (!(model_wheel_radius >= 0.0) || !std::isfinite(model_wheel_radius))
+    throw std::invalid_argument(
+        "ClosedLoopOptions.model_wheel_radius: must be finite and >= 0 (0 = the plant's) [m]");
+  if (!(model_track >= 0.0) || !std::isfinite(model_track))
+    throw std::invalid_argument(
+        "ClosedLoopOptions.model_track: must be finite and >= 0 (0 = the plant's) [m]");
 }
+
+namespace {
+/// The controller side's robot: the plant's with ClosedLoopOptions::model_wheel_radius and
+/// model_track where they are set.
+RobotParams model_robot(const io::Scenario& s, const ClosedLoopOptions& o) {
+  RobotParams r = s.robot;
+  if (o.model_wheel_radius > 0.0) r.wheel_radius = o.model_wheel_radius;
+  if (o.model_track > 0.0) r.track = o.model_track;
+  return r;
+}
+}  // namespace
 
 ControllerSpec ClosedLoopOptions::controller_spec() const {
   ControllerSpec c;
@@ -121,6 +138,8 @@ struct ClosedLoop::Impl {
   ClosedLoopOptions options;
   ReferenceTrajectory<double> reference;
   PlantRig rig;
+  RobotParams model;  ///< the controller side's robot (model_robot)
+  DiffDriveConfig<double> drive;  ///< the command -> wheel speed conversion, on `model`
   Plant& plant = rig.plant;
   ImuModel& imu = rig.imu;
   std::unique_ptr<TrackingController<double>> controller;
@@ -137,6 +156,8 @@ struct ClosedLoop::Impl {
         options(o),
         reference(s.reference),
         rig(s),
+        model(model_robot(s, o)),
+        drive(diff_drive_config(model)),
         controller(make_controller(o.controller_spec())),
         limiter(limiter_for(s)),
         estimators(make_estimators(estimator_spec(s, o, plant.state()))),
@@ -164,7 +185,7 @@ struct ClosedLoop::Impl {
     e.imu_correction = o.imu_correction;
     e.inclination = o.inclination;
     e.inclination.imu_position = s.imu.position;  // the robot's geometry
-    e.inclination.axle_height = s.robot.wheel_radius;
+    e.inclination.axle_height = model_robot(s, o).wheel_radius;
     if (o.estimators_start_at_known_pitch) {
       e.initial_pitch = start.pitch;
       e.initial_roll = start.roll;
@@ -184,8 +205,9 @@ struct ClosedLoop::Impl {
   static WheelOdometryConfig<double> odometry_config(const io::Scenario& s,
                                                      const ClosedLoopOptions& o) {
     WheelOdometryConfig<double> c;
-    c.wheel_radius = s.robot.wheel_radius;
-    c.track_width = s.robot.track;
+    const RobotParams m = model_robot(s, o);
+    c.wheel_radius = m.wheel_radius;
+    c.track_width = m.track;
     c.tilt_correction = o.pose_source == PoseSource::odometry_tilt;
     return c;
   }
@@ -201,7 +223,7 @@ struct ClosedLoop::Impl {
       const OdometrySample<double> odo =
           options.inclination_odometry
               ? odometry_from_wheel_rates(m.wheel_left_rate, m.wheel_right_rate,
-                                          scenario.robot.wheel_radius)
+                                          model.wheel_radius)
               : OdometrySample<double>{};
       estimators.update(m.measured, odo, imu_timing.next(m.time));
       slip_in_period = slip_in_period || estimators.inclination.estimate().slip;
@@ -226,7 +248,7 @@ struct ClosedLoop::Impl {
     const LimitedCommand<double> lim = limiter.limit(u.command, scenario.control_dt);
     u.command = lim.command;
     u.status |= lim.flags;
-    const WheelSpeeds<double> w = to_wheel_speeds(u.command, rig.diff_drive);
+    const WheelSpeeds<double> w = to_wheel_speeds(u.command, drive);
     plant.set_wheel_speed_targets(w.left, w.right);
 
     TraceRow& r = row;

@@ -164,7 +164,7 @@ def test_a_failed_run_is_counted_and_the_others_are_summarised(tmp_path, fake):
     assert one["metrics"]["seen_mass"] == pytest.approx(12.0)
     assert one["perturbation"] == {"mass_scale": 2.0}
     md = (out / "summary.md").read_text()
-    assert "| RMS e1 [m] | lpv | 5 | 0 | 3 | 5.8 | 6 |" in md
+    assert "| RMS e1 [m] | lpv | 5 | 0 | 1.2 | 3 | 5.8 | 6 |" in md  # 5th pct, median, 95th, worst
     assert "lpv seed 4" in md
     assert (out / "summary.png").stat().st_size > 1000
     assert not list(out.rglob("*.tmp")), "a temporary file was left behind"

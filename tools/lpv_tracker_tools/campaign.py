@@ -22,6 +22,13 @@ controller):
 * gain files: a controller spec NAME:GAINFILE (e.g. lpv:config/gains/paper_lpv.yaml) runs that
   controller with that gain file; several specs of one controller compare gains.
 
+--physics instead draws the physics campaign's world per seed (physics_draws.py: mass and its
+centre, wheel radius and track, friction, torque limit, IMU mounting, noise and bias, slopes,
+start pose) and keeps the controllers on the nominal robot and Kalman R.
+
+Scale-out: --dask runs the same task list on a dask.distributed LocalCluster (--jobs workers), or
+--scheduler ADDRESS on a running cluster (docs/tools.md "On a cluster").
+
 Each perturbed run gets a temporary copy of the scenario (and robot) YAML written with PyYAML;
 lpv_sim writes into a temporary directory and only its metrics.json is kept.
 
@@ -59,7 +66,7 @@ from typing import Optional
 
 import yaml
 
-from . import bounded_file
+from . import bounded_file, physics_draws  # (physics_draws uses perturb_scenario)
 from .atomic_file import write_text_atomically
 from .campaign_stats import METRICS, fmt, write_summary
 from .cli import UserError, user_errors
@@ -178,7 +185,10 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
         with tempfile.TemporaryDirectory(prefix="lpv_campaign_") as tmp:
             tmp = Path(tmp)
             if job.perturbation:
-                sc, rb = perturb_scenario(scenario, robot, job.perturbation)
+                if args.physics:
+                    sc, rb = physics_draws.apply_physics(scenario, robot, job.perturbation)
+                else:
+                    sc, rb = perturb_scenario(scenario, robot, job.perturbation)
                 robot_file = tmp / "robot.yaml"
                 robot_file.write_text(yaml.safe_dump(rb, sort_keys=False))
                 sc["robot"] = str(robot_file)
@@ -202,6 +212,8 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
                 cmd += ["--gains", str(job.controller.gains)]
             if args.duration is not None:
                 cmd += ["--duration", str(args.duration)]
+            if args.physics:  # the controller side keeps the nominal robot and IMU noise
+                cmd += physics_draws.nominal_controller_args(scenario, robot)
             cmd += args.sim_args
             result["command"] = cmd
             p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
@@ -213,6 +225,7 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
                 if not isinstance(metrics, dict):
                     raise ValueError("metrics.json is not a JSON object")
                 result["metrics"] = metrics
+                result["sim_loop_s"] = metrics.get("wall_time_s")
                 bad = non_finite_metrics(metrics, METRICS)
                 if bad:
                     result["error"] = f"non-finite metrics: {describe(metrics, bad)}"
@@ -284,6 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="lpv_sim binary (default: $LPV_SIM or build/src/apps/lpv_sim)",
     )
     _add_perturbations(p)
+    _add_scale_out(p)
     _add_run_options(p)
     return p
 
@@ -304,6 +318,30 @@ def _add_perturbations(p: argparse.ArgumentParser) -> None:
             help=f"multiply the {what} by a factor drawn per seed, uniform in "
             f"[LO, HI] (LO = HI: a fixed factor)",
         )
+
+
+def _add_scale_out(p: argparse.ArgumentParser) -> None:
+    """--physics, --dask, --scheduler."""
+    p.add_argument(
+        "--physics",
+        action="store_true",
+        help="the physics campaign: draw the plant's mass and its centre, wheel radius and "
+        "track, friction, torque limit, IMU mounting, noise and bias, slopes and start pose per "
+        "seed within physics_draws.PHYSICS_RANGES (docs/tools.md); the controllers keep the "
+        "nominal robot and Kalman R (not with the four factor options)",
+    )
+    p.add_argument(
+        "--dask",
+        action="store_true",
+        help="run the task list on Dask (dask.distributed): a LocalCluster of --jobs worker "
+        "processes, or the cluster of --scheduler",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (implies --dask); its workers "
+        "need lpv_sim, the scenario and gain files at the same paths",
+    )
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
@@ -368,31 +406,71 @@ def _read_scenario(path: Path) -> tuple:
     return scenario, robot
 
 
-def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
-    """Runs the jobs (args.jobs in parallel), writing each result file; returns the failures."""
-    failed = 0
-    t0 = time.monotonic()
+def _thread_results(jobs: list, args, scenario: dict, robot: dict):
+    """(job, result) as they finish, args.jobs lpv_sim processes at a time (the default)."""
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futures = {pool.submit(run_one, j, args, scenario, robot): j for j in jobs}
-        for n, fut in enumerate(concurrent.futures.as_completed(futures), 1):
-            job = futures[fut]
-            res = fut.result()
-            write_text_atomically(job.result_path(args.out), json.dumps(res, indent=1) + "\n")
-            if res["status"] != "ok":
-                failed += 1
-                print(
-                    f"lpv_campaign: run failed: {job.controller.label} seed {job.seed}: "
-                    f"{res.get('error')}",
-                    file=sys.stderr,
-                )
-            elif not args.quiet:
-                print(
-                    f"[{n}/{len(jobs)}] {job.controller.label} seed {job.seed}: rms e2 "
-                    f"{fmt(res['metrics'].get('rms_e2'))} m ({res['wall_time_s']:.2f} s)"
-                )
+        for fut in concurrent.futures.as_completed(futures):
+            yield futures[fut], fut.result()
+
+
+def _dask_results(jobs: list, args, scenario: dict, robot: dict):
+    """(job, result) as they finish on Dask: the same run_one tasks, one per job, on a
+    LocalCluster of args.jobs single-threaded worker processes or on the --scheduler's cluster."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if args.scheduler:
+        client = Client(args.scheduler)
+    else:
+        cluster = LocalCluster(
+            n_workers=args.jobs, threads_per_worker=1, dashboard_address=None, processes=True
+        )
+        client = Client(cluster)
+    try:
+        futures = {
+            client.submit(run_one, j, args, scenario, robot, pure=False, key=f"run-{k}"): j
+            for k, j in enumerate(jobs)
+        }
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
+    """Runs the jobs, writing each result file; returns the failures."""
+    failed = 0
+    t0 = time.monotonic()
+    results = _dask_results if args.dask else _thread_results
+    for n, (job, res) in enumerate(results(jobs, args, scenario, robot), 1):
+        write_text_atomically(job.result_path(args.out), json.dumps(res, indent=1) + "\n")
+        if res["status"] != "ok":
+            failed += 1
+            print(
+                f"lpv_campaign: run failed: {job.controller.label} seed {job.seed}: "
+                f"{res.get('error')}",
+                file=sys.stderr,
+            )
+        elif not args.quiet:
+            print(
+                f"[{n}/{len(jobs)}] {job.controller.label} seed {job.seed}: rms e2 "
+                f"{fmt(res['metrics'].get('rms_e2'))} m ({res['wall_time_s']:.2f} s)"
+            )
     if not args.quiet:
         print(f"{len(jobs)} runs ({failed} failed) in {time.monotonic() - t0:.1f} s")
     return failed
+
+
+def _has_option(lpv_sim: Path, option: str) -> bool:
+    """Whether `lpv_sim --help` lists the option (e.g. --no-trace, which a newer build has)."""
+    try:
+        p = subprocess.run([str(lpv_sim), "--help"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return option in p.stdout
 
 
 def _done(job: Job, out: Path) -> bool:
@@ -414,6 +492,10 @@ def main(argv=None) -> int:
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
     ranges = _ranges(parser, args)
+    if args.physics and ranges:
+        parser.error("--physics draws every factor itself: drop the --*-scale options")
+    if args.scheduler:
+        args.dask = True
     bounded_file.check_regular(args.scenario)
 
     start, count = args.seeds
@@ -423,7 +505,11 @@ def main(argv=None) -> int:
         "scenario_file": str(args.scenario),
         "seeds": f"{start}..{start + count - 1}",
         "controllers": [c.label for c in args.controllers],
-        "perturbations": ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in ranges.items()),
+        "perturbations": (
+            "physics (physics_draws.PHYSICS_RANGES; controllers on the nominal robot)"
+            if args.physics
+            else ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in ranges.items())
+        ),
         "command": "lpv_campaign.py " + " ".join(argv if argv is not None else sys.argv[1:]),
     }
     if args.summarize_only:
@@ -449,7 +535,10 @@ def main(argv=None) -> int:
     except OSError as exc:
         raise UserError(f"{args.out}: cannot write: {exc.strerror}") from None
     seeds = [s for k, s in enumerate(range(start, start + count)) if k % shard_n == shard_i]
-    jobs = [Job(c, s, draw_perturbation(s, ranges)) for s in seeds for c in args.controllers]
+    draw = physics_draws.draw_physics if args.physics else lambda s: draw_perturbation(s, ranges)
+    jobs = [Job(c, s, draw(s)) for s in seeds for c in args.controllers]
+    if "--no-trace" not in args.sim_args and _has_option(args.lpv_sim, "--no-trace"):
+        args.sim_args = args.sim_args + ["--no-trace"]  # only metrics.json is kept anyway
     if args.resume:
         jobs = [j for j in jobs if not _done(j, args.out)]
     failed = _run_jobs(jobs, args, scenario, robot)

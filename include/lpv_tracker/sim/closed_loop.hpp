@@ -64,6 +64,12 @@ struct ClosedLoopOptions {
   /// The LPV polytope [m/s] against which `outside_polytope` is judged (for every controller).
   double polytope_min = 0.2;
   double polytope_max = 0.5;
+  /// The controller side's model of the wheels: wheel radius and track [m] used to turn the
+  /// command into wheel speeds, by the odometry and as the inclination filter's axle height;
+  /// 0 = the plant's (the scenario's robot). A physics campaign sets the nominal robot's while
+  /// the plant's robot is perturbed (lpv_sim --model-wheel-radius / --model-track).
+  double model_wheel_radius = 0;
+  double model_track = 0;
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
