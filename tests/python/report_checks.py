@@ -19,14 +19,19 @@ def png_size(path: Path) -> tuple:
     return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
+def _section(text: str, heading: str) -> str:
+    """From `heading` to the next section heading ("## ...") of report.md."""
+    start = text.index(heading)
+    end = text.find("\n## ", start + len(heading))
+    return text[start : end if end >= 0 else len(text)]
+
+
 def calibration_section(text: str) -> str:
-    start = text.index("## Default vs calibrated pitch filter")
-    return text[start : text.index("## Metrics of every run", start)]
+    return _section(text, "## Default vs calibrated pitch filter")
 
 
 def robustness_section(text: str) -> str:
-    start = text.index("## Robustness")
-    return text[start : text.index("## Metrics of every run", start)]
+    return _section(text, "## Robustness")
 
 
 def fault_row(sec: str, scenario: str, controller: str) -> list:

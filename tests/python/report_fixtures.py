@@ -368,6 +368,7 @@ ap.add_argument("--pose-source", default="truth")
 ap.add_argument("--seed", type=int, default=1)
 ap.add_argument("--duration", type=float)
 ap.add_argument("--calibration")
+ap.add_argument("--body-rate", action="store_true")
 ap.add_argument("-q", "--quiet", action="store_true")
 a = ap.parse_args()
 name = rf.run_name(a.controller, not a.no_tilt_compensation, a.estimator)
@@ -771,3 +772,34 @@ def malformed_entry(fail: str = None) -> dict:
         if fail
         else [],
     }
+
+
+# ---------------------------------------------------------------------------------------------
+# Plain runs with prescribed columns (the sections "Estimators" and "Slopes")
+# ---------------------------------------------------------------------------------------------
+
+
+def write_plain_run(run_dir: Path, columns: dict, metrics: dict = None) -> Path:
+    """A run directory whose trace.csv has every column the report requires (zeros) plus, or
+    overridden by, `columns` (equal-length arrays, "t" among them), and a metrics.json with
+    every required key (null) plus `metrics`."""
+    from lpv_tracker_tools.runs import METRIC_KEYS, TRACE_COLUMNS
+
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    n = len(columns["t"])
+    cols = {c: np.zeros(n) for c in TRACE_COLUMNS}
+    cols.update({k: np.asarray(v, dtype=float) for k, v in columns.items()})
+    names = list(cols)
+    np.savetxt(
+        run_dir / "trace.csv",
+        np.column_stack([cols[c] for c in names]),
+        delimiter=",",
+        header=",".join(names),
+        comments="",
+        fmt="%.12g",
+    )
+    doc = {k: None for k in METRIC_KEYS}
+    doc.update(metrics or {})
+    (run_dir / "metrics.json").write_text(json.dumps(doc))
+    return run_dir

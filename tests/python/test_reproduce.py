@@ -128,6 +128,17 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
         in rob_sec
     )
     assert "Wall time of the robustness stage" in text
+    # The slope runs: in the same pool, into OUT/slopes with their own manifest, the scenarios'
+    # own seed; with and without --body-rate, the slope-aware gain without.
+    slopes = tmp_path / "out/slopes"
+    sman = json.loads((slopes / "manifest.json").read_text())
+    assert len(sman["runs"]) == 27 and all(r["ok"] for r in sman["runs"])
+    a = json.loads((slopes / "arc_on_plane_30/lpv/argv.json").read_text())
+    assert "--body-rate" in a and a[a.index("--estimator") + 1] == "truth" and "--seed" not in a
+    assert a[a.index("--gains") + 1] == str(gains / "paper.yaml")
+    a = json.loads((slopes / "arc_on_plane_30/lpv-slope-no-conversion/argv.json").read_text())
+    assert "--body-rate" not in a and a[a.index("--gains") + 1].endswith("slope_lpv.yaml")
+    assert "### Turning on an inclined plane" in text and "MISSING slope run" not in text
     # Bad input: the corpus test ran with the malformed-corpus filter, counted on the corpus it
     # reads (the repository's: the fake has no build tree); no fuzzing, and no fuzz summary to
     # quote.
@@ -320,6 +331,8 @@ def test_help_documents_every_option():
                 "--campaign-scenario",
                 "--io-tests",
                 "--fuzz-summary",
+                "--slope-scenarios-dir",
+                "--no-slopes",
             ],
         ),
         (
@@ -334,6 +347,8 @@ def test_help_documents_every_option():
                 "--calibration",
                 "--robustness",
                 "--no-robustness",
+                "--slopes",
+                "--no-slopes",
             ],
         ),
     ):

@@ -186,7 +186,7 @@ def run_matrix(
             execute,
             s,
             cmd,
-            runs_dir / s.stem / s.name,
+            (s.root or runs_dir) / s.stem / s.name,
             logs_dir / s.stem / f"{s.name}.log",
             timeout,
         )

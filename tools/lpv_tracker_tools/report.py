@@ -31,9 +31,12 @@ from .figures import (
 )
 from .markdown import cell, figure_title, md_table
 from .project import ESTIMATORS
+from .report_estimators import estimators_inputs, estimators_section
+from .report_slopes import slopes_inputs, slopes_section
 from .robustness import Robustness, load_robustness
 from .robustness_report import robustness_section
 from .runs import CALIBRATED_RUN, Collection, ReportError, collect_runs, run_sort_key
+from .slope_runs import load_slope_runs
 
 #: (key, header, format) of the metrics table in report.md.
 TABLE_COLUMNS = (
@@ -65,8 +68,11 @@ def render_report(
     robustness: Optional[Robustness] = None,
     robustness_error: Optional[str] = None,
     campaign_figures: tuple = (None, None),
+    estimators: tuple = ((), None, ()),
+    slopes: Optional[tuple] = None,
 ) -> str:
-    """report.md: its sections in order, from the loaded runs, the claims and the figures."""
+    """report.md: its sections in order, from the loaded runs, the claims and the figures.
+    `estimators`: the arguments of estimators_section(); `slopes`: of slopes_section()."""
     out = _header(coll, robustness)
     out += _run_design(coll, polytope, polytope_source)
     out += _claims_section(claims)
@@ -74,6 +80,9 @@ def render_report(
     out += informational(coll)
     out += calibration_section(coll, calibration, calibration_error, figures)
     out += robustness_section(robustness, robustness_error, *campaign_figures)
+    out += estimators_section(*estimators)
+    if slopes is not None:
+        out += slopes_section(*slopes)
     out += _metrics_table(coll)
     out += _figures_section(figures)
     out += _notes(coll, calibration_error, robustness, robustness_error)
@@ -338,11 +347,13 @@ def build_report(
     calibration: Optional[Path] = None,
     robustness: Optional[Path] = None,
     no_robustness: bool = False,
+    slopes=None,
 ) -> list:
     """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
     returns the claims. `calibration`: the lpv_calibrate YAML of the lpv-comp-kfcal runs
     (default: the manifest's, else RUNS/../calibration/calibration.yaml when it exists).
-    `robustness`: reproduce.py's OUT/robustness (default: RUNS/../robustness when it exists)."""
+    `robustness`: reproduce.py's OUT/robustness (default: RUNS/../robustness when it exists).
+    `slopes`: reproduce.py's OUT/slopes (default: RUNS/../slopes; False: not run)."""
     coll = collect_runs(runs_dir, partial)
     rob, rob_error = None, None
     if not no_robustness:
@@ -377,8 +388,23 @@ def build_report(
         if spread is not None:
             save_figure(spread, out / CAMPAIGN_SPREAD_FIGURE, dpi)
             spread_fig = CAMPAIGN_SPREAD_FIGURE
+    slopes = runs_dir.parent / "slopes" if slopes is None else slopes
+    slope_runs = load_slope_runs(None if slopes is False else slopes)
+    est = estimators_inputs(coll, slope_runs, out if figures else None, dpi)
+    camp = (camp_fig, spread_fig)
     text = render_report(
-        coll, claims, written, poly, source, cal, cal_error, rob, rob_error, (camp_fig, spread_fig)
+        coll,
+        claims,
+        written,
+        poly,
+        source,
+        cal,
+        cal_error,
+        rob,
+        rob_error,
+        camp,
+        est,
+        slopes_inputs(slope_runs),
     )
     text += "\n".join(report_scheduling.section(runs_dir.parent / "scheduling")) + "\n"
     write_text_atomically(out / "report.md", text)
@@ -440,6 +466,19 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="write the section 'Robustness' as not run, even if a robustness directory exists",
     )
+    ap.add_argument(
+        "--slopes",
+        type=Path,
+        default=None,
+        help="reproduce.py's slope-run directory (<scenario>/<run>/, manifest.json) for the "
+        "sections 'Estimators' and 'Slopes'; default: RUNS/../slopes (the sections say so when "
+        "it does not exist)",
+    )
+    ap.add_argument(
+        "--no-slopes",
+        action="store_true",
+        help="write the slope runs as not run, even if a slope-run directory exists",
+    )
     ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
     ap.add_argument(
         "--no-figures",
@@ -466,6 +505,7 @@ def main(argv=None) -> int:
             calibration=args.calibration,
             robustness=args.robustness,
             no_robustness=args.no_robustness,
+            slopes=False if args.no_slopes else args.slopes,
         )
     except ReportError as exc:
         print(f"plot_report: error: {exc}", file=sys.stderr)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from . import bounded_file, paper_stage, robustness_stage, scheduling
+from . import bounded_file, paper_stage, robustness_stage, scheduling, slope_runs
 from .atomic_file import output_dir_problem, write_text_atomically
 from .cli import UserError, user_errors
 from .paper_stage import build_matrix, calibrated_specs, run_entry, run_matrix, sum_of_run_times
@@ -40,6 +40,7 @@ DEFAULT_SCENARIOS = [
     REPO / "config/scenarios/paper_ramps.yaml",
     REPO / "config/scenarios/paper_curve.yaml",
 ]
+DEFAULT_SLOPE_SCENARIOS_DIR = REPO / "config/scenarios"
 DEFAULT_CALIBRATION_SCENARIO = REPO / "config/calibration/record_slope.yaml"
 DEFAULT_FAULTS_DIR = REPO / "config/scenarios/faults"
 DEFAULT_CAMPAIGN_SCENARIO = REPO / "config/scenarios/paper_ramps.yaml"
@@ -53,7 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0] + " Runs 2 scenarios x (3 controllers x "
         "{compensated, uncompensated} + 3 extra pitch estimators) = 18 simulations (+ lpv-ours, "
-        "+ the calibration recording and 2 lpv-comp-kfcal runs), about 10-20 s on 2 cores; then "
+        "+ the calibration recording and 2 lpv-comp-kfcal runs), about 10-20 s on 2 cores, and "
+        "in the same pool 27 slope runs (OUT/slopes; --no-slopes skips them); then "
         "the robustness stage (every fault scenario x 3 controllers, and a 100-seed campaign of "
         "the 3 controllers on paper_ramps with tools/lpv_campaign.py, and the malformed-file "
         "corpus test), about 2 min on 2 cores (--no-robustness skips it). Both stages are timed "
@@ -133,6 +135,17 @@ def _add_inputs(ap: argparse.ArgumentParser) -> None:
         action="store_true",
         help="skip the recording, lpv_calibrate and the calibrated lpv-comp-kfcal runs",
     )
+    ap.add_argument(
+        "--slope-scenarios-dir",
+        type=Path,
+        default=DEFAULT_SLOPE_SCENARIOS_DIR,
+        help="directory of the slope scenarios ("
+        + ", ".join(slope_runs.SLOPE_SCENARIOS)
+        + ", .yaml) of the slope runs: OUT/slopes/<scenario>/<run>/, the true attitude, with "
+        "and without --body-rate, the slope-aware gain; in the same pool as the paper's runs, "
+        "with their own seed and duration",
+    )
+    ap.add_argument("--no-slopes", action="store_true", help="skip the slope runs")
 
 
 def _add_run_options(ap: argparse.ArgumentParser) -> None:
@@ -291,6 +304,11 @@ def check_inputs(args) -> tuple:
     stems = [s.stem for s in args.scenarios]
     files = [(sc, "scenario file") for sc in args.scenarios]
     files += [(args.gains_lpv, "--gains-lpv"), (args.gains_linear, "--gains-linear")]
+    if not args.no_slopes:
+        files += [
+            (args.slope_scenarios_dir / f"{s}.yaml", "--slope-scenarios-dir")
+            for s in slope_runs.SLOPE_SCENARIOS
+        ] + [(slope_runs.DEFAULT_GAINS_SLOPE, "slope-aware gain of the slope runs")]
     if len(set(stems)) != len(stems):
         problems.append(f"scenario file names must have distinct stems: {', '.join(stems)}")
     problems.append(output_dir_problem(args.out))
@@ -335,10 +353,15 @@ def make_plan(args, lpv_sim: Path, gains_ours, lpv_calibrate, faults: list) -> P
         gains_ours.resolve() if gains_ours else None,
     )
     runs_dir, logs_dir = args.out / "runs", args.out / "logs"
+    slopes_dir = args.out / "slopes"
     cal_dir = args.out / "calibration"
     cal_file = (cal_dir / "calibration.yaml").resolve()
     opts = (args.pose_source, args.seed, args.duration)
     jobs = [(s, command(lpv_sim, s, runs_dir / s.stem / s.name, *opts)) for s in specs]
+    if not args.no_slopes:  # the scenarios' own seed and duration
+        gains = {"lpv": args.gains_lpv.resolve(), "linear": args.gains_linear.resolve()}
+        for s in slope_runs.slope_specs(args.slope_scenarios_dir.resolve(), gains, slopes_dir):
+            jobs.append((s, command(lpv_sim, s, s.root / s.stem / s.name)))
     cal_specs = (
         []
         if args.no_calibration
@@ -463,9 +486,17 @@ def paper_simulations(args, plan: Plan) -> paper_stage.MatrixResult:
                 plan.logs_dir / "calibration",
             )
         ),
-        "runs": [run_entry(r, plan.logs_dir) for r in results],
+        "runs": [run_entry(r, plan.logs_dir) for r in results if r.spec.root is None],
     }
     write_text_atomically(plan.runs_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    slopes = [
+        {**run_entry(r, plan.logs_dir), "options": list(r.spec.options)}
+        for r in results
+        if r.spec.root is not None
+    ]
+    if slopes:  # the slope runs: slope_runs.py
+        doc = json.dumps({"runs": slopes}, indent=2) + "\n"
+        write_text_atomically(args.out / "slopes" / "manifest.json", doc)
     cal_failed = cal_result is not None and not cal_result.ok
     print(
         f"reproduce: simulations finished: {len(results) - len(failed)} ok, {len(failed)} failed"
@@ -482,6 +513,7 @@ def write_report(args, plan: Plan, rob_manifest: Optional[dict], partial: bool) 
     from . import report  # matplotlib: only when the report is written
 
     report_argv = ["--runs", str(plan.runs_dir), "--out", str(args.out / "report")]
+    report_argv += ["--no-slopes"] if args.no_slopes else ["--slopes", str(args.out / "slopes")]
     if rob_manifest is not None:
         report_argv += ["--robustness", str(args.out / "robustness")]
     else:

@@ -32,6 +32,8 @@ class RunSpec:
     estimator: str  # lpv_sim --estimator
     gains: Optional[Path]
     calibration: Optional[Path] = None  # lpv_sim --calibration
+    options: tuple = ()  # further lpv_sim options (the slope runs: --body-rate)
+    root: Optional[Path] = None  # run directory root when not OUT/runs (slope runs: OUT/slopes)
 
     @property
     def stem(self) -> str:
@@ -79,6 +81,7 @@ def command(
         cmd += ["--calibration", str(spec.calibration)]
     if not spec.compensated:
         cmd.append("--no-tilt-compensation")
+    cmd += list(spec.options)
     if pose_source is not None:
         cmd += ["--pose-source", pose_source]
     if seed is not None:

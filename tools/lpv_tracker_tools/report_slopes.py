@@ -1,0 +1,280 @@
+"""The report's section "Slopes": tracking on inclined planes (the slope runs of slope_runs.py)
+and the closed-loop poles of the gains on the inclined-plane error model (docs/design.md
+section 3.10). Each subsection is one function of SlopeRuns returning markdown lines;
+slopes_section() joins them in SUBSECTIONS order. What it shows: docs/experiments.md,
+"What the report shows".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from .markdown import cell, esc, md_table
+from .project import CONTROLLERS, REPO
+from .slope_runs import ARC_SCENARIOS, NO_CONVERSION, SLOPE_GAIN, SlopeRuns
+
+MM = 1000.0
+DEG = 180.0 / math.pi
+#: Issue 16's target on the 30 deg arc: rms e2 within this factor of the flat arc's ...
+TARGET_RATIO = 1.5
+#: ... or below this [m], whichever is larger.
+TARGET_FLOOR_M = 1e-4
+#: The gain files of the pole table (config/gains/).
+POLE_GAINS = ("paper.yaml", "paper_lpv.yaml", "slope_lpv.yaml")
+#: The slope range of the pole table's headline [deg].
+HEADLINE_THETA_DEG = 30.0
+#: How the controller's omega reaches the robot (tools/lpv_synth.py --omega-command): sent as
+#: the body z rate (lpv_sim without --body-rate), or converted from the yaw rate (--body-rate).
+OMEGA_COMMANDS = (("body-rate", "sent as body rate"), ("yaw-rate", "converted (`--body-rate`)"))
+
+
+def _rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def _run_label(name: str) -> str:
+    conv = not name.endswith(NO_CONVERSION)
+    base = name[: -len(NO_CONVERSION) - 1] if not conv else name
+    gain = " (slope_lpv.yaml)" if base == SLOPE_GAIN else ""
+    ctrl = "lpv" if base == SLOPE_GAIN else base
+    return f"{ctrl}{gain}, " + ("body rate from yaw rate" if conv else "no conversion")
+
+
+def arc_target(flat_m: float, slope_m: float) -> Optional[bool]:
+    """Issue 16: rms e2 on the 30 deg arc at most 1.5x the flat arc's, or below 0.1 mm,
+    whichever bound is larger; None when a value is not finite."""
+    if not (math.isfinite(flat_m) and math.isfinite(slope_m)):
+        return None
+    return slope_m <= max(TARGET_RATIO * flat_m, TARGET_FLOOR_M)
+
+
+def arc_comparison(sr: SlopeRuns) -> list:
+    """rms e2 of each configuration on the flat, 20 deg and 30 deg arcs, the 30 deg / flat
+    ratio and issue 16's target."""
+    out = ["", "### Turning on an inclined plane", ""]
+    out.append(
+        "A 0.5 m circle at v_r0 = 0.3 m/s on flat ground and on a 20 and a 30 deg plane "
+        "(`arc_flat`, `arc_on_plane_20`, `arc_on_plane_30`), with the true pitch and roll "
+        "(`--estimator truth`): with the yaw-rate to body-rate conversion (`--body-rate`, "
+        "docs/design.md section 3.1.1) "
+        "and without it (the paper's omega sent as the body rate), and the slope-aware gain. "
+        f"Target (issue 16, every controller with the conversion): rms e2 on 30 deg at most "
+        f"{TARGET_RATIO:g}x flat, or below {TARGET_FLOOR_M * MM:g} mm, whichever is larger."
+    )
+    out.append("")
+    names = list(CONTROLLERS) + [f"{c}-{NO_CONVERSION}" for c in CONTROLLERS]
+    names.append(f"{SLOPE_GAIN}-{NO_CONVERSION}")
+    rows = []
+    for name in names:
+        runs = [sr.get(s, name) for s in ARC_SCENARIOS]
+        if all(r is None for r in runs):
+            continue
+        e2 = [_rms(r.trace["e2"]) if r else math.nan for r in runs]
+        mx = float(np.max(np.abs(runs[2].trace["e2"]))) if runs[2] else math.nan
+        ratio = e2[2] / e2[0] if e2[0] > 0 else math.nan
+        ok = arc_target(e2[0], e2[2])
+        verdict = "–" if ok is None else ("met" if ok else "**NOT met**")
+        rows.append(
+            [_run_label(name)]
+            + [cell(v * MM, "{:.3f}") for v in e2]
+            + [cell(mx * MM, "{:.2f}"), cell(ratio, "{:.2f}"), verdict]
+        )
+    header = [
+        "controller, omega",
+        "rms e2 flat [mm]",
+        "rms e2 20 deg [mm]",
+        "rms e2 30 deg [mm]",
+        "max \\|e2\\| 30 deg [mm]",
+        "30 deg / flat",
+        "target",
+    ]
+    out.append(md_table(header, rows) if rows else "* none: no arc run")
+    return out
+
+
+def traverse_and_hills(sr: SlopeRuns) -> list:
+    """The side-slope traverse and the rolling hills: errors of each controller (conversion
+    on, true attitude), with the attitude range the run went through."""
+    out = ["", "### Across a side slope and over rolling hills", ""]
+    out.append(
+        "`side_slope_20`: a 3 m straight traverse across a 20 deg side slope; `rolling_hills`: a "
+        "closed 19.5 m oval at 0.4 m/s over a 25 and a 20 deg ridge. Conversion on, true pitch "
+        "and roll."
+    )
+    out.append("")
+    rows = []
+    for scenario in ("side_slope_20", "rolling_hills"):
+        for c in CONTROLLERS:
+            r = sr.get(scenario, c)
+            if r is None:
+                continue
+            tr = r.trace
+            roll = (
+                f"{float(np.max(np.abs(tr['roll_true']))) * DEG:.1f}" if "roll_true" in tr else "–"
+            )
+            rows.append(
+                [scenario, c]
+                + [f"{_rms(tr[e]) * MM:.3f}" for e in ("e1", "e2")]
+                + [
+                    f"{float(np.max(np.abs(tr['e2']))) * MM:.3f}",
+                    f"{_rms(tr['e3']) * DEG:.3f}",
+                    f"{float(np.max(np.abs(tr['theta_true']))) * DEG:.1f}",
+                    roll,
+                ]
+            )
+    header = [
+        "scenario",
+        "controller",
+        "rms e1 [mm]",
+        "rms e2 [mm]",
+        "max \\|e2\\| [mm]",
+        "rms e3 [deg]",
+        "max \\|pitch\\| [deg]",
+        "max \\|roll\\| [deg]",
+    ]
+    out.append(md_table(header, rows) if rows else "* none: no side-slope or hills run")
+    return out
+
+
+@dataclasses.dataclass
+class PoleRow:
+    gain: str  # file name
+    theta_max_deg: float  # 0: flat
+    command: str  # OMEGA_COMMANDS key
+    region: str
+    worst_re: float
+    worst_modulus: float
+    worst_modulus_at: tuple  # (v_r0 [m/s], theta [deg], omega_r [rad/s])
+    worst_angle: float
+    violations: list
+
+
+def pole_rows(gain_dir: Path = REPO / "config/gains", files=POLE_GAINS) -> list:
+    """Worst closed-loop poles of each gain on the inclined-plane model over v_r0 in the file's
+    range (101 values) x |theta| <= theta_max (61 values): on the flat, and on 30 deg with
+    omega sent as the body rate and converted; the file's own D-region. The same figures as
+    `tools/lpv_synth.py --check FILE --theta-max 30 [--omega-command yaw-rate]`."""
+    from . import gain_file
+    from .slope_verification import verify_slope
+
+    rows = []
+    for f in files:
+        gf = gain_file.load(gain_dir / f)
+        cases = [(0.0, "body-rate")] + [(HEADLINE_THETA_DEG, c) for c, _ in OMEGA_COMMANDS]
+        for theta, command in cases:
+            ver = verify_slope(
+                gf,
+                gf.region,
+                (gf.p_min, gf.p_max),
+                theta,
+                tuple(gf.omega_range),
+                command,
+                101,
+                61 if theta else 1,
+                21 if gf.omega_range[0] != gf.omega_range[1] else 1,
+            )
+            rows.append(
+                PoleRow(
+                    f,
+                    theta,
+                    command,
+                    gf.region.describe(),
+                    ver.worst_real_part,
+                    ver.worst_modulus,
+                    ver.worst_modulus_at,
+                    ver.worst_angle_deg,
+                    list(ver.violations),
+                )
+            )
+    return rows
+
+
+def pole_table(rows: list, error: Optional[str] = None) -> list:
+    """The subsection: the pole table of pole_rows()."""
+    out = ["", "### Closed-loop poles over (v_r0, theta)", ""]
+    out.append(
+        "Eigenvalues of A_s(v_r0) - D(theta) B K on the inclined-plane error model "
+        "(docs/design.md section 3.10), "
+        "K as the controller applies it, over v_r0 in the file's range (101 values) x "
+        f"\\|theta\\| <= theta_max (61 values), headline {HEADLINE_THETA_DEG:g} deg. Reproduce: "
+        f"`tools/lpv_synth.py --check config/gains/FILE --theta-max {HEADLINE_THETA_DEG:g}` "
+        "(add `--omega-command yaw-rate` for the converted rows)."
+    )
+    out.append("")
+    if error:
+        return out + [f"* not computed: {error}"]
+    table = []
+    for r in rows:
+        at = r.worst_modulus_at
+        table.append(
+            [
+                f"`{r.gain}`",
+                "flat" if r.theta_max_deg == 0 else f"\\|theta\\| <= {r.theta_max_deg:g} deg",
+                "–" if r.theta_max_deg == 0 else dict(OMEGA_COMMANDS)[r.command],
+                f"{r.worst_re:.3f}",
+                f"{r.worst_modulus:.3f} (v_r0 {at[0]:.3g}, theta {at[1] + 0.0:.3g})",
+                f"{r.worst_angle:.1f}",
+                "**yes**" if not r.violations else esc("no: " + "; ".join(r.violations)),
+            ]
+        )
+    header = [
+        "gain",
+        "slopes",
+        "omega",
+        "worst Re [1/s]",
+        "worst \\|lambda\\| [1/s] (at m/s, deg)",
+        "worst angle [deg]",
+        esc(f"in {rows[0].region if rows else 'the region'}?"),
+    ]
+    out.append(md_table(header, table))
+    return out
+
+
+def pending(sr: SlopeRuns) -> list:
+    """What issue 16 asks of this section that is not in it yet."""
+    return [
+        "",
+        "Not in this section yet: the speed governor's runs and the crease finding (issue 16 "
+        "parts 4 and 5).",
+    ]
+
+
+#: The run-based subsections, in order (each a function of SlopeRuns).
+SUBSECTIONS = (arc_comparison, traverse_and_hills)
+
+
+def slopes_section(sr: SlopeRuns, poles: list, pole_error: Optional[str] = None) -> list:
+    """The section: the run-based subsections (or why there are no runs), the pole table,
+    what is still to come, and the missing runs."""
+    out = ["", "## Slopes", ""]
+    out.append(
+        "Not in the paper: tracking on slopes that the robot turns on or crosses, from the "
+        "slope runs (`OUT/slopes/<scenario>/<run>/`, reproduce.py; `--no-slopes` skips them), "
+        "and the D-region guarantee of each gain on the inclined-plane model."
+    )
+    if sr.error and not sr.runs:
+        out += ["", f"* slope runs not reported: {sr.error}"]
+    else:
+        for sub in SUBSECTIONS:
+            out += sub(sr)
+    out += pole_table(poles, pole_error)
+    out += pending(sr)
+    for (scenario, name), reason in sorted(sr.missing.items()):
+        out.append(f"* MISSING slope run {scenario}/{name}: {reason}")
+    return out
+
+
+def slopes_inputs(sr: SlopeRuns) -> tuple:
+    """The arguments of slopes_section(): the runs, the pole rows and an error when a gain file
+    cannot be read (named, not a crash)."""
+    from .gain_file import GainFileError
+
+    try:
+        return sr, pole_rows(), None
+    except GainFileError as exc:
+        return sr, [], str(exc)
