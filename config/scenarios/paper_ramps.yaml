@@ -72,6 +72,15 @@
 #                                  has_acceleration_limits, max_acceleration (> 0),
 #                                  min_acceleration (< 0, default -max), has_jerk_limits,
 #                                  max_jerk (> 0); rule: include/lpv_tracker/command_limiter.hpp
+#   governor (optional)            the slope speed governor (docs/design.md 3.12), which
+#                                  time-scales the reference from the estimated slope; the robot's
+#                                  mass, CoM, caster, wheel radius and torque limit come from the
+#                                  robot file. enabled (default false; lpv_sim --governor
+#                                  overrides), friction (the worst surface's mu, default
+#                                  min(wheels.friction, terrain.ground_friction)), torque_margin and
+#                                  friction_margin (usable fractions in (0, 1], default 0.9),
+#                                  max_acceleration (its own speed changes, default 0.5 m/s^2),
+#                                  stop_distance (speed cap: stop within it, default 0.1 m)
 robot: ../robots/default.yaml
 duration: 47.0
 seed: 1

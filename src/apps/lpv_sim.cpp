@@ -41,7 +41,10 @@ struct Args {
   std::string tilt_mode = "feedforward";
   bool no_tilt_compensation = false;
   bool body_rate = false;
+  bool wheel_slope = false;
   bool inclination_no_odometry = false;
+  std::string governor;                    ///< "", "on", "off": the scenario's governor.enabled
+  std::optional<double> governor_friction;  ///< overrides the scenario's governor.friction
   std::string pose_source = "truth";
   std::optional<std::uint64_t> seed;
   std::optional<double> duration;
@@ -90,6 +93,8 @@ lt::io::Scenario load_scenario(const Args& a) {
     if (!why.empty()) throw std::invalid_argument("--duration: " + why);
     scenario.duration = *a.duration;
   }
+  if (!a.governor.empty()) scenario.governor_enabled = a.governor == "on";
+  if (a.governor_friction) scenario.governor.friction = *a.governor_friction;
   return scenario;
 }
 
@@ -125,6 +130,8 @@ lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& s
   if (a.innovation_gate > 0) opt.kalman.innovation_gate = a.innovation_gate;
   opt.model_wheel_radius = a.model_wheel_radius;
   opt.model_track = a.model_track;
+  opt.governor = scenario.governor_enabled;
+  opt.wheel_slope = a.wheel_slope;
   return opt;
 }
 
@@ -203,6 +210,9 @@ std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
   j["tilt_compensation"] = opt.tilt_mode != lt::TiltCompensationMode::off;
   j["tilt_mode"] = lt::sim::to_string(opt.tilt_mode);
   j["body_rate"] = opt.body_rate;
+  j["wheel_slope"] = opt.wheel_slope;
+  j["governor"] = opt.governor;
+  if (opt.governor) j["governor_friction"] = scenario.governor.friction;
   j["pose_source"] = lt::sim::to_string(opt.pose_source);
   j["seed"] = scenario.seed;
   j["control_dt"] = scenario.control_dt;
@@ -327,6 +337,19 @@ int main(int argc, char** argv) {
   app.add_flag("--body-rate", a.body_rate,
                "Send the body z rate omega_z = psi' cos(theta_hat) / cos(phi_hat) instead of the "
                "yaw rate psi' (the paper's psi' = omega, default)");
+  app.add_flag("--wheel-slope", a.wheel_slope,
+               "Compensate (eq. 11) with the slope under the driven wheels: theta_hat recorded "
+               "half the wheel-caster distance back along the wheel odometry (default: theta_hat, "
+               "the chassis pitch)");
+  app.add_option("--governor", a.governor,
+                 "Slope speed governor (time-scales the reference from the estimated slope, the "
+                 "wheel torque limit and the friction): on or off; default the scenario's "
+                 "governor.enabled (off without one)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--governor-friction", a.governor_friction,
+                 "The governor's friction coefficient (default the scenario's governor.friction, "
+                 "else min(wheels.friction, terrain.ground_friction))")
+      ->check(lt::apps::finite_in(0.01, 10.0));
   app.add_option("--max-tilt-deg", a.max_tilt_deg, "Clamp of |theta_hat| in eq. (11) [deg]")
       ->check(lt::apps::finite_in(0.1, 89.9))
       ->capture_default_str();

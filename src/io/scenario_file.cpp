@@ -304,6 +304,35 @@ CommandLimits<double> read_command_limits(const detail::StrictReader& rd, const 
   return c;
 }
 
+/// governor: the slope speed governor's surface and margins; the robot's mass, wheel radius,
+/// torque limit and geometry come from the robot file (slope_governor.hpp).
+void read_governor(const detail::StrictReader& rd, const YAML::Node& n, Scenario& sc) {
+  rd.check_keys(n, "governor", {},
+                {"enabled", "friction", "torque_margin", "friction_margin", "max_acceleration",
+                 "stop_distance"});
+  SlopeGovernorConfig<double>& g = sc.governor;
+  auto num = [&](const char* k, double& out) {
+    if (detail::StrictReader::has(n, k)) out = rd.number(n[k], std::string("governor.") + k);
+  };
+  if (detail::StrictReader::has(n, "enabled"))
+    sc.governor_enabled = read_bool(rd, n["enabled"], "governor.enabled");
+  num("friction", g.friction);
+  num("torque_margin", g.torque_margin);
+  num("friction_margin", g.friction_margin);
+  num("max_acceleration", g.max_acceleration);
+  num("stop_distance", g.stop_distance);
+}
+
+/// The governor's robot model from the robot file (total mass, CoM, caster, wheels).
+void governor_robot_model(const sim::RobotParams& robot, SlopeGovernorConfig<double>& g) {
+  g.mass = robot.total_mass();
+  g.wheel_radius = robot.wheel_radius;
+  g.max_wheel_torque = robot.wheel_max_torque;
+  g.com_ahead = robot.com().x();
+  g.com_height = robot.com().z();
+  g.caster_ahead = robot.caster_position.x();
+}
+
 }  // namespace
 
 namespace detail {
@@ -332,7 +361,7 @@ Scenario load_scenario_file(const std::string& path) {
   const detail::StrictReader rd(path);
   const YAML::Node root = rd.load_root();
   rd.check_keys(root, "", {"robot", "duration", "seed", "rates", "terrain", "reference", "imu"},
-                {"initial_offset", "disturbances", "faults", "command_limits"});
+                {"initial_offset", "disturbances", "faults", "command_limits", "governor"});
   Scenario sc;
   sc.file = path;
   sc.name = fs::path(path).stem().string();
@@ -390,6 +419,17 @@ Scenario load_scenario_file(const std::string& path) {
     sc.initial_offset = read_pose(rd, root["initial_offset"], "initial_offset", limits::kOffset);
   if (detail::StrictReader::has(root, "command_limits"))
     sc.command_limits = read_command_limits(rd, root["command_limits"]);
+  governor_robot_model(sc.robot, sc.governor);
+  sc.governor.friction = std::min(sc.robot.tyre_friction, sc.terrain.ground_friction);
+  if (detail::StrictReader::has(root, "governor")) {
+    read_governor(rd, root["governor"], sc);
+    try {  // else checked when the governor is switched on (sim::ClosedLoop)
+      sc.governor.validate();
+    } catch (const std::invalid_argument& e) {
+      const auto [field, why] = detail::split_validate_message(e.what(), "SlopeGovernorConfig.");
+      rd.fail(root["governor"], "governor." + field, why);
+    }
+  }
   if (detail::StrictReader::has(root, "disturbances")) {
     sc.disturbances = read_disturbances(rd, root["disturbances"], sc.robot);
     for (std::size_t i = 0; i < sc.disturbances.size(); ++i)

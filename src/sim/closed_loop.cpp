@@ -9,6 +9,8 @@
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/sim/plant_rig.hpp"
+#include "lpv_tracker/slope_governor.hpp"
+#include "lpv_tracker/wheel_slope.hpp"
 #include "lpv_tracker/wheel_odometry.hpp"
 
 namespace lpv_tracker {
@@ -150,6 +152,9 @@ struct ClosedLoop::Impl {
   TraceRow row;
   std::uint64_t steps = 0;
   ImuSampleTiming<double> imu_timing;
+  std::unique_ptr<SlopeGovernor<double>> governor;  ///< options.governor
+  WheelSlopeDelay<double> wheel_slope;              ///< options.wheel_slope
+  double last_left_angle = 0, last_right_angle = 0;  ///< encoder angles of the last step [rad]
 
   Impl(const io::Scenario& s, const ClosedLoopOptions& o)
       : scenario(s),
@@ -162,8 +167,13 @@ struct ClosedLoop::Impl {
         limiter(limiter_for(s)),
         estimators(make_estimators(estimator_spec(s, o, plant.state()))),
         odometry(odometry_config(s, o)),
-        imu_timing(timing_config(o, imu.period())) {
+        imu_timing(timing_config(o, imu.period())),
+        governor(make_governor(s, o)),
+        wheel_slope(WheelSlopeConfig<double>{0.5 * std::abs(s.robot.caster_position.x())}) {
     const PlantState& st = plant.state();
+    wheel_slope.reset(st.pitch);  // at rest on known ground, as the estimators
+    last_left_angle = st.left.angle;
+    last_right_angle = st.right.angle;
     odometry.reset({st.position.x(), st.position.y(), st.position.z(), st.yaw}, st.left.angle,
                    st.right.angle);
     // Enough for every sample of one control period; step() never grows it.
@@ -202,6 +212,16 @@ struct ClosedLoop::Impl {
     }
   }
 
+  static std::unique_ptr<SlopeGovernor<double>> make_governor(const io::Scenario& s,
+                                                              const ClosedLoopOptions& o) {
+    if (!o.governor) return nullptr;
+    try {
+      return std::make_unique<SlopeGovernor<double>>(s.governor);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(s.file + ": governor: " + e.what());
+    }
+  }
+
   static WheelOdometryConfig<double> odometry_config(const io::Scenario& s,
                                                      const ClosedLoopOptions& o) {
     WheelOdometryConfig<double> c;
@@ -231,19 +251,29 @@ struct ClosedLoop::Impl {
     const PlantState& st = plant.state();
     const PitchEstimate<double>* selected = estimators.selected(options.estimator);
     const double theta_hat = selected ? selected->pitch : st.pitch;  // truth: the plant's
+    // the slope under the driven wheels (options.wheel_slope), from the encoders' distance
+    const double ds = 0.5 * model.wheel_radius *
+                      (st.left.angle - last_left_angle + st.right.angle - last_right_angle);
+    last_left_angle = st.left.angle;
+    last_right_angle = st.right.angle;
+    const double theta_wheels = wheel_slope.update(ds, theta_hat);
+    const double theta_control = options.wheel_slope ? theta_wheels : theta_hat;
     const double phi_hat = selected ? 0.0 : st.roll;  // the estimators give no roll yet
 
     Pose2<double> pose = st.pose2();
     if (options.pose_source != PoseSource::truth) {
-      odometry.update_angles(st.left.angle, st.right.angle, theta_hat,
+      odometry.update_angles(st.left.angle, st.right.angle, theta_control,
                              options.body_rate ? phi_hat : 0.0);
       const TiltedPose<double>& q = odometry.pose();
       pose = {q.x, q.y, q.psi};
     }
 
     // Control and actuate.
-    const ReferenceSample<double> ref = reference.evaluate(st.time);
-    ControlResult<double> u = controller->compute_body_rate(pose, ref, theta_hat, phi_hat);
+    // the slope governor time-scales the reference from theta_hat (off: the reference at t)
+    const ReferenceSample<double> ref =
+        governor ? governor->step(reference, theta_hat, scenario.control_dt).sample
+                 : reference.evaluate(st.time);
+    ControlResult<double> u = controller->compute_body_rate(pose, ref, theta_control, phi_hat);
     // the scenario's command limits (none by default: the command passes unchanged)
     const LimitedCommand<double> lim = limiter.limit(u.command, scenario.control_dt);
     u.command = lim.command;

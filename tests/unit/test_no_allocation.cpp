@@ -54,6 +54,8 @@ void exercise_step_functions() {
   limits.linear = {true, S(-0.5), S(0.8), true, S(-2), S(1), true, S(20)};
   limits.angular = {true, S(-2), S(2), true, S(-4), S(4), false, S(0)};
   CommandLimiter<S> limiter(limits);
+  SlopeGovernor<S> governor(SlopeGovernorConfig<S>{});
+  WheelSlopeDelay<S> wheel_slope;
   const std::vector<PitchEstimator<S>*> ests{&kf, &acc, &gyro, &incl};
   const DiffDriveConfig<S> dd{S(0.1), S(0.4), S(8)};
   ImuSample<S> imu;
@@ -96,6 +98,8 @@ void exercise_step_functions() {
                   .sum();
       sink += in.dt_rate;
       sink += compensate_tilt(r.v_r0, theta, TiltCompensationConfig<S>{}).v_r;
+      sink += governor.step(ref, S(k % 3) * S(0.3), S(0.02)).sample.v_r0;  // up to 34 deg
+      sink += wheel_slope.update(S(0.006) * S(k % 4 == 3 ? -1 : 1), theta);  // wraps the ring
       sink += tracking_error(planar(pose), r).norm() + wrap_angle(t * S(5));
       sink += closed_loop_matrix(r.v_r0, r.omega_r, GainSchedule<S>{}.at(r.v_r0).K).trace();
     }

@@ -6,6 +6,10 @@
 # slip and the command falls back once the error does), the errors stay bounded (|e1| < 1.0 m: the robot overtakes the reference while sliding;
 # |e2| < 0.05 m) and the robot recovers on the flat after the descent (|e1|, |e2| < 0.02 m
 # from t = 20 s to the end of the reference).
+# With the slope speed governor on (lpv_sim --governor on; docs/design.md 3.12) told the worst
+# surface, friction 0.5: no slide (ground speed above the wheel rim speed) faster than 0.1 m/s.
+# At 0.5 x 0.9 neither 30 deg ramp is feasible (0.613 / 0.796 needed), so the robot stops on the
+# first 15 deg transition and holds; tested by tests/sim/test_slope_governor.cpp.
 robot: ../../robots/default.yaml
 duration: 24.0
 seed: 1
@@ -36,6 +40,11 @@ terrain:
         - {length: 0.4, slope_deg: -15.0}
         - {length: 1.0, slope_deg: -30.0, friction: 0.5}   # 0.796 needed to brake
         - {length: 0.4, slope_deg: -15.0}
+governor:
+  enabled: false          # the fault run; --governor on for the bound above
+  friction: 0.5           # the descent's surface, the worst on the path
+  torque_margin: 0.9
+  friction_margin: 0.9
 reference:
   start: {x: 0.0, y: 0.0, psi_deg: 0.0}
   speed_transition_time: 1.0

@@ -5,6 +5,11 @@
 # command stays bounded by the wheel speed limit (the controllers have no integrator: nothing
 # winds up while the error grows); when the reference comes back past it, the robot turns off
 # the ramp and tracks again on the flat (errors below 0.05 m / 0.05 rad at the end).
+# With the slope speed governor on (lpv_sim --governor on; docs/design.md 3.12), whose model
+# gives the weak motors 21.1 deg at the 0.9 torque margin: no stall (a motor at its torque limit
+# while the robot stands) longer than 0.5 s; the robot stops on the 15 deg transition and holds
+# there (the reference stays stopped while the slope is infeasible), tested by
+# tests/sim/test_slope_governor.cpp.
 robot: ../../robots/weak_motors.yaml
 duration: 30.0
 seed: 1
@@ -20,6 +25,11 @@ terrain:
       sections:
         - {length: 0.4, slope_deg: 15.0}
         - {length: 1.6, slope_deg: 30.0}
+governor:
+  enabled: false          # the fault run; --governor on for the bound above
+  friction: 1.0
+  torque_margin: 0.9
+  friction_margin: 0.9
 reference:
   start: {x: 0.0, y: 0.0, psi_deg: 0.0}
   speed_transition_time: 1.0

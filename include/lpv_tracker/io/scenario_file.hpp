@@ -17,6 +17,7 @@
 #include "lpv_tracker/sim/plant.hpp"
 #include "lpv_tracker/sim/robot_params.hpp"
 #include "lpv_tracker/sim/terrain.hpp"
+#include "lpv_tracker/slope_governor.hpp"
 #include "lpv_tracker/types.hpp"
 
 namespace lpv_tracker {
@@ -41,6 +42,11 @@ struct Scenario {
   /// Optional `command_limits` (diff_drive_controller's names): applied to the controller's
   /// command by sim::ClosedLoop (lpv_sim); every limit off unless set.
   CommandLimits<double> command_limits{};
+  /// Optional `governor` section: the slope speed governor (slope_governor.hpp), off unless
+  /// `governor.enabled` (or lpv_sim --governor on). Its robot fields come from the robot file,
+  /// its friction defaults to min(wheels.friction, terrain.ground_friction).
+  bool governor_enabled = false;
+  SlopeGovernorConfig<double> governor{};
 
   /// PlantConfig with this scenario's physics_dt (other fields default).
   sim::PlantConfig plant_config() const;

@@ -70,6 +70,13 @@ struct ClosedLoopOptions {
   /// the plant's robot is perturbed (lpv_sim --model-wheel-radius / --model-track).
   double model_wheel_radius = 0;
   double model_track = 0;
+  /// The slope speed governor (slope_governor.hpp) with the scenario's `governor` config
+  /// time-scales the reference from theta_hat; off by default (lpv_sim --governor).
+  bool governor = false;
+  /// Compensate (eq. 11), schedule and convert the body rate with the slope under the driven
+  /// wheels: theta_hat recorded half the wheel-caster distance back along the wheel odometry
+  /// (wheel_slope.hpp) instead of theta_hat itself (false, the paper's chassis pitch).
+  bool wheel_slope = false;
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
