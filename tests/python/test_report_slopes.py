@@ -9,6 +9,7 @@ import re
 
 import numpy as np
 import report_fixtures as rf
+from report_checks import png_size
 
 from lpv_tracker_tools import report_slopes as rs
 from lpv_tracker_tools import slope_runs as sl
@@ -88,6 +89,19 @@ def test_arc_and_traverse_tables_known_answers(tmp_path):
     text = "\n".join(rs.traverse_and_hills(sr))
     rows = [ln for ln in text.splitlines() if ln.startswith("| side_slope_20 | lpv |")]
     assert rows == ["| side_slope_20 | lpv | 0.100 | 0.300 | 0.300 | 0.000 | 30.0 | 10.0 |"]
+
+
+def test_the_arc_figure_is_written_and_embedded(tmp_path):
+    write_slope_runs(tmp_path / "slopes")
+    sr, _, _ = rs.slopes_inputs(sl.load_slope_runs(tmp_path / "slopes"), tmp_path, 40)
+    width, _ = png_size(tmp_path / f"{rs.ARC_FIGURE}.png")
+    assert width > 200
+    text = "\n".join(rs.arc_comparison(sr))
+    assert f"({rs.ARC_FIGURE}.png)" in text
+    # No arc run: no figure, no link.
+    write_slope_runs(tmp_path / "other", skip={(r.scenario, r.name) for r in sl.SLOPE_RUNS})
+    sr, _, _ = rs.slopes_inputs(sl.load_slope_runs(tmp_path / "other"), tmp_path / "x", 40)
+    assert sr.figures == {} and ".png" not in "\n".join(rs.arc_comparison(sr))
 
 
 def test_missing_and_failed_slope_runs_are_named_not_a_crash(tmp_path):

@@ -404,7 +404,7 @@ def build_report(
         rob_error,
         camp,
         est,
-        slopes_inputs(slope_runs),
+        slopes_inputs(slope_runs, out if figures else None, dpi),
     )
     text += "\n".join(report_scheduling.section(runs_dir.parent / "scheduling")) + "\n"
     write_text_atomically(out / "report.md", text)

@@ -94,7 +94,46 @@ def arc_comparison(sr: SlopeRuns) -> list:
         "target",
     ]
     out.append(md_table(header, rows) if rows else "* none: no arc run")
+    if ARC_FIGURE in sr.figures:
+        title = "Lateral error e2 on the 30 deg arc, with and without the conversion"
+        out += ["", f"![{title}]({sr.figures[ARC_FIGURE]})", "", f"*{title}.*"]
     return out
+
+
+#: The figure of arc_comparison (kind in SlopeRuns.figures; file name).
+ARC_FIGURE = "slopes_arc_e2"
+
+
+def fig_arc_errors(sr: SlopeRuns):
+    """e2 vs time on arc_on_plane_30, each controller with the conversion (solid) and without
+    (dashed), the flat arc's with the conversion (thin); None without any of those runs."""
+    from .figures import CONTROLLER_STYLE, _finish, _new_figure
+
+    curves = []
+    for c in CONTROLLERS:
+        for scenario, name, style in (
+            ("arc_on_plane_30", c, dict(lw=1.2)),
+            ("arc_on_plane_30", f"{c}-{NO_CONVERSION}", dict(lw=1.0, ls="--")),
+            ("arc_flat", c, dict(lw=0.7, alpha=0.6)),
+        ):
+            r = sr.get(scenario, name)
+            if r is not None:
+                curves.append((scenario, name, r, dict(style, color=CONTROLLER_STYLE[c]["color"])))
+    if not curves:
+        return None
+    fig, (ax,) = _new_figure(1, height=6.0)
+    fig.set_figwidth(11.0)  # room for three legend columns
+    for scenario, name, r, style in curves:
+        where = "30 deg" if scenario == "arc_on_plane_30" else "flat"
+        how = "no conversion" if name.endswith(NO_CONVERSION) else "body rate"
+        ctrl = name.split("-")[0]
+        label = f"{ctrl}, {where}, {how}: rms {_rms(r.trace['e2']) * MM:.2f} mm"
+        ax.plot(r.trace["t"], r.trace["e2"] * MM, label=label, **style)
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("e2 [mm]")
+    ax.set_title("Lateral error e2: a 0.5 m circle at 0.3 m/s on a 30 deg plane", fontsize="small")
+    return _finish(fig, [ax], ncol=3)
 
 
 def traverse_and_hills(sr: SlopeRuns) -> list:
@@ -269,10 +308,19 @@ def slopes_section(sr: SlopeRuns, poles: list, pole_error: Optional[str] = None)
     return out
 
 
-def slopes_inputs(sr: SlopeRuns) -> tuple:
-    """The arguments of slopes_section(): the runs, the pole rows and an error when a gain file
-    cannot be read (named, not a crash)."""
+def slopes_inputs(sr: SlopeRuns, out_dir: Optional[Path] = None, dpi: int = 110) -> tuple:
+    """The arguments of slopes_section(): the runs (their figures written into out_dir, None:
+    no figures), the pole rows and an error when a gain file cannot be read (named, not a
+    crash)."""
     from .gain_file import GainFileError
+
+    if out_dir is not None:
+        fig = fig_arc_errors(sr)
+        if fig is not None:
+            from .figures import save_figure
+
+            save_figure(fig, out_dir / f"{ARC_FIGURE}.png", dpi)
+            sr.figures[ARC_FIGURE] = f"{ARC_FIGURE}.png"
 
     try:
         return sr, pole_rows(), None

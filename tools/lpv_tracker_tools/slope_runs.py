@@ -106,6 +106,7 @@ class SlopeRuns:
     missing: dict
     manifest: Optional[dict] = None
     error: Optional[str] = None
+    figures: dict = dataclasses.field(default_factory=dict)  # kind -> PNG next to report.md
 
     def get(self, scenario: str, name: str) -> Optional[SlopeResult]:
         return self.runs.get((scenario, name))
