@@ -476,3 +476,37 @@ def test_region_validation_names_the_field():
     assert Region().problems()[0][0] == "region"
     assert [f for f, _ in Region(strip_h=0.0, disk_r=-1.0, cone_deg=95.0).problems()] == [
         "strip_h", "disk_r", "cone_deg"]
+
+
+def _modules_after(argv):
+    """The heavy modules a real lpv_synth.py process has imported when it exits with `argv`."""
+    probe = (
+        "import runpy, sys\n"
+        f"sys.argv = [{str(TOOL)!r}] + {list(argv)!r}\n"
+        "try:\n"
+        f"    runpy.run_path({str(TOOL)!r}, run_name='__main__')\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "print('LOADED:' + ' '.join(m for m in ('cvxpy', 'scipy', 'numpy') if m in sys.modules))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120
+    ).stdout
+    (line,) = [x for x in out.splitlines() if x.startswith("LOADED:")]
+    return set(line[len("LOADED:") :].split())
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["--help"], ["--p-range", "1"], ["--strip", "x"], ["--check", "/nonexistent/gain.yaml"]],
+    ids=["help", "bad-p-range", "bad-number", "check-missing-file"],
+)
+def test_fast_exits_import_neither_cvxpy_nor_scipy(argv):
+    # --help, argument errors and a --check of a bad file must return at once: cvxpy (and
+    # scipy, which it pulls in) take about a second to import (issue 18).
+    loaded = _modules_after(argv)
+    assert "cvxpy" not in loaded and "scipy" not in loaded, loaded
+
+
+def test_the_import_probe_sees_scipy_when_a_check_runs():
+    assert "scipy" in _modules_after(["--check", str(GAINS / "paper.yaml")])

@@ -332,12 +332,13 @@ def _verification_dict(ver) -> dict:
 
 def run_check(args) -> int:
     from . import gain_file
-    from .verification import verify
 
     try:
         gf = gain_file.load(args.check)
     except gain_file.GainFileError as exc:
         raise UsageError(str(exc))
+    from .verification import verify  # scipy: only once the file is good (a fast error)
+
     if args.theta_max is not None or gf.slope is not None:
         return _run_check_slope(args, gf)
     given = any(x is not None for x in (args.strip, args.disk, args.cone_deg))
