@@ -150,3 +150,17 @@ def test_the_report_compares_the_estimators_on_the_paper_and_slope_runs(tmp_path
     assert "* MISSING for this section: arc_flat/slopes/lpv: missing file" in sec
     width, _ = png_size(tmp_path / "report" / est.ESTIMATORS_FIGURE)
     assert width > 500
+
+
+def test_the_external_dataset_is_quoted_when_given(tmp_path):
+    assert "Not given (`lpv-report --broad DIR`" in "\n".join(est.broad_lines(None))
+    (tmp_path / "table.md").write_text(
+        "| class | trials | `kf` |\n|---|---|---|\n| x | 1 | 2.5 |\n"
+    )
+    source, text, error = est.broad_part(tmp_path)
+    lines = "\n".join(est.estimators_section([], None, [], (source, text, error)))
+    assert f"From `{tmp_path / 'table.md'}` (`lpv-broad-eval`), as written:" in lines
+    assert lines.endswith("| x | 1 | 2.5 |")
+    source, text, error = est.broad_part(tmp_path / "absent")
+    assert text is None and str(tmp_path / "absent" / "table.md") in error
+    assert f"* not reported: {error}" in "\n".join(est.broad_lines(source, text, error))

@@ -348,12 +348,14 @@ def build_report(
     robustness: Optional[Path] = None,
     no_robustness: bool = False,
     slopes=None,
+    broad: Optional[Path] = None,
 ) -> list:
     """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
     returns the claims. `calibration`: the lpv_calibrate YAML of the lpv-comp-kfcal runs
     (default: the manifest's, else RUNS/../calibration/calibration.yaml when it exists).
     `robustness`: reproduce.py's OUT/robustness (default: RUNS/../robustness when it exists).
-    `slopes`: reproduce.py's OUT/slopes (default: RUNS/../slopes; False: not run)."""
+    `slopes`: reproduce.py's OUT/slopes (default: RUNS/../slopes; False: not run). `broad`:
+    lpv-broad-eval's output directory, quoted in the section "Estimators"."""
     coll = collect_runs(runs_dir, partial)
     rob, rob_error = None, None
     if not no_robustness:
@@ -390,7 +392,7 @@ def build_report(
             spread_fig = CAMPAIGN_SPREAD_FIGURE
     slopes = runs_dir.parent / "slopes" if slopes is None else slopes
     slope_runs = load_slope_runs(None if slopes is False else slopes)
-    est = estimators_inputs(coll, slope_runs, out if figures else None, dpi)
+    est = estimators_inputs(coll, slope_runs, out if figures else None, dpi, broad)
     camp = (camp_fig, spread_fig)
     text = render_report(
         coll,
@@ -479,6 +481,13 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="write the slope runs as not run, even if a slope-run directory exists",
     )
+    ap.add_argument(
+        "--broad",
+        type=Path,
+        default=None,
+        help="the --out directory of lpv-broad-eval: its table.md (inclination RMSE on the BROAD "
+        "dataset) is quoted in the section 'Estimators'; default: not quoted",
+    )
     ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
     ap.add_argument(
         "--no-figures",
@@ -506,6 +515,7 @@ def main(argv=None) -> int:
             robustness=args.robustness,
             no_robustness=args.no_robustness,
             slopes=False if args.no_slopes else args.slopes,
+            broad=args.broad,
         )
     except ReportError as exc:
         print(f"plot_report: error: {exc}", file=sys.stderr)

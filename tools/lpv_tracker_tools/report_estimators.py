@@ -159,9 +159,12 @@ def slip_line(sources: list) -> list:
     ]
 
 
-def estimators_section(sources: list, figure: Optional[str], missing: list = ()) -> list:
-    """The section: the table over `sources`, the figure (file name, or None) and the
-    runs it wanted but could not find (`missing`: "scenario/run: reason")."""
+def estimators_section(
+    sources: list, figure: Optional[str], missing: list = (), broad: tuple = (None, None)
+) -> list:
+    """The section: the table over `sources`, the figure (file name, or None), the runs it
+    wanted but could not find (`missing`: "scenario/run: reason") and the external dataset
+    (`broad`: broad_part()'s (source, table.md text or error))."""
     out = ["", "## Estimators", ""]
     out.append(
         "Every run logs all pitch estimators side by side on the same IMU samples (and the "
@@ -189,7 +192,36 @@ def estimators_section(sources: list, figure: Optional[str], missing: list = ())
     if figure:
         title = "Estimation errors of the estimators, side by side"
         out += ["", f"![{title}]({figure})", "", f"*{title}.*"]
-    return out
+    return out + broad_lines(*broad)
+
+
+def broad_part(broad_dir: Optional[Path]) -> tuple:
+    """(source, text, error) of the external dataset: lpv-broad-eval's DIR/table.md as written
+    (BROAD trials, inclination RMSE per class beside VQF and the authors' figures); (None, None,
+    None) without a directory, an error naming the file when it cannot be read."""
+    from . import bounded_file
+    from .cli import UserError
+
+    if broad_dir is None:
+        return None, None, None
+    path = broad_dir / "table.md"
+    try:
+        return path, bounded_file.read_text(path, bounded_file.MAX_JSON_BYTES), None
+    except UserError as exc:
+        return path, None, str(exc)
+
+
+def broad_lines(source: Optional[Path], text: Optional[str] = None, error=None) -> list:
+    """The subsection "External dataset" (from broad_part())."""
+    out = ["", "### External dataset", ""]
+    if source is None:
+        return out + [
+            "Not given (`lpv-report --broad DIR`, DIR the `--out` of `lpv-broad-eval`): the "
+            'BROAD figures are in docs/experiments.md, "External dataset".'
+        ]
+    if error:
+        return out + [f"* not reported: {error}"]
+    return out + [f"From `{source}` (`lpv-broad-eval`), as written:", "", text.rstrip()]
 
 
 NO_ROLL = "no roll (paper's filters)"
@@ -264,13 +296,16 @@ def fig_estimators(sources: list):
     return fig
 
 
-def estimators_inputs(coll, slope_runs, out_dir: Optional[Path], dpi: int) -> tuple:
+def estimators_inputs(
+    coll, slope_runs, out_dir: Optional[Path], dpi: int, broad_dir: Optional[Path] = None
+) -> tuple:
     """The arguments of estimators_section(), writing the figure into out_dir (None: no
-    figures)."""
+    figures); broad_dir: lpv-broad-eval's output, if given."""
     from .figures import save_figure
 
     sources, missing = estimator_sources(coll, slope_runs)
     fig = fig_estimators(sources) if out_dir is not None else None
     if fig is not None:
         save_figure(fig, out_dir / ESTIMATORS_FIGURE, dpi)
-    return sources, ESTIMATORS_FIGURE if fig is not None else None, missing
+    source, text, error = broad_part(broad_dir)
+    return sources, ESTIMATORS_FIGURE if fig is not None else None, missing, (source, text, error)
