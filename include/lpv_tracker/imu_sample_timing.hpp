@@ -64,6 +64,8 @@ class ImuSampleTiming {
       s.gap = s.dt - period_;
     } else if (s.dt > Scalar(0)) {
       period_ = s.dt;  // the sensor's period, from the last regular spacing
+    } else if (s.dt < Scalar(0)) {
+      ++backwards_;  // time went backwards: the estimators reset on this sample
     }
     last_ = t;
     have_last_ = true;
@@ -78,6 +80,8 @@ class ImuSampleTiming {
   }
 
   std::uint64_t gaps() const noexcept { return gaps_; }      ///< dropouts met so far
+  /// Samples stamped before the previous one (dt < 0: the estimators reset), so far.
+  std::uint64_t backwards() const noexcept { return backwards_; }
   const Scalar& period() const noexcept { return period_; }  ///< current IMU period [s]
   const ImuSampleTimingConfig<Scalar>& config() const noexcept { return cfg_; }
 
@@ -87,6 +91,7 @@ class ImuSampleTiming {
   Scalar period_ = Scalar(0);
   bool have_last_ = false;
   std::uint64_t gaps_ = 0;
+  std::uint64_t backwards_ = 0;
 };
 
 }  // namespace lpv_tracker

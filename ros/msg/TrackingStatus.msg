@@ -62,3 +62,7 @@ uint64 diagnostics_published
 uint64 imu_out_of_range
 uint64 imu_mounting_unknown
 uint64 paths_rejected
+
+# IMU samples stamped before the previous one, so far: time went back (a looping rosbag, a
+# restarted simulation, a clock ahead that came back) and the pitch estimators reset there.
+uint64 imu_time_resets

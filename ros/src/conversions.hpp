@@ -122,6 +122,7 @@ inline void to_msg(const node::TrackingStatusData& d, lpv_tracker::TrackingStatu
   s.imu_out_of_range = d.imu_out_of_range;
   s.imu_mounting_unknown = d.imu_mounting_unknown;
   s.paths_rejected = d.paths_rejected;
+  s.imu_time_resets = d.imu_time_resets;
 }
 
 /// Level, message and values in key order; name and hardware_id are left as they are.
@@ -135,6 +136,7 @@ inline void to_msg(const node::InputsDiagnostic& d,
   s.add("invalid imu messages", d.invalid_imu);
   s.add("zero commands", d.zero_commands);
   s.add("imu gaps coasted", d.imu_gaps);
+  s.add("imu time resets (stamp before the previous)", d.imu_time_resets);
   s.add("out-of-order odom dropped", d.odom_out_of_order);
   s.add("out-of-order imu dropped", d.imu_out_of_order);
   s.add("imu beyond accel_range / gyro_range rejected", d.imu_out_of_range);

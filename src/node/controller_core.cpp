@@ -464,6 +464,7 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   s.imu_out_of_range = imu_out_of_range_;
   s.imu_mounting_unknown = imu_mounting_unknown_;
   s.paths_rejected = paths_rejected_;
+  s.imu_time_resets = imu_timing_.backwards();
   return out_;
 }
 
@@ -621,6 +622,7 @@ void ControllerCore::update_diagnostics(double odom_age, double imu_age, bool od
   in.invalid_imu = invalid_imu_;
   in.zero_commands = zero_commands_;
   in.imu_gaps = imu_timing_.gaps();
+  in.imu_time_resets = imu_timing_.backwards();
   in.odom_out_of_order = odom_out_of_order_;
   in.imu_out_of_order = imu_out_of_order_;
   in.imu_out_of_range = imu_out_of_range_;

@@ -225,6 +225,7 @@ TEST(ControllerCore, DuplicatedAndReplayedImuSamples) {
   EXPECT_EQ(s.inputs.imu_out_of_order, 1u);
   EXPECT_NEAR(s.status.pitch_kf, kPitch, 0.01);
   EXPECT_GT(std::abs(s.status.bias), 1e-6);  // no reset
+  EXPECT_EQ(s.status.imu_time_resets, 0u);
   t = f.run(t + kDt, 90);  // within the hold: still WARN
   EXPECT_EQ(f.inputs.level, DiagnosticLevel::warn);
   t = f.run(t, 20);  // past it
@@ -264,9 +265,13 @@ TEST(ControllerCore, EarlyImuStampsThenTimeGoingBackResetsTheFilter) {
   EXPECT_TRUE(stopped(s));
   EXPECT_TRUE(has(s.inputs.message, "IMU stamped ahead of the clock")) << s.inputs.message;
   ASSERT_GT(std::abs(s.status.bias), 1e-6);
+  EXPECT_EQ(s.status.imu_time_resets, 0u);
   EXPECT_EQ(f.imu(t, t).input, InputVerdict::used);  // older than the newest, yet taken
   f.odom(t, t);
   s = *f.tick(t).step;
+  EXPECT_EQ(s.status.imu_time_resets, 1u);  // counted, in the status and the diagnostics
+  ASSERT_TRUE(s.publish_diagnostics);        // back to OK: published at once
+  EXPECT_EQ(s.inputs.imu_time_resets, 1u);
   EXPECT_EQ(s.status.bias, 0.0);  // kalman.initial_bias
   EXPECT_NEAR(s.status.pitch_kf, s.status.pitch_accel, 1e-12);
   EXPECT_TRUE(tracking(s));

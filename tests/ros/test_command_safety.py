@@ -12,9 +12,10 @@ step to the end (lockstep is never quiet).
 Real time (trigger timer, as controller.launch): odometry and IMU through a relay that stamps
 the first odometry 0, then the odometry and then the IMU 2^31 s ahead (each until the inputs
 diagnostic names it: a handshake, as a single such message may fall between two timer steps and
-never be seen stale), then one odometry 5 s back: the node keeps running, names each in the inputs diagnostic, commands zero (or keeps
-tracking the newest pose for the old one) and tracks again; after the end of the reference it
-publishes a stop, then no cmd_vel at all, and its control diagnostic is OK."""
+never be seen stale), then one odometry 5 s back: the node keeps running, names each in the
+inputs diagnostic, commands zero (or keeps tracking the newest pose for the old one) and tracks
+again; after the end of the reference it publishes a stop, then no cmd_vel at all, and its
+control diagnostic is OK."""
 
 import math
 import sys

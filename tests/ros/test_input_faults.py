@@ -2,21 +2,25 @@
 """Input faults, in real time: the plant runs paper_ramps.yaml, the controller (trigger timer,
 as on a robot) reads odom and IMU through a relay in this test, which passes, corrupts (NaN) or
 stops them. Each fault must give zero cmd_vel and an ERROR diagnostic naming it; stopping the
-IMU stops the robot within the timeout (plus the motors' speed ramp); good input resumes
-tracking.
+IMU stops the robot; good input resumes tracking.
+
+Handshakes, not windows: each phase waits until its reaction shows (the first zero or non-zero
+cmd_vel, the diagnostic that names the fault, the robot stopped or moving; REACTION_LIMIT only
+bounds a failure) and then holds for the phase's duration, over which the reaction must last.
+How fast the controller reacts is the business of the ROS-free tests (tests/node), which run
+on stamps, not on this machine's scheduling.
 
 Out-of-order stamps (test_stamps_in_sequence): the relay duplicates messages, replays an old one,
 shifts stamps back (a looping rosbag), forward (a clock ahead), or freezes them. cmd_vel stays
 finite; late, early and frozen stamps stop the robot with an ERROR diagnostic; duplicates leave
 it tracking, and so does a replayed old message (dropped, WARN); the pitch estimate stays near
 the plant's true pitch (plant_truth); time going backwards (in order again after stamps ahead of
-the clock) resets the Kalman filter instead of corrupting it; tracking resumes when stamps are
-in order again."""
+the clock) resets the estimators, counted in TrackingStatus.imu_time_resets (a replayed old
+sample is dropped, not a reset); tracking resumes when stamps are in order again."""
 
 import collections
 import copy
 import math
-import subprocess
 import sys
 import threading
 import time
@@ -29,18 +33,17 @@ import ros_harness  # noqa: E402
 ARGS, ENV, PORT, WORK = ros_harness.setup(sys.argv[1:] if __name__ == "__main__" else [])
 # paper_ramps: its reference (47 s) outlasts the fault sequences (~12 s + ~19 s)
 SCENARIO = str(Path(ARGS.source) / "config/scenarios/paper_ramps.yaml")
-TIMEOUT = 0.1  # [s] imu_timeout = odom_timeout of the controller
-REACT = 0.25  # [s] allowed for a fault to reach cmd_vel (relay + timer + loaded machine)
-STOP = 0.6  # [s] after the IMU stops the robot is below STOPPED_SPEED (timeout + 3 m/s^2 ramp)
+# [s] imu_timeout = odom_timeout of the controller: long enough for this test's Python relay,
+# which lags the plant by 0.1-0.3 s at load 25 (duplicating every IMU message), and shorter than
+# the stamp faults (1 s): staleness itself is tested on stamps, in tests/node
+TIMEOUT = 0.5
+REACTION_LIMIT = 10.0  # [s] a reaction not seen by then is a failure (only bounds a failure)
 STOPPED_SPEED = 0.03  # [m/s]
 MOVING_SPEED = 0.1  # [m/s]
 SHIFT = 1.0  # [s] stamps shifted back (a looping rosbag) or forward (a clock ahead)
 FUTURE_LONG = 5.0  # [s] one odometry message this far ahead, then none
 REPLAY_AGE = 1.0  # [s] age of the message replayed after the current one
 REPLAY_PERIOD = 0.5  # [s] between two replayed messages
-REPLAY_SKIP = 2  # IMU messages withheld after one stamped before the previous one (the
-#                  controller then steps on that sample alone: a reset shows in its status)
-OUT_OF_ORDER_WARN = 1.0  # [s] the inputs diagnostic stays WARN after out-of-order odometry
 # Kalman pitch vs the plant's true pitch: within PITCH_TOL while cruising with duplicated or
 # replayed IMU messages; never beyond PITCH_SANE (the ramps are 30 deg = 0.52 rad). Not checked
 # against the truth for a second after a stop: braking / restarting at 3 m/s^2 on a ramp tilts
@@ -49,10 +52,8 @@ OUT_OF_ORDER_WARN = 1.0  # [s] the inputs diagnostic stays WARN after out-of-ord
 PITCH_TOL = 0.05  # [rad]
 CRUISE_WINDOW = 0.5  # [s] wall time either side of a status message
 CRUISE_PITCH_SPAN = 0.01  # [rad] of true pitch within it: cruising
+CRUISE_SAMPLES = 20  # a pitch check's phase lasts until it has this many cruising messages
 PITCH_SANE = 1.0  # [rad]
-RESET_TOL = 1e-9  # [rad/s], [rad]: right after a reset, bias = kalman_initial_bias (0) and the
-#                   Kalman pitch = the accelerometer pitch of the sample it restarted from
-RESET_SEEN = 0.1  # [s] a reset shows in tracking_status within this
 
 
 class Relay:
@@ -118,16 +119,13 @@ class Relay:
 
         st = self.stamp_state.setdefault(
             topic, {"history": collections.deque(maxlen=400), "replayed": 0.0, "frozen": None,
-                    "sent": False, "skip": 0, "last": None})
+                    "sent": False, "last": None})
         st["history"].append(m)  # as received (the stamp faults below publish a copy)
         if mode != "frozen":
             st["frozen"] = None
         if mode != "future_stop":
             st["sent"] = False
         if mode == "stop" or (mode == "future_stop" and st["sent"]):
-            return
-        if st["skip"] > 0:
-            st["skip"] -= 1
             return
         if mode in ("shift", "future", "future_stop", "frozen"):
             m = copy.copy(m)  # shallow, with its own header
@@ -155,11 +153,9 @@ class Relay:
                 st["replayed"] = now
 
     def publish(self, topic, pub, m, st):
-        """An IMU message stamped before the previous one is followed by REPLAY_SKIP withheld
-        ones: the controller runs a few steps on the reset estimate before the next sample."""
+        """Publishes m, noting the wall time of an IMU message stamped before the previous one."""
         pub.publish(m)
         if topic == "imu" and st["last"] is not None and m.header.stamp < st["last"]:
-            st["skip"] = REPLAY_SKIP
             with self.lock:
                 self.imu_backwards.append(time.time())
         st["last"] = m.header.stamp
@@ -209,32 +205,95 @@ class InputFaults(unittest.TestCase):
         ros_harness.stop(cls.controller)
         ros_harness.stop(cls.plant)
 
-    def phase(self, imu="pass", odom="pass", seconds=1.0):
+    def await_reaction(self, seen, what):
+        """Polls seen() until it returns a wall time (the reaction) and returns it; fails after
+        REACTION_LIMIT."""
+        deadline = time.time() + REACTION_LIMIT
+        while True:
+            t = seen()
+            if t is not None:
+                return t
+            self.assertLess(time.time(), deadline, f"{what}: no reaction in {REACTION_LIMIT} s")
+            time.sleep(0.01)
+
+    def first(self, series, t0, pred):
+        """The wall time of the first element of series at or after t0 satisfying pred."""
+        with self.relay.lock:
+            items = list(series)
+        return next((x[0] for x in items if x[0] >= t0 and pred(x)), None)
+
+    def start(self, imu="pass", odom="pass"):
         self.relay.imu_mode, self.relay.odom_mode = imu, odom
         t0 = time.time()
         self.relay.phases.append((t0, imu, odom))
-        time.sleep(seconds)
-        return t0, time.time()
+        return t0
 
-    def assert_tracking(self, t0, t1, what, level=0, needle="", diag_react=REACT):
-        """Non-zero finite cmd_vel from t0 + REACT, diagnostics of `level` (with `needle`) from
-        t0 + diag_react."""
-        cmds = self.relay.window(self.relay.cmds, t0 + REACT, t1)
+    def tracking_phase(self, what, imu="pass", odom="pass", seconds=1.0, level=0, needle="",
+                       until=None):
+        """Sets the modes; once a non-zero cmd_vel and a diagnostic of `level` (with `needle`)
+        came after that, holds `seconds` (and then on until `until(reaction)` is true, if
+        given): over them every cmd_vel is finite and non-zero, every diagnostic of `level`
+        with `needle` (for a WARN: OK or that WARN, as the WARN's hold may end between two
+        faults the relay spaces in its own time). Returns (t0, reaction, t1) in wall time."""
+        t0 = self.start(imu, odom)
+        relay = self.relay
+
+        def seen():
+            t_cmd = self.first(relay.cmds, t0, lambda c: abs(c[1]) > 1e-3)
+            t_diag = self.first(relay.diags, t0, lambda d: d[1] == level and needle in d[2])
+            return None if t_cmd is None or t_diag is None else max(t_cmd, t_diag)
+
+        t_r = self.await_reaction(seen, what)
+        time.sleep(seconds)
+        if until is not None:
+            self.await_reaction(lambda: time.time() if until(t_r) else None, what)
+        t1 = time.time()
+        cmds = relay.window(relay.cmds, t_r, t1)
         self.assertGreater(len(cmds), 10, what)
         self.assertTrue(all(math.isfinite(v) and math.isfinite(w) for _, v, w in cmds), what)
-        zeros = [(round(t - t0, 3), v) for t, v, _ in cmds if abs(v) <= 1e-3]
-        self.assertFalse(zeros, f"{what}: zero cmd_vel at [s after the phase began] {zeros[:5]}")
-        diags = self.relay.window(self.relay.diags, t0 + diag_react, t1)
-        self.assertTrue(diags and all(lv == level and needle in m for _, lv, m in diags),
-                        f"{what}: {diags}")
+        zeros = [(round(t - t_r, 3), v) for t, v, _ in cmds if abs(v) <= 1e-3]
+        self.assertFalse(zeros, f"{what}: zero cmd_vel at [s after the reaction] {zeros[:5]}")
+        diags = relay.window(relay.diags, t_r, t1)
+        self.assertTrue(diags and all((lv == level and needle in m) or (level == 1 and lv == 0)
+                                      for _, lv, m in diags), f"{what}: {diags}")
+        return t0, t_r, t1
 
-    def assert_stopped(self, t0, t1, needle, what):
-        cmds = self.relay.window(self.relay.cmds, t0 + REACT, t1)
+    def stopped_phase(self, what, needle, imu="pass", odom="pass", seconds=0.6):
+        """Sets the modes; once a zero cmd_vel and an ERROR diagnostic with `needle` came after
+        that, holds `seconds`: from the first zero cmd_vel on, every one is zero. Returns
+        (t0, first zero cmd_vel, t1)."""
+        t0 = self.start(imu, odom)
+        relay = self.relay
+        zero = lambda c: c[1] == 0.0 and c[2] == 0.0  # noqa: E731
+
+        def seen():
+            t_zero = self.first(relay.cmds, t0, zero)
+            t_diag = self.first(relay.diags, t0, lambda d: d[1] == 2 and needle in d[2])
+            return None if t_zero is None or t_diag is None else max(t_zero, t_diag)
+
+        self.await_reaction(seen, what)
+        t_zero = self.first(relay.cmds, t0, zero)
+        time.sleep(seconds)
+        t1 = time.time()
+        cmds = relay.window(relay.cmds, t_zero, t1)
         self.assertGreater(len(cmds), 10, what)
         self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in cmds), f"{what}: {cmds[:5]}")
-        diags = self.relay.window(self.relay.diags, t0, t1 + REACT)
-        errors = [m for _, level, m in diags if level == 2]
-        self.assertTrue(any(needle in m for m in errors), f"{what}: diagnostics {diags}")
+        return t0, t_zero, t1
+
+    def await_speed(self, t0, pred, seconds, what):
+        """Once the plant's forward speed satisfies pred after t0, holds `seconds`, over which
+        every speed must satisfy it."""
+        relay = self.relay
+        t_s = self.await_reaction(lambda: self.first(relay.speeds, t0, lambda x: pred(x[1])),
+                                  what)
+        time.sleep(seconds)
+        speeds = relay.window(relay.speeds, t_s, time.time())
+        self.assertTrue(speeds and all(pred(v) for _, v in speeds), f"{what}: {speeds[:5]}")
+
+    def time_resets(self, t):
+        """TrackingStatus.imu_time_resets of the newest status received before wall time t."""
+        before = self.relay.window(self.relay.status, 0.0, t)
+        return before[-1][1].imu_time_resets if before else 0
 
     def pitch_errors(self, t0, t1):
         """|Kalman pitch - true pitch| [rad] of the tracking_status messages in [t0, t1], each
@@ -255,24 +314,31 @@ class InputFaults(unittest.TestCase):
                 errors.append(abs(s.pitch_kf - truth[k][1]))
         return errors
 
+    def cruising(self, t_r):
+        """For tracking_phase's `until`: CRUISE_SAMPLES cruising status messages since t_r."""
+        return len(self.pitch_errors(t_r, time.time() - CRUISE_WINDOW)) >= CRUISE_SAMPLES
+
     def assert_pitch_near_truth(self, t0, t1, tol, what):
         errors = self.pitch_errors(t0, t1)
-        self.assertGreater(len(errors), 5, what)
+        self.assertGreaterEqual(len(errors), CRUISE_SAMPLES, what)
         self.assertLess(max(errors), tol, f"{what}: pitch error {max(errors):.4f} rad")
         return max(errors)
 
-    def assert_resets(self, t0, t1, count, what):
-        """At least `count` IMU messages stamped before the previous one in [t0, t1], each followed
-        within RESET_SEEN by a tracking_status of a Kalman filter just reset and re-initialised
-        from that sample: bias = kalman_initial_bias (0), pitch = the accelerometer pitch.
-        Returns their wall times."""
-        times = [t for t in self.relay.imu_backwards if t0 <= t <= t1]
-        self.assertGreaterEqual(len(times), count, f"{what}: IMU stamps going backwards")
-        for tb in times:
-            after = [s for _, s in self.relay.window(self.relay.status, tb, tb + RESET_SEEN)]
-            self.assertTrue(any(abs(s.bias) < RESET_TOL and abs(s.pitch_kf - s.pitch_accel) <
-                                RESET_TOL for s in after), f"{what}: no Kalman filter reset")
-        return times
+    def assert_resets(self, t0, count, what):
+        """At least `count` IMU messages stamped before the previous one since t0, and the
+        controller's count of estimator resets (imu_time_resets) up by `count` since t0 (a
+        handshake: waits for a status that shows it). Returns the status's wall time."""
+        relay = self.relay
+        before = self.time_resets(t0)
+
+        def seen():
+            with relay.lock:
+                backwards = len([t for t in relay.imu_backwards if t >= t0])
+            if backwards < count:
+                return None
+            return self.first(relay.status, t0, lambda x: x[1].imu_time_resets >= before + count)
+
+        return self.await_reaction(seen, f"{what}: {count} estimator reset(s)")
 
     def assert_estimates_sane(self, t0, t1):
         status = self.relay.window(self.relay.status, t0, t1)
@@ -287,30 +353,22 @@ class InputFaults(unittest.TestCase):
             time.sleep(0.05)
         self.assertTrue(any(v > 0.05 for _, v, _ in self.relay.cmds),
                         "the controller never commanded motion")
-        self.assert_tracking(*self.phase(seconds=1.0), "start")
+        self.tracking_phase("start")
 
-        self.assert_stopped(*self.phase(imu="nan", seconds=0.6), "non-finite IMU", "NaN IMU")
-        self.assert_tracking(*self.phase(seconds=1.0), "after NaN IMU")
+        self.stopped_phase("NaN IMU", "non-finite IMU", imu="nan")
+        self.tracking_phase("after NaN IMU")
 
-        t0, t1 = self.phase(imu="stop", seconds=1.0)
-        self.assert_stopped(t0, t1, "IMU stale", "IMU stopped")
-        speeds = self.relay.window(self.relay.speeds, t0 + STOP, t1)
-        self.assertTrue(speeds and all(abs(v) < STOPPED_SPEED for _, v in speeds),
-                        f"robot still moving {speeds[:3]}")
-        t0, t1 = self.phase(seconds=1.5)
-        self.assert_tracking(t0, t1, "after IMU stop")
-        speeds = self.relay.window(self.relay.speeds, t1 - 0.3, t1)
-        self.assertTrue(speeds and all(v > MOVING_SPEED for _, v in speeds), f"{speeds[:3]}")
+        _, t_zero, _ = self.stopped_phase("IMU stopped", "IMU stale", imu="stop", seconds=0.3)
+        self.await_speed(t_zero, lambda v: abs(v) < STOPPED_SPEED, 0.5, "IMU stopped: robot")
+        _, t_r, _ = self.tracking_phase("after IMU stop", seconds=0.3)
+        self.await_speed(t_r, lambda v: v > MOVING_SPEED, 0.5, "after IMU stop: robot")
 
-        self.assert_stopped(*self.phase(odom="nan", seconds=0.6), "non-finite odometry",
-                            "NaN odometry")
-        self.assert_tracking(*self.phase(seconds=1.0), "after NaN odometry")
-        self.assert_stopped(*self.phase(odom="nan_twist", seconds=0.6), "non-finite odometry",
-                            "NaN odometry twist")
-        self.assert_tracking(*self.phase(seconds=1.0), "after NaN odometry twist")
-        self.assert_stopped(*self.phase(odom="stop", seconds=0.6), "odometry stale",
-                            "odometry stopped")
-        self.assert_tracking(*self.phase(seconds=1.0), "after odometry stop")
+        self.stopped_phase("NaN odometry", "non-finite odometry", odom="nan")
+        self.tracking_phase("after NaN odometry")
+        self.stopped_phase("NaN odometry twist", "non-finite odometry", odom="nan_twist")
+        self.tracking_phase("after NaN odometry twist")
+        self.stopped_phase("odometry stopped", "odometry stale", odom="stop")
+        self.tracking_phase("after odometry stop")
 
     def test_stamps_in_sequence(self):
         self.relay.watch_estimates()
@@ -320,60 +378,53 @@ class InputFaults(unittest.TestCase):
             time.sleep(0.05)
         t_start = time.time()
         self.addCleanup(self.write_trace, t_start)
-        self.assert_tracking(*self.phase(seconds=1.0), "start")
+        self.tracking_phase("start")
         figures = {}
 
         # IMU: duplicates (dt = 0) change nothing
-        t0, t1 = self.phase(imu="dup", seconds=1.0)
-        self.assert_tracking(t0, t1, "duplicated IMU")
-        figures["IMU dup"] = self.assert_pitch_near_truth(t0, t1, PITCH_TOL, "duplicated IMU")
+        _, t_r, t1 = self.tracking_phase("duplicated IMU", imu="dup", until=self.cruising)
+        figures["IMU dup"] = self.assert_pitch_near_truth(t_r, t1, PITCH_TOL, "duplicated IMU")
         # after the current IMU message, the one of 1 s ago: older than the newest, dropped
-        # (WARN); no reset, no zero command, the estimate stays near the truth
-        t0, t1 = self.phase(imu="replay", seconds=1.5)
+        # (WARN), not a reset; no zero command, the estimate stays near the truth
+        t0, t_r, t1 = self.tracking_phase("replayed IMU", imu="replay", seconds=1.5, level=1,
+                                          needle="IMU out of order", until=self.cruising)
         self.assertGreaterEqual(len([t for t in self.relay.imu_backwards if t0 <= t <= t1]), 2,
                                 "the relay replayed no IMU message")
-        self.assert_tracking(t0, t1, "replayed IMU", level=1, needle="IMU out of order")
-        figures["IMU replay"] = self.assert_pitch_near_truth(t0, t1, PITCH_TOL, "replayed IMU")
-        speeds = self.relay.window(self.relay.speeds, t0 + REACT, t1)
+        self.assertEqual(self.time_resets(t1), self.time_resets(t0), "replayed IMU: a reset")
+        figures["IMU replay"] = self.assert_pitch_near_truth(t_r, t1, PITCH_TOL, "replayed IMU")
+        speeds = self.relay.window(self.relay.speeds, t_r, t1)
         self.assertTrue(speeds and all(v > MOVING_SPEED for _, v in speeds),
                         f"replayed IMU stopped the robot {speeds[:3]}")
-        self.assert_tracking(*self.phase(seconds=1.6), "after replayed IMU",
-                             diag_react=OUT_OF_ORDER_WARN + REACT)
+        self.tracking_phase("after replayed IMU")  # once the WARN's hold ended
         # stamps 1 s late (a looping bag without its clock): dropped, then stale
-        self.assert_stopped(*self.phase(imu="shift", seconds=0.6), "IMU stale", "IMU 1 s late")
-        self.assert_tracking(*self.phase(seconds=1.6), "after late IMU",
-                             diag_react=OUT_OF_ORDER_WARN + REACT)
+        self.stopped_phase("IMU 1 s late", "IMU stale", imu="shift")
+        self.tracking_phase("after late IMU")
         # stamps 1 s early (a clock ahead): not fresh either; in order again, the newest stamp
-        # ahead of the clock = time going backwards: the Kalman filter resets
-        self.assert_stopped(*self.phase(imu="future", seconds=0.6), "IMU stamped ahead",
-                            "IMU 1 s early")
-        t0, t1 = self.phase(seconds=1.0)
-        self.assert_tracking(t0, t1, "after early IMU")
-        self.assert_resets(t0, t1, 1, "after early IMU")
+        # ahead of the clock = time going backwards: the estimators reset (counted)
+        self.stopped_phase("IMU 1 s early", "IMU stamped ahead", imu="future")
+        t0 = self.start()
+        self.assert_resets(t0, 1, "after early IMU")
+        self.tracking_phase("after early IMU")
         # a frozen stamp (dt = 0: the estimate is kept): stale after imu_timeout
-        self.assert_stopped(*self.phase(imu="frozen", seconds=0.6), "IMU stale", "frozen IMU")
-        self.assert_tracking(*self.phase(seconds=1.0), "after frozen IMU stamp")
+        self.stopped_phase("frozen IMU", "IMU stale", imu="frozen")
+        self.tracking_phase("after frozen IMU stamp")
         self.assert_estimates_sane(t_start, time.time())
 
         # odometry: duplicates change nothing; an old message after the current one is dropped
         # (WARN), never used as the newest pose
-        self.assert_tracking(*self.phase(odom="dup", seconds=1.0), "duplicated odometry")
-        self.assert_tracking(*self.phase(odom="replay", seconds=1.5), "replayed odometry",
-                             level=1, needle="out of order")
-        self.assert_tracking(*self.phase(seconds=1.6), "after replayed odometry",
-                             diag_react=OUT_OF_ORDER_WARN + REACT)
-        self.assert_stopped(*self.phase(odom="shift", seconds=0.6), "odometry stale",
-                            "odometry 1 s late")
+        self.tracking_phase("duplicated odometry", odom="dup")
+        self.tracking_phase("replayed odometry", odom="replay", seconds=1.5, level=1,
+                            needle="out of order")
+        self.tracking_phase("after replayed odometry")
+        self.stopped_phase("odometry 1 s late", "odometry stale", odom="shift")
         # (the late messages were older than the newest: dropped, WARN for a while)
-        self.assert_tracking(*self.phase(seconds=1.6), "after late odometry",
-                             diag_react=OUT_OF_ORDER_WARN + REACT)
-        self.assert_stopped(*self.phase(odom="future", seconds=0.6), "odometry stamped ahead",
-                            "odometry 1 s early")
-        self.assert_tracking(*self.phase(seconds=1.0), "after early odometry")
+        self.tracking_phase("after late odometry")
+        self.stopped_phase("odometry 1 s early", "odometry stamped ahead", odom="future")
+        self.tracking_phase("after early odometry")
         # one message 5 s ahead, then none: must not count as fresh for 5 s
-        self.assert_stopped(*self.phase(odom="future_stop", seconds=0.6),
-                            "odometry stamped ahead", "odometry 5 s early, then stopped")
-        self.assert_tracking(*self.phase(seconds=1.0), "after early odometry and stop")
+        self.stopped_phase("odometry 5 s early, then stopped", "odometry stamped ahead",
+                           odom="future_stop")
+        self.tracking_phase("after early odometry and stop")
         self.assert_estimates_sane(t_start, time.time())
         status = self.relay.window(self.relay.status, t_start, time.time())
         print("max |pitch_kf - true pitch| [rad]: " +
@@ -401,5 +452,6 @@ class InputFaults(unittest.TestCase):
 if __name__ == "__main__":
     ros_harness.use_env_here(ENV)
     with ros_harness.roscore(ENV, PORT, WORK):
-        result = unittest.main(argv=[sys.argv[0]] + ARGS.unittest_args, verbosity=2, warnings="ignore", exit=False)
+        result = unittest.main(argv=[sys.argv[0]] + ARGS.unittest_args, verbosity=2,
+                               warnings="ignore", exit=False)
     sys.exit(0 if result.result.wasSuccessful() else 1)

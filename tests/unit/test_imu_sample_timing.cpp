@@ -56,10 +56,14 @@ TEST(ImuSampleTiming, BackwardsTimeIsPassedOnAndNonFiniteStampIgnored) {
   EXPECT_LT(back.dt, 0.0);                                  // the estimators reset on it
   EXPECT_EQ(back.gap, 0.0);
   EXPECT_EQ(timing.gaps(), 0u);
+  EXPECT_EQ(timing.backwards(), 1u);  // counted: a reset the controller reports
   const ImuSampleInterval<double> bad = timing.next(std::numeric_limits<double>::quiet_NaN());
   EXPECT_TRUE(std::isnan(bad.dt));
   EXPECT_TRUE(std::isnan(bad.dt_rate));
   EXPECT_NEAR(timing.next(4.01).dt, 0.01, kTimeTol);  // the NaN stamp was not kept
+  EXPECT_EQ(timing.backwards(), 1u);
+  timing.reset();  // keeps the count, as the gap count
+  EXPECT_EQ(timing.backwards(), 1u);
 }
 
 TEST(ImuSampleTiming, ValidationNamesTheField) {

@@ -182,6 +182,8 @@ struct TrackingStatusData {
   std::uint64_t imu_out_of_range = 0;       ///< IMU samples rejected beyond the ranges, so far
   std::uint64_t imu_mounting_unknown = 0;   ///< IMU samples rejected: mounting unknown, so far
   std::uint64_t paths_rejected = 0;         ///< planner paths rejected so far
+  std::uint64_t imu_time_resets = 0;  ///< IMU samples stamped before the previous one (time
+                                      ///< went back: the estimators reset), so far
 };
 
 /// diagnostic_msgs/DiagnosticStatus levels.
@@ -197,6 +199,7 @@ struct InputsDiagnostic {
   std::uint64_t zero_stamps = 0;  ///< odometry and IMU messages stamped 0: ignored
   std::uint64_t imu_out_of_range = 0, imu_mounting_unknown = 0;  ///< rejected
   std::uint64_t paths_rejected = 0;
+  std::uint64_t imu_time_resets = 0;  ///< estimator resets on IMU time going backwards
   const char* path_error = "";  ///< why the latest path was rejected ("" if none was)
 };
 
