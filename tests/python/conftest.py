@@ -88,5 +88,7 @@ def fake_setup(tmp_path):
         "--campaign-seeds",
         "2",
         "--no-scheduling",  # its runs need the real scenario (test_scheduling.py)
+        "--physics-seeds",
+        "0",  # lpv_campaign --physics: test_physics_campaign.py
     ]
     return tmp_path, argv, gains

@@ -258,3 +258,60 @@ def test_dask_and_physics_options_are_parsed():
         ["--scenario", "x.yaml", "--out", "o", "--physics", "--scheduler", "tcp://127.0.0.1:8786"]
     )
     assert a.physics and a.scheduler == "tcp://127.0.0.1:8786"
+
+
+def test_report_section_from_a_campaign_summary(tmp_path):
+    from lpv_tracker_tools.report_physics import section
+
+    assert section(tmp_path / "none", tmp_path / "none")[-1].startswith("Not run")
+    m = {"n": 3, "missing": 0, "p5": 0.001, "median": 0.002, "p95": 0.004, "worst": 0.005}
+    entry = {
+        "runs": 3,
+        "failed": 1,
+        "lost": 0,
+        "failure_rate": 1 / 3,
+        "metrics": {k: m for k in campaign_stats.METRICS},
+    }
+    d = {
+        "n": 2,
+        "median_difference": -0.001,
+        "ci_low": -0.002,
+        "ci_high": -0.0005,
+        "ci_level": 0.95,
+        "relative_median_difference": -0.25,
+    }
+    summary = {
+        "meta": {"scenario": "paper_ramps", "seeds": "1..3"},
+        "controllers": {"lpv": entry, "linear": entry},
+        "differences": {"linear": {"rms_e2": d}},
+    }
+    (tmp_path / "physics").mkdir()
+    (tmp_path / "physics" / "summary.json").write_text(json.dumps(summary))
+    (tmp_path / "floor").mkdir()
+    floor = {"differences": {"linear": {"rms_e2": {**d, "median_difference": -1e-6}}}}
+    (tmp_path / "floor" / "summary.json").write_text(json.dumps(floor))
+    text = "\n".join(section(tmp_path / "physics", tmp_path / "floor"))
+    assert "| lpv | 3 | 1 | 0 | 33.3% |" in text
+    assert "0.001 / 0.002 / 0.004" in text
+    assert "| RMS e2 [m] | linear | -0.001 [-0.002, -5.000e-04] | -25.0% | -1.000e-06" in text
+
+
+def test_reproduce_physics_command_is_the_campaign_with_physics():
+    from types import SimpleNamespace
+
+    from lpv_tracker_tools.physics_stage import physics_command
+
+    args = SimpleNamespace(
+        gains_lpv=None,
+        gains_linear=None,
+        campaign_scenario=RAMPS,
+        campaign_seeds=100,
+        physics_seeds=7,
+        jobs=2,
+        timeout=60.0,
+    )
+    cmd = physics_command(args, Path("/x/lpv_sim"), Path("/o/physics"))
+    assert cmd[-1] == "--physics"
+    i = cmd.index("--seeds")
+    assert cmd[i + 1 : i + 3] == ["1", "7"]
+    assert cmd[cmd.index("--out") + 1] == "/o/physics"

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-from . import bounded_file, report_scheduling
+from . import bounded_file, report_physics, report_scheduling
 from .atomic_file import write_bytes_atomically, write_text_atomically
 from .calibration import Calibration, calibration_section, resolve_calibration
 from .claims import derived_metrics, evaluate_claims
@@ -409,6 +409,10 @@ def build_report(
         slopes_inputs(slope_runs, out if figures else None, dpi),
     )
     text += "\n".join(report_scheduling.section(runs_dir.parent / "scheduling")) + "\n"
+    phys = report_physics.section(
+        runs_dir.parent / "physics", runs_dir.parent / "robustness/campaign"
+    )
+    text += "\n".join(phys) + "\n"
     write_text_atomically(out / "report.md", text)
     return claims
 

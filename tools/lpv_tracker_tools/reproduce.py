@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from . import bounded_file, paper_stage, robustness_stage, scheduling, slope_runs
+from . import bounded_file, paper_stage, physics_stage, robustness_stage, scheduling, slope_runs
 from .atomic_file import output_dir_problem, write_text_atomically
 from .cli import UserError, user_errors
 from .paper_stage import build_matrix, calibrated_specs, run_entry, run_matrix, sum_of_run_times
@@ -224,6 +224,15 @@ def _add_robustness_options(ap: argparse.ArgumentParser) -> None:
         "the repository",
     )
     ap.add_argument(
+        "--physics-seeds",
+        type=int,
+        default=physics_stage.DEFAULT_SEEDS,
+        metavar="N",
+        help="robustness stage: the physics campaign (tools/lpv_campaign.py --physics) of lpv, "
+        "nonlinear and linear on --campaign-scenario over seeds 1..N, into OUT/physics (0: skip "
+        "it)",
+    )
+    ap.add_argument(
         "--no-scheduling",
         action="store_true",
         help="skip the scheduling stage (LPV against fixed gains at p_min, the midpoint and "
@@ -259,6 +268,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--calibration-skip must be >= 0")
     if args.campaign_seeds < 1:
         ap.error("--campaign-seeds must be >= 1")
+    if args.physics_seeds < 0:
+        ap.error("--physics-seeds must be >= 0")
     if args.scheduling_seeds < 1:
         ap.error("--scheduling-seeds must be >= 1")
     return args
@@ -426,6 +437,8 @@ def print_dry_run(args, plan: Plan) -> None:
             f"{io_tests} --gtest_filter={MALFORMED_FILTER} "
             f"--gtest_output=json:{rob / 'malformed/gtest.json'}"
         )
+        if args.physics_seeds > 0:
+            print(" ".join(physics_stage.physics_command(args, plan.lpv_sim, args.out / "physics")))
 
 
 def paper_simulations(args, plan: Plan) -> paper_stage.MatrixResult:
@@ -594,6 +607,16 @@ def main(argv=None) -> int:
         )
         rob_failed = robustness_stage.failures(rob_manifest)
         robustness_stage.print_summary(rob_manifest)
+        if args.physics_seeds > 0:  # docs/experiments.md "The physics campaign"
+            phys = physics_stage.run_physics(
+                args, plan.lpv_sim, args.out / "physics", plan.logs_dir / "physics.log"
+            )
+            print(
+                f"reproduce: physics campaign: {phys['runs']} runs, {phys['failed']} failed, wall "
+                f"time {phys['wall_time_s']:.1f} s"
+            )
+            if phys["error"]:
+                rob_failed.append(f"physics campaign: {phys['error']}")
     rob_failed += sched_failed
     print(
         f"reproduce: wall time: paper simulations {matrix.wall_time_s:.1f} s"
