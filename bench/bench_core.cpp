@@ -1,13 +1,37 @@
 // One control step of each controller, one Kalman predict+update, one odometry-aided
-// inclination update, one reference evaluation.
-// Inputs change every iteration (and pass through DoNotOptimize) so nothing is constant-folded.
+// inclination update, one reference evaluation, each on a streamed realistic input (a generated
+// trajectory with tracking errors, a generated IMU stream), and the floors they are measured
+// against: a minimal hand-written LPV step and a minimal hand-written scalar 2-state Kalman
+// filter of the same maths. The steps' status goes into the counters (ok_fraction), and a step
+// that is not ok fails its benchmark (SkipWithError; the binary then exits 1). After the runs a
+// table gives each figure as a ratio to its floor.
+//   lpv_tracker_bench [--dt=SECONDS] [benchmark flags]
+// --dt overrides the streams' sample period (default 0.01 s): --dt=0 makes every Kalman step
+// invalid_dt, which must fail the Kalman benchmarks (tests/bench: the benchmarks cannot lie).
 #include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
 
 #include <lpv_tracker/lpv_tracker.hpp>
 
 namespace {
 
 using namespace lpv_tracker;
+
+double g_dt = 0.01;     // --dt [s]
+bool g_failed = false;  // a benchmark was failed with SkipWithError
+
+void fail(benchmark::State& state, const char* why) {
+  g_failed = true;
+  state.SkipWithError(why);
+}
 
 template <typename S>
 ReferenceTrajectory<S> bench_reference() {
@@ -19,23 +43,152 @@ ReferenceTrajectory<S> bench_reference() {
   return ReferenceTrajectory<S>(c);
 }
 
+constexpr int kStreamSize = 4096;  // samples; a power of two (index & (kStreamSize - 1))
+
+/// The controller's inputs along bench_reference() sampled every 10 ms: the reference, a robot
+/// pose off it by a few cm and degrees (varying), and a pitch estimate of a robot climbing and
+/// descending 15 deg ramps (|theta| <= 0.26 rad, inside the clamp).
+template <typename S>
+struct TrackingStream {
+  Pose2<S> pose[kStreamSize];
+  ReferenceSample<S> ref[kStreamSize];
+  S theta[kStreamSize];
+
+  TrackingStream() {
+    const ReferenceTrajectory<double> r = bench_reference<double>();
+    for (int k = 0; k < kStreamSize; ++k) {
+      const double t = std::fmod(k * 0.01, r.duration());
+      const ReferenceSample<double> s = r.evaluate(t);
+      ref[k].x = S(s.x), ref[k].y = S(s.y), ref[k].psi = S(s.psi), ref[k].v_r0 = S(s.v_r0);
+      ref[k].omega_r = S(s.omega_r), ref[k].curvature = S(s.curvature), ref[k].s = S(s.s);
+      ref[k].segment = s.segment;
+      pose[k].x = S(s.x - 0.03 * std::cos(0.7 * t));
+      pose[k].y = S(s.y + 0.02 * std::sin(0.9 * t));
+      pose[k].psi = S(wrap_angle(s.psi + 0.05 * std::sin(1.3 * t)));
+      theta[k] = S(0.26 * std::sin(0.2 * t));
+    }
+  }
+};
+
+/// An IMU of a robot pitching on ramps (theta = 0.25 sin(0.2 t) rad) with a little own
+/// acceleration, accelerometer noise 0.05 m/s^2 and gyro noise 0.002 rad/s (deterministic),
+/// a gyro bias of 0.01 rad/s; FLU axes, a_x = g sin(theta), nose-up rate = -angular_rate.y().
+template <typename S>
+struct PitchStream {
+  ImuSample<S> imu[kStreamSize];
+
+  PitchStream() {
+    unsigned noise = 2024;
+    auto jitter = [&noise]() {  // small deterministic noise in [-0.5, 0.5)
+      noise = noise * 1664525u + 1013904223u;
+      return double(noise >> 8) / double(1u << 24) - 0.5;
+    };
+    for (int k = 0; k < kStreamSize; ++k) {
+      const double t = k * 0.01, g = 9.81;
+      const double th = 0.25 * std::sin(0.2 * t), rate = 0.05 * std::cos(0.2 * t);
+      const double own = 0.3 * std::sin(0.8 * t);  // along-track acceleration [m/s^2]
+      imu[k].specific_force << S(g * std::sin(th) + own + 0.05 * jitter()), S(0.05 * jitter()),
+          S(g * std::cos(th) + 0.05 * jitter());
+      imu[k].angular_rate << S(0.002 * jitter()), S(-rate + 0.01 + 0.002 * jitter()),
+          S(0.3 * std::sin(0.3 * t));
+    }
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+// Floors: the same maths written by hand as plainly as possible (no Eigen, no virtual call,
+// no status beyond one finiteness check), on the same streams.
+
+/// eq. (6), (8), (11) with K(p) = K0 + p K1: the paper's LPV step with the clamps of
+/// tilt_compensation.hpp and gain_schedule.hpp.
+template <typename S>
+struct FloorLpv {
+  S k0[6], k1[6];
+  S p_min, p_max, max_tilt;
+  explicit FloorLpv(const GainSchedule<S>& g) : p_min(g.p_min), p_max(g.p_max) {
+    for (int i = 0; i < 6; ++i) k0[i] = g.K0(i / 3, i % 3), k1[i] = g.K1(i / 3, i % 3);
+    max_tilt = TiltCompensationConfig<S>{}.max_tilt;
+  }
+  struct Out {
+    S v, omega, e1, e2, e3, v_r, p;
+    bool ok;
+  };
+  Out step(const Pose2<S>& pose, const ReferenceSample<S>& ref, S theta) const {
+    const S pi = S(3.14159265358979323846);
+    const S dx = ref.x - pose.x, dy = ref.y - pose.y;
+    const S c = std::cos(pose.psi), s = std::sin(pose.psi);
+    Out o;
+    o.e1 = c * dx + s * dy;
+    o.e2 = -s * dx + c * dy;
+    o.e3 = ref.psi - pose.psi;
+    if (o.e3 > pi) o.e3 -= S(2) * pi;
+    if (o.e3 <= -pi) o.e3 += S(2) * pi;
+    const S th = theta > max_tilt ? max_tilt : theta < -max_tilt ? -max_tilt : theta;
+    o.v_r = ref.v_r0 / std::cos(th);
+    o.p = o.v_r < p_min ? p_min : o.v_r > p_max ? p_max : o.v_r;
+    S k[6];
+    for (int i = 0; i < 6; ++i) k[i] = k0[i] + o.p * k1[i];
+    o.v = o.v_r * std::cos(o.e3) + k[0] * o.e1 + k[1] * o.e2 + k[2] * o.e3;
+    o.omega = ref.omega_r + k[3] * o.e1 + k[4] * o.e2 + k[5] * o.e3;
+    o.ok = std::isfinite(o.v + o.omega);
+    return o;
+  }
+};
+
+/// The textbook 2-state filter of eqs. (21), (23)-(25): x = (theta, b), F = [[1, -dt], [0, 1]],
+/// H = [1, 0], Q = q diag(dt^2 / 2, dt), scalar innovation; P in three scalars, the standard
+/// (I - K H) P update. Publishes what KalmanPitchFilter publishes (a PitchEstimate).
+template <typename S>
+struct FloorKalman {
+  S th = S(0), b = S(0), p00 = S(1e-2), p01 = S(0), p11 = S(2.5e-3);
+  S q = S(0.01), r = S(4e-4);
+  PitchEstimate<S> step(const ImuSample<S>& imu, S dt) {
+    PitchEstimate<S> e;
+    if (!(dt > S(0))) {
+      e.status = EstimatorStatus::invalid_dt;
+      return e;
+    }
+    const S w = -imu.angular_rate.y();
+    th += dt * (w - b);
+    const S p01n = p01 - dt * p11;
+    p00 = p00 - dt * (p01 + p01n) + q * dt * dt / S(2);
+    p01 = p01n;
+    p11 = p11 + q * dt;
+    const S ax = imu.specific_force.x(), ay = imu.specific_force.y(), az = imu.specific_force.z();
+    const S y = std::atan2(ax, std::sqrt(ay * ay + az * az));
+    const S sv = p00 + r, nu = y - th;
+    const S k0 = p00 / sv, k1 = p01 / sv;
+    th += k0 * nu;
+    b += k1 * nu;
+    p11 -= k1 * p01;
+    p01 -= k1 * p00;
+    p00 -= k0 * p00;
+    e.pitch = th, e.bias = b;
+    e.covariance(0, 0) = p00, e.covariance(0, 1) = p01, e.covariance(1, 0) = p01;
+    e.covariance(1, 1) = p11;
+    e.innovation = nu, e.innovation_variance = sv, e.gain(0) = k0, e.gain(1) = k1;
+    e.measurement_used = true;
+    e.status = std::isfinite(th + b + p00 + p01 + p11) ? EstimatorStatus::ok
+                                                        : EstimatorStatus::invalid_input;
+    return e;
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+
 template <typename Controller, typename S>
 void run_controller(benchmark::State& state, const Controller& ctrl) {
-  ReferenceSample<S> ref;
-  ref.x = S(0.1);
-  ref.y = S(0.02);
-  ref.psi = S(0.05);
-  ref.v_r0 = S(0.3);
-  ref.omega_r = S(0.1);
-  Pose2<S> pose{S(0), S(0), S(0)};
-  S theta = S(0.3);
+  static const TrackingStream<S> in;
+  std::int64_t n = 0, ok = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(pose);
-    benchmark::DoNotOptimize(theta);
-    const ControlResult<S> r = ctrl.compute(pose, ref, theta);
+    const int k = int(n & (kStreamSize - 1));
+    const ControlResult<S> r = ctrl.compute(in.pose[k], in.ref[k], in.theta[k]);
     benchmark::DoNotOptimize(r);
-    pose.x += S(1e-7);  // vary the input
+    ++n;
+    ok += r.valid() ? 1 : 0;
   }
+  if (ok != n) fail(state, "control step not valid");
+  state.counters["ok_fraction"] = n ? double(ok) / double(n) : 0.0;
 }
 
 template <typename S>
@@ -60,33 +213,74 @@ void BM_LpvStepVirtual(benchmark::State& state) {
   run_controller<TrackingController<double>, double>(state, c);
 }
 
+/// The floor of BM_LpvStep.
 template <typename S>
-void BM_KalmanStep(benchmark::State& state) {
-  KalmanPitchFilter<S> kf;
-  ImuSample<S> imu;
-  imu.specific_force << S(1.2), S(0.05), S(9.7);
-  imu.angular_rate << S(0.01), S(-0.02), S(0.3);
-  kf.update(imu, S(0.01));  // initialise
-  S dt = S(0.01);
+void BM_FloorLpvStep(benchmark::State& state) {
+  static const TrackingStream<S> in;
+  const FloorLpv<S> c{GainSchedule<S>{}};
+  std::int64_t n = 0, ok = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(imu);
-    benchmark::DoNotOptimize(dt);
-    const PitchEstimate<S>& e = kf.update(imu, dt);
-    benchmark::DoNotOptimize(e);
-    imu.angular_rate.y() += S(1e-9);
+    const int k = int(n & (kStreamSize - 1));
+    const typename FloorLpv<S>::Out r = c.step(in.pose[k], in.ref[k], in.theta[k]);
+    benchmark::DoNotOptimize(r);
+    ++n;
+    ok += r.ok ? 1 : 0;
   }
+  if (ok != n) fail(state, "floor control step not ok");
+  state.counters["ok_fraction"] = n ? double(ok) / double(n) : 0.0;
 }
 
-// predict() + correct() directly (no input checks, no atan2 of eq. (21)).
-void BM_KalmanPredictCorrect(benchmark::State& state) {
-  KalmanPitchFilter<double> kf;
-  double w = 0.01, y = 0.1;
+/// One Kalman predict + update (eqs. 21, 23-25) per streamed IMU sample; every step after the
+/// first must be ok (--dt=0 makes them invalid_dt: the benchmark fails).
+template <typename S>
+void BM_KalmanStep(benchmark::State& state) {
+  static const PitchStream<S> in;
+  KalmanPitchFilter<S> kf;
+  kf.update(in.imu[0], S(g_dt));  // initialise
+  const S dt = S(g_dt);
+  std::int64_t n = 0, ok = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(w);
-    benchmark::DoNotOptimize(y);
-    kf.predict(w, 0.01);
-    benchmark::DoNotOptimize(kf.correct(y));
-    y += 1e-9;
+    const int k = int(++n & (kStreamSize - 1));
+    const PitchEstimate<S> e = kf.update(in.imu[k], dt);
+    benchmark::DoNotOptimize(e);
+    ok += e.status == EstimatorStatus::ok ? 1 : 0;
+  }
+  if (ok != n) fail(state, "Kalman step not ok");
+  state.counters["ok_fraction"] = n ? double(ok) / double(n) : 0.0;
+}
+
+/// The floor of BM_KalmanStep.
+template <typename S>
+void BM_FloorKalmanStep(benchmark::State& state) {
+  static const PitchStream<S> in;
+  FloorKalman<S> kf;
+  const S dt = S(g_dt);
+  std::int64_t n = 0, ok = 0;
+  for (auto _ : state) {
+    const int k = int(++n & (kStreamSize - 1));
+    const PitchEstimate<S> e = kf.step(in.imu[k], dt);
+    benchmark::DoNotOptimize(e);
+    ok += e.status == EstimatorStatus::ok ? 1 : 0;
+  }
+  if (ok != n) fail(state, "floor Kalman step not ok");
+  state.counters["ok_fraction"] = n ? double(ok) / double(n) : 0.0;
+}
+
+// predict() + correct() directly (no input checks, no atan2 of eq. (21)), on the stream's
+// accelerometer pitch.
+void BM_KalmanPredictCorrect(benchmark::State& state) {
+  static const PitchStream<double> in;
+  static std::vector<double> theta_a = [] {
+    std::vector<double> v(kStreamSize);
+    for (int k = 0; k < kStreamSize; ++k) v[k] = accelerometer_pitch(in.imu[k].specific_force);
+    return v;
+  }();
+  KalmanPitchFilter<double> kf;
+  std::int64_t n = 0;
+  for (auto _ : state) {
+    const int k = int(++n & (kStreamSize - 1));
+    kf.predict(-in.imu[k].angular_rate.y(), g_dt);
+    benchmark::DoNotOptimize(kf.correct(theta_a[k]));
   }
 }
 
@@ -180,16 +374,90 @@ void BM_WheelSpeeds(benchmark::State& state) {
 
 BENCHMARK_TEMPLATE(BM_LpvStep, double);
 BENCHMARK_TEMPLATE(BM_LpvStep, float);
+BENCHMARK_TEMPLATE(BM_FloorLpvStep, double);
+BENCHMARK_TEMPLATE(BM_FloorLpvStep, float);
 BENCHMARK(BM_LpvStepVirtual);
 BENCHMARK_TEMPLATE(BM_NonlinearStep, double);
 BENCHMARK_TEMPLATE(BM_LinearStep, double);
 BENCHMARK_TEMPLATE(BM_KalmanStep, double);
 BENCHMARK_TEMPLATE(BM_KalmanStep, float);
+BENCHMARK_TEMPLATE(BM_FloorKalmanStep, double);
+BENCHMARK_TEMPLATE(BM_FloorKalmanStep, float);
 BENCHMARK(BM_KalmanPredictCorrect);
 BENCHMARK(BM_InclinationAidedUpdate);
 BENCHMARK_TEMPLATE(BM_ReferenceEvaluate, double);
 BENCHMARK(BM_WheelSpeeds);
 
+/// The benchmark's floor, by name ("" = none).
+std::string floor_of(const std::string& name) {
+  static const std::map<std::string, std::string> floors = {
+      {"BM_LpvStep<double>", "BM_FloorLpvStep<double>"},
+      {"BM_LpvStep<float>", "BM_FloorLpvStep<float>"},
+      {"BM_LpvStepVirtual", "BM_FloorLpvStep<double>"},
+      {"BM_KalmanStep<double>", "BM_FloorKalmanStep<double>"},
+      {"BM_KalmanStep<float>", "BM_FloorKalmanStep<float>"},
+  };
+  const auto it = floors.find(name);
+  return it == floors.end() ? "" : it->second;
+}
+
+/// The console output, then a table of each figure with its floor ratio, on CPU time (on a
+/// loaded machine the wall time also counts the waits for a core). With repetitions the medians
+/// are compared (--benchmark_report_aggregates_only=true shows only those).
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  RatioReporter() : ConsoleReporter(::isatty(STDOUT_FILENO) ? OO_ColorTabular : OO_Tabular) {}
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.error_occurred) continue;
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if (r.run_type == Run::RT_Aggregate && !median) continue;
+      if (!median && seen_median_.count(r.run_name.function_name)) continue;
+      const std::string name = r.run_name.function_name;
+      if (median) seen_median_[name] = true;
+      times_[name] = r.GetAdjustedCPUTime();  // the last (median if any) wins
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf("\n%-30s %10s %10s %7s   %s\n", "benchmark (CPU time)", "time [ns]", "floor [ns]",
+                "ratio", "floor");
+    for (const auto& [name, t] : times_) {
+      const std::string f = floor_of(name);
+      const auto it = f.empty() ? times_.end() : times_.find(f);
+      if (it == times_.end()) continue;
+      std::printf("%-30s %10.2f %10.2f %7.3f   %s\n", name.c_str(), t, it->second,
+                  t / it->second, f.c_str());
+    }
+  }
+
+ private:
+  std::map<std::string, double> times_;
+  std::map<std::string, bool> seen_median_;
+};
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--dt=", 5) == 0) {
+      char* end = nullptr;
+      g_dt = std::strtod(argv[i] + 5, &end);
+      if (end == argv[i] + 5 || *end != '\0') {
+        std::fprintf(stderr, "lpv_tracker_bench: --dt: not a number: %s\n", argv[i] + 5);
+        return 2;
+      }
+      continue;
+    }
+    args.push_back(argv[i]);
+  }
+  int n = int(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return g_failed ? 1 : 0;
+}

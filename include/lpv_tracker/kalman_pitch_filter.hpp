@@ -72,41 +72,51 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   }
 
   /// One predict (eq. 23) + update (eq. 24) step; rules in pitch_estimator.hpp.
+  /// The good path (initialised, 0 < dt <= max_dt, a usable accelerometer sample, a finite
+  /// result) is written out in scalars for this 2x2 case and checked once, by one isfinite of
+  /// the sum of its results; anything else is left untouched and redone by checked_update(),
+  /// which sorts out every rule. Both give the same bits on the good path.
   PitchEstimate<Scalar> update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept override {
-    if (!initialized_ || (is_finite(dt) && (dt < Scalar(0) || dt > cfg_.max_dt))) {
-      const EstimatorStatus st =
-          initialized_ ? EstimatorStatus::reset : EstimatorStatus::initialized;
-      reset();
-      initialize(imu);
-      est_.status = st;
-      return est_;
-    }
-    if (!is_finite(dt) || dt == Scalar(0)) {
-      est_.status = EstimatorStatus::invalid_dt;
-      est_.measurement_used = false;
-      return est_;
-    }
+    if (!initialized_ || !(dt > Scalar(0)) || !(dt <= cfg_.max_dt))  // also NaN
+      return checked_update(imu, dt);
+    const Vector3<Scalar>& a = imu.specific_force;
+    const Scalar a2 = a.squaredNorm();
+    if (!(a2 >= cfg_.min_specific_force * cfg_.min_specific_force))
+      return checked_update(imu, dt);  // rejected: weak or NaN (an infinite one: below)
+    // eq. (23), as predict().
     const Scalar w = paper_pitch_rate(imu);
-    if (!is_finite(w)) {
-      est_.status = EstimatorStatus::invalid_input;
-      est_.measurement_used = false;
-      return est_;
-    }
-    predict(w, dt);
-    bool used = false;
-    if (accelerometer_usable(imu.specific_force, cfg_.min_specific_force))
-      used = correct(accelerometer_pitch(imu.specific_force));
-    else
-      est_.innovation = est_.innovation_variance = Scalar(0), est_.gain.setZero();
-    if (!finite_state()) {  // a huge dt or rate overflowed: nothing is known, start again
-      reset();
-      initialize(imu);
-      est_.status = EstimatorStatus::reset;
-      return est_;
-    }
+    const Scalar th = x_(0) + dt * (w - x_(1)), b = x_(1);
+    const Scalar p01 = P_(0, 1), p11 = P_(1, 1);
+    const Scalar c01 = p01 - dt * p11;
+    const Scalar c00 = P_(0, 0) - dt * (p01 + c01) + cfg_.q * dt * dt / Scalar(2);
+    const Scalar c11 = p11 + cfg_.q * dt;
+    // eq. (24) with theta_a of eq. (21), as correct().
+    const Scalar S = c00 + cfg_.r;
+    const Scalar nu = accelerometer_pitch(a) - th;
+    const Scalar k0 = c00 / S, k1 = c01 / S;
+    if (cfg_.innovation_gate > Scalar(0) && nu * nu > cfg_.innovation_gate * S)
+      return checked_update(imu, dt);
+    const Scalar m = Scalar(1) - k0;
+    const Scalar n01 = m * (c01 - k1 * c00) + cfg_.r * k0 * k1;
+    const Scalar n00 = m * m * c00 + cfg_.r * k0 * k0;
+    const Scalar n11 = c11 - Scalar(2) * k1 * c01 + k1 * k1 * (c00 + cfg_.r);
+    const Scalar th_new = th + k0 * nu, b_new = b + k1 * nu;
+    // One check of everything (a tree: short dependency chains); a2 stands for the sample.
+    if (!is_finite(((th_new + b_new) + (n00 + n01)) + ((n11 + nu) + (S + (k0 + k1))) + a2))
+      return checked_update(imu, dt);  // a non-finite input, an overflow, or a sum overflow
+    x_(0) = th_new;
+    x_(1) = b_new;
+    P_(0, 0) = n00;
+    P_(0, 1) = n01;
+    P_(1, 0) = n01;
+    P_(1, 1) = n11;
+    est_.innovation = nu;
+    est_.innovation_variance = S;
+    est_.gain(0) = k0;
+    est_.gain(1) = k1;
     publish();
-    est_.measurement_used = used;
-    est_.status = used ? EstimatorStatus::ok : EstimatorStatus::measurement_rejected;
+    est_.measurement_used = true;
+    est_.status = EstimatorStatus::ok;
     return est_;
   }
 
@@ -202,6 +212,46 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   bool initialized() const noexcept { return initialized_; }
 
  private:
+  /// update() with every rule checked in turn (the good path gives the same bits).
+  PitchEstimate<Scalar> checked_update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept {
+    if (!initialized_ || (is_finite(dt) && (dt < Scalar(0) || dt > cfg_.max_dt))) {
+      const EstimatorStatus st =
+          initialized_ ? EstimatorStatus::reset : EstimatorStatus::initialized;
+      reset();
+      initialize(imu);
+      est_.status = st;
+      return est_;
+    }
+    if (!is_finite(dt) || dt == Scalar(0)) {
+      est_.status = EstimatorStatus::invalid_dt;
+      est_.measurement_used = false;
+      return est_;
+    }
+    const Scalar w = paper_pitch_rate(imu);
+    if (!is_finite(w)) {
+      est_.status = EstimatorStatus::invalid_input;
+      est_.measurement_used = false;
+      return est_;
+    }
+    predict(w, dt);
+    bool used = false;
+    if (accelerometer_usable(imu.specific_force, cfg_.min_specific_force))
+      used = correct(accelerometer_pitch(imu.specific_force));
+    else
+      est_.innovation = est_.innovation_variance = Scalar(0), est_.gain.setZero();
+    if (!finite_state()) {  // a huge dt or rate overflowed: nothing is known, start again
+      reset();
+      initialize(imu);
+      est_.status = EstimatorStatus::reset;
+      return est_;
+    }
+    publish();
+    est_.measurement_used = used;
+    est_.status = used ? EstimatorStatus::ok : EstimatorStatus::measurement_rejected;
+    return est_;
+  }
+
+
   void initialize(const ImuSample<Scalar>& imu) noexcept {
     initialized_ = true;
     const bool usable = accelerometer_usable(imu.specific_force, cfg_.min_specific_force);

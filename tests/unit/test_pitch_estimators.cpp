@@ -205,6 +205,51 @@ TEST(KalmanPitch, JosephFormMatchesStandardUpdate) {
   EXPECT_LT((kf.covariance() - IKH * Pm).norm(), 1e-12);
 }
 
+// update()'s good path is written out for speed; it must give the bits of predict() followed by
+// correct() (the paper's eqs. 23, 24 as written in those), sample by sample, and leave the
+// rules to the checked path: with a gate, and across rejected, bad and time-jump samples.
+TYPED_TEST(PitchTest, KalmanGoodPathIsBitIdenticalToPredictCorrect) {
+  using S = TypeParam;
+  const Synthetic s = make_stream([](double t) { return 0.25 * std::sin(0.4 * t); },
+                                  [](double t) { return 0.1 * std::cos(0.4 * t); }, 30.0, 0.01,
+                                  0.01, 0.005, 0.3, 7u);
+  for (double gate : {0.0, 4.0}) {
+    KalmanPitchConfig<S> cfg;
+    cfg.innovation_gate = S(gate);
+    KalmanPitchFilter<S> fast(cfg), ref(cfg);
+    std::size_t ok = 0, rejected = 0;
+    for (std::size_t k = 0; k < s.imu.size(); ++k) {
+      ImuSample<S> m;
+      m.specific_force = s.imu[k].specific_force.template cast<S>();
+      m.angular_rate = s.imu[k].angular_rate.template cast<S>();
+      if (k % 97 == 50) m.specific_force.setZero();  // rejected: prediction only
+      if (k % 151 == 75) m.specific_force.x() = std::numeric_limits<S>::infinity();  // rejected
+      const S dt = k % 211 == 100 ? S(0) : S(0.01);  // invalid_dt
+      const PitchEstimate<S> e = fast.update(m, dt);
+      if (k == 0) {
+        ref.update(m, dt);
+        continue;
+      }
+      if (dt > S(0)) {
+        ref.predict(paper_pitch_rate(m), dt);
+        if (accelerometer_usable(m.specific_force, cfg.min_specific_force))
+          ref.correct(accelerometer_pitch(m.specific_force));
+      }
+      ok += e.status == EstimatorStatus::ok;
+      rejected += e.status == EstimatorStatus::measurement_rejected;
+      ASSERT_EQ(fast.state()(0), ref.state()(0)) << "k = " << k << " gate " << gate;
+      ASSERT_EQ(fast.state()(1), ref.state()(1)) << "k = " << k;
+      ASSERT_EQ(fast.covariance(), ref.covariance()) << "k = " << k;
+      if (e.status == EstimatorStatus::ok) {
+        ASSERT_EQ(e.innovation, ref.estimate().innovation) << "k = " << k;
+        ASSERT_EQ(e.gain, ref.estimate().gain) << "k = " << k;
+      }
+    }
+    EXPECT_GT(ok, s.imu.size() * 8 / 10);
+    EXPECT_GT(rejected, 45u);  // the zeroed and infinite samples (with the gate, outliers too)
+  }
+}
+
 TEST(KalmanPitch, TimeStepAndInputRules) {
   KalmanPitchFilter<double> kf;
   ImuSample<double> imu;
