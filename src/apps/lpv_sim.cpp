@@ -1,8 +1,8 @@
 // lpv_sim: one closed-loop run of a scenario on the ODE plant.
 //   lpv_sim --scenario FILE --controller lpv|nonlinear|linear --out DIR [options]
-// Writes DIR/trace.csv, DIR/imu.csv and DIR/metrics.json as one set (output_set.hpp,
-// docs/outputs.md). Exit codes: 0 written; 1 an error; 130/143 SIGINT/SIGTERM (nothing written);
-// CLI11's >= 100 for a bad command line.
+// Writes DIR/trace.csv, DIR/imu.csv (streamed while it runs; not with --no-trace) and
+// DIR/metrics.json as one set (output_set.hpp, docs/outputs.md). Exit codes: 0 written; 1 an
+// error; 130/143 SIGINT/SIGTERM (nothing written); CLI11's >= 100 for a bad command line.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -25,6 +25,7 @@
 #include "lpv_tracker/sim/wiring.hpp"
 #include "metrics_json.hpp"
 #include "output_set.hpp"
+#include "trace_writer.hpp"
 
 namespace lt = lpv_tracker;
 namespace fs = std::filesystem;
@@ -57,6 +58,7 @@ struct Args {
   double model_track = 0.0;         ///< 0: the scenario robot's
   bool allow_unverified = false;
   bool quiet = false;
+  bool no_trace = false;
 };
 
 /// Progress bar on a terminal; nothing when stderr is not one.
@@ -139,7 +141,8 @@ lt::sim::ClosedLoopOptions make_options(const Args& a, const lt::io::Scenario& s
 /// polytope (docs/design.md section 5).
 void warn_about_the_plan(const Args& a, const lt::io::Scenario& scenario,
                          const lt::sim::ClosedLoopOptions& opt) {
-  const lt::io::PathTerrainReport plan = lt::io::analyse_path_on_terrain(scenario);
+  // The speeds only: no lateral edge search (search_width 0), which would cost more.
+  const lt::io::PathTerrainReport plan = lt::io::analyse_path_on_terrain(scenario, 0.02, 0.0);
   if (plan.min_compensated_speed < opt.polytope_min ||
       plan.max_compensated_speed > opt.polytope_max)
     std::fprintf(stderr,
@@ -149,50 +152,40 @@ void warn_about_the_plan(const Args& a, const lt::io::Scenario& scenario,
                  opt.polytope_min, opt.polytope_max);
 }
 
-/// What one closed-loop run leaves: the trace rows, imu.csv and the loop's counters.
+/// What one closed-loop run leaves besides its files: the trace rows (for the metrics) and the
+/// loop's counters.
 struct RunRecord {
   std::vector<lt::sim::TraceRow> rows;
-  std::string imu_csv = "t,ax,ay,az,gx,gy,gz\n";
   double wall_time_s = 0.0;
   std::uint64_t imu_gaps = 0;
   std::uint64_t physics_steps = 0;
 };
 
-/// Runs the loop to its end; SIGINT/SIGTERM stop it between control steps (Interrupted).
+/// Runs the loop to its end, streaming trace.csv and imu.csv into the output set's staging
+/// directory through bounded buffers (none with --no-trace); SIGINT/SIGTERM stop it between
+/// control steps (Interrupted).
 RunRecord simulate(const lt::io::Scenario& scenario, const lt::sim::ClosedLoopOptions& opt,
-                   bool quiet) {
+                   const Args& a, lt::apps::OutputSet& out) {
   lt::sim::ClosedLoop loop(scenario, opt);
   RunRecord rec;
   rec.rows.reserve(std::size_t(loop.duration() / scenario.control_dt) + 2);
-  char buf[256];
-  Progress progress(!quiet);
-  const auto t0 = std::chrono::steady_clock::now();
+  std::optional<lt::apps::TraceWriter> trace;
+  if (!a.no_trace) trace.emplace(out);
+  Progress progress(!a.quiet);
+  std::chrono::steady_clock::duration in_steps{0};  // the loop's own time, not the writing
   while (!loop.finished()) {
     lt::apps::throw_if_interrupted();
+    const auto t0 = std::chrono::steady_clock::now();
     rec.rows.push_back(loop.step());
-    for (const lt::sim::StampedImuSample& s : loop.last_imu_samples()) {
-      const auto& f = s.measured.specific_force;
-      const auto& w = s.measured.angular_rate;
-      std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.time, f.x(), f.y(),
-                    f.z(), w.x(), w.y(), w.z());
-      rec.imu_csv += buf;
-    }
+    in_steps += std::chrono::steady_clock::now() - t0;
+    if (trace) trace->add(rec.rows.back(), loop.last_imu_samples());
     progress.update(loop.time(), loop.duration());
   }
-  rec.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rec.wall_time_s = std::chrono::duration<double>(in_steps).count();
   rec.imu_gaps = loop.imu_gaps();
   rec.physics_steps = loop.plant().physics_steps();
+  if (trace) trace->close();
   return rec;
-}
-
-std::string trace_csv(const std::vector<lt::sim::TraceRow>& rows) {
-  std::string trace;
-  trace.reserve(rows.size() * 400);
-  const auto& cols = lt::sim::trace_columns();
-  for (std::size_t i = 0; i < cols.size(); ++i)
-    trace += cols[i] + (i + 1 < cols.size() ? "," : "\n");
-  for (const auto& r : rows) lt::sim::append_csv(r, trace);
-  return trace;
 }
 
 /// metrics.json (docs/outputs.md): the run's settings, then its metrics, non-finite ones as
@@ -260,8 +253,11 @@ int run(const Args& a) {
   warn_about_the_plan(a, scenario, opt);
 
   // Staged beside --out and published as one set (output_set.hpp); checked before the run.
-  lt::apps::OutputSet out(a.out, {"trace.csv", "imu.csv", "metrics.json"});
-  const RunRecord rec = simulate(scenario, opt, a.quiet);
+  // --no-trace: the set is metrics.json alone (an earlier set's trace and IMU files go).
+  const std::vector<std::string> files = {"trace.csv", "imu.csv", "metrics.json"};
+  lt::apps::OutputSet out(a.out, a.no_trace ? std::vector<std::string>{"metrics.json"} : files,
+                          a.no_trace ? files : std::vector<std::string>{});
+  const RunRecord rec = simulate(scenario, opt, a, out);
 
   lt::sim::MetricsOptions mopt;
   mopt.control_dt = scenario.control_dt;
@@ -273,9 +269,7 @@ int run(const Args& a) {
   const lt::sim::Metrics m = lt::sim::compute_metrics(rec.rows, mopt);
   const std::string metrics = metrics_json(a, scenario, opt, spec, m, rec);
 
-  out.write("trace.csv", trace_csv(rec.rows));
   lt::apps::throw_if_interrupted();
-  out.write("imu.csv", rec.imu_csv);
   out.write("metrics.json", metrics);
   lt::apps::throw_if_interrupted();
   out.publish();
@@ -389,6 +383,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("--allow-unverified-gains", a.allow_unverified,
                "Accept a gain that fails its D-region re-verification at load");
+  app.add_flag("--no-trace", a.no_trace,
+               "Write metrics.json only (no trace.csv, no imu.csv): for campaigns that need the "
+               "metrics alone");
   app.add_flag("-q,--quiet", a.quiet, "No progress bar and no summary line");
   CLI11_PARSE(app, argc, argv);
   lt::apps::install_interrupt_handlers();

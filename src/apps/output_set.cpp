@@ -97,8 +97,9 @@ int remove_stale_staging(const std::string& dir) {
   return removed;
 }
 
-OutputSet::OutputSet(const std::string& dir, std::vector<std::string> names)
-    : names_(std::move(names)) {
+OutputSet::OutputSet(const std::string& dir, std::vector<std::string> names,
+                     std::vector<std::string> also_replaced)
+    : names_(std::move(names)), also_replaced_(std::move(also_replaced)) {
   fs::path d = fs::path(dir).lexically_normal();
   if (d.filename().empty()) d = d.parent_path();  // "out/" -> "out"
   std::error_code ec;
@@ -130,6 +131,8 @@ void OutputSet::check_contents(const std::string& path) const {
   for (const auto& e : fs::directory_iterator(path)) {
     const std::string entry = e.path().filename().string();
     if (std::find(names_.begin(), names_.end(), entry) != names_.end()) continue;
+    if (std::find(also_replaced_.begin(), also_replaced_.end(), entry) != also_replaced_.end())
+      continue;
     if (old_temporary(entry, names_)) continue;
     std::string list;
     for (const std::string& n : names_) list += (list.empty() ? "" : ", ") + n;
@@ -140,29 +143,64 @@ void OutputSet::check_contents(const std::string& path) const {
 }
 
 void OutputSet::write(const std::string& name, const std::string& text) {
+  Stream s = open(name, 0);
+  s.buffer() = text;
+  s.close();
+}
+
+OutputSet::Stream OutputSet::open(const std::string& name, std::size_t capacity) {
   if (std::find(names_.begin(), names_.end(), name) == names_.end())
-    throw std::logic_error("OutputSet::write: " + name + " is not one of the outputs");
-  const std::string path = (fs::path(staging_) / name).string();
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) fail(path, "cannot create", errno);
+    throw std::logic_error("OutputSet::open: " + name + " is not one of the outputs");
+  return Stream(*this, name, capacity);
+}
+
+OutputSet::Stream::Stream(OutputSet& set, std::string name, std::size_t capacity)
+    : set_(&set),
+      name_(std::move(name)),
+      path_((fs::path(set.staging_) / name_).string()),
+      capacity_(capacity) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) fail(path_, "cannot create", errno);
+  buffer_.reserve(capacity_ + 4096);
+}
+
+OutputSet::Stream::Stream(Stream&& o) noexcept
+    : set_(o.set_),
+      name_(std::move(o.name_)),
+      path_(std::move(o.path_)),
+      buffer_(std::move(o.buffer_)),
+      capacity_(o.capacity_),
+      fd_(o.fd_) {
+  o.fd_ = -1;
+}
+
+OutputSet::Stream::~Stream() {
+  if (fd_ >= 0) ::close(fd_);  // not closed: the file is not written (the set is not published)
+}
+
+void OutputSet::Stream::flush() {
+  if (fd_ < 0) throw std::logic_error("OutputSet::Stream: " + path_ + " is closed");
   std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;
-      ::close(fd);
-      fail(path, "cannot write", err);
-    }
+    if (n <= 0) fail(path_, "cannot write", n < 0 ? errno : ENOSPC);
     done += static_cast<std::size_t>(n);
   }
+  buffer_.clear();
+}
+
+void OutputSet::Stream::close() {
+  flush();
+  const int fd = fd_;
+  fd_ = -1;
   if (::fsync(fd) != 0) {
     const int err = errno;
     ::close(fd);
-    fail(path, "cannot flush", err);
+    fail(path_, "cannot flush", err);
   }
-  if (::close(fd) != 0) fail(path, "cannot write", errno);
-  written_.push_back(name);
+  if (::close(fd) != 0) fail(path_, "cannot write", errno);
+  set_->written_.push_back(name_);
 }
 
 void OutputSet::publish() {

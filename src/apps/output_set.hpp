@@ -8,6 +8,7 @@
 #pragma once
 
 #include <csignal>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,8 +42,10 @@ class OutputSet {
   /// parent if missing, removes stale staging directories of dead processes beside it and
   /// creates this process's one. Throws std::runtime_error naming `dir` if it exists and is not
   /// a directory, or holds anything but `names` (and the "NAME.tmp.PID" files of the earlier
-  /// file-by-file scheme): the whole directory is replaced.
-  OutputSet(const std::string& dir, std::vector<std::string> names);
+  /// file-by-file scheme): the whole directory is replaced. `also_replaced`: more names an
+  /// earlier set in `dir` may hold, which the new set drops (lpv_sim --no-trace).
+  OutputSet(const std::string& dir, std::vector<std::string> names,
+            std::vector<std::string> also_replaced = {});
   /// Removes the staging directory unless published.
   ~OutputSet();
   OutputSet(const OutputSet&) = delete;
@@ -51,6 +54,36 @@ class OutputSet {
   /// Writes one of `names` into the staging directory (flushed to disk). Throws
   /// std::runtime_error naming the file.
   void write(const std::string& name, const std::string& text);
+  /// One of `names` written in pieces into the staging directory through a buffer of about
+  /// `capacity` bytes, so that memory does not grow with the file (a long run's trace). Append
+  /// to buffer(), call flush_if_full() now and then, and close() at the end (flushed to disk;
+  /// the file then counts as written). Throws std::runtime_error naming the file.
+  class Stream {
+   public:
+    ~Stream();
+    Stream(Stream&& other) noexcept;
+    Stream(const Stream&) = delete;
+    Stream& operator=(const Stream&) = delete;
+    Stream& operator=(Stream&&) = delete;
+
+    std::string& buffer() noexcept { return buffer_; }
+    /// Writes the buffer out once it holds `capacity` bytes or more.
+    void flush_if_full() {
+      if (buffer_.size() >= capacity_) flush();
+    }
+    void flush();
+    void close();
+
+   private:
+    friend class OutputSet;
+    Stream(OutputSet& set, std::string name, std::size_t capacity);
+    OutputSet* set_;
+    std::string name_, path_, buffer_;
+    std::size_t capacity_;
+    int fd_ = -1;
+  };
+  Stream open(const std::string& name, std::size_t capacity = std::size_t(1) << 16);
+
   /// Every name written: the staging directory replaces `dir`; the previous set is removed.
   void publish();
 
@@ -63,6 +96,7 @@ class OutputSet {
   std::string dir_;
   std::string staging_;
   std::vector<std::string> names_;
+  std::vector<std::string> also_replaced_;
   std::vector<std::string> written_;
   bool published_ = false;
 };

@@ -469,8 +469,9 @@ std::string run_length_problem(double duration, double physics_dt, double contro
 
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt,
                                           double search_width) {
-  if (!(dt > 0.0) || !(search_width > 0.0))
-    throw std::invalid_argument("analyse_path_on_terrain: dt and search_width must be > 0");
+  if (!(dt > 0.0) || !(search_width >= 0.0))
+    throw std::invalid_argument(
+        "analyse_path_on_terrain: dt must be > 0 and search_width >= 0 [s, m]");
   const ReferenceTrajectory<double> ref(scenario.reference);
   const sim::TerrainMap map(scenario.terrain);
   PathTerrainReport rep;

@@ -1,7 +1,7 @@
 #include "lpv_tracker/sim/closed_loop.hpp"
 
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -114,6 +114,25 @@ const std::vector<std::string>& trace_columns() {
   return columns;
 }
 
+namespace {
+/// `v` as printf's "%.9g" writes it (std::to_chars with a precision is specified as printf),
+/// without printf's format parsing and locale; then `sep`.
+void append_g9(double v, char sep, std::string& out) {
+  char buf[32];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf - 1, v,
+                                               std::chars_format::general, 9);
+  *r.ptr = sep;
+  out.append(buf, r.ptr + 1);
+}
+
+void append_int(unsigned v, char sep, std::string& out) {
+  char buf[16];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf - 1, v);
+  *r.ptr = sep;
+  out.append(buf, r.ptr + 1);
+}
+}  // namespace
+
 void append_csv(const TraceRow& r, std::string& out) {
   const double values[] = {r.t,           r.x,          r.y,        r.z,         r.psi,
                            r.theta_true,  r.theta_hat,  r.bias_hat, r.bias_true, r.theta_kf,
@@ -121,18 +140,26 @@ void append_csv(const TraceRow& r, std::string& out) {
                            r.v_r0,        r.v_r,        r.omega_r,  r.v_cmd,     r.omega_cmd,
                            r.e1,          r.e2,         r.e3,       r.p,         r.ground_speed,
                            r.wheel_left,  r.wheel_right};
-  char buf[64];
-  for (double v : values) {
-    std::snprintf(buf, sizeof buf, "%.9g,", v);
-    out += buf;
-  }
-  std::snprintf(buf, sizeof buf, "%u,%d,%d,%d,%d,", static_cast<unsigned>(r.status),
-                int(r.param_clamped), int(r.tilt_clamped), int(r.outside_polytope),
-                int(r.push_active));
-  out += buf;
-  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%d\n", r.roll_true, r.theta_incl, r.roll_incl,
-                int(r.incl_slip));
-  out += buf;
+  for (double v : values) append_g9(v, ',', out);
+  append_int(static_cast<unsigned>(r.status), ',', out);
+  for (bool b : {r.param_clamped, r.tilt_clamped, r.outside_polytope, r.push_active})
+    append_int(b ? 1u : 0u, ',', out);
+  append_g9(r.roll_true, ',', out);
+  append_g9(r.theta_incl, ',', out);
+  append_g9(r.roll_incl, ',', out);
+  append_int(r.incl_slip ? 1u : 0u, '\n', out);
+}
+
+const char* imu_csv_header() {
+  return "t,ax,ay,az,gx,gy,gz\n";
+}
+
+void append_imu_csv(const StampedImuSample& s, std::string& out) {
+  const auto& f = s.measured.specific_force;
+  const auto& w = s.measured.angular_rate;
+  append_g9(s.time, ',', out);
+  for (int i = 0; i < 3; ++i) append_g9(f(i), ',', out);
+  for (int i = 0; i < 3; ++i) append_g9(w(i), i < 2 ? ',' : '\n', out);
 }
 
 struct ClosedLoop::Impl {

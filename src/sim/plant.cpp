@@ -370,6 +370,9 @@ struct Plant::Impl {
       const dReal* q = dBodyGetQuaternion(bodies[i]);
       const bool finite = p.allFinite() && v.allFinite() && w.allFinite() && std::isfinite(q[0]) &&
                           std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
+      // The good path builds no text (it runs every physics step).
+      if (finite && v.norm() <= config.blowup_speed && w.norm() <= config.blowup_angular_rate)
+        continue;
       std::ostringstream why;
       if (!finite) {
         why << "non-finite state: position " << fmt(p) << ", velocity " << fmt(v)

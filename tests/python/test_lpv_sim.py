@@ -237,3 +237,23 @@ def test_an_out_directory_with_other_files_is_refused(tmp_path):
     assert "'notes.txt'" in r.stderr, r.stderr
     assert (tmp_path / "notes.txt").read_text() == "keep me"
     assert not (tmp_path / "trace.csv").exists()
+
+
+def test_no_trace_writes_the_same_metrics_alone(tmp_path):
+    out = tmp_path / "run"
+    full = run("--scenario", SHORT, "--out", out, "-q", "--duration", "3")
+    assert full.returncode == 0, full.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["imu.csv", "metrics.json", "trace.csv"]
+    traced = json.loads((out / "metrics.json").read_text())
+    # The same directory: the earlier full set is replaced by metrics.json alone.
+    bare = run("--scenario", SHORT, "--out", out, "-q", "--duration", "3", "--no-trace")
+    assert bare.returncode == 0, bare.stderr
+    assert [p.name for p in out.iterdir()] == ["metrics.json"]
+    alone = json.loads((out / "metrics.json").read_text())
+    for key in ("wall_time_s", "real_time_factor"):  # the machine's, not the run's
+        traced.pop(key), alone.pop(key)
+    assert alone == traced
+    # A foreign file is still refused, before the run.
+    (out / "notes.txt").write_text("mine")
+    r = run("--scenario", SHORT, "--out", out, "-q", "--duration", "3", "--no-trace")
+    assert r.returncode == 1 and "notes.txt" in r.stderr

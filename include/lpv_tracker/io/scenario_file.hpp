@@ -82,7 +82,8 @@ inline constexpr double kMaxPathSamples = 5000;
 /// Samples the reference every dt [s] (or span / kMaxPathSamples when that is coarser) over
 /// the simulated span, min(reference duration, scenario.duration), and queries the terrain
 /// under the path. The polytope check of docs/design.md section 5 is
-/// min/max_compensated_speed inside [p_min, p_max].
+/// min/max_compensated_speed inside [p_min, p_max]. search_width = 0 skips the lateral search
+/// (min_lateral_support is then 0), which is most of the work: lpv_sim's check of the plan.
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt = 0.02,
                                           double search_width = 1.0);
 

@@ -105,9 +105,13 @@ struct TraceRow {
   bool incl_slip = false;  ///< the inclination filter flagged wheel slip in this period
 };
 
-/// The column names of TraceRow, in order, and one row as CSV text (for writers).
+/// The column names of TraceRow, in order, and one row as CSV text (for writers). Numbers are
+/// written as printf's "%.9g" (docs/outputs.md).
 const std::vector<std::string>& trace_columns();
 void append_csv(const TraceRow& row, std::string& out);
+/// imu.csv (docs/outputs.md): its header line, and one measured sample as a row ("%.9g").
+const char* imu_csv_header();
+void append_imu_csv(const StampedImuSample& sample, std::string& out);
 
 class ClosedLoop {
  public:
