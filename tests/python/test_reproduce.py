@@ -132,7 +132,11 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     # own seed; with and without --body-rate, the slope-aware gain without.
     slopes = tmp_path / "out/slopes"
     sman = json.loads((slopes / "manifest.json").read_text())
-    assert len(sman["runs"]) == 27 and all(r["ok"] for r in sman["runs"])
+    assert len(sman["runs"]) == 37 and all(r["ok"] for r in sman["runs"])  # 10 governor/crease
+    a = json.loads((slopes / "too_steep_ramp/lpv-governor-on/argv.json").read_text())
+    assert a[a.index("--governor") + 1] == "on" and a[a.index("--estimator") + 1] == "kf"
+    a = json.loads((slopes / "paper_ramps/lpv-creases-wheels/argv.json").read_text())
+    assert "--wheel-slope" in a and a[a.index("--estimator") + 1] == "truth"
     a = json.loads((slopes / "arc_on_plane_30/lpv/argv.json").read_text())
     assert "--body-rate" in a and a[a.index("--estimator") + 1] == "truth" and "--seed" not in a
     assert a[a.index("--gains") + 1] == str(gains / "paper.yaml")

@@ -16,7 +16,18 @@ import numpy as np
 
 from .markdown import cell, esc, md_table
 from .project import CONTROLLERS, REPO
-from .slope_runs import ARC_SCENARIOS, NO_CONVERSION, SLOPE_GAIN, SlopeRuns
+from .slope_runs import (
+    ARC_SCENARIOS,
+    CREASE_MODES,
+    CREASE_SCENARIOS,
+    CREASES,
+    GOVERNOR,
+    GOVERNOR_SCENARIOS,
+    NO_CONVERSION,
+    SLOPE_GAIN,
+    SlopeRuns,
+)
+from .slope_terrain import BEHIND, BEYOND, StripTerrain, near_creases
 
 MM = 1000.0
 DEG = 180.0 / math.pi
@@ -274,22 +285,125 @@ def pole_table(rows: list, error: Optional[str] = None) -> list:
     return out
 
 
-def pending(sr: SlopeRuns) -> list:
-    """What issue 16 asks of this section that is not in it yet."""
-    return [
-        "",
-        "Not in this section yet: the speed governor's runs and the crease finding (issue 16 "
-        "parts 4 and 5).",
+#: The governor table's "standing while the reference moves": the robot advances less than
+#: STAND_ADVANCE [m] along its heading over STAND_WINDOW [s] while the reference speed exceeds
+#: 0.05 m/s (the trace has no motor torque: the sim test judges stalls on it).
+STAND_WINDOW, STAND_ADVANCE = 0.5, 0.025
+#: What each file states (config/scenarios/faults/): the governor's bound.
+GOVERNOR_BOUNDS = {
+    "too_steep_ramp": "no stall longer than 0.5 s",
+    "low_friction_ramp": "no slide faster than 0.1 m/s",
+}
+
+
+def governor_figures(tr: dict) -> dict:
+    """Longest standing while the reference moves [s] (counted from the window's start), the
+    largest ground speed above the reference's [m/s], the final x [m] and reference speed."""
+    t, x, y, psi, v_r0 = tr["t"], tr["x"], tr["y"], tr["psi"], tr["v_r0"]
+    dt = float(np.median(np.diff(t)))
+    n = max(1, int(round(STAND_WINDOW / dt)))
+    step = np.concatenate([[0.0], np.diff(x) * np.cos(psi[1:]) + np.diff(y) * np.sin(psi[1:])])
+    advance = np.convolve(step, np.ones(n), mode="full")[: len(t)]  # over the last n steps
+    longest = run = 0.0
+    for i in range(n, len(t)):
+        standing = advance[i] < STAND_ADVANCE and v_r0[i] > 0.05
+        run = (run + dt if run > 0 else STAND_WINDOW) if standing else 0.0
+        longest = max(longest, run)
+    return {
+        "stand": longest,
+        "slide": float(np.max(tr["ground_speed"] - v_r0)),
+        "x": float(x[-1]),
+        "v_end": float(v_r0[-1]),
+    }
+
+
+def governor_runs(sr: SlopeRuns) -> list:
+    """The slope speed governor off and on on the fault scenarios it is for."""
+    out = ["", "### Slope speed governor on the fault scenarios", ""]
+    out.append(
+        "lpv with the Kalman pitch, `lpv_sim --governor off|on` (docs/design.md section 3.12). "
+        f"Standing: the robot advances less than {100 * STAND_ADVANCE:g} cm along its heading "
+        f"in {STAND_WINDOW:g} s while its reference moves; slide: ground speed above the "
+        "reference speed. The sim test `SlopeGovernorClosedLoop` judges each file's bound on the "
+        "motor torque and the wheel rim speed, which the trace does not hold."
+    )
+    rows = []
+    for scen in GOVERNOR_SCENARIOS:
+        for g in ("off", "on"):
+            run = sr.get(scen, f"{GOVERNOR}-{g}")
+            if run is None:
+                continue
+            f = governor_figures(run.trace)
+            rows.append(
+                [
+                    f"`{scen}`",
+                    GOVERNOR_BOUNDS[scen],
+                    g,
+                    cell(f["stand"], "{:.2f}"),
+                    cell(f["slide"], "{:.3f}"),
+                    cell(f["x"], "{:.2f}"),
+                    cell(f["v_end"], "{:.2f}"),
+                ]
+            )
+    if not rows:
+        return out + ["", "No governor runs."]
+    header = [
+        "scenario",
+        "bound (governor on)",
+        "governor",
+        "longest standing [s]",
+        "max slide [m/s]",
+        "final x [m]",
+        "final reference speed [m/s]",
     ]
+    return out + ["", md_table(header, rows)]
+
+
+def crease_figures(tr: dict, terrain: StripTerrain) -> tuple:
+    """rms |ground speed - v_r0| near creases [m/s] and the time near them [s] (reference
+    running, no push)."""
+    near = near_creases(terrain, tr["x"], tr["y"], tr["psi"])
+    use = near & (tr["v_r0"] > 0) & (tr["push_active"] < 0.5)
+    e = tr["ground_speed"][use] - tr["v_r0"][use]
+    dt = float(np.median(np.diff(tr["t"])))
+    return (_rms(e) if e.size else float("nan")), float(use.sum() * dt)
+
+
+def crease_finding(sr: SlopeRuns, scenario_dir: Path = REPO / "config/scenarios") -> list:
+    """The ground-speed error near creases for three choices of the slope in eq. (11)."""
+    out = ["", "### Creases: the slope under the driven wheels", ""]
+    out.append(
+        "rms of \\|ground speed - v_r0\\| [mm/s] near slope changes (the slope along the heading "
+        f"changes from {BEHIND:g} m behind the axle to {BEYOND:g} m beyond the caster), lpv with "
+        "the true pitch, for three slopes in eq. (11): none (`--no-tilt-compensation`), the "
+        "chassis pitch (the paper), and the slope under the driven wheels (`--wheel-slope`: the "
+        "chassis pitch half a wheelbase back along the wheel odometry; docs/design.md section 11)."
+    )
+    rows = []
+    for scen in CREASE_SCENARIOS:
+        figs = [sr.get(scen, f"{CREASES}-{m}") for m, _ in CREASE_MODES]
+        if not any(figs):
+            continue
+        terrain = StripTerrain(scenario_dir / f"{scen}.yaml")
+        res = [crease_figures(f.trace, terrain) if f else None for f in figs]
+        near_s = next((r[1] for r in res if r), float("nan"))
+        rows.append(
+            [f"`{scen}`", cell(near_s, "{:.1f}")]
+            + [cell(MM * r[0], "{:.2f}") if r else "–" for r in res]
+        )
+    if not rows:
+        return out + ["", "No crease runs."]
+    header = ["scenario", "time near creases [s]", "none", "chassis pitch", "under the wheels"]
+    return out + ["", md_table(header, rows)]
 
 
 #: The run-based subsections, in order (each a function of SlopeRuns).
-SUBSECTIONS = (arc_comparison, traverse_and_hills)
+SUBSECTIONS = (arc_comparison, traverse_and_hills, governor_runs, crease_finding)
 
 
 def slopes_section(sr: SlopeRuns, poles: list, pole_error: Optional[str] = None) -> list:
-    """The section: the run-based subsections (or why there are no runs), the pole table,
-    what is still to come, and the missing runs."""
+    """The section: the run-based subsections (or why there are no runs), the pole table and
+    the missing runs."""
     out = ["", "## Slopes", ""]
     out.append(
         "Not in the paper: tracking on slopes that the robot turns on or crosses, from the "
@@ -302,7 +416,6 @@ def slopes_section(sr: SlopeRuns, poles: list, pole_error: Optional[str] = None)
         for sub in SUBSECTIONS:
             out += sub(sr)
     out += pole_table(poles, pole_error)
-    out += pending(sr)
     for (scenario, name), reason in sorted(sr.missing.items()):
         out.append(f"* MISSING slope run {scenario}/{name}: {reason}")
     return out

@@ -28,6 +28,20 @@ NO_CONVERSION = "no-conversion"
 #: SLOPE_GAIN; designed for omega sent as the body rate, so run without the conversion.
 SLOPE_GAIN = "lpv-slope"
 DEFAULT_GAINS_SLOPE = REPO / "config/gains/slope_lpv.yaml"
+#: The slope speed governor (lpv_sim --governor, docs/design.md section 3.12) off and on, lpv
+#: with the Kalman pitch, on the fault scenarios it is for (each file states its bound).
+GOVERNOR_SCENARIOS = ("too_steep_ramp", "low_friction_ramp")  # in config/scenarios/faults/
+GOVERNOR = "lpv-governor"
+#: The slope in eq. (11) near creases (docs/design.md section 11, "Creases"), lpv with the true
+#: pitch (only the geometry differs): none, the chassis pitch (default), the slope under the
+#: driven wheels (lpv_sim --wheel-slope).
+CREASE_SCENARIOS = ("paper_ramps", "paper_curve")
+CREASES = "lpv-creases"
+CREASE_MODES = (
+    ("none", ("--no-tilt-compensation",)),
+    ("chassis", ()),
+    ("wheels", ("--wheel-slope",)),
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,6 +54,7 @@ class SlopeRun:
     estimator: str  # lpv_sim --estimator
     options: tuple  # further lpv_sim options
     gains: str  # "lpv", "linear", "slope" (DEFAULT_GAINS_SLOPE) or "" (none: nonlinear)
+    folder: str = ""  # the scenario file's folder under the scenario directory ("faults")
 
 
 def _gains(controller: str) -> str:
@@ -64,6 +79,16 @@ SLOPE_RUNS = tuple(
         SlopeRun(s, f"{SLOPE_GAIN}-{NO_CONVERSION}", "lpv", "truth", (), "slope")
         for s in ARC_SCENARIOS
     ]
+    + [
+        SlopeRun(s, f"{GOVERNOR}-{g}", "lpv", "kf", ("--governor", g), "lpv", "faults")
+        for s in GOVERNOR_SCENARIOS
+        for g in ("off", "on")
+    ]
+    + [
+        SlopeRun(s, f"{CREASES}-{m}", "lpv", "truth", opts, "lpv")
+        for s in CREASE_SCENARIOS
+        for m, opts in CREASE_MODES
+    ]
 )
 
 
@@ -76,7 +101,7 @@ def slope_specs(scenario_dir: Path, gains: dict, root: Path) -> list:
     files = {**gains, "slope": DEFAULT_GAINS_SLOPE}
     return [
         RunSpec(
-            scenario_dir / f"{r.scenario}.yaml",
+            scenario_dir / r.folder / f"{r.scenario}.yaml",
             r.name,
             SLOPE_GAIN if r.gains == "slope" else r.controller,
             r.controller,
