@@ -37,6 +37,9 @@
 #   reference.start                {x, y, psi_deg} start pose of the reference [m, m, deg]
 #   reference.speed_transition_time  duration of each smooth v_r0 change, centred on the
 #                                  segment join [s] (0 = steps)
+#   reference.start_stop_time (optional)  duration of the smooth start from rest and stop to
+#                                  rest [s]; default 0: the paper's step start and stop
+#                                  (docs/experiments.md "Start and stop")
 #   reference.segments             list of {type: line, length [m], v_r0 [m/s]} or
 #                                  {type: arc, radius [m], angle_deg (+ = left), v_r0 [m/s]};
 #                                  v_r0 is the base feedforward ground speed before eq. (11)

@@ -8,6 +8,10 @@
 // Speed ramp from v_a to v_b over [0, T]:  u = tau / T,  sigma(u) = 3u^2 - 2u^3,
 //   v(tau) = v_a + (v_b - v_a) sigma(u),  s(tau) = v_a tau + (v_b - v_a) T (u^3 - u^4 / 2).
 // The first half of a ramp lies on the earlier segment, the second half on the later one.
+// With start_stop_time > 0 the reference also starts from rest and ends at rest with the same
+// smoothstep (0 -> v_r0 of the first segment over start_stop_time, covering v_r0 T / 2 of it, and
+// the last segment's v_r0 -> 0 over its end); start_stop_time = 0 keeps the paper's step start
+// and step stop.
 #pragma once
 
 #include <algorithm>
@@ -66,6 +70,9 @@ struct ReferenceTrajectoryConfig {
   Pose2<Scalar> start{};                     ///< start pose [m, m, rad]
   std::vector<Segment<Scalar>> segments;     ///< at least one
   Scalar speed_transition_time = Scalar(1);  ///< duration of each speed ramp [s], >= 0 (0 = step)
+  /// Duration of the ramps from rest at the start and to rest at the end [s], >= 0 (0 = the
+  /// paper's steps: v_r0 jumps at t = 0 and drops to 0 at the end).
+  Scalar start_stop_time = Scalar(0);
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -78,6 +85,8 @@ struct ReferenceTrajectoryConfig {
     if (segments.empty()) bad("segments", "must contain at least one segment");
     if (!is_finite(speed_transition_time) || speed_transition_time < Scalar(0))
       bad("speed_transition_time", "must be finite and >= 0 [s]");
+    if (!is_finite(start_stop_time) || start_stop_time < Scalar(0))
+      bad("start_stop_time", "must be finite and >= 0 [s]");
     for (std::size_t i = 0; i < segments.size(); ++i) {
       const auto& s = segments[i];
       const std::string f = "segments[" + std::to_string(i) + "]";
@@ -186,6 +195,10 @@ class ReferenceTrajectory {
   Scalar segment_start_arc_length(std::size_t i) const { return seg_s0_.at(i); }
   /// Time [s] at which the reference crosses the start of segment i (mid-ramp for i > 0).
   Scalar segment_start_time(std::size_t i) const { return seg_t0_.at(i); }
+  /// Time [s] at which v_r0 reaches the first segment's speed (start_stop_time; 0 for a step).
+  Scalar start_ramp_end() const noexcept { return config_.start_stop_time; }
+  /// Time [s] at which v_r0 starts falling to 0 (duration() - start_stop_time).
+  Scalar stop_ramp_start() const noexcept { return duration_ - config_.start_stop_time; }
 
  private:
   struct Phase {
@@ -203,6 +216,7 @@ class ReferenceTrajectory {
     const auto& segs = config_.segments;
     const std::size_t n = segs.size();
     const Scalar T = config_.speed_transition_time;
+    const Scalar T_ss = config_.start_stop_time;
     // Geometry: chain exact segment end poses.
     Pose2<Scalar> p = config_.start;
     p.psi = wrap_angle(p.psi);
@@ -226,14 +240,22 @@ class ReferenceTrajectory {
       before[j] = T * (va / Scalar(2) + dv * Scalar(3) / Scalar(32));  // s(T/2)
       after[j] = T * (va + dv / Scalar(2)) - before[j];
     }
+    // The start and stop ramps cover v_r0 T_ss / 2 of the first and the last segment.
+    const Scalar start_run = segs.front().v_r0 * T_ss / Scalar(2);
+    const Scalar stop_run = segs.back().v_r0 * T_ss / Scalar(2);
     Scalar t = Scalar(0);
+    if (T_ss > Scalar(0)) {
+      phases_.push_back(Phase{t, Scalar(0), T_ss, Scalar(0), segs.front().v_r0, true});
+      t += T_ss;
+    }
     for (std::size_t k = 0; k < n; ++k) {
-      const Scalar in = k > 0 ? after[k - 1] : Scalar(0);
-      const Scalar out = before[k];
+      const Scalar in = k > 0 ? after[k - 1] : start_run;
+      const Scalar out = k + 1 < n ? before[k] : stop_run;
       const Scalar cruise = segs[k].path_length() - in - out;
       if (cruise < Scalar(0))
         throw std::invalid_argument("ReferenceTrajectoryConfig.segments[" + std::to_string(k) +
-                                    "]: too short for its speed ramps (speed_transition_time)");
+                                    "]: too short for its speed ramps (speed_transition_time, "
+                                    "start_stop_time)");
       if (k > 0)
         seg_t0_.push_back(t - T / Scalar(2));
       else
@@ -246,6 +268,10 @@ class ReferenceTrajectory {
                                 segs[k + 1].v_r0, true});
         t += T;
       }
+    }
+    if (T_ss > Scalar(0)) {
+      phases_.push_back(Phase{t, length_ - stop_run, T_ss, segs.back().v_r0, Scalar(0), true});
+      t += T_ss;
     }
     duration_ = t;
   }

@@ -22,6 +22,7 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
+#include "lpv_tracker/sim/run_phases.hpp"
 #include "lpv_tracker/sim/wiring.hpp"
 #include "metrics_json.hpp"
 #include "output_set.hpp"
@@ -188,11 +189,70 @@ RunRecord simulate(const lt::io::Scenario& scenario, const lt::sim::ClosedLoopOp
   return rec;
 }
 
+/// The phase options of docs/outputs.md "Phases" at the scenario's control period.
+lt::sim::PhaseOptions phase_options(const lt::io::Scenario& scenario) {
+  lt::sim::PhaseOptions o;
+  o.time_step = scenario.control_dt;
+  return o;
+}
+
+/// metrics.json's phase keys (docs/outputs.md "Phases"): the span the whole-run metrics cover,
+/// the stop's settling, the phase boundaries and each phase's metrics (null: no rows).
+void phases_json(nlohmann::ordered_json& j, lt::apps::MetricsJson& mj, const lt::sim::Metrics& m,
+                 const lt::sim::PhaseSchedule& ps) {
+  mj.set("reference_end", ps.reference_end);
+  mj.set("metric_span_s", m.metric_span_s);
+  mj.set("stop_overshoot", m.stop_overshoot);
+  mj.set("stop_settling_time", m.stop_settling_time);
+  mj.set("stop_final_error", m.stop_final_error);
+  const lt::sim::PhaseOptions po;
+  j["phase_options"] = {{"startup_settle", po.startup_settle},
+                        {"stop_settle", po.stop_settle},
+                        {"push_settle", po.push_settle},
+                        {"crease_distance", po.crease_distance},
+                        {"slope_threshold", po.slope_threshold},
+                        {"crease_min_change", po.crease_min_change}};
+  j["crease_arc_lengths"] = ps.crease_arc_lengths;
+  nlohmann::ordered_json iv = nlohmann::ordered_json::array();
+  for (const lt::sim::PhaseInterval& i : ps.intervals)
+    iv.push_back({i.t0, i.t1, lt::sim::to_string(i.phase)});
+  j["phase_intervals"] = iv;
+  nlohmann::ordered_json phases = nlohmann::ordered_json::object();
+  for (lt::sim::RunPhase p : lt::sim::all_run_phases()) {
+    const std::string name = lt::sim::to_string(p);
+    const std::optional<lt::sim::PhaseMetrics>& pm = m.phases[std::size_t(p)];
+    if (!pm) {
+      phases[name] = nullptr;
+      continue;
+    }
+    nlohmann::ordered_json o;
+    const std::string path = "phases." + name;
+    mj.set_in(o, path, "duration_s", pm->duration_s);
+    mj.set_in(o, path, "rms_e1", pm->rms_e1);
+    mj.set_in(o, path, "rms_e2", pm->rms_e2);
+    mj.set_in(o, path, "rms_e3", pm->rms_e3);
+    mj.set_in(o, path, "max_abs_e1", pm->max_abs_e1);
+    mj.set_in(o, path, "max_abs_e2", pm->max_abs_e2);
+    mj.set_in(o, path, "max_abs_e3", pm->max_abs_e3);
+    mj.set_in(o, path, "ground_speed_rms_error", pm->ground_speed_rms_error);
+    mj.set_in(o, path, "pitch_rmse", pm->pitch_rmse);
+    mj.set_in(o, path, "pitch_rmse_kf", pm->pitch_rmse_kf);
+    mj.set_in(o, path, "pitch_rmse_accel", pm->pitch_rmse_accel);
+    mj.set_in(o, path, "pitch_rmse_gyro", pm->pitch_rmse_gyro);
+    mj.set_in(o, path, "max_abs_pitch_error_kf", pm->max_abs_pitch_error_kf);
+    mj.set_in(o, path, "pitch_rmse_incl", pm->pitch_rmse_incl);
+    mj.set_in(o, path, "time_outside_polytope", pm->time_outside_polytope);
+    phases[name] = o;
+  }
+  j["phases"] = phases;
+}
+
 /// metrics.json (docs/outputs.md): the run's settings, then its metrics, non-finite ones as
 /// "nan"/"inf"/"-inf" and listed in non_finite_metrics.
 std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
                          const lt::sim::ClosedLoopOptions& opt, const lt::sim::ControllerSpec& spec,
-                         const lt::sim::Metrics& m, const RunRecord& rec) {
+                         const lt::sim::Metrics& m, const RunRecord& rec,
+                         const lt::sim::PhaseSchedule& phases) {
   nlohmann::ordered_json j;
   j["scenario"] = scenario.name;
   j["scenario_file"] = a.scenario;
@@ -241,6 +301,7 @@ std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
   mj.set("max_abs_pitch_error_incl", m.max_abs_pitch_error_incl);
   mj.set("roll_rmse_incl", m.roll_rmse_incl);
   mj.set("incl_slip_time", m.incl_slip_time);
+  phases_json(j, mj, m, phases);
   mj.finish();
   // A scenario name that is not UTF-8 fails here, before anything is written.
   return j.dump(2) + "\n";
@@ -266,8 +327,9 @@ int run(const Args& a) {
     for (const auto& f : scenario.imu.faults) first_end = std::min(first_end, f.end());
     mopt.pitch_event_time = first_end;
   }
+  mopt.phases = lt::sim::run_phases(scenario, phase_options(scenario));
   const lt::sim::Metrics m = lt::sim::compute_metrics(rec.rows, mopt);
-  const std::string metrics = metrics_json(a, scenario, opt, spec, m, rec);
+  const std::string metrics = metrics_json(a, scenario, opt, spec, m, rec, *mopt.phases);
 
   lt::apps::throw_if_interrupted();
   out.write("metrics.json", metrics);

@@ -23,6 +23,16 @@ void MetricsJson::set(const std::string& key, const std::optional<double>& v) {
     j_[key] = nullptr;
 }
 
+void MetricsJson::set_in(nlohmann::ordered_json& obj, const std::string& path,
+                         const std::string& key, const std::optional<double>& v) {
+  if (!v) {
+    obj[key] = nullptr;
+    return;
+  }
+  obj[key] = json_number(*v);
+  if (!std::isfinite(*v)) non_finite_.push_back(path + "." + key);
+}
+
 void MetricsJson::finish() {
   j_["non_finite_metrics"] = non_finite_;
 }

@@ -22,6 +22,9 @@ class MetricsJson {
   void set(const std::string& key, double v);
   /// null when absent ("not applicable"), else as set(key, double).
   void set(const std::string& key, const std::optional<double>& v);
+  /// obj[key] = json_number(v) in a nested object; a non-finite v is listed as "path.key".
+  void set_in(nlohmann::ordered_json& obj, const std::string& path, const std::string& key,
+              const std::optional<double>& v);
   /// Adds "non_finite_metrics": the keys set to a non-finite value, in order (maybe []).
   void finish();
 

@@ -89,11 +89,15 @@ Pose2<double> read_pose(const detail::StrictReader& rd, const YAML::Node& n, con
 
 ReferenceTrajectoryConfig<double> read_reference(const detail::StrictReader& rd,
                                                  const YAML::Node& n) {
-  rd.check_keys(n, "reference", {"start", "speed_transition_time", "segments"});
+  rd.check_keys(n, "reference", {"start", "speed_transition_time", "segments"},
+                {"start_stop_time"});
   ReferenceTrajectoryConfig<double> r;
   r.start = read_pose(rd, n["start"], "reference.start", limits::kPosition);
   r.speed_transition_time = rd.in_range(n["speed_transition_time"],
                                         "reference.speed_transition_time", limits::kSpeedTransition);
+  if (detail::StrictReader::has(n, "start_stop_time"))  // optional: 0 = the paper's steps
+    r.start_stop_time =
+        rd.in_range(n["start_stop_time"], "reference.start_stop_time", limits::kSpeedTransition);
   const YAML::Node segs = n["segments"];
   rd.expect_sequence(segs, "reference.segments");
   rd.max_entries(segs, "reference.segments", limits::kMaxSegments);

@@ -212,5 +212,38 @@ TEST(ReferenceTrajectory, StepSpeedChangeWhenTransitionTimeIsZero) {
   EXPECT_NEAR(r.evaluate(5.0).x, 1.5, 1e-12);
 }
 
+TEST(ReferenceTrajectory, StartAndStopRampsFromAndToRest) {
+  // 2 m at 0.4 m/s with 1 s ramps from and to rest: each ramp covers 0.4 * 1 / 2 = 0.2 m, so
+  // the cruise is 1.6 m (4 s) and the run 1 + 4 + 1 = 6 s.
+  ReferenceTrajectoryConfig<double> c;
+  c.start_stop_time = 1.0;
+  c.segments = {Segment<double>::line(2.0, 0.4)};
+  const ReferenceTrajectory<double> r(c);
+  EXPECT_NEAR(r.duration(), 6.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.start_ramp_end(), 1.0);
+  EXPECT_NEAR(r.stop_ramp_start(), 5.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.evaluate(0.0).v_r0, 0.0);
+  EXPECT_NEAR(r.evaluate(0.5).v_r0, 0.2, 1e-12);  // smoothstep midpoint
+  EXPECT_NEAR(r.evaluate(1.0).s, 0.2, 1e-12);
+  EXPECT_NEAR(r.evaluate(3.0).v_r0, 0.4, 1e-12);
+  EXPECT_NEAR(r.evaluate(5.0).s, 1.8, 1e-12);
+  EXPECT_NEAR(r.evaluate(5.5).v_r0, 0.2, 1e-12);
+  EXPECT_NEAR(r.evaluate(6.0 - 1e-9).v_r0, 0.0, 1e-6);
+  EXPECT_NEAR(r.evaluate(6.0 - 1e-9).s, 2.0, 1e-9);
+  // The speed is continuous: no step at either end.
+  double max_jump = 0;
+  for (double t = 0.0; t < 6.0; t += 1e-3)
+    max_jump = std::max(max_jump, std::abs(r.evaluate(t + 1e-3).v_r0 - r.evaluate(t).v_r0));
+  EXPECT_LT(max_jump, 1e-3);
+  // Without it the paper's step start stays.
+  c.start_stop_time = 0.0;
+  EXPECT_DOUBLE_EQ(ReferenceTrajectory<double>(c).evaluate(0.0).v_r0, 0.4);
+  c.start_stop_time = -1.0;
+  EXPECT_THROW(ReferenceTrajectory<double>{c}, std::invalid_argument);
+  // A segment too short for the ramps is refused.
+  c.start_stop_time = 20.0;
+  EXPECT_THROW(ReferenceTrajectory<double>{c}, std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace lpv_tracker::test

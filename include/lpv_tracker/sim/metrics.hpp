@@ -1,10 +1,12 @@
 // Run metrics of a closed-loop trace (the keys of metrics.json, docs/outputs.md).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <vector>
 
 #include "lpv_tracker/sim/closed_loop.hpp"
+#include "lpv_tracker/sim/run_phases.hpp"
 
 namespace lpv_tracker {
 namespace sim {
@@ -21,10 +23,29 @@ struct MetricsOptions {
   std::optional<double> pitch_event_time;
   double reconvergence_pitch_tol = 0.0174533;  ///< [rad] (1 deg)
   double reconvergence_hold = 1.0;             ///< [s]
+  /// The run's phases (run_phases()). Set: the whole-run metrics cover the reference's span
+  /// only (rows before phases->reference_end), each phase gets its own metrics and the stop its
+  /// settling metrics. Empty: every row counts and there are no phase or stop metrics.
+  std::optional<PhaseSchedule> phases;
+  double stop_settle_tol = 0.005;  ///< |(e1, e2)| below this counts as settled at the stop [m]
+  double stop_settle_hold = 1.0;   ///< ... when it stays there this long [s]
+};
+
+/// The error metrics of the rows of one phase (docs/outputs.md "Phases").
+struct PhaseMetrics {
+  double duration_s = 0;                                     ///< [s]
+  double rms_e1 = 0, rms_e2 = 0, rms_e3 = 0;                 ///< [m, m, rad]
+  double max_abs_e1 = 0, max_abs_e2 = 0, max_abs_e3 = 0;     ///< [m, m, rad]
+  std::optional<double> ground_speed_rms_error;              ///< rows with v_r0 > 0 [m/s]
+  double pitch_rmse = 0, pitch_rmse_kf = 0, pitch_rmse_incl = 0;  ///< [rad]
+  double pitch_rmse_accel = 0, pitch_rmse_gyro = 0;               ///< [rad]
+  double max_abs_pitch_error_kf = 0;                              ///< [rad]
+  double time_outside_polytope = 0;                          ///< [s]
 };
 
 struct Metrics {
-  double duration_s = 0;
+  double duration_s = 0;     ///< every row [s]
+  double metric_span_s = 0;  ///< the rows the whole-run error metrics cover [s]
   double rms_e1 = 0, rms_e2 = 0, rms_e3 = 0;  ///< [m, m, rad]
   double max_abs_e2 = 0;                      ///< [m]
   /// RMS of (ground_speed - v_r0) on slopes [m/s]; empty when the run never leaves the flat.
@@ -42,9 +63,18 @@ struct Metrics {
   /// Time from pitch_event_time until the Kalman pitch has re-converged [s]; empty without an
   /// event time or when it never re-converges.
   std::optional<double> pitch_reconvergence_time;
+  /// With MetricsOptions::phases: the metrics of each phase (index: RunPhase), empty for a
+  /// phase without rows.
+  std::array<std::optional<PhaseMetrics>, kRunPhaseCount> phases{};
+  /// With MetricsOptions::phases: the stop. Overshoot: max |e1| from the start of the stop ramp
+  /// (the reference end for a step stop) to the end of the stop phase [m]; settling time: from
+  /// the reference end until |(e1, e2)| < stop_settle_tol holds for stop_settle_hold [s], empty
+  /// when it never does within the run; final error: |(e1, e2)| at the last stop-phase row [m].
+  std::optional<double> stop_overshoot, stop_settling_time, stop_final_error;
 };
 
-/// Metrics over the rows (at least one). Rows after the reference finished are included.
+/// Metrics over the rows (at least one). Without options.phases, rows after the reference
+/// finished are included.
 Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions& options);
 
 }  // namespace sim
