@@ -34,6 +34,15 @@
 #       length                     horizontal run [m]
 #       slope_deg                  inclination along the heading [deg], + rising, 0 = plateau
 #       friction (optional)        Coulomb coefficient of this section (default: the strip's)
+#   terrain.heightfield (optional) one grid of heights replacing the ground plane over its
+#                                  footprint (docs/outputs.md, "Heightfield terrain"):
+#     origin                       [x, y] of sample (0, 0) [m]
+#     cell                         sample spacing along x and y [m]
+#     max_slope_deg                stated bound on every triangle's inclination [deg], checked
+#     heights or file              rows of heights [m], the first row at origin.y, or a .csv
+#                                  or .pgm grid file (relative to the scenario file)
+#     height_scale                 [m] per file unit (required with .pgm; default 1)
+#     friction (optional)          Coulomb coefficient (default: ground_friction)
 #   reference.start                {x, y, psi_deg} start pose of the reference [m, m, deg]
 #   reference.speed_transition_time  duration of each smooth v_r0 change, centred on the
 #                                  segment join [s] (0 = steps)

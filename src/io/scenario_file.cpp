@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "lpv_tracker/angles.hpp"
+#include "height_grid_file.hpp"
 #include "lpv_tracker/io/robot_file.hpp"
 #include "reference_section.hpp"
 #include "strict_yaml_reader.hpp"
@@ -27,11 +28,124 @@ bool whole_multiple(double t, double dt) {
   return std::abs(r - std::round(r)) <= 1e-6 * std::max(1.0, std::round(r)) && std::round(r) >= 1.0;
 }
 
+/// Terrain::validate() with its fields named as the file's keys.
+void validate_terrain(const detail::StrictReader& rd, const sim::Terrain& t) {
+  try {
+    t.validate();
+  } catch (const std::invalid_argument& e) {
+    auto [field, why] = detail::split_validate_message(e.what(), "Terrain.");
+    const auto ends = [&field](const char* tail) {
+      const std::string s(tail);
+      return field.size() >= s.size() && field.compare(field.size() - s.size(), s.size(), s) == 0;
+    };
+    if (ends(".slope") || ends(".heading") || ends(".max_slope")) field += "_deg";
+    rd.fail("terrain." + field, why);
+  }
+}
+
+/// terrain.heightfield.heights: a list of rows (first row at origin.y), each a list of numbers.
+detail::HeightGrid read_inline_heights(const detail::StrictReader& rd, const YAML::Node& n,
+                                       const std::string& key) {
+  rd.expect_sequence(n, key);
+  rd.max_entries(n, key, static_cast<double>(detail::kMaxHeightGridSamples));
+  detail::HeightGrid g;
+  g.rows = n.size();
+  for (std::size_t r = 0; r < n.size(); ++r) {
+    const std::string k = detail::index_key(key, r);
+    rd.expect_sequence(n[r], k);
+    if (r == 0) g.cols = n[r].size();
+    if (n[r].size() != g.cols)
+      rd.fail(n[r], k, std::to_string(n[r].size()) + " values, row 0 has " +
+                           std::to_string(g.cols));
+    if (g.values.size() + g.cols > detail::kMaxHeightGridSamples)
+      rd.fail(n[r], k, "more than the " + std::to_string(detail::kMaxHeightGridSamples) +
+                           " samples allowed");
+    for (std::size_t c = 0; c < g.cols; ++c)
+      g.values.push_back(rd.number(n[r][c], detail::index_key(k, c)));
+  }
+  if (g.rows < 2 || g.cols < 2) rd.fail(n, key, "needs at least 2 rows and 2 columns");
+  return g;
+}
+
+/// terrain.heightfield.file: a CSV or PGM grid next to the scenario (a relative path is taken
+/// from the scenario file's folder), read with bounded work.
+detail::HeightGrid read_grid_file(const detail::StrictReader& rd, const YAML::Node& n,
+                                  const std::string& key, bool& is_pgm) {
+  const std::string rel = rd.string(n, key);
+  fs::path path(rel);
+  if (path.is_relative()) path = fs::path(rd.file()).parent_path() / path;
+  const std::string file = path.lexically_normal().string();
+  const std::string ext = path.extension().string();
+  is_pgm = ext == ".pgm";
+  if (!is_pgm && ext != ".csv")
+    rd.fail(n, key, "'" + rel + "': must end in .csv or .pgm");
+  try {
+    const std::string bytes = read_bounded_file(file, kMaxTerrainFileBytes);
+    return is_pgm ? detail::parse_height_grid_pgm(bytes) : detail::parse_height_grid_csv(bytes);
+  } catch (const FileRefused& e) {
+    rd.fail(n, key, "terrain file " + file + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    rd.fail(n, key, "terrain file " + file + ": " + e.what());
+  }
+}
+
+sim::TerrainHeightfield read_heightfield(const detail::StrictReader& rd, const YAML::Node& n,
+                                         double ground_friction) {
+  const std::string p = "terrain.heightfield";
+  rd.check_keys(n, p, {"origin", "cell", "max_slope_deg"},
+                {"heights", "file", "height_scale", "friction"});
+  using detail::StrictReader;
+  sim::TerrainHeightfield h;
+  h.origin = rd.vector_in_range<2>(n["origin"], p + ".origin", limits::kPosition);
+  h.cell = rd.in_range(n["cell"], p + ".cell", limits::kHeightfieldCell);
+  h.max_slope = deg(rd.in_range(n["max_slope_deg"], p + ".max_slope_deg", limits::kMaxSlopeDeg));
+  h.friction = StrictReader::has(n, "friction")
+                   ? rd.in_range(n["friction"], p + ".friction", limits::kFriction)
+                   : ground_friction;
+  if (StrictReader::has(n, "heights") == StrictReader::has(n, "file"))
+    rd.fail(n, p, "give exactly one of 'heights' (rows of numbers [m]) or 'file' (.csv or .pgm)");
+  bool is_pgm = false;
+  const std::string where = StrictReader::has(n, "heights") ? p + ".heights" : p + ".file";
+  const detail::HeightGrid g = StrictReader::has(n, "heights")
+                                   ? read_inline_heights(rd, n["heights"], where)
+                                   : read_grid_file(rd, n["file"], where, is_pgm);
+  double scale = 1.0;
+  if (StrictReader::has(n, "height_scale"))
+    scale = rd.in_range(n["height_scale"], p + ".height_scale", limits::kHeightScale);
+  else if (is_pgm)
+    rd.fail(n, p + ".height_scale", "required with a .pgm file (metres per grey level)");
+  h.rows = g.rows;
+  h.cols = g.cols;
+  h.heights.resize(g.values.size());
+  for (std::size_t i = 0; i < g.values.size(); ++i) {
+    h.heights[i] = g.values[i] * scale;
+    if (!(h.heights[i] >= limits::kTerrainHeight.lo && h.heights[i] <= limits::kTerrainHeight.hi))
+      rd.fail(n[StrictReader::has(n, "heights") ? "heights" : "file"], where,
+              "row " + std::to_string(i / g.cols) + ", column " + std::to_string(i % g.cols) +
+                  ": height " + std::to_string(h.heights[i]) + " m " +
+                  detail::StrictReader::range_message(limits::kTerrainHeight,
+                                                      "the ground plane is z = 0"));
+  }
+  try {
+    h.validate("H");
+  } catch (const std::invalid_argument& e) {
+    const auto [field, why] = detail::split_validate_message(e.what(), "H.");
+    rd.fail(field == "heights" ? where : p + "." + (field == "max_slope" ? "max_slope_deg" : field),
+            why);
+  }
+  return h;
+}
+
 sim::Terrain read_terrain(const detail::StrictReader& rd, const YAML::Node& n) {
-  rd.check_keys(n, "terrain", {"ground_friction"}, {"strips"});
+  rd.check_keys(n, "terrain", {"ground_friction"}, {"strips", "heightfield"});
   sim::Terrain t;
   t.ground_friction = rd.in_range(n["ground_friction"], "terrain.ground_friction", limits::kFriction);
-  if (!detail::StrictReader::has(n, "strips")) return t;
+  if (detail::StrictReader::has(n, "heightfield"))
+    t.heightfield = read_heightfield(rd, n["heightfield"], t.ground_friction);
+  if (!detail::StrictReader::has(n, "strips")) {
+    validate_terrain(rd, t);
+    return t;
+  }
   const YAML::Node strips = n["strips"];
   rd.expect_sequence(strips, "terrain.strips");
   rd.max_entries(strips, "terrain.strips", limits::kMaxStrips);
@@ -69,14 +183,7 @@ sim::Terrain read_terrain(const detail::StrictReader& rd, const YAML::Node& n) {
     }
     t.strips.push_back(strip);
   }
-  try {
-    t.validate();
-  } catch (const std::invalid_argument& e) {
-    auto [field, why] = detail::split_validate_message(e.what(), "Terrain.");
-    if (field.size() >= 6 && field.compare(field.size() - 6, 6, ".slope") == 0) field += "_deg";
-    if (field.size() >= 8 && field.compare(field.size() - 8, 8, ".heading") == 0) field += "_deg";
-    rd.fail("terrain." + field, why);
-  }
+  validate_terrain(rd, t);
   return t;
 }
 

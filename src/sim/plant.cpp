@@ -4,9 +4,13 @@
 // wheels (sphere geoms, disc inertia) on hinges along body +y with velocity motors
 // (dParamVel, dParamFMax = wheel_max_torque); the setpoint slews towards the target at
 // wheel_max_acceleration (a motor driver's speed ramp). Terrain: plane z = 0 plus one static box
-// per terrain section. Only robot-vs-terrain pairs are collided (dSpaceCollide2). Contacts:
-// friction pyramid (dContactApprox1) with mu = min(robot part, surface); wheels set the first
-// friction direction to their rolling direction; compliance from stiffness kp / damping kd:
+// per terrain section and the heightfield (dGeomHeightfieldDataBuildDouble, placeable, its local
+// y turned to world z; ground contacts under its footprint are dropped; the wheel and caster
+// spheres meet it through the exact heightfield_contact.hpp, not ODE's sphere collider, which
+// misses contacts beside grid lines). Only robot-vs-terrain
+// pairs are collided (dSpaceCollide2). Contacts: friction pyramid (dContactApprox1) with
+// mu = min(robot part, surface); wheels set the first friction direction to their rolling
+// direction; compliance from stiffness kp / damping kd:
 //   ERP = h kp / (h kp + kd),  CFM = 1 / (h kp + kd)   (ODE manual, "soft contact").
 #include "lpv_tracker/sim/plant.hpp"
 
@@ -16,6 +20,8 @@
 #include <cmath>
 #include <mutex>
 #include <sstream>
+
+#include "lpv_tracker/sim/heightfield_contact.hpp"
 
 namespace lpv_tracker {
 namespace sim {
@@ -32,7 +38,7 @@ void init_ode() {
     throw std::runtime_error("lpv_tracker_sim: libode was built without double precision");
 }
 
-enum class GeomKind { wheel_left, wheel_right, caster, chassis, ground, patch };
+enum class GeomKind { wheel_left, wheel_right, caster, chassis, ground, patch, heightfield };
 
 struct GeomInfo {
   GeomKind kind = GeomKind::ground;
@@ -83,6 +89,7 @@ struct Plant::Impl {
   dJointID hinge[2] = {nullptr, nullptr};
   dJointFeedback feedback[2] = {};
   dGeomID ground = nullptr;
+  dHeightfieldDataID heightfield_data = nullptr;  // destroyed after the geom (terrain_space)
   std::vector<GeomInfo> infos;                    // sized once; geoms point into it
   std::vector<std::size_t> ground_level_patches;  // flat patches at z = 0: replace the plane there
 
@@ -112,13 +119,15 @@ struct Plant::Impl {
     if (contact_group) dJointGroupDestroy(contact_group);
     if (robot_space) dSpaceDestroy(robot_space);
     if (terrain_space) dSpaceDestroy(terrain_space);
+    if (heightfield_data) dGeomHeightfieldDataDestroy(heightfield_data);
     if (world) dWorldDestroy(world);
   }
 
   void build(const Pose2<double>& start, std::uint64_t seed) {
     create_world(seed);
-    // Geom info slots: 4 robot geoms, ground, patches. Reserved once so pointers stay valid.
-    infos.resize(5 + terrain.patches().size());
+    // Geom info slots: 4 robot geoms, ground, patches, heightfield. Sized once so pointers stay
+    // valid.
+    infos.resize(6 + terrain.patches().size());
     build_terrain();
     const Eigen::Matrix3d rot = start_orientation(start);
     const SurfacePoint s = terrain.surface_at(start.x, start.y);
@@ -174,6 +183,34 @@ struct Plant::Impl {
       dGeomSetData(g, &infos[5 + i]);
       if (p.slope == 0.0 && std::abs(p.z0) < 1e-9) ground_level_patches.push_back(i);
     }
+    build_heightfield();
+  }
+
+  /// ODE's heightfield has its heights along local y, samples along local x (width) and z
+  /// (depth), centred on the geom. Rotation: local x -> world x, y -> world z, z -> world -y,
+  /// so ODE's depth row k is the grid's row rows - 1 - k (its cell diagonals then run from
+  /// (c, r) to (c + 1, r + 1), as TerrainHeightfield::point_at assumes; tested against
+  /// collide_terrain_at()). Its base reaches 5 cm below z = 0.
+  void build_heightfield() {
+    const TerrainHeightfield& hf = terrain.terrain().heightfield;
+    if (hf.empty()) return;
+    std::vector<double> ode(hf.rows * hf.cols);
+    for (std::size_t k = 0; k < hf.rows; ++k)
+      for (std::size_t c = 0; c < hf.cols; ++c) ode[k * hf.cols + c] = hf.at(c, hf.rows - 1 - k);
+    const double lowest = *std::min_element(hf.heights.begin(), hf.heights.end());
+    heightfield_data = dGeomHeightfieldDataCreate();
+    dGeomHeightfieldDataBuildDouble(heightfield_data, ode.data(), 1, hf.size_x(), hf.size_y(),
+                                    static_cast<int>(hf.cols), static_cast<int>(hf.rows), 1.0,
+                                    0.0, lowest + 0.05, 0);
+    dGeomID g = dCreateHeightfield(terrain_space, heightfield_data, 1);
+    dGeomSetPosition(g, hf.origin.x() + 0.5 * hf.size_x(), hf.origin.y() + 0.5 * hf.size_y(), 0.0);
+    Eigen::Matrix3d rot;
+    rot << 1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0;
+    dMatrix3 r;
+    to_ode(rot, r);
+    dGeomSetRotation(g, r);
+    infos[5 + terrain.patches().size()] = {GeomKind::heightfield, hf.friction};
+    dGeomSetData(g, &infos[5 + terrain.patches().size()]);
   }
 
   /// The robot's orientation on the surface under the start point: heading psi, z along the
@@ -257,16 +294,37 @@ struct Plant::Impl {
   }
 
   bool inside_ground_level_patch(const dReal* pos) const {
+    if (terrain.terrain().heightfield.contains(pos[0], pos[1])) return true;
     const Eigen::Vector2d p(pos[0], pos[1]);
     for (std::size_t i : ground_level_patches)
       if (terrain.patches()[i].contains(p)) return true;
     return false;
   }
 
+  /// A wheel or the caster on the heightfield: the exact contact (heightfield_contact.hpp says
+  /// why not ODE's sphere-heightfield collider), as ODE would fill it for dCollide(rg, tg).
+  int sphere_contact(dGeomID rg, dGeomID tg, dContactGeom& out) const {
+    SphereContact c;
+    if (!sphere_heightfield_contact(terrain.terrain().heightfield, vec(dGeomGetPosition(rg)),
+                                    dGeomSphereGetRadius(rg), c))
+      return 0;
+    out = dContactGeom{};
+    for (int i = 0; i < 3; ++i) {
+      out.pos[i] = c.point[i];
+      out.normal[i] = c.normal[i];  // into the robot's geom, as ODE's sphere-plane contact
+    }
+    out.depth = c.depth;
+    out.g1 = rg;
+    out.g2 = tg;
+    out.side1 = out.side2 = -1;
+    return 1;
+  }
+
   void collide(dGeomID o1, dGeomID o2) {
     const auto* i1 = static_cast<const GeomInfo*>(dGeomGetData(o1));
     const auto* i2 = static_cast<const GeomInfo*>(dGeomGetData(o2));
-    const bool first_is_robot = i1->kind != GeomKind::ground && i1->kind != GeomKind::patch;
+    const bool first_is_robot = i1->kind != GeomKind::ground && i1->kind != GeomKind::patch &&
+                                i1->kind != GeomKind::heightfield;
     dGeomID rg = first_is_robot ? o1 : o2;
     dGeomID tg = first_is_robot ? o2 : o1;
     const GeomInfo* ri = first_is_robot ? i1 : i2;
@@ -275,15 +333,17 @@ struct Plant::Impl {
     constexpr int kMax = 16;
     dContactGeom cg[kMax];
     const int max = ri->kind == GeomKind::chassis ? config.max_chassis_contacts : 1;
-    const int n = dCollide(rg, tg, max, cg, sizeof(dContactGeom));
+    const bool sphere_on_heightfield =
+        ti->kind == GeomKind::heightfield && ri->kind != GeomKind::chassis;
+    const int n = sphere_on_heightfield ? sphere_contact(rg, tg, cg[0])
+                                        : dCollide(rg, tg, max, cg, sizeof(dContactGeom));
     if (n <= 0) return;
     dBodyID body = dGeomGetBody(rg);
     const bool is_wheel = ri->kind == GeomKind::wheel_left || ri->kind == GeomKind::wheel_right;
     bool touched = false;
     for (int k = 0; k < n; ++k) {
-      if (ti->kind == GeomKind::ground && !ground_level_patches.empty() &&
-          inside_ground_level_patch(cg[k].pos))
-        continue;  // a ground-level patch replaces the plane (its own friction)
+      if (ti->kind == GeomKind::ground && inside_ground_level_patch(cg[k].pos))
+        continue;  // a ground-level patch or the heightfield replaces the plane there
       touched = true;
       dContact c{};
       c.geom = cg[k];
@@ -563,6 +623,34 @@ const TerrainMap& Plant::terrain() const noexcept {
 }
 std::uint64_t Plant::physics_steps() const noexcept {
   return impl_->steps;
+}
+
+SurfacePoint Plant::collide_terrain_at(double x, double y) const {
+  const Impl& m = *impl_;
+  constexpr double kTop = 100.0;  // ray start [m], above any terrain the loaders accept
+  dGeomID ray = dCreateRay(nullptr, 2.0 * kTop);
+  dGeomRaySet(ray, x, y, kTop, 0.0, 0.0, -1.0);
+  SurfacePoint out;
+  out.height = -INFINITY;
+  const int n = dSpaceGetNumGeoms(m.terrain_space);
+  for (int i = 0; i < n; ++i) {
+    dGeomID g = dSpaceGetGeom(m.terrain_space, i);
+    dContactGeom c;
+    if (dCollide(ray, g, 1, &c, sizeof(dContactGeom)) < 1) continue;
+    const auto* info = static_cast<const GeomInfo*>(dGeomGetData(g));
+    if (info->kind == GeomKind::ground && m.inside_ground_level_patch(c.pos)) continue;
+    if (c.pos[2] <= out.height) continue;
+    out.height = c.pos[2];
+    out.normal = vec(c.normal);
+    if (out.normal.z() < 0.0) out.normal = -out.normal;  // upward whichever geom came first
+    out.gradient = Eigen::Vector2d(-out.normal.x(), -out.normal.y()) / out.normal.z();
+    out.friction = info->friction;
+    out.patch = info->kind == GeomKind::ground        ? -1
+                : info->kind == GeomKind::heightfield ? SurfacePoint::kHeightfield
+                                                      : static_cast<int>(info - &m.infos[5]);
+  }
+  dGeomDestroy(ray);
+  return out;
 }
 
 }  // namespace sim

@@ -12,6 +12,9 @@ namespace io {
 /// Largest gain, robot, scenario or calibration file the loaders read [bytes] (1 MiB; the
 /// shipped ones are under 10 KiB).
 inline constexpr std::size_t kMaxConfigFileBytes = std::size_t(1) << 20;
+/// Largest heightfield grid file (CSV or PGM) a scenario names [bytes] (8 MiB; the shipped one
+/// is under 40 KiB).
+inline constexpr std::size_t kMaxTerrainFileBytes = std::size_t(8) << 20;
 /// Largest imu.csv recording lpv_calibrate reads [bytes] (256 MiB: about 9 hours at 100 Hz).
 inline constexpr std::size_t kMaxRecordingFileBytes = std::size_t(256) << 20;
 

@@ -52,6 +52,11 @@ inline constexpr double kMaxSections = 200;                   ///< sections of a
 inline constexpr Range kSectionLength{1e-3, 1e4, "[m]"};      ///< sections[].length
 inline constexpr Range kStripWidth{1e-2, 1e4, "[m]"};         ///< strips[].width
 inline constexpr Range kFriction{0.0, 100.0, "[-]"};          ///< every friction coefficient
+// terrain.heightfield (one ODE heightfield; at most 250 000 samples, height_grid_file.hpp).
+inline constexpr Range kHeightfieldCell{1e-3, 100.0, "[m]"};   ///< heightfield.cell
+inline constexpr Range kTerrainHeight{0.0, 1000.0, "[m]"};     ///< every heightfield height
+inline constexpr Range kHeightScale{1e-6, 1000.0, "[m]"};      ///< heightfield.height_scale
+inline constexpr Range kMaxSlopeDeg{0.1, 59.9, "[deg]"};       ///< heightfield.max_slope_deg
 
 // --- Scenario: IMU, disturbances, faults.
 inline constexpr Range kImuLever{-10.0, 10.0, "[m]"};             ///< imu.position

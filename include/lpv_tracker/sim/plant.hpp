@@ -168,6 +168,12 @@ class Plant {
   const TerrainMap& terrain() const noexcept;
   std::uint64_t physics_steps() const noexcept;
 
+  /// The terrain as ODE collides it: a vertical ray cast down from z = 100 m at (x, y) [m]
+  /// against the ground plane, every strip box and the heightfield; the highest hit's height
+  /// [m] and upward normal (friction and gradient filled from them, `patch` from the geom).
+  /// Checks TerrainMap::surface_at() against the collision geometry.
+  SurfacePoint collide_terrain_at(double x, double y) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -1,6 +1,8 @@
 // Terrain description (filled from a scenario file) and its exact geometry: flat ground at
 // z = 0 plus strips of chained sections, each section a ramp (slope != 0) or a plateau
-// (slope = 0) with its own friction coefficient. Plain data + closed-form queries, Eigen + std.
+// (slope = 0) with its own friction coefficient, and optionally one heightfield
+// (terrain_heightfield.hpp) replacing the ground over its footprint. Plain data + closed-form
+// queries, Eigen + std.
 //
 // A strip starts at `start` (the centre of its entry edge, world [m]) and runs along `heading`;
 // each section continues where the previous one ended, so the surface is continuous along the
@@ -16,6 +18,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "lpv_tracker/sim/terrain_heightfield.hpp"
 
 namespace lpv_tracker {
 namespace sim {
@@ -36,6 +40,7 @@ struct TerrainStrip {
 struct Terrain {
   double ground_friction = 1.0;  ///< Coulomb coefficient of the ground plane z = 0 [-]
   std::vector<TerrainStrip> strips;
+  TerrainHeightfield heightfield;  ///< empty() = none
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -68,6 +73,7 @@ struct Terrain {
         if (z < -1e-6) bad(g, "the surface goes below the ground plane z = 0 (by more than 1 um)");
       }
     }
+    heightfield.validate("Terrain.heightfield");
   }
 };
 
@@ -113,7 +119,8 @@ struct SurfacePoint {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< upward unit normal
   Eigen::Vector2d gradient = Eigen::Vector2d::Zero();  ///< (dz/dx, dz/dy) [-]
   double friction = 1.0;                               ///< [-]
-  int patch = -1;  ///< index into TerrainMap::patches(), -1 = ground
+  int patch = -1;  ///< index into TerrainMap::patches(), -1 = ground, kHeightfield
+  static constexpr int kHeightfield = -2;  ///< `patch` of a point on the heightfield
 
   /// Inclination [rad] met by a robot heading psi [rad] here (+ = climbing).
   double slope_along(double psi) const noexcept {
@@ -153,16 +160,26 @@ class TerrainMap {
   const Terrain& terrain() const noexcept { return terrain_; }
   const std::vector<TerrainPatch>& patches() const noexcept { return patches_; }
 
-  /// Surface under (x, y) [m]: the highest patch containing the point, else the ground.
+  /// Surface under (x, y) [m]: the highest patch or heightfield containing the point, else the
+  /// ground.
   SurfacePoint surface_at(double x, double y) const noexcept {
     SurfacePoint out;
     out.friction = terrain_.ground_friction;
+    const TerrainHeightfield& hf = terrain_.heightfield;
+    if (hf.contains(x, y)) {  // replaces the ground plane here
+      const HeightfieldPoint q = hf.point_at(x, y);
+      out.height = q.height;
+      out.gradient = q.gradient;
+      out.normal = Eigen::Vector3d(-q.gradient.x(), -q.gradient.y(), 1.0).normalized();
+      out.friction = hf.friction;
+      out.patch = SurfacePoint::kHeightfield;
+    }
     const Eigen::Vector2d p(x, y);
     for (std::size_t i = 0; i < patches_.size(); ++i) {
       const TerrainPatch& q = patches_[i];
       if (!q.contains(p)) continue;
       const double h = q.height_at(q.local(p).x());
-      if (out.patch >= 0 ? h <= out.height : h < out.height - 1e-12) continue;
+      if (out.patch != -1 ? h <= out.height : h < out.height - 1e-12) continue;
       out.height = h;
       out.normal = q.normal();
       out.gradient = q.gradient();
