@@ -263,6 +263,9 @@ double certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double
 double slope_certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
                                         double p_min, double p_max, double omega_r_min,
                                         double omega_r_max, const SlopeSection& slope) {
+  // A non-zero v row of Y2 puts c^2 Y2.row(0) into row 0 of D B K W: the LMIs are then
+  // quadratic in cos(theta) and no vertex check proves them. Not a certificate.
+  if (!c.Y2.row(0).isZero(0.0)) return std::numeric_limits<double>::infinity();
   const Matrix3<double> W = (c.W + c.W.transpose()) / 2.0;
   double worst = minus_min_eig(W);
   // (c, d) vertices of the polytope holding (cos theta, 1 / cos theta), |theta| <= theta_max.
@@ -401,6 +404,13 @@ void read_slope(const Reader& r, const YAML::Node& s, GainFile& g) {
     r.fail("slope.n_theta",
            "n_p x n_omega x n_theta must be <= " + std::to_string(kMaxGridPoints));
   g.schedule.K2 = r.matrix<2, 3>(s["K2"], "slope.K2");
+  // D(theta) B K scales the v row by cos(theta): a scheduled v row would add cos^2(theta) K2,
+  // which the affine LMIs (and their vertex check) do not cover (docs/design.md section 3.10).
+  if (!g.schedule.K2.row(0).isZero(0.0))
+    r.fail("slope.K2", "row 0 (the v row) must be zero: only omega is scheduled on cos(theta) "
+                       "(docs/design.md section 3.10), got " +
+                           fmt(g.schedule.K2(0, 0)) + ", " + fmt(g.schedule.K2(0, 1)) + ", " +
+                           fmt(g.schedule.K2(0, 2)));
   g.schedule.slope_aware = true;
   g.schedule.cos_theta_min = std::cos(sec.theta_max_deg * pi<double>() / 180.0);
   const bool has_y2 = Reader::present(s, "Y2");
@@ -408,6 +418,8 @@ void read_slope(const Reader& r, const YAML::Node& s, GainFile& g) {
     r.fail("slope.Y2", "must be given exactly when the file has a certificate");
   if (has_y2) {
     g.certificate->Y2 = r.matrix<2, 3>(s["Y2"], "slope.Y2");
+    if (!g.certificate->Y2.row(0).isZero(0.0))
+      r.fail("slope.Y2", "row 0 (the v row) must be zero, as K2's (Y2 = K2 W)");
     const Matrix3<double>& W = g.certificate->W;
     const double scale = std::max(g.certificate->Y2.cwiseAbs().maxCoeff(),
                                   g.schedule.K2.cwiseAbs().maxCoeff() * W.cwiseAbs().maxCoeff());

@@ -285,7 +285,7 @@ struct ClosedLoop::Impl {
     last_right_angle = st.right.angle;
     const double theta_wheels = wheel_slope.update(ds, theta_hat);
     const double theta_control = options.wheel_slope ? theta_wheels : theta_hat;
-    const double phi_hat = selected ? 0.0 : st.roll;  // the estimators give no roll yet
+    const double phi_hat = selected ? selected->roll : st.roll;  // 0 but the inclination filter
 
     Pose2<double> pose = st.pose2();
     if (options.pose_source != PoseSource::truth) {

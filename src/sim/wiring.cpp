@@ -85,6 +85,29 @@ io::GainFile load_gains(const char* option, const std::string& path, bool allow_
   }
 }
 
+/// A slope-aware gain holds its D-region only for the omega command model it was designed for
+/// (docs/design.md section 3.10): slope.omega_command body-rate (omega sent as the body z rate
+/// unconverted) needs the body-rate conversion off, yaw-rate needs it on. SpecError("gains")
+/// naming the flag to use otherwise. Note the opposite names: OmegaCommand::body_rate is
+/// body_rate (the conversion) false.
+void check_command_model(const io::GainFile& file, bool body_rate) {
+  if (!file.slope) return;
+  const bool designed_converted = file.slope->omega_command == OmegaCommand::yaw_rate;
+  if (designed_converted == body_rate) return;
+  const std::string what = file.path + ": slope.omega_command: ";
+  if (body_rate)
+    throw SpecError("gains",
+                    what + "body-rate (designed for omega sent unconverted as the body z rate) "
+                           "does not match the body-rate conversion that is on: run without "
+                           "lpv_sim --body-rate (ROS ~body_rate false), or use a gain designed "
+                           "with lpv_synth.py --omega-command yaw-rate");
+  throw SpecError("gains",
+                  what + "yaw-rate (designed for omega converted to the body z rate) needs the "
+                         "body-rate conversion: run with lpv_sim --body-rate (ROS ~body_rate "
+                         "true), or use a gain designed with lpv_synth.py --omega-command "
+                         "body-rate");
+}
+
 }  // namespace
 
 ControllerKind parse_controller_kind(const std::string& name) {
@@ -141,7 +164,9 @@ ControllerSpec load_controller_spec(const ControllerChoice& choice) {
   spec.tilt = choice.tilt;
   if (choice.kind != ControllerKind::nonlinear) {
     spec.gains_file = choice.gains.empty() ? default_gain_file(choice.kind) : choice.gains;
-    spec.gains = load_gains("gains", spec.gains_file, choice.allow_unverified_gains).schedule;
+    const io::GainFile file = load_gains("gains", spec.gains_file, choice.allow_unverified_gains);
+    check_command_model(file, choice.tilt.body_rate);
+    spec.gains = file.schedule;
   }
   if (choice.kind == ControllerKind::lpv) {  // the LPV gain's own scheduling range
     spec.polytope_min = spec.gains.p_min;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include "lpv_tracker/io/gain_file.hpp"
@@ -324,6 +325,33 @@ TEST_F(GainFileTest, CertificateThatDoesNotMatchTheGain) {
   std::string wrong = text;
   wrong.replace(y0, end - y0, "  Y0: [[1.0e+4");
   expect_error(wrong, "certificate.Y0", "does not match the gain (K0 W != Y0)");
+}
+
+TEST_F(GainFileTest, SlopeGainWithAScheduledVRowIsRefused) {
+  // D(theta) B K scales the v row by cos(theta): a v row in K2 adds cos^2(theta) K2, which
+  // the affine LMIs do not cover (design.md 3.10), so the loader refuses it.
+  const std::string text = read_text(gains_dir() + "slope_lpv.yaml");
+  const std::string k2 = "K2: [[0.0, 0.0, 0.0]";
+  ASSERT_NE(text.find(k2), std::string::npos);
+  expect_error(replaced(text, k2, "K2: [[0.0, 0.5, 0.0]"), "slope.K2",
+               "row 0 (the v row) must be zero: only omega is scheduled on cos(theta)");
+  const std::string y2 = "Y2: [[0.0, 0.0, 0.0]";
+  ASSERT_NE(text.find(y2), std::string::npos);
+  expect_error(replaced(text, y2, "Y2: [[1.0e-9, 0.0, 0.0]"), "slope.Y2",
+               "row 0 (the v row) must be zero, as K2's (Y2 = K2 W)");
+}
+
+TEST(GainFileCertificate, SlopeCertificateWithAVRowInY2CertifiesNothing) {
+  const GainFile g = load_gain_file(gains_dir() + "slope_lpv.yaml");
+  ASSERT_TRUE(g.certificate && g.slope);
+  lpv_tracker::io::GainCertificate c = *g.certificate;
+  auto max_eig = [&] {
+    return lpv_tracker::io::slope_certificate_max_eigenvalue(
+        c, g.region, g.schedule.p_min, g.schedule.p_max, g.omega_r_min, g.omega_r_max, *g.slope);
+  };
+  EXPECT_LT(max_eig(), 0.0);
+  c.Y2(0, 1) = 1e-9;  // however small: c^2 Y2.row(0) is not affine in cos(theta)
+  EXPECT_EQ(max_eig(), std::numeric_limits<double>::infinity());
 }
 
 TEST_F(GainFileTest, CertificateWNotPositiveDefinite) {

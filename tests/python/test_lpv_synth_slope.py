@@ -218,3 +218,22 @@ def test_old_gain_files_load_without_a_slope_section():
         gf = gain_file.load_verified(str(GAINS / name))
         assert gf.slope is None and gf.k2 is None
         assert "slope" not in gain_file.dumps(gf)
+
+
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ("K2: [[0.0, 0.0, 0.0]", "K2: [[0.0, 0.5, 0.0]", "slope.K2"),
+        ("Y2: [[0.0, 0.0, 0.0]", "Y2: [[1.0e-9, 0.0, 0.0]", "slope.Y2"),
+    ],
+)
+def test_a_scheduled_v_row_is_refused_as_by_the_cpp_loader(tmp_path, old, new, key):
+    # D(theta) B K scales the v row by cos(theta): a v row in K2 (or Y2) adds cos^2 terms the
+    # affine LMIs do not cover (design.md 3.10); tests/io/test_gain_file.cpp checks the same.
+    text = (GAINS / "slope_lpv.yaml").read_text()
+    assert old in text
+    path = tmp_path / "v_row.yaml"
+    path.write_text(text.replace(old, new, 1))
+    with pytest.raises(gain_file.GainFileError) as err:
+        gain_file.load(str(path))
+    assert f"{key}: row 0 (the v row) must be zero" in str(err.value)

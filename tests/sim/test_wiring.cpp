@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -122,6 +124,45 @@ TEST(Wiring, BadGainFilesNameTheirSetting) {
   ls::ControllerSpec s;  // and make_controller checks the same
   s.kind = ls::ControllerKind::linear;
   EXPECT_THROW(ls::make_controller(s), ls::SpecError);
+}
+
+TEST(Wiring, ASlopeGainMustMatchTheBodyRateSetting) {
+  // slope_lpv.yaml is designed for omega sent unconverted (slope.omega_command body-rate):
+  // with the body-rate conversion it leaves the cone (design.md 3.10), so it is refused.
+  ls::ControllerChoice c;
+  c.gains = kConfig + "gains/slope_lpv.yaml";
+  EXPECT_TRUE(ls::load_controller_spec(c).gains.slope_aware);
+  c.tilt.body_rate = true;
+  ls::SpecError e = spec_error([&] { ls::load_controller_spec(c); });
+  EXPECT_EQ(e.option(), "gains");
+  const std::string what = e.what();
+  EXPECT_EQ(what.rfind(c.gains + ": slope.omega_command: body-rate", 0), 0u) << what;
+  EXPECT_NE(what.find("without lpv_sim --body-rate (ROS ~body_rate false)"), std::string::npos)
+      << what;
+  // A file designed for the converted command (yaw-rate) needs the conversion on.
+  const std::string path = ::testing::TempDir() + "wiring_yaw_rate_gain.yaml";
+  {
+    std::ifstream in(c.gains);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string from = "omega_command: \"body-rate\"";
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, from.size(), "omega_command: \"yaw-rate\"");
+    std::ofstream(path) << text;
+  }
+  c.gains = path;
+  c.allow_unverified_gains = true;  // its certificate is for the other model
+  EXPECT_TRUE(ls::load_controller_spec(c).gains.slope_aware);  // body_rate still true
+  c.tilt.body_rate = false;
+  e = spec_error([&] { ls::load_controller_spec(c); });
+  EXPECT_EQ(e.option(), "gains");
+  EXPECT_NE(std::string(e.what()).find("with lpv_sim --body-rate (ROS ~body_rate true)"),
+            std::string::npos)
+      << e.what();
+  // One-parameter files have no command model to match: both settings load.
+  c = {};
+  c.tilt.body_rate = true;
+  EXPECT_NO_THROW(ls::load_controller_spec(c));
 }
 
 TEST(Wiring, KalmanRFromTheAccelerometerNoise) {

@@ -384,9 +384,19 @@ def _slope(r: _Reader, node, gf: GainFile) -> dict:
     if n_p * n_omega * out["n_theta"] > MAX_GRID_POINTS:
         r.fail("slope.n_theta", f"n_p x n_omega x n_theta must be <= {MAX_GRID_POINTS}")
     out["K2"] = r.matrix(s["K2"], "slope.K2", (2, 3))
+    # D(theta) B K scales the v row by cos(theta): a scheduled v row would add cos^2 K2, which
+    # the affine LMIs do not cover (docs/design.md section 3.10); as the C++ loader.
+    if np.any(out["K2"][0] != 0.0):
+        r.fail(
+            "slope.K2",
+            "row 0 (the v row) must be zero: only omega is scheduled on cos(theta) "
+            "(docs/design.md section 3.10), got " + ", ".join(f"{x:g}" for x in out["K2"][0]),
+        )
     out["Y2"] = None
     if r.present(s, "Y2"):
         out["Y2"] = r.matrix(s["Y2"], "slope.Y2", (2, 3))
+        if np.any(out["Y2"][0] != 0.0):
+            r.fail("slope.Y2", "row 0 (the v row) must be zero, as K2's (Y2 = K2 W)")
     if (out["Y2"] is None) != (gf.certificate is None):
         r.fail("slope.Y2", "must be given exactly when the file has a certificate")
     if out["Y2"] is not None:

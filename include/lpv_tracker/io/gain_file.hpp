@@ -16,7 +16,8 @@
 // The optional `slope` section makes the schedule slope-aware (docs/design.md section 3.10):
 // K = K0 + v_r0 K1 + cos(theta) K2, re-verified with verify_slope_region() on the inclined-plane
 // model over |theta| <= theta_max_deg, and its certificate (with Y2 = K2 W) checked at every
-// (v_r0, omega_r, slope) vertex.
+// (v_r0, omega_r, slope) vertex. K2's (and Y2's) v row must be zero: only omega is scheduled
+// on cos(theta), which keeps the LMIs affine.
 #pragma once
 
 #include <Eigen/Core>
@@ -121,7 +122,9 @@ double certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double
 
 /// The same for a slope-aware certificate (W, Y0, Y1, Y2) on the inclined-plane model: the LMIs
 /// at every (v_r0, omega_r, (cos, 1/cos)-polytope) vertex of tools/lpv_tracker_tools/
-/// slope_synthesis.py. Negative when it proves the region on every slope |theta| <= theta_max.
+/// slope_synthesis.py. Negative when it proves the region on every slope |theta| <= theta_max;
+/// +infinity when Y2's v row is not zero (the LMIs are then quadratic in cos(theta), which no
+/// vertex check proves; the loader refuses such a K2 / Y2).
 double slope_certificate_max_eigenvalue(const GainCertificate& c, const DRegion<double>& region,
                                         double p_min, double p_max, double omega_r_min,
                                         double omega_r_max, const SlopeSection& slope);

@@ -58,7 +58,8 @@ struct ClosedLoopOptions {
   double max_tilt = 1.0471975511965976;  // 60 deg
   /// The command's omega is the body z rate psi' cos(theta_hat) / cos(phi_hat) (body_rate.hpp),
   /// and the tilt-corrected odometry turns by dg cos(phi_hat) / cos(theta_hat); phi_hat is the
-  /// plant's roll with the truth estimator, else 0 (the estimators give pitch only). false: the
+  /// plant's roll with the truth estimator, the inclination filter's roll with that one, else
+  /// 0 (the other estimators give pitch only). false: the
   /// paper's psi' = omega (the default, as TiltCompensationConfig).
   bool body_rate = false;
   /// The LPV polytope [m/s] against which `outside_polytope` is judged (for every controller).
