@@ -16,6 +16,11 @@
   <arg name="controller" default="lpv"/>
   <arg name="gains" default=""/>                <!-- empty: paper.yaml (lpv), linear.yaml (linear) -->
   <arg name="estimator" default="kf"/>
+  <!-- the inclination filter without the odometry's speed; omega as the body z rate; the IMU
+       mounting calibration of lpv_calibrate (lpv_sim's options of the same names) -->
+  <arg name="inclination_no_odometry" default="false"/>
+  <arg name="body_rate" default="false"/>
+  <arg name="calibration" default=""/>
   <arg name="tilt_mode" default="feedforward"/>
   <arg name="mode" default="realtime"/>
   <arg name="seed" default="-1"/>               <!-- -1: the scenario's -->
@@ -62,6 +67,9 @@
     <param name="controller" value="$(arg controller)"/>
     <param name="gains" value="$(arg gains)"/>
     <param name="estimator" value="$(arg estimator)"/>
+    <param name="inclination_no_odometry" value="$(arg inclination_no_odometry)"/>
+    <param name="body_rate" value="$(arg body_rate)"/>
+    <param name="calibration" value="$(arg calibration)"/>
     <param name="tilt_mode" value="$(arg tilt_mode)"/>
     <!-- one step per odometry message once the IMU sample of that instant is in; the robot
          starts at rest at the pitch the odometry reports (as lpv_sim's estimators do) -->

@@ -52,6 +52,7 @@
 #include "conversions.hpp"
 #include "follow_path_server.hpp"
 #include "frames.hpp"
+#include "lpv_tracker/io/calibration_file.hpp"
 #include "lpv_tracker/io/reference_file.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/node/controller_core.hpp"
@@ -83,6 +84,14 @@ struct Params {
   std::string tilt_mode = "feedforward";  ///< feedforward | whole | off
   double max_tilt_deg = 60.0;             ///< clamp of |theta_hat| in eq. (11) [deg]
   std::string estimator = "kf";           ///< kf | accel | gyro | inclination
+  /// The inclination filter without the odometry's speed (lpv_sim --inclination-no-odometry)
+  bool inclination_no_odometry = false;
+  /// lpv_calibrate's file: mounting and gyro bias applied to every IMU sample; q, R, initial
+  /// bias unless ~kalman_q / ~kalman_r / ~kalman_initial_bias are set (lpv_sim --calibration)
+  std::string calibration;
+  bool kalman_q_set = false, kalman_r_set = false, kalman_initial_bias_set = false;
+  /// omega sent as the body z rate psi' cos(theta_hat) / cos(phi_hat) (lpv_sim --body-rate)
+  bool body_rate = false;
   double kalman_q = 0.01;                 ///< eq. (25)
   double kalman_r = 0.0;  ///< eq. (25) [rad^2]; 0 = (accel_noise_std / g)^2 of the scenario
   double kalman_initial_bias = 0.0;            ///< [rad/s], paper sign
@@ -131,9 +140,15 @@ struct Params {
     r.get_choice("tilt_mode", p.tilt_mode, {"feedforward", "whole", "off"});
     r.get("max_tilt_deg", p.max_tilt_deg);
     r.get_choice("estimator", p.estimator, {"kf", "accel", "gyro", "inclination"});
+    r.get("inclination_no_odometry", p.inclination_no_odometry);
+    r.get("calibration", p.calibration);
+    r.get("body_rate", p.body_rate);
     r.get("kalman_q", p.kalman_q);
     r.get("kalman_r", p.kalman_r);
     r.get("kalman_initial_bias", p.kalman_initial_bias);
+    p.kalman_q_set = pnh.hasParam("kalman_q");  // explicit values win over ~calibration's
+    p.kalman_r_set = pnh.hasParam("kalman_r");
+    p.kalman_initial_bias_set = pnh.hasParam("kalman_initial_bias");
     r.get_choice("initial_pitch_source", p.initial_pitch_source, {"odom", "accel", "value"});
     r.get("initial_pitch", p.initial_pitch);
     r.get("scenario", p.scenario);
@@ -213,6 +228,24 @@ lt::io::Scenario load_scenario(const Params& p) {
   }
 }
 
+/// ~calibration (lpv_calibrate's file, as lpv_sim --calibration): the mounting rotation and
+/// gyro bias, applied to every IMU sample by the estimators; its Kalman q, R and initial bias
+/// unless given as parameters. ParamError("calibration", "FILE: KEY: reason") for a bad file.
+void apply_calibration(const Params& p, lt::node::ControllerCoreConfig& c) {
+  if (p.calibration.empty()) return;
+  lt::io::CalibrationFile cal;
+  try {
+    cal = lt::io::load_calibration_file(p.calibration);
+  } catch (const std::exception& e) {
+    throw ParamError("calibration", e.what());
+  }
+  if (cal.mounting) c.imu_correction = cal.mounting->correction();
+  const lt::KalmanPitchConfig<double> k = cal.apply_to(c.kalman);
+  if (!p.kalman_q_set) c.kalman.q = k.q;
+  if (!p.kalman_r_set) c.kalman.r = k.r;
+  if (!p.kalman_initial_bias_set) c.kalman.initial_bias = k.initial_bias;
+}
+
 /// The core's configuration: every name parsed into its enum here, once; the files loaded
 /// through the wiring layer (default gain files, polytope, K1 = 0 for linear, R rule).
 lt::node::ControllerCoreConfig core_config(const Params& p) {
@@ -229,6 +262,7 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
     choice.nonlinear.zeta = p.nonlinear_zeta;
     choice.tilt.mode = lt::sim::parse_tilt_mode(p.tilt_mode);
     choice.tilt.max_tilt = p.max_tilt_deg * kPi / 180.0;
+    choice.tilt.body_rate = p.body_rate;  // a slope gain file must match (SpecError "gains")
     c.controller = lt::sim::load_controller_spec(choice);
     c.estimator = lt::sim::parse_estimator_kind(p.estimator);
     // The IMU period until a regular spacing is seen: the scenario's, or 100 Hz.
@@ -245,6 +279,15 @@ lt::node::ControllerCoreConfig core_config(const Params& p) {
                                     : lt::sim::kalman_r_from_accel_noise(sigma_a);
   c.kalman.initial_bias = p.kalman_initial_bias;
   c.kalman.coast_pitch_rate_std = p.imu_gap_pitch_rate_std;
+  apply_calibration(p, c);
+  // The inclination filter: the scenario's robot geometry and IMU noise (as lpv_sim), else
+  // the defaults (the default robot's).
+  if (!p.scenario.empty()) {
+    c.inclination.imu_position = scenario.imu.position;
+    c.inclination.axle_height = scenario.robot.wheel_radius;
+    c.inclination.accel_noise_std = scenario.imu.accel_noise_std;
+  }
+  c.inclination_odometry = !p.inclination_no_odometry;
   c.initial_pitch_source = p.initial_pitch_source == "odom"    ? InitialPitchSource::odom
                            : p.initial_pitch_source == "value" ? InitialPitchSource::value
                                                                : InitialPitchSource::accel;
@@ -305,10 +348,13 @@ class ControllerNode {
                                : p_.reference_file.empty() ? p_.scenario
                                                            : p_.reference_file;
     ROS_INFO(
-        "lpv_tracker_controller: %s controller, estimator %s, tilt %s, trigger %s%s, "
-        "reference %s",
-        p_.controller.c_str(), p_.estimator.c_str(), p_.tilt_mode.c_str(), p_.trigger.c_str(),
-        p_.sync_imu ? " (IMU-synchronised)" : "", source.c_str());
+        "lpv_tracker_controller: %s controller, estimator %s%s, tilt %s%s, trigger %s%s, "
+        "reference %s%s%s",
+        p_.controller.c_str(), p_.estimator.c_str(),
+        p_.estimator == "inclination" && p_.inclination_no_odometry ? " (no odometry)" : "",
+        p_.tilt_mode.c_str(), p_.body_rate ? ", body rate" : "", p_.trigger.c_str(),
+        p_.sync_imu ? " (IMU-synchronised)" : "", source.c_str(),
+        p_.calibration.empty() ? "" : ", calibration ", p_.calibration.c_str());
   }
 
  private:

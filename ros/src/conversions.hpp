@@ -67,6 +67,7 @@ inline node::OdometrySample to_sample(const nav_msgs::Odometry& m) {
   if (s.finite) {
     s.pose = {pos.x, pos.y, yaw_of(q)};
     s.pitch = pitch_of(q);
+    s.speed = tw.linear.x;  // the encoders' speed (diff_drive_controller's twist)
   }
   return s;
 }

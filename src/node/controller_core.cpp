@@ -47,8 +47,11 @@ void ControllerCoreConfig::validate() const {
   };
   controller.validate();
   need(estimator != sim::EstimatorKind::truth, "estimator",
-       "must be kalman, accelerometer or gyro");
+       "must be kalman, accelerometer, gyro or inclination");
   kalman.validate();
+  need(imu_correction.rotation.allFinite() && imu_correction.gyro_bias.allFinite(),
+       "imu_correction", "must be finite");
+  inclination.validate();
   need(std::isfinite(initial_pitch) && std::abs(initial_pitch) < 1.5707963267948966,
        "initial_pitch", "must be finite and within (-pi/2, pi/2) [rad]");
   need(std::isfinite(odom_timeout) && odom_timeout > 0, "odom_timeout",
@@ -84,6 +87,8 @@ ControllerCore::~ControllerCore() = default;
 void ControllerCore::build_estimators(double pitch0) {
   sim::EstimatorSpec e;
   e.kalman = cfg_.kalman;
+  e.imu_correction = cfg_.imu_correction;
+  e.inclination = cfg_.inclination;
   if (cfg_.initial_pitch_source == InitialPitchSource::accel) {
     e.kalman.init_pitch_from_accel = true;  // both from the first usable accelerometer sample
     e.kalman.initial_pitch = 0.0;
@@ -254,6 +259,7 @@ Reaction ControllerCore::on_odometry(const OdometrySample& m, Stamp now) {
   } else {
     pose_ = m.pose;
     have_good_pose_ = true;
+    speeds_.add(t, m.speed);
     safety_.on_pose(m.pose, t);  // the pose-jump gate
     if (!estimators_) {  // initial pitch from odometry: the robot starts at a known pitch
       build_estimators(m.pitch);
@@ -329,13 +335,17 @@ Reaction ControllerCore::on_imu(const StampedImu& m, Stamp now) {
   if (!estimators_) return {InputVerdict::waiting, 0.0, nullptr};  // until the first odometry
   // dt since the previous sample; a spacing over the gap timeout is a dropout that the
   // estimators coast through, as in sim::ClosedLoop (ImuSampleTiming, KalmanPitchFilter::coast).
+  // The inclination filter's odometry: the speed at this stamp (odometry_speed.hpp).
+  const lpv_tracker::OdometrySample<double> odo =
+      cfg_.inclination_odometry ? speeds_.at(t, cfg_.odom_timeout)
+                                : lpv_tracker::OdometrySample<double>{};
   if (m.mounting.aligned) {
-    estimators_->update(m.sample, imu_timing_.next(t));
-  } else {  // into the body axes (FLU)
+    estimators_->update(m.sample, odo, imu_timing_.next(t));
+  } else {  // into the body axes (FLU); the calibration (imu_correction) follows in update()
     ImuSample<double> body;
     body.specific_force = m.mounting.rotation * m.sample.specific_force;
     body.angular_rate = m.mounting.rotation * m.sample.angular_rate;
-    estimators_->update(body, imu_timing_.next(t));
+    estimators_->update(body, odo, imu_timing_.next(t));
   }
   imu_t_ = t;
   have_imu_ = true;
@@ -429,8 +439,9 @@ const ControlStep& ControllerCore::control(double t_now, Stamp stamp) {
   const bool no_reference = !reference_ && !timed_;
   const PitchEstimate<double>* est =
       estimators_ ? estimators_->selected(cfg_.estimator) : nullptr;
+  // est->roll: the inclination filter's; the other estimators' is 0 (body_rate.hpp)
   if (!odom_stale && !imu_stale && !invalid && !no_reference && est)
-    u = controller_->compute_body_rate(pose_, ref, est->pitch, 0.0);  // no roll estimate yet
+    u = controller_->compute_body_rate(pose_, ref, est->pitch, est->roll);
   const bool zero = !u.valid();
   out_.cmd.v = zero ? 0.0 : u.command.v;
   out_.cmd.omega = zero ? 0.0 : u.command.omega;

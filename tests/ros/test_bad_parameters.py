@@ -14,6 +14,9 @@ ARGS, ENV, PORT, WORK = ros_harness.setup(sys.argv[1:] if __name__ == "__main__"
 SCENARIO = str(Path(ARGS.source) / "config/scenarios/short_test.yaml")
 REFERENCE = str(Path(ARGS.source) / "config/references/l_turn.yaml")
 NODE_TIMEOUT = 20.0  # [s] a node refusing its parameters exits long before this
+SLOPE_GAINS = str(Path(ARGS.source) / "config/gains/slope_lpv.yaml")  # omega_command body-rate
+BAD_CALIBRATION = str(WORK / "bad_calibration.yaml")  # mounting offsets of 2 numbers, not 3
+Path(BAD_CALIBRATION).write_text("mounting:\n  offsets: [0.0, 0.01]\n  gyro_bias: [0, 0, 0]\n")
 
 
 def run_node(node: str, params: dict, name: str):
@@ -60,6 +63,14 @@ class BadParameters(unittest.TestCase):
              "~path_limit_fraction: must be in (0, 1]"),
             ({"reference_file": REFERENCE, "path_max_curvature": -1},
              "~path_max_curvature: must be finite and > 0"),
+            # estimation and slope options (issues 15, 16)
+            ({**ok, "calibration": "/nonexistent/cal.yaml"},
+             "~calibration: /nonexistent/cal.yaml: cannot open the file"),
+            ({**ok, "calibration": BAD_CALIBRATION},
+             f"~calibration: {BAD_CALIBRATION}: mounting.offsets"),
+            ({**ok, "body_rate": "maybe"}, "~body_rate: must be a boolean"),
+            ({**ok, "gains": SLOPE_GAINS, "body_rate": "true"},
+             f"~gains: {SLOPE_GAINS}: slope.omega_command: body-rate"),
         ]
         for params, needle in cases:
             with self.subTest(needle=needle):

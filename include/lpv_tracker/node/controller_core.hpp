@@ -24,7 +24,13 @@
 //   - IMU plausibility and mounting: a finite sample with a component beyond accel_range or
 //     gyro_range (in the sensor's axes), or whose mounting is unknown, is rejected (not fed to
 //     the estimators, counted; a missing sample for the timing); an accepted one is rotated into
-//     the body axes by its mounting.
+//     the body axes by its mounting, then corrected by the calibrated mounting and gyro bias
+//     (imu_correction) in sim::Estimators::update, as in lpv_sim.
+//   - Inclination filter odometry: each IMU sample gets the odometry's speed at its stamp
+//     (OdometrySpeedHistory, odometry_speed.hpp: the line through the two newest odometry
+//     messages stamped before it), unless inclination_odometry is off.
+//   - Body rate: with controller.tilt.body_rate the command's omega is the body z rate, from
+//     the selected estimator's pitch and roll (the inclination filter's; 0 for the others).
 //   - Paths: a planner's path is built (make_path_reference: timed, or untimed and
 //     time-parameterised within path_timing, starting at the first control step with fresh
 //     odometry) and validated completely before it replaces the current reference; a rejected
@@ -49,7 +55,10 @@
 
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/kalman_pitch_filter.hpp"
+#include "lpv_tracker/imu_mounting.hpp"
+#include "lpv_tracker/inclination_filter.hpp"
 #include "lpv_tracker/node/command_safety.hpp"
+#include "lpv_tracker/node/odometry_speed.hpp"
 #include "lpv_tracker/node/path_reference.hpp"
 #include "lpv_tracker/path_timing.hpp"
 #include "lpv_tracker/reference_trajectory.hpp"
@@ -87,9 +96,20 @@ class TimedReference {
 
 struct ControllerCoreConfig {
   sim::ControllerSpec controller{};
-  sim::EstimatorKind estimator = sim::EstimatorKind::kalman;  ///< kalman | accelerometer | gyro
+  /// kalman | accelerometer | gyro | inclination
+  sim::EstimatorKind estimator = sim::EstimatorKind::kalman;
   /// q, R, initial bias, coasting; the initial pitch follows initial_pitch_source.
   KalmanPitchConfig<double> kalman{};
+  /// The IMU's calibrated mounting and gyro bias (io::MountingCalibration::correction(), from
+  /// lpv_calibrate --fit mounting): every accepted sample, already in the body axes by its tf
+  /// mounting, goes through it before any estimator (sim::EstimatorSpec). Identity by default.
+  ImuCorrection<double> imu_correction{};
+  /// The odometry-aided inclination filter, run beside the others (its geometry: the IMU's
+  /// position, the axle height = the wheel radius; its noise).
+  InclinationFilterConfig<double> inclination{};
+  /// Feed it the odometry's speed at each IMU sample's stamp; false: the plain roll/pitch
+  /// filter (lpv_sim --inclination-no-odometry).
+  bool inclination_odometry = true;
   InitialPitchSource initial_pitch_source = InitialPitchSource::accel;
   double initial_pitch = 0.0;  ///< [rad], for InitialPitchSource::value
   /// The scenario's reference, time 0 = the first good odometry. Without one the reference is
@@ -144,6 +164,9 @@ struct OdometrySample {
   bool finite = true;
   Pose2<double> pose{};  ///< x, y [m], yaw psi [rad]
   double pitch = 0.0;    ///< theta = asin(x_b . z_world) [rad], paper sign
+  /// twist.linear.x [m/s]: the wheel axle's speed from the encoders, r (w_l + w_r) / 2, for the
+  /// inclination filter (its yaw rate comes from the gyro, at the IMU's own stamp).
+  double speed = 0.0;
 };
 
 /// How an IMU is mounted on the body (base_frame): body axes = rotation * sensor axes.
@@ -353,6 +376,7 @@ class ControllerCore {
   std::shared_ptr<PathTimedReference> unanchored_;  ///< an untimed path before its first step
   std::optional<sim::Estimators> estimators_;
   ImuSampleTiming<double> imu_timing_;
+  OdometrySpeedHistory speeds_;  ///< the odometry's speeds, for the inclination filter
   ControlStep out_{};
 
   // the latest inputs
