@@ -208,7 +208,81 @@ def rms(v) -> float:
     return float(np.sqrt(np.mean(np.square(v))))
 
 
-def metrics_from_trace(tr: dict, meta: dict) -> dict:
+def fixture_phases(scenario: str) -> list:
+    """[(t0, t1, phase)] of the fixture trajectory, as lpv_sim's phase splitter would cut it
+    (docs/outputs.md "Phases"): the creases are the 1 s pitch transitions, the speed change the
+    v_r0 step at 10 s (+-0.5 s), the push 5.0-5.2 s plus 1 s; on "curve" the turn (8-14 s) is a
+    flat turn where it is not tilted."""
+    turn = "flat_turn" if "curve" in scenario else "flat_straight"
+    return [
+        (0.0, 2.0, "startup"),
+        (2.0, 3.0, "flat_straight"),
+        (3.0, 4.0, "crease"),
+        (4.0, 5.0, "slope"),
+        (5.0, 6.2, "push"),
+        (6.2, 7.0, "slope"),
+        (7.0, 8.0, "crease"),
+        (8.0, 9.5, turn),
+        (9.5, 10.5, "speed_change"),
+        (10.5, 12.0, turn),
+        (12.0, 13.0, "crease"),
+        (13.0, 15.0, "slope"),
+        (15.0, 16.0, "crease"),
+        (16.0, 19.0, "flat_straight"),
+        (19.0, DURATION, "stop"),
+    ]
+
+
+PHASE_NAMES = (
+    "startup",
+    "slope",
+    "crease",
+    "speed_change",
+    "flat_turn",
+    "flat_straight",
+    "push",
+    "stop",
+    "after_stop",
+)
+
+
+def phase_metrics(tr: dict, scenario: str) -> dict:
+    """metrics.json "phases" of the fixture trace (the keys of docs/outputs.md)."""
+    t = tr["t"]
+    out = {}
+    for name in PHASE_NAMES:
+        sel = np.zeros(len(t), dtype=bool)
+        for t0, t1, p in fixture_phases(scenario):
+            if p == name:
+                sel |= (t >= t0 - 1e-9) & (t < t1 - 1e-9)
+        if not sel.any():
+            out[name] = None
+            continue
+        moving = sel & (tr["v_r0"] > 0)
+        err = lambda k: tr[k][sel] - tr["theta_true"][sel]  # noqa: E731
+        out[name] = {
+            "duration_s": float(sel.sum() * DT),
+            "rms_e1": rms(tr["e1"][sel]),
+            "rms_e2": rms(tr["e2"][sel]),
+            "rms_e3": rms(tr["e3"][sel]),
+            "max_abs_e1": float(np.max(np.abs(tr["e1"][sel]))),
+            "max_abs_e2": float(np.max(np.abs(tr["e2"][sel]))),
+            "max_abs_e3": float(np.max(np.abs(tr["e3"][sel]))),
+            "ground_speed_rms_error": (
+                rms((tr["ground_speed"] - tr["v_r0"])[moving]) if moving.any() else None
+            ),
+            "pitch_rmse": rms(err("theta_hat")),
+            "pitch_rmse_kf": rms(err("theta_kf")),
+            "pitch_rmse_accel": rms(err("theta_accel")),
+            "pitch_rmse_gyro": rms(err("theta_gyro")),
+            "pitch_rmse_incl": rms(err("theta_kf")),
+            "max_abs_pitch_error_kf": float(np.max(np.abs(err("theta_kf")))),
+            "time_outside_polytope": float(np.sum(tr["outside_polytope"][sel]) * DT),
+        }
+    return out
+
+
+def metrics_from_trace(tr: dict, meta: dict, scenario: str = "paper_ramps") -> dict:
     """The metrics of docs/outputs.md, computed from the trace."""
     t = tr["t"]
     slope = np.abs(tr["theta_true"]) > math.radians(2.0)
@@ -241,6 +315,10 @@ def metrics_from_trace(tr: dict, meta: dict) -> dict:
         "recovery_time": recovery,
         "wall_time_s": wall,
         "real_time_factor": duration / wall,
+        "reference_end": duration,
+        "metric_span_s": duration,
+        "phase_intervals": [list(p) for p in fixture_phases(scenario)],
+        "phases": phase_metrics(tr, scenario),
     }
 
 
@@ -268,7 +346,7 @@ def write_run(
         "kalman_q": profile.get("kalman", DEFAULT_KALMAN)["q"],
         "kalman_r": profile.get("kalman", DEFAULT_KALMAN)["r"],
     }
-    metrics = metrics_from_trace(tr, meta)
+    metrics = metrics_from_trace(tr, meta, scenario)
     cols = [c for c in COLUMNS if c != drop_column]
     data = np.column_stack([tr[c] for c in cols])
     np.savetxt(

@@ -33,7 +33,16 @@ from lpv_tracker_tools import runs as lt_runs
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 
-FIGURE_KINDS = ("path_top", "path_3d", "feedforward", "inputs", "errors", "errors_detail", "pitch")
+FIGURE_KINDS = (
+    "path_top",
+    "path_3d",
+    "feedforward",
+    "inputs",
+    "errors",
+    "errors_detail",
+    "pitch",
+    "phases",
+)
 HEADLINE = (
     "lpv_beats_linear",
     "lpv_like_nonlinear",
@@ -94,6 +103,11 @@ def test_claims_hold_when_built_to_hold(holds_report):
         assert verdict == "holds", (key, verdict)
     for c in claims:
         assert verdict_in_report(text, c, "holds")
+        assert f"The paper: {c.quote}" in text
+        assert f"Conclusion: {c.conclusion()}" in text
+    # Every comparison line names its phase.
+    lines = [x for x in text.splitlines() if x.startswith("* [")]
+    assert lines and all(" phase: " in x for x in lines), [x for x in lines if " phase: " not in x]
 
 
 def test_claims_fail_when_built_to_fail(tmp_path):
@@ -119,34 +133,112 @@ def test_mixed_when_scenarios_disagree():
         metrics[s] = {}
         for c, comp, e in rf.DESIGN:
             tr = rf.make_trace(s, c, comp, e, profile)
-            metrics[s][rf.run_name(c, comp, e)] = rf.metrics_from_trace(tr, {})
+            metrics[s][rf.run_name(c, comp, e)] = rf.metrics_from_trace(tr, {}, s)
     claims = {c.key: c for c in lt_claims.evaluate_claims(metrics)}
     assert claims["lpv_beats_linear"].verdict == "mixed"
     oks = {(x.scenario, x.ok) for x in claims["lpv_beats_linear"].comparisons}
     assert oks == {("paper_ramps", True), ("paper_curve", False)}
 
 
-def test_similarity_band_is_two_sided():
-    base = {"rms_e1": 0.010, "rms_e2": 0.010}
-    for nonlinear, expected in (
-        (0.0101, "holds"),
-        (0.0081, "holds"),  # LPV 1 % better, 23 % worse
-        (0.0070, "does not hold"),  # LPV 43 % worse
-        (0.0200, "does not hold"),
-    ):  # LPV 50 % better: not "similar"
+def phased(**phases) -> dict:
+    """A metrics.json object whose "phases" hold the given {phase: {metric: value}}."""
+    return {"phases": {p: {"duration_s": 1.0, **v} for p, v in phases.items()}}
+
+
+def test_about_as_good_is_one_sided():
+    # LPV fixed at 10 mm; the nonlinear value varies. LPV passes when it is at most 25 % worse
+    # (or ties); a much better LPV passes and is reported as better.
+    for nonlinear, expected, better in (
+        (0.0101, "holds", None),  # 0.1 mm apart: a tie
+        (0.0081, "holds", False),  # LPV 23 % worse: within the margin
+        (0.0070, "does not hold", False),  # LPV 43 % worse
+        (0.0200, "holds", True),  # LPV 50 % better
+    ):
         m = {
             "s": {
-                "lpv-comp-kf": base,
-                "nonlinear-comp-kf": {"rms_e1": nonlinear, "rms_e2": nonlinear},
+                "lpv-comp-kf": phased(flat_turn={"rms_e1": 0.010, "rms_e2": 0.010}),
+                "nonlinear-comp-kf": phased(flat_turn={"rms_e1": nonlinear, "rms_e2": nonlinear}),
             }
         }
-        assert lt_claims.claim_lpv_like_nonlinear(m).verdict == expected, nonlinear
+        claim = lt_claims.claim_lpv_like_nonlinear(m)
+        assert claim.verdict == expected, nonlinear
+        assert {c.phase for c in claim.comparisons} == {"flat_turn"}
+        assert all(c.better is better for c in claim.comparisons), nonlinear
+        if better:
+            assert all("LPV better" in c.text for c in claim.comparisons)
+            assert "clearly better" in claim.conclusion()
+
+
+def test_verdicts_judge_each_claim_on_its_phases():
+    # LPV far worse than linear in the push and on the flat straight, better where v_r moves:
+    # "LPV beats linear" is judged on speed_change and crease only, so it holds.
+    lpv = phased(
+        speed_change={"rms_e1": 0.001, "rms_e2": 0.001},
+        crease={"rms_e1": 0.002, "rms_e2": 0.002},
+        push={"rms_e1": 0.05, "rms_e2": 0.05},
+        flat_straight={"rms_e1": 0.03, "rms_e2": 0.03},
+    )
+    linear = phased(
+        speed_change={"rms_e1": 0.003, "rms_e2": 0.003},
+        crease={"rms_e1": 0.004, "rms_e2": 0.004},
+        push={"rms_e1": 0.01, "rms_e2": 0.01},
+        flat_straight={"rms_e1": 0.001, "rms_e2": 0.001},
+    )
+    m = {"s": {"lpv-comp-kf": lpv, "linear-comp-kf": linear}}
+    claim = lt_claims.claim_lpv_beats_linear(m)
+    assert claim.verdict == "holds"
+    assert sorted({c.phase for c in claim.comparisons}) == ["crease", "speed_change"]
+    assert all(c.text.startswith(f"{c.phase} phase: ") for c in claim.comparisons)
+    # Worse where v_r moves: does not hold, whatever the other phases say.
+    m = {"s": {"lpv-comp-kf": linear, "linear-comp-kf": lpv}}
+    assert lt_claims.claim_lpv_beats_linear(m).verdict == "does not hold"
+    # A scenario without those phases gives no comparison at all.
+    m = {"s": {"lpv-comp-kf": phased(push={"rms_e1": 1.0}), "linear-comp-kf": phased()}}
+    assert lt_claims.claim_lpv_beats_linear(m).comparisons == []
+
+
+def test_ground_speed_is_judged_on_slope_and_crease_separately():
+    def runs(slope_comp, crease_comp):
+        out = {}
+        for c in lt_project.CONTROLLERS:
+            out[f"{c}-comp-kf"] = phased(
+                slope={"ground_speed_rms_error": slope_comp},
+                crease={"ground_speed_rms_error": crease_comp},
+                flat_turn={"ground_speed_rms_error": 1.0},
+            )
+            out[f"{c}-nocomp-kf"] = phased(
+                slope={"ground_speed_rms_error": 0.05},
+                crease={"ground_speed_rms_error": 0.05},
+                flat_turn={"ground_speed_rms_error": 0.0},
+            )
+        return {"s": out}
+
+    claim = lt_claims.claim_compensation_keeps_ground_speed(runs(0.001, 0.001))
+    assert claim.verdict == "holds"
+    assert sorted({c.phase for c in claim.comparisons}) == ["crease", "slope"]
+    claim = lt_claims.claim_compensation_keeps_ground_speed(runs(0.001, 0.09))
+    assert claim.verdict == "mixed"
+    assert {c.phase for c in claim.comparisons if not c.ok} == {"crease"}
+
+
+def test_moving_aggregates_the_driving_phases():
+    m = phased(slope={"rms_e1": 0.003, "time_outside_polytope": 0.5}, flat_turn={"rms_e1": 0.0})
+    m["phases"]["push"] = {"duration_s": 1.0, "rms_e1": 9.0, "time_outside_polytope": 9.0}
+    m["phases"]["flat_turn"]["duration_s"] = 3.0
+    # RMS weighted by duration: sqrt((1 * 9e-6 + 3 * 0) / 4); the push is left out.
+    assert lt_claims.phase_value(m, "moving", "rms_e1") == pytest.approx(0.0015)
+    assert lt_claims.phase_value(m, "moving", "time_outside_polytope") == pytest.approx(0.5)
+    assert lt_claims.phase_value(m, "push", "rms_e1") == 9.0
+    assert lt_claims.phase_value(m, "crease", "rms_e1") is None
+    assert lt_claims.phase_value({"rms_e1": 1.0}, "moving", "rms_e1") is None
 
 
 def test_differences_below_the_resolution_are_ties():
     res = lt_claims.RESOLUTION["rms_e2"]  # [m]
-    lpv = {"rms_e1": 0.0050, "rms_e2": 1e-4}
-    other = {"rms_e1": 0.0050 + 0.6 * res, "rms_e2": 3e-4}  # 0.3 mm and 0.2 mm apart: both ties
+    assert lt_claims.PRACTICAL_SIGNIFICANCE is lt_claims.RESOLUTION
+    lpv = phased(crease={"rms_e1": 0.0050, "rms_e2": 1e-4})
+    # 0.3 mm and 0.2 mm apart: both ties
+    other = phased(crease={"rms_e1": 0.0050 + 0.6 * res, "rms_e2": 3e-4})
     m = {"s": {"lpv-comp-kf": lpv, "linear-comp-kf": other, "nonlinear-comp-kf": other}}
     beats = lt_claims.claim_lpv_beats_linear(m)
     # A tie is no improvement: "LPV beats linear" is not supported by sub-resolution differences,
@@ -154,9 +246,17 @@ def test_differences_below_the_resolution_are_ties():
     assert all("tie" in c.text for c in beats.comparisons)
     # but two controllers that tie are "about as good" even at 67 % relative difference.
     assert lt_claims.claim_lpv_like_nonlinear(m).verdict == "holds"
-    other = {"rms_e1": 0.0050 + 2 * res, "rms_e2": 3e-4 + 2 * res}
+    other = phased(crease={"rms_e1": 0.0050 + 2 * res, "rms_e2": 3e-4 + 2 * res})
     m = {"s": {"lpv-comp-kf": lpv, "linear-comp-kf": other}}
     assert lt_claims.claim_lpv_beats_linear(m).verdict == "holds"
+
+
+def test_every_claim_quotes_the_paper():
+    claims = lt_claims.evaluate_claims({})
+    assert len(claims) == len(lt_claims.CLAIM_RULES)
+    for c in claims:
+        assert c.quote.startswith('"') and "(section " in c.quote, c.key
+        assert c.summary, c.key
 
 
 def test_undisturbed_metrics_leave_out_the_push_window(holds_report):
@@ -172,14 +272,14 @@ def test_undisturbed_metrics_leave_out_the_push_window(holds_report):
     # Without the push only the slow oscillation 2 * 0.006 sin(.) m of the fixture is left.
     assert d["rms_e2_undisturbed"] == pytest.approx(2 * 0.006 / np.sqrt(2), rel=0.1)
     assert d["rms_e2_undisturbed"] < run.metrics["rms_e2"]
-    text = (root / "report" / "report.md").read_text()
-    assert "rms_e2_undisturbed: LPV" in text
 
 
 def test_null_metrics_are_not_evaluated():
     m = {
         "flat": {
-            f"{c}-{x}-kf": {"ground_speed_rms_error": None}
+            f"{c}-{x}-kf": phased(
+                slope={"ground_speed_rms_error": None}, crease={"ground_speed_rms_error": None}
+            )
             for c in lt_project.CONTROLLERS
             for x in ("comp", "nocomp")
         }
@@ -231,4 +331,4 @@ def test_missing_run_fails_naming_directory(tmp_path, capsys):
     assert "MISSING run paper_ramps/lpv-comp-gyro" in text and "metrics.json" in text
     comp = next(c for c in claims if c.key == "compensation_keeps_ground_speed")
     assert comp.verdict == "holds"  # lpv and nonlinear evaluable, linear not evaluated
-    assert sum(1 for x in comp.comparisons if x.ok is None) == 1
+    assert sum(1 for x in comp.comparisons if x.ok is None) == 2  # the slope and the crease

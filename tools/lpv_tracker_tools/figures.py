@@ -339,6 +339,58 @@ def fig_errors(scenario: str, runs: list, detail: bool = False, extra: list = ()
     return _finish(fig, axes, ncol=3 if extra else 4)
 
 
+#: The phases of the per-phase figure, in driving order (docs/outputs.md "Phases").
+FIGURE_PHASES = (
+    "startup",
+    "slope",
+    "crease",
+    "speed_change",
+    "flat_turn",
+    "flat_straight",
+    "push",
+    "stop",
+)
+
+
+def fig_phase_errors(scenario: str, runs: list) -> Optional[plt.Figure]:
+    """RMS e1 and e2 of each phase (metrics.json "phases") per controller, log scale; None when
+    the runs' metrics.json have no phases."""
+    phases = [
+        p
+        for p in FIGURE_PHASES
+        if any(isinstance((r.metrics.get("phases") or {}).get(p), dict) for r in runs)
+    ]
+    if not phases:
+        return None
+    fig, axes = _new_figure(2, height=6.5, sharex=True)
+    width = 0.8 / max(len(runs), 1)
+    x = np.arange(len(phases))
+    for ax, key, label in zip(
+        axes, ("rms_e1", "rms_e2"), ("RMS $e_1$ along-track [mm]", "RMS $e_2$ cross-track [mm]")
+    ):
+        for i, r in enumerate(runs):
+            ph = r.metrics.get("phases") or {}
+            vals = [
+                1e3 * float(ph[p][key]) if isinstance(ph.get(p), dict) else np.nan for p in phases
+            ]
+            st = _style(r)
+            ax.bar(
+                x + (i - (len(runs) - 1) / 2) * width,
+                vals,
+                width,
+                color=st.get("color"),
+                label=st.get("label"),
+            )
+        ax.set_yscale("log")
+        ax.set_ylabel(label)
+        ax.grid(True, axis="y", which="both", alpha=0.3)
+    axes[-1].set_xticks(x)
+    axes[-1].set_xticklabels([p.replace("_", " ") for p in phases])
+    axes[-1].set_xlabel("phase (boundaries from the scenario: docs/outputs.md)")
+    axes[0].set_title(figure_title(scenario, "phases") + "\ntilt-compensated, Kalman pitch")
+    return _finish(fig, list(axes), ncol=3)
+
+
 def fig_pitch(scenario: str, run: Run) -> plt.Figure:
     fig, (ax1, ax2) = _new_figure(2, height=7.0)
     tr = run.trace
@@ -526,12 +578,17 @@ def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int) -> dict
             ]
         if base is not None:
             jobs.append(("pitch", lambda: fig_pitch(scenario, base)))
+        if comp:
+            jobs.append(("phases", lambda: fig_phase_errors(scenario, comp)))
         cal = runs.get(CALIBRATED_RUN)
         if base is not None and cal is not None:
             jobs.append(("calibration", lambda: fig_calibration(scenario, base, cal)))
         written[scenario] = []
         for kind, make in jobs:
             name = f"{scenario}_{kind}.png"
-            save_figure(make(), out / name, dpi)
+            fig = make()
+            if fig is None:  # (the phases figure of runs without phases)
+                continue
+            save_figure(fig, out / name, dpi)
             written[scenario].append((kind, name))
     return written

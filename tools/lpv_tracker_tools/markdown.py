@@ -58,6 +58,7 @@ FIGURES = {
     "errors_detail": ("8", "12", "Pose errors, detail"),
     "pitch": ("9", None, "Robot pitch estimation"),
     "calibration": (None, None, "Default vs calibrated pitch filter"),
+    "phases": (None, None, "RMS pose errors per phase and controller"),
 }
 
 

@@ -154,8 +154,15 @@ def _claims_section(claims: list) -> list:
         "is missing or whose metric is null are *not evaluated*."
     )
     out.append(
-        "\nA tie (values closer than the stated resolution) passes an 'about as good' comparison "
-        "and fails a 'lower' one: an improvement smaller than the resolution is not counted."
+        "\nEach comparison is made on the phases of the runs the claim is about (start-up, "
+        "constant slope, crease, speed change, flat turn, flat straight, push, stop; their "
+        'boundaries come from the scenario, docs/outputs.md "Phases"), and every line names '
+        "its phase. A tie (values closer than the stated threshold, e.g. 0.5 mm) is a "
+        "*practical-significance* call, not a statistical one: 0.5 mm is about 100x the spread "
+        "over seeds (about 3 um on rms e2), so such a difference is real but too small to "
+        "matter. A tie passes an 'about as good' comparison and fails a 'lower' one. 'About as "
+        "good' is one-sided: LPV passes when it is at most 25 % worse, and a clearly better LPV "
+        "passes and is reported as better."
     )
     out.append("")
 
@@ -175,9 +182,10 @@ def _claims_section(claims: list) -> list:
             "",
             f"Verdict: **{c.verdict}**.",
             "",
-            f"Rule: {c.rule}",
-            "",
         ]
+        if c.quote:
+            out += [f"The paper: {c.quote}", ""]
+        out += [f"Conclusion: {c.conclusion()}", "", f"Rule: {c.rule}", ""]
         for x in c.comparisons:
             mark = "n/a" if x.ok is None else ("tie" if x.tie else ("pass" if x.ok else "FAIL"))
             out.append(f"* [{mark}] {x.scenario}: {x.text}")
