@@ -1,9 +1,12 @@
 // lpv_estimate: runs one of the wiring layer's estimators over a recorded imu.csv (e.g. a
 // converted external dataset, lpv-broad-eval) and writes its roll and pitch per sample.
-//   lpv_estimate --imu FILE --estimator kf|accel|gyro --out DIR [--kalman-q Q] [--kalman-r R]
+//   lpv_estimate --imu FILE --estimator kf|accel|gyro|inclination --out DIR [--kalman-q Q]
+//                [--kalman-r R]
 // Writes DIR/estimate.csv and DIR/estimate.json as one set (output_set.hpp, docs/outputs.md).
-// The estimators are pitch-only (2-state): one instance runs on the IMU's x axis, a second on
-// its y axis, and the two tilts give roll and pitch (tilt_from_axis_pitches.hpp).
+// kf, accel and gyro are pitch-only (2-state): one instance runs on the IMU's x axis, a second on
+// its y axis, and the two tilts give roll and pitch (tilt_from_axis_pitches.hpp). inclination
+// (inclination_filter.hpp) gives roll and pitch itself, without odometry (a recording has none);
+// its status is written in both status columns.
 // Exit codes: 0 written; 1 bad recording or options; 130/143 SIGINT/SIGTERM (nothing written);
 // CLI11's >= 100 for a bad command line.
 #include <CLI/CLI.hpp>
@@ -39,6 +42,9 @@ ls::EstimatorSpec estimator_spec(const Args& a) {
   ls::EstimatorSpec spec;
   if (a.kalman_q) spec.kalman.q = *a.kalman_q;
   if (a.kalman_r) spec.kalman.r = *a.kalman_r;
+  // A recording of the IMU alone: no robot around it, so no lever arm (imu_position at the
+  // axle's height puts the IMU at the reference point of own_acceleration()).
+  spec.inclination.imu_position = lt::Vector3<double>(0.0, 0.0, spec.inclination.axle_height);
   // No known initial pitch: every estimator starts from the first sample. imu_correction stays
   // the identity: the y-axis instance is fed the turned sample, which a mounting rotation applied
   // inside Estimators::update would not commute with.
@@ -57,7 +63,8 @@ int run(const Args& a) {
   const ls::EstimatorKind kind = ls::parse_estimator_kind(a.estimator);
   if (kind == ls::EstimatorKind::truth)
     throw ls::SpecError("estimator", "truth needs the plant's true pitch; a recording has none "
-                                     "(choose kf, accel or gyro)");
+                                     "(choose kf, accel, gyro or inclination)");
+  const bool whole_vector = kind == ls::EstimatorKind::inclination;
   lc::ImuCsvOptions csv;
   csv.min_samples = 3;
   const lc::ImuRecording rec = lc::read_imu_csv(a.imu, csv);
@@ -78,10 +85,12 @@ int run(const Args& a) {
     if ((k & 0xFFFF) == 0) lt::apps::throw_if_interrupted();
     const double t = rec.time[k];
     on_x.update(rec.samples[k], timing_x.next(t));
-    on_y.update(lt::apps::turned_to_y_axis(rec.samples[k]), timing_y.next(t));
+    if (!whole_vector) on_y.update(lt::apps::turned_to_y_axis(rec.samples[k]), timing_y.next(t));
     const lt::PitchEstimate<double>& ex = *on_x.selected(kind);
-    const lt::PitchEstimate<double>& ey = *on_y.selected(kind);
-    const lt::apps::RollPitch rp = lt::apps::roll_pitch_from_axis_tilts(ex.pitch, ey.pitch);
+    const lt::PitchEstimate<double>& ey = whole_vector ? ex : *on_y.selected(kind);
+    const lt::apps::RollPitch rp =
+        whole_vector ? lt::apps::RollPitch{ex.roll, ex.pitch}
+                     : lt::apps::roll_pitch_from_axis_tilts(ex.pitch, ey.pitch);
     if (!std::isfinite(rp.roll) || !std::isfinite(rp.pitch))
       throw std::runtime_error(a.imu + ": sample " + std::to_string(k + 1) +
                                ": the estimate is not finite (nothing written)");
@@ -94,7 +103,8 @@ int run(const Args& a) {
   j["tool"] = "lpv_estimate";
   j["imu"] = a.imu;
   j["estimator"] = ls::to_string(kind);
-  j["method"] = "pitch-only estimator on the IMU's x axis and on its y axis";
+  j["method"] = whole_vector ? "roll and pitch from the whole specific force and rate, no odometry"
+                             : "pitch-only estimator on the IMU's x axis and on its y axis";
   j["kalman_q"] = spec.kalman.q;
   j["kalman_r"] = spec.kalman.r;
   j["samples"] = rec.samples.size();
@@ -118,13 +128,15 @@ int run(const Args& a) {
 int main(int argc, char** argv) {
   Args a;
   CLI::App app{
-      "lpv_estimate: runs an estimator of the wiring layer (kf, accel, gyro) over an imu.csv "
+      "lpv_estimate: runs an estimator of the wiring layer (kf, accel, gyro, inclination) over an "
+      "imu.csv "
       "(t,ax,ay,az,gx,gy,gz, FLU specific force and rate) and writes its roll and pitch per "
       "sample to DIR/estimate.csv and a summary to DIR/estimate.json."};
   app.add_option("--imu", a.imu, "imu.csv (docs/outputs.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--estimator", a.estimator, "kf, accel or gyro (lpv_sim's names)")
+  app.add_option("--estimator", a.estimator,
+                 "kf, accel, gyro or inclination (lpv_sim's names; inclination without odometry)")
       ->capture_default_str();
   app.add_option("--out", a.out, "Output directory (replaced as a set)")->required();
   app.add_option("--kalman-q", a.kalman_q, "q of the Kalman filter (eq. 25; default 0.01)")

@@ -165,7 +165,7 @@ def run_app(*args):
 
 
 @needs_app
-@pytest.mark.parametrize("estimator", ["kf", "accel", "gyro"])
+@pytest.mark.parametrize("estimator", ["kf", "accel", "gyro", "inclination"])
 def test_lpv_estimate_roll_and_pitch_at_rest(tmp_path, estimator):
     roll, pitch, n = 0.3, -0.2, 300
     g = G * vertical_from_roll_pitch(roll, pitch)
@@ -191,6 +191,28 @@ def test_lpv_estimate_gyro_follows_a_roll_rate(tmp_path):
     est = np.loadtxt(tmp_path / "o" / "estimate.csv", delimiter=",", skiprows=1, usecols=(1, 2))
     np.testing.assert_allclose(est[:, 0], rate * t, atol=1e-9)  # roll
     np.testing.assert_allclose(est[:, 1], 0.0, atol=1e-12)  # pitch
+
+
+@needs_app
+def test_lpv_estimate_inclination_turns_over(tmp_path):
+    # a whole turn and a half about x at 1 rad/s (upside down at t = pi): one instance of the
+    # roll/pitch filter follows it; the pitch-only pair cannot (z down)
+    n, dt, rate = 1000, 0.01, 1.0
+    t = np.arange(n) * dt
+    roll = rate * t
+    acc = G * np.column_stack([np.zeros(n), np.sin(roll), np.cos(roll)])
+    gyr = np.tile([rate, 0.0, 0.0], (n, 1))
+    write_imu_csv(tmp_path / "imu.csv", t, acc, gyr)
+    r = run_app(
+        "--imu", tmp_path / "imu.csv", "--estimator", "inclination", "--out", tmp_path / "o"
+    )
+    assert r.returncode == 0, r.stderr
+    est = np.loadtxt(tmp_path / "o" / "estimate.csv", delimiter=",", skiprows=1, usecols=(1, 2))
+    err = np.angle(np.exp(1j * (est[:, 0] - roll)))  # wrapped to (-pi, pi]
+    assert np.max(np.abs(err)) < np.deg2rad(0.01)
+    assert np.max(np.abs(est[:, 1])) < np.deg2rad(0.01)
+    summary = json.loads((tmp_path / "o" / "estimate.json").read_text())
+    assert summary["status_counts"]["x:ok"] == n - 1
 
 
 @needs_app
@@ -229,7 +251,15 @@ def test_broad_eval_on_the_excerpt(tmp_path):
     (trial,) = results["trials"]
     assert trial["name"] == EXCERPT.stem and trial["class"] == "undisturbed fast rotation"
     rmse = trial["rmse_deg"]
-    assert set(rmse) == {"kf", "accel", "gyro", "accel_alone", "complementary", "vqf_6d"}
+    assert set(rmse) == {
+        "kf",
+        "accel",
+        "gyro",
+        "inclination",
+        "accel_alone",
+        "complementary",
+        "vqf_6d",
+    }
     # accelerometer alone, recomputed independently: the angle between a / |a| and the
     # reference's vertical, from dot products
     t = broad_trials.load_trial(EXCERPT)
@@ -241,6 +271,10 @@ def test_broad_eval_on_the_excerpt(tmp_path):
     assert rmse["accel"] == pytest.approx(np.rad2deg(np.sqrt(np.mean(ang**2))), rel=1e-5)
     # the filters that use the gyro beat the accelerometer on this fast rotation
     assert rmse["vqf_6d"] < rmse["complementary"] < rmse["accel_alone"]
+    # our roll/pitch filter (no odometry) through the upside-down part of the rotation: 1.47 deg
+    # here, VQF 1.60, the complementary filter 2.36
+    assert rmse["inclination"] < rmse["complementary"]
+    assert rmse["inclination"] < 0.1 * rmse["kf"]
     table = (out / "table.md").read_text()
     assert "| undisturbed fast rotation | 1 |" in table
     assert (out / "trials" / EXCERPT.stem / "kf" / "estimate.csv").is_file()

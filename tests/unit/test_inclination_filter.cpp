@@ -107,8 +107,8 @@ TEST(InclinationFilter, StaticTiltAndBiasConverge) {
   EXPECT_EQ(e.status, EstimatorStatus::ok);
   EXPECT_NEAR(e.roll, phi, 0.3 * kDeg);
   EXPECT_NEAR(e.pitch, theta, 0.3 * kDeg);
-  EXPECT_NEAR(f.state()(2), bias.x(), 2e-3);
-  EXPECT_NEAR(f.state()(3), bias.y(), 2e-3);
+  EXPECT_NEAR(f.gyro_bias().x(), bias.x(), 2e-3);
+  EXPECT_NEAR(f.gyro_bias().y(), bias.y(), 2e-3);
   EXPECT_NEAR(e.bias, -bias.y(), 2e-3);  // paper sign
   EXPECT_FALSE(e.slip);
 }
@@ -224,7 +224,7 @@ TEST(InclinationFilter, FallbackGrowsTheVarianceAndTheGateReopens) {
   s.angular_rate.setZero();
   const OdometrySample<double> still = odometry_from_wheel_rates(0.0, 0.0, 0.075);
   for (int k = 0; k < 300; ++k) f.update_with_odometry(s, still, k ? 0.01 : 0.0);
-  const double p_before = f.covariance()(1, 1);
+  const double p_before = f.angle_covariance()(1, 1);
   s.specific_force = at_rest(0, 15 * kDeg);
   const PitchEstimate<double> first = f.update_with_odometry(s, still, 0.01);
   EXPECT_FALSE(first.measurement_used);
@@ -233,7 +233,7 @@ TEST(InclinationFilter, FallbackGrowsTheVarianceAndTheGateReopens) {
   int k = 0;
   double p_max = p_before;
   while (!f.update_with_odometry(s, still, 0.01).measurement_used && k < 100000) {
-    p_max = std::max(p_max, f.covariance()(1, 1));
+    p_max = std::max(p_max, f.angle_covariance()(1, 1));
     ++k;
   }
   EXPECT_GT(p_max, 10 * p_before);
@@ -244,6 +244,106 @@ TEST(InclinationFilter, FallbackGrowsTheVarianceAndTheGateReopens) {
   std::printf("fallback: gate reopened after %d samples; pitch %.3f deg 30 s later\n", k,
               f.estimate().pitch / kDeg);
   EXPECT_NEAR(f.estimate().pitch, 15 * kDeg, 1.0 * kDeg);
+}
+
+/// The angle between two vectors [rad].
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+TEST(InclinationFilter, AnyAttitudeThroughNinetyDegreesAndUpsideDown) {
+  // The IMU at the centre of rotation (no own acceleration), without odometry: two whole turns
+  // about y (pitch through +-90 deg and upside down), two about x, then a tumble about a skew
+  // axis, at 1.5 rad/s, with noise and a gyro bias. The vertical from roll and pitch must stay
+  // within 1 deg of the truth all along; the Euler-angle state it replaces lost it at 90 deg.
+  InclinationFilter<double> f;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double dt = 0.01, rate = 1.5;
+  const Vec3 bias(0.01, -0.015, 0.005);
+  Mat3 R = rot_x(5 * kDeg);  // body -> world
+  double max_err = 0, max_tilt = 0;
+  const Vec3 axes[3] = {Vec3::UnitY(), Vec3::UnitX(), Vec3(0.3, -0.8, 0.52).normalized()};
+  int k = 0;
+  auto run = [&](const Vec3& w_body, double seconds) {
+    for (int i = 0; i < int(seconds / dt); ++i, ++k) {
+      R = R * Eigen::AngleAxisd(w_body.norm() * dt, w_body.normalized()).toRotationMatrix();
+      ImuSample<double> s;
+      s.specific_force = R.transpose() * Vec3(0, 0, kG) + 0.15 * Vec3(n(rng), n(rng), n(rng));
+      s.angular_rate = w_body + bias + 0.002 * Vec3(n(rng), n(rng), n(rng));
+      const PitchEstimate<double>& e = f.update(s, k ? dt : 0.0);
+      ASSERT_TRUE(std::isfinite(e.roll) && std::isfinite(e.pitch));
+      const Vec3 up_true = R.transpose() * Vec3::UnitZ();
+      const Vec3 up_est(std::sin(e.pitch), std::cos(e.pitch) * std::sin(e.roll),
+                        std::cos(e.pitch) * std::cos(e.roll));
+      max_tilt = std::max(max_tilt, std::acos(std::clamp(up_true.z(), -1.0, 1.0)));
+      if (k * dt > 2.0) max_err = std::max(max_err, angle_between(up_est, up_true));
+    }
+  };
+  run(Vec3::Zero(), 5.0);  // at rest first: the biases settle a little
+  for (const Vec3& a : axes) run(rate * a, 2 * 2 * M_PI / rate);
+  run(Vec3::Zero(), 2.0);
+  EXPECT_GT(max_tilt, 179 * kDeg);  // it was upside down
+  EXPECT_LT(max_err, 1.0 * kDeg);
+  std::printf("any attitude: max inclination error %.3f deg over tilts up to %.1f deg\n",
+              max_err / kDeg, max_tilt / kDeg);
+}
+
+TEST(InclinationFilter, TheGateReacquiresAfterALongDisturbance) {
+  // Converged at rest with odometry (speed 0), then the accelerometer says 60 deg for 30 s while
+  // the gyro and the wheels say nothing moved (a filter that drifted far, seen from the other
+  // side). Without variance growth the gate alone would reject it for ever; after
+  // reacquire_time the filter takes it again.
+  InclinationFilterConfig<double> c;
+  c.fallback_rate_std = 0;
+  c.reacquire_time = 3.0;
+  InclinationFilterConfig<double> never = c;
+  never.reacquire_time = INFINITY;
+  InclinationFilter<double> f(c), stuck(never);
+  const OdometrySample<double> still = odometry_from_wheel_rates(0.0, 0.0, 0.075);
+  ImuSample<double> s;
+  s.specific_force = at_rest(0, 0);
+  s.angular_rate.setZero();
+  for (int k = 0; k < 1000; ++k) {
+    f.update_with_odometry(s, still, k ? 0.01 : 0.0);
+    stuck.update_with_odometry(s, still, k ? 0.01 : 0.0);
+  }
+  s.specific_force = at_rest(20 * kDeg, 60 * kDeg);
+  int first_used = -1;
+  for (int k = 0; k < 3000; ++k) {
+    if (f.update_with_odometry(s, still, 0.01).measurement_used && first_used < 0) first_used = k;
+    stuck.update_with_odometry(s, still, 0.01);
+  }
+  EXPECT_GE(first_used, 290);  // 3 s of rejection first
+  EXPECT_LE(first_used, 310);
+  EXPECT_NEAR(f.estimate().pitch, 60 * kDeg, 0.5 * kDeg);
+  EXPECT_NEAR(f.estimate().roll, 20 * kDeg, 0.5 * kDeg);
+  EXPECT_FALSE(f.estimate().slip);
+  EXPECT_FALSE(stuck.estimate().measurement_used);
+  EXPECT_TRUE(stuck.estimate().slip);
+  EXPECT_NEAR(stuck.estimate().pitch, 0.0, 0.5 * kDeg);
+  std::printf("re-acquired after %d samples: pitch %.3f deg, roll %.3f deg\n", first_used,
+              f.estimate().pitch / kDeg, f.estimate().roll / kDeg);
+}
+
+TEST(InclinationFilter, WithoutOdometryTheGateIsOffByDefault) {
+  // Without odometry a 30 m/s^2 shove sideways: fused (unaided_innovation_gate 0), as the
+  // residual allowance's noise, and gated when a gate is configured.
+  InclinationFilterConfig<double> gated_cfg;
+  gated_cfg.unaided_innovation_gate = 16.27;
+  InclinationFilter<double> f, gated(gated_cfg);
+  ImuSample<double> s;
+  s.specific_force = at_rest(0, 0);
+  s.angular_rate.setZero();
+  for (int k = 0; k < 300; ++k) {
+    f.update(s, k ? 0.01 : 0.0);
+    gated.update(s, k ? 0.01 : 0.0);
+  }
+  s.specific_force = at_rest(0, 0) + Vec3(30, 0, 0);
+  EXPECT_TRUE(f.update(s, 0.01).measurement_used);
+  const PitchEstimate<double> e = gated.update(s, 0.01);
+  EXPECT_FALSE(e.measurement_used);
+  EXPECT_FALSE(e.slip);  // no odometry: nothing to slip
 }
 
 TEST(InclinationFilter, StepRules) {
@@ -275,11 +375,13 @@ TEST(InclinationFilter, StepRules) {
   const PitchEstimate<double> e = f.update(bad, 0.01);
   EXPECT_TRUE(std::isfinite(e.pitch) && std::isfinite(e.roll));
   // coasting grows the angle variances, capped
-  const double p = f.covariance()(0, 0);
+  const double p = f.angle_covariance()(1, 1);
   f.coast(0.2);
-  EXPECT_GT(f.covariance()(0, 0), p);
+  EXPECT_GT(f.angle_covariance()(1, 1), p);
   f.coast(INFINITY);
-  EXPECT_NEAR(f.covariance()(0, 0), M_PI * M_PI / 4, 1e-9);
+  const Eigen::Matrix3d Puu = f.covariance().topLeftCorner<3, 3>();
+  const Vec3 u = f.vertical();
+  EXPECT_NEAR((Puu.trace() - u.dot(Puu * u)) / 2, M_PI * M_PI / 4, 1e-9);  // across u
   EXPECT_TRUE(f.covariance().allFinite());
   // the base interface hands the odometry over; the paper's filter ignores it
   KalmanPitchFilter<double> k1, k2;

@@ -1,6 +1,7 @@
 """lpv-broad-eval: inclination RMSE of our estimators on the BROAD dataset, beside references.
 
-    lpv-broad-eval DATASET_DIR --out DIR [--estimators kf,accel,gyro] [--lpv-estimate PATH]
+    lpv-broad-eval DATASET_DIR --out DIR [--estimators kf,accel,gyro,inclination]
+                   [--lpv-estimate PATH]
 
 DATASET_DIR is a copy of BROAD (Laidig, Caruso, Cereatti, Seel, "BROAD - A Benchmark for Robust
 Inertial Orientation Estimation", Data 6(7), 2021, doi:10.3390/data6070072, CC-BY-4.0; e.g.
@@ -42,7 +43,7 @@ from .project import REPO
 
 PROG = "lpv-broad-eval"
 #: lpv_estimate --estimator names run by default (the wiring layer's, docs/tools.md).
-DEFAULT_ESTIMATORS = ("kf", "accel", "gyro")
+DEFAULT_ESTIMATORS = ("kf", "accel", "gyro", "inclination")
 #: The authors' result files of the BROAD example code (example_code/out/) and their filters.
 AUTHOR_RESULTS = (
     ("madgwick_9d_tagp", "results_madgwick_average_rmse.json"),
