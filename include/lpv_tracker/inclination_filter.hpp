@@ -25,7 +25,8 @@
 // filter runs on the gyro alone and the vertical's variance grows by fallback_rate_std^2 dt per
 // step, so the gate opens again once the disagreement is within the grown uncertainty; after
 // reacquire_time of uninterrupted rejection the vertical's variance is raised to
-// reacquire_variance, so a filter that drifted far re-acquires from the accelerometer.
+// reacquire_variance and the next measurement is fused whatever its NIS, so a filter that
+// drifted far re-acquires from the accelerometer.
 // Without odometry (OdometrySample::valid false, or update(imu, dt)) it is a plain roll/pitch
 // filter. Step rules: pitch_estimator.hpp. noexcept, allocation-free, templated on the scalar.
 #pragma once
@@ -185,6 +186,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
         using std::max;
         target = max(target, cfg_.reacquire_variance);
         rejected_time_ = Scalar(0);
+        reacquire_ = true;  // the next measurement is fused whatever its NIS
       }
       raise_tangent_variance(target);
     } else if (used) {
@@ -238,6 +240,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     innovation_.setZero();
     nis_ = Scalar(0);
     rejected_time_ = Scalar(0);
+    reacquire_ = false;
     has_speed_ = has_rate_ = false;
     publish();
     est_.roll = cfg_.initial_roll;  // exactly as configured (publish() goes through u)
@@ -360,7 +363,8 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     est_.innovation_variance = P_(0, 0) + r / (g * g);
     if (!is_finite(nis_)) return false;
     const Scalar gate = aided ? cfg_.innovation_gate : cfg_.unaided_innovation_gate;
-    if (gate > Scalar(0) && nis_ > gate) return false;
+    if (gate > Scalar(0) && nis_ > gate && !reacquire_) return false;
+    reacquire_ = false;
     // u's correction across u only: its part along u would rescale the length and so the
     // tangent step after normalize() (by 1 / (1 + nu_r / g): unbounded as |f| -> 0)
     const Vector3<Scalar> u = x_.template head<3>();
@@ -414,17 +418,15 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   }
 
   /// u's length is no attitude: the covariance keeps only u's tangent part (projected with
-  /// T = I - u u^T) plus a fixed variance 0.1 along u, uncorrelated with the rest, so the
-  /// measurement's component along u (g cos(error) - g, and |f| - g) is mostly absorbed by the
-  /// length, which correct() and normalize() discard, instead of counting in the NIS
-  /// (design.md 3.11; 1 cost 10 deg on BROAD's fast translation, 1e-4 made a 60 deg
-  /// disagreement's g (cos 60 deg - 1) fail the gate).
+  /// T = I - u u^T) plus a small fixed variance 1e-4 along u, uncorrelated with the rest. The
+  /// measurement's part along u (|f| - g, and g (cos(error) - 1)) still counts in the NIS, so
+  /// the slip gate sees it (0.1 let a skid's start through on low_friction_ramp: 7.5 deg).
   void constrain_covariance() noexcept {
     const Vector3<Scalar> u = x_.template head<3>();
     const Matrix3<Scalar> T = Matrix3<Scalar>::Identity() - u * u.transpose();
     const Matrix3<Scalar> Puu = T * P_.template topLeftCorner<3, 3>() * T;
     const Matrix3<Scalar> Pub = T * P_.template topRightCorner<3, 3>();
-    P_.template topLeftCorner<3, 3>() = Puu + Scalar(0.1) * (u * u.transpose());
+    P_.template topLeftCorner<3, 3>() = Puu + Scalar(1e-4) * (u * u.transpose());
     P_.template topRightCorner<3, 3>() = Pub;
     P_.template bottomLeftCorner<3, 3>() = Pub.transpose();
   }
@@ -486,6 +488,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   Vector3<Scalar> innovation_ = Vector3<Scalar>::Zero();
   Scalar nis_ = Scalar(0);
   Scalar rejected_time_ = Scalar(0);  ///< uninterrupted rejection so far [s]
+  bool reacquire_ = false;            ///< the next measurement bypasses the gate
   Vector3<Scalar> last_rate_ = Vector3<Scalar>::Zero();
   Scalar last_speed_ = Scalar(0);
   bool has_rate_ = false;
