@@ -66,10 +66,10 @@ struct InclinationFilterConfig {
   Scalar unaided_innovation_gate = Scalar(0);
   /// Growth of the vertical's variance while measurements are rejected, as a rate std:
   /// variance += fallback_rate_std^2 dt per step [rad/s/sqrt(Hz)].
-  Scalar fallback_rate_std = Scalar(0.05);
+  Scalar fallback_rate_std = Scalar(0.02);
   /// After this long with every measurement rejected [s], the vertical's variance is raised to
   /// reacquire_variance so the accelerometer is taken again (+infinity: never).
-  Scalar reacquire_time = Scalar(5);
+  Scalar reacquire_time = Scalar(3);
   Scalar reacquire_variance = Scalar(0.25);  ///< [rad^2] (0.5 rad std)
   Scalar initial_roll = Scalar(0);    ///< [rad] (replaced by the accelerometer's if init_from_accel)
   Scalar initial_pitch = Scalar(0);   ///< paper sign theta [rad]

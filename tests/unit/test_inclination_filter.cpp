@@ -237,7 +237,8 @@ TEST(InclinationFilter, FallbackGrowsTheVarianceAndTheGateReopens) {
     ++k;
   }
   EXPECT_GT(p_max, 10 * p_before);
-  // the gate (NIS 16.27) opens once g^2 P + R covers the 15 deg jump: about 1.2 s here
+  // the gate (NIS 16.27) opens once g^2 P + R covers the 15 deg jump, or re-acquires after
+  // reacquire_time (3 s), whichever comes first
   EXPECT_GT(k, 10);
   EXPECT_LT(k, 500) << "the gate never reopened";
   for (int j = 0; j < 3000; ++j) f.update_with_odometry(s, still, 0.01);
