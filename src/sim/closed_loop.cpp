@@ -289,8 +289,8 @@ struct ClosedLoop::Impl {
 
     Pose2<double> pose = st.pose2();
     if (options.pose_source != PoseSource::truth) {
-      odometry.update_angles(st.left.angle, st.right.angle, theta_control,
-                             options.body_rate ? phi_hat : 0.0);
+      // the heading turns by dg cos(phi) / cos(theta) whatever the command model (body_rate.hpp)
+      odometry.update_angles(st.left.angle, st.right.angle, theta_control, phi_hat);
       const TiltedPose<double>& q = odometry.pose();
       pose = {q.x, q.y, q.psi};
     }

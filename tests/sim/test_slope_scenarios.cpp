@@ -1,6 +1,6 @@
 // Turning on slopes (issue 16): a circle on 20 and 30 deg planes against the same circle on flat
 // ground, and a traverse across a 20 deg side slope, for every controller, with the body-rate
-// conversion (body_rate.hpp) and the true pitch and roll.
+// conversion (body_rate.hpp) and the true pitch and roll, or the inclination filter's.
 //
 // Bounds, from the physics rather than from the runs:
 // - friction 1.0 exceeds tan(30 deg) = 0.58, so the wheels hold on every plane: with the yaw
@@ -13,6 +13,12 @@
 // - rolling_hills' creases are 12.5 deg steps, finer than paper_ramps' 15 deg ones: the bounds
 //   of paper_ramps (test_closed_loop.cpp: 3 cm RMS, 0.1 rad RMS heading) hold, and the loop
 //   ends within 5 cm of where it started.
+// - the inclination filter (--estimator inclination) estimates the roll to 0.0025-0.0026 rad
+//   RMS on the 30 deg arc (metrics roll_rmse_incl), so the conversion factor cos(theta) /
+//   cos(phi) it gives is off by tan(30 deg) 0.0026 = 0.15 % at most per angle, against up to
+//   15 % with roll 0 (the pitch-only estimators): it must meet the same 1.5x-flat target as the
+//   true angles (measured 1.39x lpv, 1.39x linear, 1.09x nonlinear) and beat the Kalman pitch
+//   with roll 0 (measured 3.8x, 5.8x, 5.1x larger).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -39,13 +45,14 @@ lt::io::Scenario scenario(const std::string& name) {
   return lt::io::load_scenario_file(kConfig + "scenarios/" + name + ".yaml");
 }
 
-ClosedLoopOptions options(ControllerKind kind, bool body_rate = true) {
+ClosedLoopOptions options(ControllerKind kind, bool body_rate = true,
+                          lt::sim::EstimatorKind estimator = lt::sim::EstimatorKind::truth) {
   ClosedLoopOptions o;
   o.controller = kind;
   o.gains = lt::io::load_gain_file(kConfig + (kind == ControllerKind::linear ? "gains/linear.yaml"
                                                                              : "gains/paper.yaml"))
                 .schedule;
-  o.estimator = lt::sim::EstimatorKind::truth;
+  o.estimator = estimator;
   o.body_rate = body_rate;
   return o;
 }
@@ -97,6 +104,17 @@ TEST_P(OnSlopes, TheBodyRateConversionReducesTheErrorOn30Deg) {
   const double with = run("arc_on_plane_30", options(GetParam(), true)).rms_e2;
   const double without = run("arc_on_plane_30", options(GetParam(), false)).rms_e2;
   EXPECT_LT(with, without);
+}
+
+TEST_P(OnSlopes, TheEstimatedRollCompletesTheConversionOn30Deg) {
+  using lt::sim::EstimatorKind;
+  const double flat = run("arc_flat", options(GetParam(), true, EstimatorKind::inclination)).rms_e2;
+  const double estimated =
+      run("arc_on_plane_30", options(GetParam(), true, EstimatorKind::inclination)).rms_e2;
+  const double roll_zero =
+      run("arc_on_plane_30", options(GetParam(), true, EstimatorKind::kalman)).rms_e2;
+  EXPECT_LE(estimated, std::max(1.5 * flat, 1e-4)) << "flat " << flat;
+  EXPECT_LT(estimated, roll_zero);
 }
 
 TEST_P(OnSlopes, SideSlopeTraverseHolds) {
