@@ -17,7 +17,7 @@
 //   RMS on the 30 deg arc (metrics roll_rmse_incl), so the conversion factor cos(theta) /
 //   cos(phi) it gives is off by tan(30 deg) 0.0026 = 0.15 % at most per angle, against up to
 //   15 % with roll 0 (the pitch-only estimators): it must meet the same 1.5x-flat target as the
-//   true angles (measured 1.39x lpv, 1.39x linear, 1.09x nonlinear) and beat the Kalman pitch
+//   true angles (measured 1.42x lpv, 1.43x linear, 1.08x nonlinear) and beat the Kalman pitch
 //   with roll 0 (measured 3.8x, 5.8x, 5.1x larger).
 #include <gtest/gtest.h>
 
