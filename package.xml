@@ -43,15 +43,16 @@
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>      <!-- the controller's ~tuning server -->
   <depend>rosgraph_msgs</depend>
+  <depend>visualization_msgs</depend>        <!-- the plant's terrain_heightfield marker -->
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
 
-  <!-- Run time: launch files, the rviz helper ros/scripts/terrain_markers.py and the installed
-       bag tools (bag_metrics.py, bag_to_imu_csv.py: rosbag's Python API, LZ4 bags) -->
+  <!-- Run time: launch files, the rviz helper ros/scripts/terrain_markers.py (visualization_msgs,
+       a <depend> above) and the installed bag tools (bag_metrics.py, bag_to_imu_csv.py:
+       rosbag's Python API, LZ4 bags) -->
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>roslz4</exec_depend>
   <!-- Optional: only sim.launch rviz:=true needs them (rosdep install can skip the two keys,

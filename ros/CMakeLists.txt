@@ -6,7 +6,7 @@
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs diagnostic_msgs
   diagnostic_updater rosgraph_msgs message_generation actionlib actionlib_msgs
-  dynamic_reconfigure)
+  dynamic_reconfigure visualization_msgs)
 
 # The package manifest sits at the project root, not in ros/.
 catkin_package_xml(DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -23,7 +23,7 @@ set(CMAKE_CURRENT_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 catkin_package(
   CATKIN_DEPENDS roscpp tf2 tf2_ros tf2_msgs std_msgs geometry_msgs nav_msgs sensor_msgs
                  diagnostic_msgs diagnostic_updater rosgraph_msgs message_runtime actionlib
-                 actionlib_msgs dynamic_reconfigure)
+                 actionlib_msgs dynamic_reconfigure visualization_msgs)
 set(CMAKE_CURRENT_SOURCE_DIR ${_lpv_ros_dir})
 
 # Launch files refer to $(find lpv_tracker)/ros/... and $(find lpv_tracker)/config/...: the

@@ -99,6 +99,8 @@ TABLE: List[Entry] = [
           "ros/CMakeLists.txt"),
     Entry(B, "file", "/usr/share/sensor_msgs/cmake/sensor_msgsConfig.cmake", "libsensor-msgs-dev",
           "ros/CMakeLists.txt"),
+    Entry(B, "file", "/usr/share/visualization_msgs/cmake/visualization_msgsConfig.cmake",
+          "libvisualization-msgs-dev", "ros/CMakeLists.txt (the plant's heightfield marker)"),
     Entry(B, "file", "/usr/share/diagnostic_msgs/cmake/diagnostic_msgsConfig.cmake",
           "libdiagnostic-msgs-dev", "ros/CMakeLists.txt"),
     Entry(B, "file", "/usr/lib/*/cmake/diagnostic_updater/diagnostic_updaterConfig.cmake", "libdiagnostic-updater-dev", "ros/CMakeLists.txt (controller diagnostics)"),

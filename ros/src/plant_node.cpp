@@ -8,7 +8,9 @@
 //               orientation), joint_states (the wheels: angle, speed, torque), tf odom ->
 //               base_link (~publish_tf) and base_link -> the wheels (~publish_wheel_tf), static
 //               base_link -> imu_link, plant_truth (lpv_tracker/PlantTruth), diagnostics
-//               (plant_diagnostics.hpp) and /clock when /use_sim_time is set.
+//               (plant_diagnostics.hpp), /clock when /use_sim_time is set, and the scenario's
+//               heightfield (if any) as a latched terrain_heightfield marker
+//               (visualization_msgs/MarkerArray, heightfield_marker.hpp).
 // Parameter names follow diff_drive_controller's (cmd_vel_timeout, odom_frame_id,
 // base_frame_id, pose/twist_covariance_diagonal, enable_odom_tf = publish_tf, left/right_wheel);
 // the former names are still read with a deprecation WARN (ros_params.hpp).
@@ -46,6 +48,7 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/static_transform_broadcaster.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
 #include <chrono>
@@ -58,6 +61,7 @@
 #include <vector>
 
 #include "atomic_file.hpp"
+#include "heightfield_marker.hpp"
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/imu_model.hpp"
@@ -261,6 +265,12 @@ class PlantNode {
     truth_pub_ = nh.advertise<lpv_tracker::PlantTruth>("plant_truth", q);
     tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf", q);  // as tf2_ros's broadcaster, deeper
     if (p_.use_sim_time) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", q);
+    if (!s.terrain.heightfield.empty()) {  // drawn once, latched (the strips: terrain_markers.py)
+      heightfield_pub_ = nh.advertise<visualization_msgs::MarkerArray>("terrain_heightfield", 1,
+                                                                       /*latch=*/true);
+      heightfield_pub_.publish(
+          lt::ros_layer::heightfield_markers(s.terrain.heightfield, p_.odom_frame_id));
+    }
     init_messages();
     latencies_us_.reserve(std::size_t(duration_ / s.control_dt) + 16);
     ROS_INFO(
@@ -807,7 +817,7 @@ class PlantNode {
   std::uint64_t status_lost_ = 0, status_out_of_order_ = 0, diags_ = 0;
   bool have_status_ = false;
   ros::Publisher odom_pub_, truth_odom_pub_, imu_pub_, joint_pub_, truth_pub_, clock_pub_,
-      tf_pub_, diag_pub_;
+      tf_pub_, diag_pub_, heightfield_pub_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 
   lt::WheelSpeeds<double> wheels_{};
