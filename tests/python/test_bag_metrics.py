@@ -139,6 +139,19 @@ def test_flat_run_without_push_has_null_optional_metrics():
     assert m["ground_speed_rms_error"] is None and m["recovery_time"] is None
 
 
+def test_rows_past_the_reference_end_are_outside_the_error_span():
+    """As sim::compute_metrics: the errors over the reference's span, the duration over all."""
+    rows = [bag_metrics.Row(t=k * DT, e1=0.1 if k >= 6 else 0.0, e2=0.0, e3=0.0,
+                            theta_true=0.0, theta_hat=0.0, theta_kf=0.0, theta_accel=0.0,
+                            theta_gyro=0.0, v_r0=0.3, ground_speed=0.3, outside_polytope=k >= 6,
+                            push_active=False, reference_finished=k >= 8)
+            for k in range(10)]
+    m = bag_metrics.compute_metrics(rows, DT)
+    assert m["duration_s"] == pytest.approx(10 * DT) and m["metric_span_s"] == pytest.approx(8 * DT)
+    assert m["rms_e1"] == pytest.approx(0.1 * math.sqrt(2 / 8), abs=1e-12)
+    assert m["time_outside_polytope"] == pytest.approx(2 * DT)
+
+
 def test_cli_writes_json_and_compares(bag_path, tmp_path):
     out = tmp_path / "metrics.json"
     cmd = [sys.executable, str(REPO / "tools/bag_metrics.py"), str(bag_path), "--out", str(out)]

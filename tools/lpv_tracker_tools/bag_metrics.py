@@ -63,6 +63,7 @@ class Row:
     ground_speed: float
     outside_polytope: bool
     push_active: bool
+    reference_finished: bool = False  # past the reference's end: outside the metrics' span
 
 
 def _rms(sum_sq: float, n: int) -> float:
@@ -70,14 +71,17 @@ def _rms(sum_sq: float, n: int) -> float:
 
 
 def compute_metrics(rows: Sequence[Row], control_dt: float) -> Dict[str, Optional[float]]:
-    """sim::compute_metrics (src/sim/metrics.cpp), row for row."""
+    """sim::compute_metrics (src/sim/metrics.cpp), row for row: the error sums over the
+    reference's span (the rows before reference_finished), duration and recovery over all."""
     if not rows:
         raise ValueError("compute_metrics: no rows")
-    n = len(rows)
+    n_all = len(rows)
+    span = [r for r in rows if not r.reference_finished]
+    n = len(span)
     s1 = s2 = s3 = sp = skf = sacc = sgyr = sgs = 0.0
     n_slope = n_outside = 0
     max_abs_e2 = 0.0
-    for r in rows:
+    for r in span:
         s1 += r.e1 * r.e1
         s2 += r.e2 * r.e2
         s3 += r.e3 * r.e3
@@ -91,7 +95,8 @@ def compute_metrics(rows: Sequence[Row], control_dt: float) -> Dict[str, Optiona
             n_slope += 1
         n_outside += 1 if r.outside_polytope else 0
     m: Dict[str, Optional[float]] = {
-        "duration_s": n * control_dt,
+        "duration_s": n_all * control_dt,
+        "metric_span_s": n * control_dt,
         "rms_e1": _rms(s1, n),
         "rms_e2": _rms(s2, n),
         "rms_e3": _rms(s3, n),
@@ -106,15 +111,15 @@ def compute_metrics(rows: Sequence[Row], control_dt: float) -> Dict[str, Optiona
     }
     # Recovery: the first disturbance ends at the last row of its first push_active run.
     k = 0
-    while k < n and not rows[k].push_active:
+    while k < n_all and not rows[k].push_active:
         k += 1
-    if k < n:
-        while k < n and rows[k].push_active:
+    if k < n_all:
+        while k < n_all and rows[k].push_active:
             k += 1
-        t_end = rows[k].t if k < n else rows[-1].t
+        t_end = rows[k].t if k < n_all else rows[-1].t
         hold = int(math.ceil(RECOVERY_HOLD / control_dt))
         run = 0
-        for i in range(k, n):
+        for i in range(k, n_all):
             r = rows[i]
             within = (
                 abs(r.e1) < RECOVERY_POSITION_TOL
@@ -162,6 +167,7 @@ def read_rows(bag_path: str, status_topic: str, truth_topic: str) -> List[Row]:
                 ground_speed=g.ground_speed,
                 outside_polytope=bool(s.outside_polytope),
                 push_active=bool(g.push_active),
+                reference_finished=bool(s.reference_finished),
             )
         )
     return rows
