@@ -185,7 +185,10 @@ TEST(ControllerCoreCalibration, TheMountingCorrectionIsLpvSimsOnEveryEstimator) 
     const double calibrated_pitch = cal_core.core.estimators()->selected(kind)->pitch;
     const double plain_pitch = plain_core.core.estimators()->selected(kind)->pitch;
     EXPECT_NEAR(calibrated_pitch, 0.1, 2e-3) << lt::sim::to_string(kind);
-    EXPECT_GT(plain_pitch, 0.1 + 0.03) << lt::sim::to_string(kind);  // off by the 2 deg
+    // Uncalibrated: off by the 2 deg (0.035 rad) of the mount, less what the uncorrected gyro
+    // bias (0.01 rad/s) drifted it back in the 2 s (up to 0.02 rad: the unaided inclination
+    // filter trusts its gyro for tens of seconds).
+    EXPECT_GT(plain_pitch - calibrated_pitch, 0.015) << lt::sim::to_string(kind);
     EXPECT_EQ(calibrated_pitch, sim.selected(kind)->pitch) << lt::sim::to_string(kind);
   }
   ln::ControllerCoreConfig bad = config(EstimatorKind::kalman);
