@@ -42,7 +42,8 @@ class KinematicRobot:
         self.last_t = None
         self.cmd = None
         self.status = None
-        self.got = threading.Event()
+        self.got = threading.Event()  # this step's tracking_status
+        self.got_cmd = threading.Event()  # this step's cmd_vel (another topic: any order)
         self.imu_pub = rospy.Publisher("imu/data_raw", Imu, queue_size=10, tcp_nodelay=True)
         self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd, tcp_nodelay=True)
@@ -50,8 +51,9 @@ class KinematicRobot:
 
     def on_cmd(self, m):
         self.cmd = m
+        self.got_cmd.set()
 
-    def on_status(self, m):  # published after the step's cmd_vel
+    def on_status(self, m):
         self.status = m
         self.got.set()
 
@@ -84,9 +86,16 @@ class KinematicRobot:
         odom.pose.pose.orientation.w = math.cos(self.psi / 2)
         odom.twist.twist = self.Twist() if self.cmd is None else self.cmd
         self.got.clear()
+        self.got_cmd.clear()
         self.imu_pub.publish(imu)
         self.odom_pub.publish(odom)
+        # Both answers of this step (published cmd_vel first, but two topics arrive in any
+        # order): its status, and its cmd_vel unless the status says none was published.
         if not self.got.wait(REPLY):
+            return None
+        if self.status.cmd_published and not self.got_cmd.wait(REPLY):
+            return None
+        if self.cmd is None:
             return None
         return self.cmd.linear.x, self.cmd.angular.z, self.status
 
