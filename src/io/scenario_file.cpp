@@ -33,7 +33,11 @@ void validate_terrain(const detail::StrictReader& rd, const sim::Terrain& t) {
   try {
     t.validate();
   } catch (const std::invalid_argument& e) {
-    auto [field, why] = detail::split_validate_message(e.what(), "Terrain.");
+    // (named pair members, not a structured binding: C++17 lambdas cannot capture those)
+    std::pair<std::string, std::string> split =
+        detail::split_validate_message(e.what(), "Terrain.");
+    std::string& field = split.first;
+    const std::string& why = split.second;
     const auto ends = [&field](const char* tail) {
       const std::string s(tail);
       return field.size() >= s.size() && field.compare(field.size() - s.size(), s.size(), s) == 0;
