@@ -14,49 +14,53 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 LPV_SIM = Path(os.environ.get("LPV_SIM", ROOT / "build" / "src" / "apps" / "lpv_sim"))
 
 pytestmark = pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
 
-# Line 4 m at 0.4 m/s, 90 deg left arc of radius 1 m at 0.3 m/s, line 2 m at 0.4 m/s; speed
-# ramps of 1 s centred on the joins, start and stop ramps of 2 s; under line 1 a strip from
-# x = 1.5 m rising at 10 deg for 0.5 m and falling at 10 deg for 0.5 m (slope changes at
-# s = 1.5, 2.0 and 2.5 m); a push at t = 12 s for 0.2 s, on the arc; 26 s run.
-SCENARIO = """\
-robot: {robot}
-duration: 26.0
-seed: 1
-rates: {{physics_dt: 0.001, control_dt: 0.01}}
-terrain:
-  ground_friction: 1.0
-  strips:
-    - start: [1.5, 0.0, 0.0]
-      heading_deg: 0.0
-      width: 1.2
-      sections:
-        - {{length: 0.5, slope_deg: 10.0}}
-        - {{length: 0.5, slope_deg: -10.0}}
-reference:
-  start: {{x: 0.0, y: 0.0, psi_deg: 0.0}}
-  speed_transition_time: 1.0
-  start_stop_time: 2.0
-  segments:
-    - {{type: line, length: 4.0, v_r0: 0.4}}
-    - {{type: arc, radius: 1.0, angle_deg: 90.0, v_r0: 0.3}}
-    - {{type: line, length: 2.0, v_r0: 0.4}}
-imu:
-  rate_hz: 100.0
-  position: [0.10, 0.0, 0.11]
-  accel_noise_std: 0.15
-  gyro_noise_std: 0.002
-  accel_bias: [0.0, 0.0, 0.0]
-  gyro_bias: [0.0, 0.015, 0.0]
-  gyro_bias_random_walk: 2.0e-4
-disturbances:
-  - {{type: force, time: 12.0, force: [0.0, 10.0, 0.0], duration: 0.2, frame: body}}
-"""
+
+def known_scenario() -> dict:
+    """Line 4 m at 0.4 m/s, 90 deg left arc of radius 1 m at 0.3 m/s, line 2 m at 0.4 m/s; speed
+    ramps of 1 s centred on the joins, start and stop ramps of 2 s; under line 1 a strip from
+    x = 1.5 m rising at 10 deg for 0.5 m and falling at 10 deg for 0.5 m (slope changes at
+    s = 1.5, 2.0 and 2.5 m); a push at t = 12 s for 0.2 s, on the arc; 26 s run. Robot, rates and
+    IMU are short_test.yaml's."""
+    sc = yaml.safe_load((ROOT / "config" / "scenarios" / "short_test.yaml").read_text())
+    sc["robot"] = str(ROOT / "config" / "robots" / "default.yaml")
+    sc.pop("initial_offset", None)
+    sc["duration"] = 26.0
+    sc["terrain"] = {
+        "ground_friction": 1.0,
+        "strips": [
+            {
+                "start": [1.5, 0.0, 0.0],
+                "heading_deg": 0.0,
+                "width": 1.2,
+                "sections": [
+                    {"length": 0.5, "slope_deg": 10.0},
+                    {"length": 0.5, "slope_deg": -10.0},
+                ],
+            }
+        ],
+    }
+    sc["reference"] = {
+        "start": {"x": 0.0, "y": 0.0, "psi_deg": 0.0},
+        "speed_transition_time": 1.0,
+        "start_stop_time": 2.0,
+        "segments": [
+            {"type": "line", "length": 4.0, "v_r0": 0.4},
+            {"type": "arc", "radius": 1.0, "angle_deg": 90.0, "v_r0": 0.3},
+            {"type": "line", "length": 2.0, "v_r0": 0.4},
+        ],
+    }
+    sc["disturbances"] = [
+        {"type": "force", "time": 12.0, "force": [0.0, 10.0, 0.0], "duration": 0.2, "frame": "body"}
+    ]
+    return sc
+
 
 # Phase options lpv_sim uses (metrics.json "phase_options"; run_phases.hpp PhaseOptions).
 STARTUP_SETTLE = STOP_SETTLE = PUSH_SETTLE = 3.0  # [s]
@@ -112,7 +116,7 @@ def expected_intervals():
 def metrics(tmp_path_factory):
     d = tmp_path_factory.mktemp("phases")
     scenario = d / "known_phases.yaml"
-    scenario.write_text(SCENARIO.format(robot=ROOT / "config" / "robots" / "default.yaml"))
+    scenario.write_text(yaml.safe_dump(known_scenario(), sort_keys=False))
     r = subprocess.run(
         [str(LPV_SIM), "--scenario", str(scenario), "--out", str(d / "out"), "-q", "--no-trace"],
         capture_output=True,
@@ -127,6 +131,13 @@ def test_creases_are_where_the_slope_changes(metrics):
 
 
 def test_phase_boundaries_are_the_known_answers(metrics):
+    options = metrics["phase_options"]
+    assert (options["startup_settle"], options["stop_settle"], options["push_settle"]) == (
+        STARTUP_SETTLE,
+        STOP_SETTLE,
+        PUSH_SETTLE,
+    )
+    assert options["crease_distance"] == CREASE_DISTANCE
     t_end, expected = expected_intervals()
     assert metrics["reference_end"] == pytest.approx(t_end, abs=1e-9)
     got = metrics["phase_intervals"]
