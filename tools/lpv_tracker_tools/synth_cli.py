@@ -509,18 +509,9 @@ def run_design_slope(args, argv) -> int:
     )
     for note in design.notes:
         print(f"note: {note}")
-    if not cert_eig < 0:
-        print(
-            f"{PROG}: verification failed: the certificate violates the {cert_where} "
-            f"(largest eigenvalue {cert_eig:.3g} >= 0); nothing written",
-            file=sys.stderr,
-        )
-        return EXIT_VERIFY
-    if not ver.passed:
-        print(
-            f"{PROG}: verification failed: {'; '.join(ver.violations)}; nothing written",
-            file=sys.stderr,
-        )
+    failure = _verification_failure(ver, cert_eig, cert_where)
+    if failure:
+        print(f"{PROG}: verification failed: {failure}; nothing written", file=sys.stderr)
         return EXIT_VERIFY
     if args.out is not None:
         gf.verification = _verification_dict(ver)
@@ -573,6 +564,15 @@ def _synthesis_failed(exc, region, p_range: tuple, omega_range: tuple) -> int:
         file=sys.stderr,
     )
     return EXIT_INFEASIBLE
+
+
+def _verification_failure(ver, cert_eig: float, cert_where: str) -> str:
+    """Why a design must not be written ("" if it may): its LMI certificate or its checks."""
+    if not cert_eig < 0:
+        return f"the certificate violates the {cert_where} (largest eigenvalue {cert_eig:.3g} >= 0)"
+    if not ver.passed:
+        return "; ".join(ver.violations)
+    return ""
 
 
 def _print_design(design, scheduled: bool, ver, cert_eig: float, cert_where: str, verify_s) -> None:
@@ -632,18 +632,9 @@ def run_design(args, argv) -> int:
         f"{design.solver_version}: {design.status}, {design.iterations} problem(s)"
     )
     _print_design(design, scheduled, ver, cert_eig, cert_where, verify_s)
-    if not cert_eig < 0:
-        print(
-            f"{PROG}: verification failed: the certificate violates the {cert_where} "
-            f"(largest eigenvalue {cert_eig:.3g} >= 0); nothing written",
-            file=sys.stderr,
-        )
-        return EXIT_VERIFY
-    if not ver.passed:
-        print(
-            f"{PROG}: verification failed: {'; '.join(ver.violations)}; nothing written",
-            file=sys.stderr,
-        )
+    failure = _verification_failure(ver, cert_eig, cert_where)
+    if failure:
+        print(f"{PROG}: verification failed: {failure}; nothing written", file=sys.stderr)
         return EXIT_VERIFY
     if args.out is not None:
         gf = gain_file.GainFile(
