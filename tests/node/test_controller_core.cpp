@@ -14,9 +14,11 @@
 
 #include "allocation_counter.hpp"
 #include "lpv_tracker/node/controller_core.hpp"
+#include "node_test_support.hpp"
 
 namespace lt = lpv_tracker;
 namespace ln = lpv_tracker::node;
+using ln::test::at;
 using ln::DiagnosticLevel;
 using ln::InputVerdict;
 
@@ -28,8 +30,6 @@ constexpr double kSpeed = 0.3;     // [m/s] of the reference line
 constexpr double kPitch = 0.1;     // [rad] the IMU's slope
 constexpr double kRate = 0.02;     // [rad/s] paper-sign gyro bias of the IMU
 constexpr double kT0 = 100.0;      // [s] stamp of the first message
-
-ln::Stamp at(double t) { return ln::stamp_from_seconds(t); }
 
 ln::ControllerCoreConfig config(ln::Trigger trigger = ln::Trigger::timer) {
   ln::ControllerCoreConfig c;

@@ -15,9 +15,11 @@
 
 #include "lpv_tracker/node/controller_core.hpp"
 #include "lpv_tracker/node/odometry_speed.hpp"
+#include "node_test_support.hpp"
 
 namespace lt = lpv_tracker;
 namespace ln = lpv_tracker::node;
+using ln::test::at;
 using lt::sim::EstimatorKind;
 
 namespace {
@@ -27,8 +29,6 @@ constexpr double kT0 = 100.0;   // [s] stamp of the first message
 constexpr double kG = 9.81;     // [m/s^2], the filter's |g|
 constexpr double kAccel = 1.0;  // [m/s^2] of the accelerating robot
 constexpr double kPi = 3.14159265358979323846;
-
-ln::Stamp at(double t) { return ln::stamp_from_seconds(t); }
 
 ln::ControllerCoreConfig config(EstimatorKind estimator) {
   ln::ControllerCoreConfig c;

@@ -19,9 +19,11 @@
 #include <Eigen/Geometry>
 
 #include "lpv_tracker/node/controller_core.hpp"
+#include "node_test_support.hpp"
 
 namespace lt = lpv_tracker;
 namespace ln = lpv_tracker::node;
+using ln::test::at;
 using ln::DiagnosticLevel;
 using ln::InputVerdict;
 
@@ -36,8 +38,6 @@ constexpr double kG = 9.80665;   // [m/s^2]
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRecoveredTol = 0.01;  // [rad]
 constexpr double kRecoveryTime = 1.5;   // [s] after the last absurd sample
-
-ln::Stamp at(double t) { return ln::stamp_from_seconds(t); }
 
 ln::ControllerCoreConfig config(bool scenario_reference = true) {
   ln::ControllerCoreConfig c;

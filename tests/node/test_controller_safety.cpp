@@ -9,9 +9,12 @@
 #include <memory>
 
 #include "lpv_tracker/node/controller_core.hpp"
+#include "node_test_support.hpp"
 
 namespace lt = lpv_tracker;
 namespace ln = lpv_tracker::node;
+using ln::test::at;
+using ln::test::limits;
 using ln::DiagnosticLevel;
 
 namespace {
@@ -22,18 +25,6 @@ constexpr double kSpeed = 0.3;    // [m/s]
 constexpr double kT0 = 100.0;     // [s] first stamp
 constexpr double kVMax = 0.5;     // [m/s]
 constexpr double kAMax = 1.0;     // [m/s^2]
-
-ln::Stamp at(double t) { return ln::stamp_from_seconds(t); }
-
-lt::AxisLimits<double> limits(double v, double a) {
-  lt::AxisLimits<double> l;
-  l.has_velocity_limits = l.has_acceleration_limits = true;
-  l.max_velocity = v;
-  l.min_velocity = -v;
-  l.max_acceleration = a;
-  l.min_acceleration = -a;
-  return l;
-}
 
 ln::ControllerCoreConfig config(double length = 100.0) {
   ln::ControllerCoreConfig c;

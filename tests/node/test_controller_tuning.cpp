@@ -7,27 +7,18 @@
 #include <string>
 
 #include "lpv_tracker/node/controller_core.hpp"
+#include "node_test_support.hpp"
 
 namespace lt = lpv_tracker;
 namespace ln = lpv_tracker::node;
+using ln::test::at;
+using ln::test::limits;
 
 namespace {
 
 constexpr double kDt = 0.01;     // [s]
 constexpr double kSpeed = 0.3;   // [m/s] of the reference
 constexpr double kT0 = 100.0;    // [s] first stamp
-
-ln::Stamp at(double t) { return ln::stamp_from_seconds(t); }
-
-lt::AxisLimits<double> limits(double v, double a) {
-  lt::AxisLimits<double> l;
-  l.has_velocity_limits = l.has_acceleration_limits = true;
-  l.max_velocity = v;
-  l.min_velocity = -v;
-  l.max_acceleration = a;
-  l.min_acceleration = -a;
-  return l;
-}
 
 ln::ControllerCoreConfig config() {
   ln::ControllerCoreConfig c;

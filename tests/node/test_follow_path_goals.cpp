@@ -9,9 +9,12 @@
 #include <vector>
 
 #include "lpv_tracker/node/follow_path_goals.hpp"
+#include "node_test_support.hpp"
 
 namespace lt = lpv_tracker;
 namespace ln = lpv_tracker::node;
+using ln::test::at;
+using ln::test::limits;
 using ln::GoalCode;
 using ln::GoalPhase;
 
@@ -24,18 +27,6 @@ constexpr double kAMax = 1.0;    // [m/s^2]
 constexpr double kWMax = 2.0;    // [rad/s]
 constexpr double kWAcc = 4.0;    // [rad/s^2]
 constexpr double kRtol = 1e-9;
-
-ln::Stamp at(double t) { return ln::stamp_from_seconds(t); }
-
-lt::AxisLimits<double> limits(double v, double a) {
-  lt::AxisLimits<double> l;
-  l.has_velocity_limits = l.has_acceleration_limits = true;
-  l.max_velocity = v;
-  l.min_velocity = -v;
-  l.max_acceleration = a;
-  l.min_acceleration = -a;
-  return l;
-}
 
 ln::ControllerCoreConfig config() {
   ln::ControllerCoreConfig c;
