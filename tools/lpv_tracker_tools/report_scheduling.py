@@ -30,8 +30,9 @@ def section(directory: Path) -> list:
         f"design runs seeds {lo}..{hi} (only the IMU noise differs). The errors are judged on the "
         "sweep phases, where v_r moves across the polytope: each change of the reference's v_r0 "
         f"between two segments' speeds, plus {SETTLE_S:g} s after it (start and stop excluded). "
-        "The phases are taken from the scenario's reference in this section, as the "
-        "phase-resolved metrics of metrics.json are not yet available to it."
+        "These sweep phases come from the scenario's reference, like metrics.json's phases, but "
+        f"each also holds the {SETTLE_S:g} s after its ramp, where the lateral error the "
+        "scheduled gain acts on settles; metrics.json's `speed_change` phase is the ramp alone."
     )
     if man.get("failed") or res["missing"]:
         out += ["", "Failed or missing runs: " + "; ".join(man.get("failed", []) + res["missing"])]
