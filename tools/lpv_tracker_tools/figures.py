@@ -5,6 +5,7 @@ pitch estimates), the default-vs-calibrated pitch filter, and the campaign's spr
 from __future__ import annotations
 
 import math
+from functools import partial
 from pathlib import Path
 from typing import Iterable, Optional
 
@@ -549,46 +550,58 @@ def save_figure(fig: plt.Figure, path: Path, dpi: int) -> None:
         plt.close(fig)
 
 
-def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int) -> dict:
-    """Writes the PNGs; returns {scenario: [(kind, file name)]}. Figures whose runs are missing
-    (only possible with --partial) are skipped."""
-    written: dict = {}
+def figure_jobs(coll: Collection, out: Path, polytope: tuple) -> list:
+    """(scenario, kind, path, make) of every PNG of make_figures(), in the report's order;
+    make() draws the figure (None: nothing to draw). Figures whose runs are missing (only
+    possible with --partial) have no job."""
+    todo = []
     for scenario, runs in coll.runs.items():
         comp = [runs[f"{c}-comp-kf"] for c in CONTROLLERS if f"{c}-comp-kf" in runs]
         base = runs.get(BASELINE)
-        jobs = []
-        if comp:
-            jobs += [
-                ("path_top", lambda: fig_path_top(scenario, comp)),
-                ("path_3d", lambda: fig_path_3d(scenario, comp)),
-            ]
-        if base is not None:
-            jobs.append(
-                (
-                    "feedforward",
-                    lambda: fig_feedforward(scenario, base, runs.get("lpv-nocomp-kf"), polytope),
-                )
-            )
-        if comp:
-            nocomp = [runs[n] for n in ("lpv-nocomp-kf",) if n in runs]
-            jobs += [
-                ("inputs", lambda: fig_inputs(scenario, comp)),
-                ("errors", lambda: fig_errors(scenario, comp)),
-                ("errors_detail", lambda: fig_errors(scenario, comp, True, nocomp)),
-            ]
-        if base is not None:
-            jobs.append(("pitch", lambda: fig_pitch(scenario, base)))
-        if comp:
-            jobs.append(("phases", lambda: fig_phase_errors(scenario, comp)))
+        nocomp = runs.get("lpv-nocomp-kf")
         cal = runs.get(CALIBRATED_RUN)
+        jobs = []  # partial, not lambda: each job keeps this scenario's runs
+        if comp:
+            jobs += [
+                ("path_top", partial(fig_path_top, scenario, comp)),
+                ("path_3d", partial(fig_path_3d, scenario, comp)),
+            ]
+        if base is not None:
+            jobs.append(("feedforward", partial(fig_feedforward, scenario, base, nocomp, polytope)))
+        if comp:
+            extra = [nocomp] if nocomp is not None else []
+            jobs += [
+                ("inputs", partial(fig_inputs, scenario, comp)),
+                ("errors", partial(fig_errors, scenario, comp)),
+                ("errors_detail", partial(fig_errors, scenario, comp, True, extra)),
+            ]
+        if base is not None:
+            jobs.append(("pitch", partial(fig_pitch, scenario, base)))
+        if comp:
+            jobs.append(("phases", partial(fig_phase_errors, scenario, comp)))
         if base is not None and cal is not None:
-            jobs.append(("calibration", lambda: fig_calibration(scenario, base, cal)))
-        written[scenario] = []
-        for kind, make in jobs:
-            name = f"{scenario}_{kind}.png"
-            fig = make()
-            if fig is None:  # (the phases figure of runs without phases)
-                continue
-            save_figure(fig, out / name, dpi)
-            written[scenario].append((kind, name))
+            jobs.append(("calibration", partial(fig_calibration, scenario, base, cal)))
+        todo += [(scenario, kind, out / f"{scenario}_{kind}.png", make) for kind, make in jobs]
+    return todo
+
+
+def figures_written(coll: Collection, todo: list, wrote: list) -> dict:
+    """{scenario: [(kind, file name)]} of the jobs of figure_jobs() that wrote their figure."""
+    written: dict = {scenario: [] for scenario in coll.runs}
+    for (scenario, kind, path, _), ok in zip(todo, wrote):
+        if ok:  # (not the phases figure of runs without phases)
+            written[scenario].append((kind, path.name))
     return written
+
+
+def make_figures(coll: Collection, out: Path, polytope: tuple, dpi: int, jobs: int = 1) -> dict:
+    """Writes the PNGs, in `jobs` parallel processes (figure_pool); returns {scenario:
+    [(kind, file name)]}."""
+    from .figure_pool import FigureBatch
+
+    todo = figure_jobs(coll, out, polytope)
+    batch = FigureBatch(dpi, jobs)
+    for _, _, path, make in todo:
+        batch.add(path, make)
+    batch.start()
+    return figures_written(coll, todo, batch.results())

@@ -13,6 +13,7 @@ report.md and is the command line.
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from pathlib import Path
 from typing import Optional
@@ -22,17 +23,24 @@ from .atomic_file import write_bytes_atomically, write_text_atomically
 from .calibration import Calibration, calibration_section, resolve_calibration
 from .claims import derived_metrics, evaluate_claims
 from .cli import user_errors
+from .figure_pool import FigureBatch, default_jobs
 from .figures import (
     CAMPAIGN_FIGURE,
     CAMPAIGN_SPREAD_FIGURE,
     fig_campaign_spread,
-    make_figures,
-    save_figure,
+    figure_jobs,
+    figures_written,
 )
 from .markdown import cell, figure_title, md_table
 from .project import ESTIMATORS
-from .report_estimators import estimators_inputs, estimators_section
-from .report_slopes import slopes_inputs, slopes_section
+from .report_estimators import (
+    ESTIMATORS_FIGURE,
+    estimator_sources,
+    estimators_inputs,
+    estimators_section,
+    fig_estimators,
+)
+from .report_slopes import ARC_FIGURE, fig_arc_errors, slopes_inputs, slopes_section
 from .robustness import Robustness, load_robustness
 from .robustness_report import robustness_section
 from .runs import CALIBRATED_RUN, Collection, ReportError, collect_runs, run_sort_key
@@ -345,6 +353,11 @@ def resolve_polytope(args_polytope, coll: Collection) -> tuple:
     return DEFAULT_POLYTOPE, "the paper's value; no gain information in the runs"
 
 
+def _estimators_figure(coll: Collection, slope_runs):
+    """The section "Estimators"'s figure (report_estimators.fig_estimators), or None."""
+    return fig_estimators(estimator_sources(coll, slope_runs)[0])
+
+
 def build_report(
     runs_dir: Path,
     out: Path,
@@ -357,13 +370,15 @@ def build_report(
     no_robustness: bool = False,
     slopes=None,
     broad: Optional[Path] = None,
+    jobs: Optional[int] = None,
 ) -> list:
     """Loads the runs, writes the figures (unless `figures` is false) and report.md into `out`;
     returns the claims. `calibration`: the lpv_calibrate YAML of the lpv-comp-kfcal runs
     (default: the manifest's, else RUNS/../calibration/calibration.yaml when it exists).
     `robustness`: reproduce.py's OUT/robustness (default: RUNS/../robustness when it exists).
     `slopes`: reproduce.py's OUT/slopes (default: RUNS/../slopes; False: not run). `broad`:
-    lpv-broad-eval's output directory, quoted in the section "Estimators"."""
+    lpv-broad-eval's output directory, quoted in the section "Estimators". `jobs`: processes
+    drawing the figures (default: the cores, figure_pool.default_jobs())."""
     coll = collect_runs(runs_dir, partial)
     rob, rob_error = None, None
     if not no_robustness:
@@ -380,27 +395,56 @@ def build_report(
             f"polytope [{poly[0]}, {poly[1]}] ({source}) is empty: need p_min < p_max"
         )
     out.mkdir(parents=True, exist_ok=True)
-    written = make_figures(coll, out, poly, dpi) if figures else {}
-    for runs in coll.runs.values():
-        for r in runs.values():
-            r.metrics.update(derived_metrics(r))
-    metrics = {s: {n: r.metrics for n, r in runs.items()} for s, runs in coll.runs.items()}
-    claims = evaluate_claims(metrics)
-    camp_fig = spread_fig = None
-    if rob is not None and figures:
-        png = Path((rob.manifest.get("campaign") or {}).get("out") or rob.path / "campaign")
-        png = png / "summary.png"
-        if png.is_file():  # the campaign's box plot, copied
-            data = bounded_file.read_bytes(png, bounded_file.MAX_JSON_BYTES)
-            write_bytes_atomically(out / CAMPAIGN_FIGURE, data)
-            camp_fig = CAMPAIGN_FIGURE
-        spread = fig_campaign_spread(rob.campaign) if rob.campaign else None
-        if spread is not None:
-            save_figure(spread, out / CAMPAIGN_SPREAD_FIGURE, dpi)
-            spread_fig = CAMPAIGN_SPREAD_FIGURE
     slopes = runs_dir.parent / "slopes" if slopes is None else slopes
     slope_runs = load_slope_runs(None if slopes is False else slopes)
-    est = estimators_inputs(coll, slope_runs, out if figures else None, dpi, broad)
+    # Every figure is drawn from the traces loaded above (each trace.csv read once), in `jobs`
+    # forked processes while this one evaluates the claims and writes the sections' text.
+    batch = FigureBatch(dpi, default_jobs() if jobs is None else jobs)
+    todo = figure_jobs(coll, out, poly) if figures else []
+    for _, _, path, make in todo:
+        batch.add(path, make)
+    spread_job = est_job = arc_job = None
+    if figures:
+        if rob is not None and rob.campaign:
+            spread_job = batch.add(
+                out / CAMPAIGN_SPREAD_FIGURE, functools.partial(fig_campaign_spread, rob.campaign)
+            )
+        est_job = batch.add(
+            out / ESTIMATORS_FIGURE, functools.partial(_estimators_figure, coll, slope_runs)
+        )
+        arc_job = batch.add(
+            out / f"{ARC_FIGURE}.png", functools.partial(fig_arc_errors, slope_runs)
+        )
+    batch.start()
+    try:  # a failure here stops the workers
+        for runs in coll.runs.values():
+            for r in runs.values():
+                r.metrics.update(derived_metrics(r))
+        metrics = {s: {n: r.metrics for n, r in runs.items()} for s, runs in coll.runs.items()}
+        claims = evaluate_claims(metrics)
+        camp_fig = None
+        if rob is not None and figures:
+            png = Path((rob.manifest.get("campaign") or {}).get("out") or rob.path / "campaign")
+            png = png / "summary.png"
+            if png.is_file():  # the campaign's box plot, copied
+                data = bounded_file.read_bytes(png, bounded_file.MAX_JSON_BYTES)
+                write_bytes_atomically(out / CAMPAIGN_FIGURE, data)
+                camp_fig = CAMPAIGN_FIGURE
+        est = estimators_inputs(coll, slope_runs, None, dpi, broad)
+        slope_inputs = slopes_inputs(slope_runs, None, dpi)
+        sched = report_scheduling.section(runs_dir.parent / "scheduling")
+        phys = report_physics.section(
+            runs_dir.parent / "physics", runs_dir.parent / "robustness/campaign"
+        )
+        wrote = batch.results()
+    finally:
+        batch.close()
+    written = figures_written(coll, todo, wrote) if figures else {}
+    spread_fig = CAMPAIGN_SPREAD_FIGURE if spread_job is not None and wrote[spread_job] else None
+    if est_job is not None and wrote[est_job]:
+        est = (est[0], ESTIMATORS_FIGURE, *est[2:])
+    if arc_job is not None and wrote[arc_job]:
+        slope_runs.figures[ARC_FIGURE] = f"{ARC_FIGURE}.png"
     camp = (camp_fig, spread_fig)
     text = render_report(
         coll,
@@ -414,12 +458,9 @@ def build_report(
         rob_error,
         camp,
         est,
-        slopes_inputs(slope_runs, out if figures else None, dpi),
+        slope_inputs,
     )
-    text += "\n".join(report_scheduling.section(runs_dir.parent / "scheduling")) + "\n"
-    phys = report_physics.section(
-        runs_dir.parent / "physics", runs_dir.parent / "robustness/campaign"
-    )
+    text += "\n".join(sched) + "\n"
     text += "\n".join(phys) + "\n"
     write_text_atomically(out / "report.md", text)
     return claims
@@ -502,6 +543,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--dpi", type=int, default=110, help="resolution of the PNG figures")
     ap.add_argument(
+        "--jobs",
+        "-j",
+        type=int,
+        default=default_jobs(),
+        help="processes drawing the figures in parallel (default: the cores this process may "
+        "use); 1: draw them one after the other in this process",
+    )
+    ap.add_argument(
         "--no-figures",
         action="store_true",
         help="write only report.md (metrics and verdicts), no PNG figures",
@@ -515,6 +564,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.dpi < 20:
         ap.error("--dpi must be >= 20")
+    if args.jobs < 1:
+        ap.error("--jobs must be >= 1")
     try:
         claims = build_report(
             args.runs,
@@ -528,6 +579,7 @@ def main(argv=None) -> int:
             no_robustness=args.no_robustness,
             slopes=False if args.no_slopes else args.slopes,
             broad=args.broad,
+            jobs=args.jobs,
         )
     except ReportError as exc:
         print(f"plot_report: error: {exc}", file=sys.stderr)

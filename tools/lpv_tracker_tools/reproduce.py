@@ -91,7 +91,13 @@ def _add_inputs(ap: argparse.ArgumentParser) -> None:
         default=REPO / "out",
         help="output directory: runs/, logs/, calibration/ and report/ are created in it",
     )
-    ap.add_argument("--jobs", "-j", type=int, default=2, help="simulations run in parallel")
+    ap.add_argument(
+        "--jobs",
+        "-j",
+        type=int,
+        default=2,
+        help="simulations run in parallel, and the report's figures drawn in parallel processes",
+    )
     ap.add_argument(
         "--scenarios",
         type=Path,
@@ -527,6 +533,7 @@ def write_report(args, plan: Plan, rob_manifest: Optional[dict], partial: bool) 
     from . import report  # matplotlib: only when the report is written
 
     report_argv = ["--runs", str(plan.runs_dir), "--out", str(args.out / "report")]
+    report_argv += ["--jobs", str(args.jobs)]
     report_argv += ["--no-slopes"] if args.no_slopes else ["--slopes", str(args.out / "slopes")]
     if rob_manifest is not None:
         report_argv += ["--robustness", str(args.out / "robustness")]

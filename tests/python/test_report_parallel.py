@@ -1,0 +1,76 @@
+"""Tests of the report's parallel figures (lpv_tracker_tools.figure_pool, report --jobs; issue 18):
+the same report.md and the same PNG bytes whether the figures are drawn in one process or in
+forked workers, and a worker's failure reaches the caller."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import report_fixtures as rf
+from test_report_slopes import write_slope_runs
+
+from lpv_tracker_tools import figure_pool
+from lpv_tracker_tools import report as lt_report
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+
+
+def _files(directory: Path) -> dict:
+    return {p.name: p.read_bytes() for p in sorted(directory.iterdir())}
+
+
+def test_parallel_report_is_byte_identical_to_serial(tmp_path):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, extra_ours=True, calibrated=rf.CALIBRATED_BETTER)
+    rf.write_robustness(tmp_path)  # the campaign: the spread figure
+    write_slope_runs(tmp_path / "slopes")  # the estimators and arc figures
+    for jobs in (1, 3):
+        lt_report.build_report(tmp_path / "runs", tmp_path / f"report_{jobs}", dpi=40, jobs=jobs)
+    serial, parallel = _files(tmp_path / "report_1"), _files(tmp_path / "report_3")
+    assert sorted(serial) == sorted(parallel)
+    pngs = [n for n in serial if n.endswith(".png")]
+    # Every kind of job is there: the scenarios' figures, the campaign's, the sections'.
+    for name in ("robustness_campaign_spread.png", "estimators.png", "slopes_arc_e2.png"):
+        assert name in pngs
+    assert len(pngs) >= 19
+    for name in serial:
+        assert serial[name] == parallel[name], name
+    text = serial["report.md"].decode()
+    for name in pngs:
+        assert f"]({name})" in text, name
+
+
+def _raises():
+    raise ValueError("drawing failed in the worker")
+
+
+def _nothing():
+    return None
+
+
+def test_worker_failure_and_empty_figure_reach_the_caller(tmp_path):
+    batch = figure_pool.FigureBatch(40, 2)
+    batch.add(tmp_path / "none.png", _nothing)
+    batch.add(tmp_path / "bad.png", _raises)
+    batch.start()
+    with pytest.raises(ValueError, match="drawing failed in the worker"):
+        batch.results()
+    ok = figure_pool.FigureBatch(40, 2)
+    ok.add(tmp_path / "none.png", _nothing)
+    ok.add(tmp_path / "none2.png", _nothing)
+    ok.start()
+    assert ok.results() == [False, False]
+    assert not list(tmp_path.iterdir())
+
+
+def test_jobs_must_be_positive():
+    r = subprocess.run(
+        [sys.executable, str(REPO / "tools/plot_report.py"), "--jobs", "0"],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2
+    assert "--jobs must be >= 1" in r.stderr
