@@ -15,11 +15,13 @@
 #include "lpv_tracker/sim/plant.hpp"
 
 #include <ode/ode.h>
+#include <ode/threading_impl.h>
 
 #include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 #include "lpv_tracker/sim/heightfield_contact.hpp"
 
@@ -81,6 +83,9 @@ struct Plant::Impl {
   TerrainMap terrain;
 
   dWorldID world = nullptr;
+  // The world's own self-threaded (single-thread) stepping implementation: the same one ODE
+  // falls back to without it, minus the per-step look-up of that default.
+  dThreadingImplementationID threading = nullptr;
   dSpaceID robot_space = nullptr;
   dSpaceID terrain_space = nullptr;
   dJointGroupID contact_group = nullptr;
@@ -110,7 +115,11 @@ struct Plant::Impl {
   bool push_active = false;
   std::uint64_t chassis_contact_steps = 0;
   std::vector<Disturbance> disturbances;
-  PlantState state;
+  // The state after the last physics step and a spare one: with an observer, each substep
+  // fills the spare and the two swap roles (no copy of the state before the step).
+  PlantState buffers[2];
+  PlantState* state = &buffers[0];
+  PlantState* spare = &buffers[1];
 
   Impl(const RobotParams& r, const Terrain& t, const PlantConfig& c)
       : robot(r), config(c), terrain((r.validate(), c.validate(), t)) {}
@@ -121,6 +130,7 @@ struct Plant::Impl {
     if (terrain_space) dSpaceDestroy(terrain_space);
     if (heightfield_data) dGeomHeightfieldDataDestroy(heightfield_data);
     if (world) dWorldDestroy(world);
+    if (threading) dThreadingFreeImplementation(threading);
   }
 
   void build(const Pose2<double>& start, std::uint64_t seed) {
@@ -134,7 +144,7 @@ struct Plant::Impl {
     const Eigen::Vector3d base(start.x, start.y, s.height);
     build_chassis(base, rot);
     build_wheels(base, rot);
-    update_state();
+    update_state(*state);
   }
 
   /// World, spaces, contact group, ODE's random seed and the contact ERP/CFM from the robot's
@@ -144,6 +154,10 @@ struct Plant::Impl {
     dWorldSetGravity(world, config.gravity.x(), config.gravity.y(), config.gravity.z());
     dWorldSetQuickStepNumIterations(world, config.solver_iterations);
     dWorldSetAutoDisableFlag(world, 0);
+    threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!threading) throw std::runtime_error("lpv_tracker_sim: ODE allocated no threading");
+    dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading),
+                                         threading);
     robot_space = dSimpleSpaceCreate(nullptr);
     terrain_space = dSimpleSpaceCreate(nullptr);
     contact_group = dJointGroupCreate(0);
@@ -428,6 +442,11 @@ struct Plant::Impl {
       const Eigen::Vector3d v = vec(dBodyGetLinearVel(bodies[i]));
       const Eigen::Vector3d w = vec(dBodyGetAngularVel(bodies[i]));
       const dReal* q = dBodyGetQuaternion(bodies[i]);
+      // The good path in one test: speeds within bounds (false for NaN/inf) and a finite sum of
+      // position and quaternion (NaN/inf in any term, or an overflow, sends it to the full test).
+      if (v.norm() <= config.blowup_speed && w.norm() <= config.blowup_angular_rate &&
+          std::isfinite(p.sum() + q[0] + q[1] + q[2] + q[3]))
+        continue;
       const bool finite = p.allFinite() && v.allFinite() && w.allFinite() && std::isfinite(q[0]) &&
                           std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
       // The good path builds no text (it runs every physics step).
@@ -464,8 +483,8 @@ struct Plant::Impl {
     }
   }
 
-  void update_state() {
-    PlantState& s = state;
+  /// Fills every field of `s` from the bodies after the last physics step.
+  void update_state(PlantState& s) {
     s.time = static_cast<double>(steps) * config.physics_dt;
     const Eigen::Matrix3d rot = rotation_of(chassis);
     const dReal* q = dBodyGetQuaternion(chassis);
@@ -558,8 +577,8 @@ void Plant::set_wheel_speed_targets(double left, double right) {
   const double lim = impl_->robot.wheel_max_speed;
   impl_->target[0] = std::max(-lim, std::min(lim, left));
   impl_->target[1] = std::max(-lim, std::min(lim, right));
-  impl_->state.left.target = impl_->target[0];
-  impl_->state.right.target = impl_->target[1];
+  impl_->state->left.target = impl_->target[0];
+  impl_->state->right.target = impl_->target[1];
 }
 
 void Plant::step(double dt, PhysicsStepObserver* observer) {
@@ -577,10 +596,10 @@ void Plant::step(double dt, PhysicsStepObserver* observer) {
   try {
     for (std::uint64_t i = 0; i < n; ++i) {
       if (observer) {
-        const PlantState before = m.state;
         m.substep();
-        m.update_state();
-        observer->on_physics_step(before, m.state, h);
+        m.update_state(*m.spare);
+        observer->on_physics_step(*m.state, *m.spare, h);
+        std::swap(m.state, m.spare);
       } else {
         m.substep();
       }
@@ -590,7 +609,7 @@ void Plant::step(double dt, PhysicsStepObserver* observer) {
     throw;
   }
   m.rand_state = dRandGetSeed();
-  if (!observer) m.update_state();
+  if (!observer) m.update_state(*m.state);
 }
 
 void Plant::schedule(const Disturbance& d) {
@@ -607,10 +626,10 @@ void Plant::apply(Disturbance d) {
 }
 
 const PlantState& Plant::state() const noexcept {
-  return impl_->state;
+  return *impl_->state;
 }
 double Plant::time() const noexcept {
-  return impl_->state.time;
+  return impl_->state->time;
 }
 const RobotParams& Plant::robot() const noexcept {
   return impl_->robot;

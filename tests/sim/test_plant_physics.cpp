@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "lpv_tracker/sim/imu_model.hpp"
 #include "lpv_tracker/sim/plant.hpp"
@@ -390,6 +392,77 @@ TEST(PlantPhysics, NonFiniteStateThrows) {
         << what;
     EXPECT_NE(what.find("physics blow-up at t = "), std::string::npos) << what;
   }
+}
+
+/// Records the states an observer is given, one pair per physics step.
+class RecordingObserver final : public PhysicsStepObserver {
+ public:
+  std::vector<PlantState> before, after;
+  void on_physics_step(const PlantState& b, const PlantState& a, double) noexcept override {
+    before.push_back(b);
+    after.push_back(a);
+  }
+};
+
+TEST(PlantPhysics, ObserverGetsEachStepsStatesAndChangesNothing) {
+  const RobotParams robot;
+  Plant watched(robot, test::paper_climb(), PlantConfig{}, {0.0, 0.0, 0.0}, 7);
+  Plant plain(robot, test::paper_climb(), PlantConfig{}, {0.0, 0.0, 0.0}, 7);
+  const PlantState start = watched.state();
+  RecordingObserver obs;
+  for (Plant* p : {&watched, &plain}) p->set_wheel_speed_targets(4.0, 3.0);
+  watched.step(0.01, &obs);
+  plain.step(0.01);
+  ASSERT_EQ(obs.after.size(), 10u);
+  EXPECT_EQ(obs.before[0].time, start.time);
+  EXPECT_EQ(obs.before[0].position, start.position);
+  for (std::size_t k = 0; k < 10; ++k) {
+    EXPECT_DOUBLE_EQ(obs.after[k].time, 0.001 * double(k + 1)) << k;
+    if (k > 0) {  // each step starts where the last one ended
+      EXPECT_EQ(obs.before[k].time, obs.after[k - 1].time) << k;
+      EXPECT_EQ(obs.before[k].position, obs.after[k - 1].position) << k;
+      EXPECT_EQ(obs.before[k].velocity_world, obs.after[k - 1].velocity_world) << k;
+      EXPECT_EQ(obs.before[k].left.speed, obs.after[k - 1].left.speed) << k;
+    }
+  }
+  EXPECT_NE(obs.after[9].left.angle, start.left.angle);  // the wheels turned
+  // The plant's state is the last step's, bit for bit the one of the unobserved twin.
+  const PlantState* const last[] = {&obs.after[9], &watched.state()};
+  for (const PlantState* s : last) {
+    EXPECT_EQ(s->time, plain.state().time);
+    EXPECT_EQ(s->position, plain.state().position);
+    EXPECT_EQ(s->rotation, plain.state().rotation);
+    EXPECT_EQ(s->yaw, plain.state().yaw);
+    EXPECT_EQ(s->left.angle, plain.state().left.angle);
+    EXPECT_EQ(s->right.torque, plain.state().right.torque);
+    EXPECT_EQ(s->left.target, 4.0);
+  }
+}
+
+TEST(PlantPhysics, BlowUpIsCaughtOnTheStepItHappens) {
+  PlantConfig cfg;
+  cfg.gravity = {0.0, 0.0, -1e306};  // the speed passes 1e308 (or inf) within a few steps
+  cfg.blowup_speed = 1e308;
+  cfg.blowup_angular_rate = 1e308;
+  Plant plant(RobotParams{}, Terrain{}, cfg, {0.0, 0.0, 0.0}, 1);
+  for (int k = 1; k <= 1000; ++k) {
+    const PlantState last = plant.state();
+    try {
+      plant.step(0.001);
+    } catch (const PhysicsBlowUp& e) {
+      // the message names this step, and the state is still the last sane one
+      EXPECT_NE(std::string(e.what()).find("(physics step " + std::to_string(k) + ")"),
+                std::string::npos)
+          << e.what();
+      EXPECT_EQ(plant.physics_steps(), std::uint64_t(k));
+      EXPECT_TRUE(plant.state().position.allFinite());
+      EXPECT_EQ(plant.state().time, last.time);
+      return;
+    }
+    ASSERT_TRUE(plant.state().velocity_world.allFinite()) << "step " << k << " let it through";
+    ASSERT_LE(plant.state().velocity_world.norm(), cfg.blowup_speed) << "step " << k;
+  }
+  FAIL() << "no PhysicsBlowUp in 1000 steps";
 }
 
 TEST(PlantPhysics, RejectsBadInput) {
