@@ -5,12 +5,13 @@ and OUT/runs/manifest.json."""
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import os
 import subprocess
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 from . import bounded_file
 from .atomic_file import write_text_atomically
@@ -172,10 +173,15 @@ def run_matrix(
     timeout: float,
     calibration: Optional[tuple] = None,
     cal_file: Optional[Path] = None,
+    pool: Optional[concurrent.futures.Executor] = None,
+    then: Optional[Callable] = None,
 ) -> MatrixResult:
     """Runs the (spec, command) jobs, n_parallel at a time, printing each outcome. With
     `calibration` (the arguments of calibrate(), which writes `cal_file`) the calibration goes
-    first and the cal_jobs are queued once it succeeded."""
+    first and the cal_jobs are queued once it succeeded. `pool`: run them there (shared with
+    other work) instead of a pool of n_parallel; `then(pool)` is called once the jobs are
+    queued (with the calibrated runs: once the calibration ended), to queue more work behind
+    them (the scheduling stage)."""
     n_total = len(jobs) + len(cal_jobs)
     results = []
     cal_result: Optional[CalibrationResult] = None
@@ -191,7 +197,11 @@ def run_matrix(
             timeout,
         )
 
-    with concurrent.futures.ThreadPoolExecutor(max_workers=n_parallel) as pool:
+    with contextlib.ExitStack() as stack:
+        if pool is None:
+            pool = stack.enter_context(
+                concurrent.futures.ThreadPoolExecutor(max_workers=n_parallel)
+            )
         pending = set()
         cal_future = None
         if calibration is not None:
@@ -199,6 +209,8 @@ def run_matrix(
             cal_future = pool.submit(calibrate, *calibration)
             pending.add(cal_future)
         pending |= {submit_run(pool, s, cmd) for s, cmd in jobs}
+        if then is not None and cal_future is None:
+            then(pool)
         while pending:
             done, pending = concurrent.futures.wait(
                 pending, return_when=concurrent.futures.FIRST_COMPLETED
@@ -209,6 +221,8 @@ def run_matrix(
                     _print_calibration(cal_result, cal_file, len(cal_jobs))
                     if cal_result.ok:
                         pending |= {submit_run(pool, s, cmd) for s, cmd in cal_jobs}
+                    if then is not None:  # behind every run of the matrix
+                        then(pool)
                     continue
                 r = fut.result()
                 results.append(r)

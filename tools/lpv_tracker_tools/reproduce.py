@@ -8,6 +8,7 @@ output directories in docs/outputs.md.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import json
 import os
 import sys
@@ -448,8 +449,9 @@ def print_dry_run(args, plan: Plan) -> None:
             print(" ".join(physics_stage.physics_command(args, plan.lpv_sim, args.out / "physics")))
 
 
-def paper_simulations(args, plan: Plan) -> paper_stage.MatrixResult:
-    """The matrix (and the calibration with the calibrated runs), then OUT/runs/manifest.json."""
+def paper_simulations(args, plan: Plan, pool=None, then=None) -> paper_stage.MatrixResult:
+    """The matrix (and the calibration with the calibrated runs), then OUT/runs/manifest.json.
+    `pool`, `then`: those of run_matrix() (a pool shared with the scheduling stage)."""
     n_total = len(plan.jobs) + len(plan.cal_jobs)
     print(
         f"reproduce: {n_total} runs of {plan.lpv_sim} with {args.jobs} in parallel -> "
@@ -476,6 +478,8 @@ def paper_simulations(args, plan: Plan) -> paper_stage.MatrixResult:
         args.timeout,
         calibration,
         plan.cal_file,
+        pool,
+        then,
     )
     results, cal_result = matrix.results, matrix.calibration
     failed = [r for r in results if not r.ok]
@@ -585,24 +589,36 @@ def main(argv=None) -> int:
         print_dry_run(args, plan)
         return 0
 
-    matrix = paper_simulations(args, plan)
-    failed = [r for r in matrix.results if not r.ok]
-    cal_failed = matrix.calibration is not None and not matrix.calibration.ok
-    sched_failed = []
-    if not args.no_scheduling:  # docs/experiments.md "Scheduling"
-        sched = scheduling.run_stage(
-            plan.lpv_sim,
-            args.out / "scheduling",
-            plan.logs_dir / "scheduling",
-            args.scheduling_seeds,
-            args.jobs,
-            args.timeout,
-        )
-        sched_failed = [f"scheduling: {f}" for f in sched["failed"]]
-        print(
-            f"reproduce: scheduling stage: {len(scheduling.DESIGNS) * args.scheduling_seeds} runs, "
-            f"{len(sched_failed)} failed, wall time {sched['wall_time_s']:.1f} s"
-        )
+    # One pool for the paper's runs and the scheduling stage's, queued behind them, so that
+    # the stage fills the cores the matrix's last runs leave idle (docs/experiments.md).
+    sched_pending = []
+
+    def queue_scheduling(pool) -> None:
+        if not args.no_scheduling:  # docs/experiments.md "Scheduling"
+            sched_pending.append(
+                scheduling.submit_stage(
+                    pool,
+                    plan.lpv_sim,
+                    args.out / "scheduling",
+                    plan.logs_dir / "scheduling",
+                    args.scheduling_seeds,
+                    args.timeout,
+                )
+            )
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        matrix = paper_simulations(args, plan, pool, queue_scheduling)
+        failed = [r for r in matrix.results if not r.ok]
+        cal_failed = matrix.calibration is not None and not matrix.calibration.ok
+        sched_failed = []
+        for pending in sched_pending:
+            sched = scheduling.finish_stage(pending)
+            sched_failed = [f"scheduling: {f}" for f in sched["failed"]]
+            print(
+                f"reproduce: scheduling stage: {len(scheduling.DESIGNS) * args.scheduling_seeds} "
+                f"runs, {len(sched_failed)} failed, wall time {sched['wall_time_s']:.1f} s "
+                "(queued behind the paper simulations in their pool)"
+            )
     rob_manifest = None
     rob_failed = []
     if not args.no_robustness:

@@ -139,6 +139,59 @@ def stage_runs(lpv_sim: Path, out: Path, seeds: int, scenario: Path = DEFAULT_SC
     return todo
 
 
+@dataclass
+class PendingStage:
+    """The runs of the stage submitted to a pool (submit_stage), not yet waited for."""
+
+    futures: dict  # future -> (spec, seed)
+    out: Path
+    seeds: int
+    scenario: Path
+    start: float
+
+
+def submit_stage(
+    pool: concurrent.futures.Executor,
+    lpv_sim: Path,
+    out: Path,
+    logs: Path,
+    seeds: int = DEFAULT_SEEDS,
+    timeout: float = 300.0,
+    scenario: Path = DEFAULT_SCENARIO,
+) -> PendingStage:
+    """Queues every design x seeds 1..`seeds` on `scenario` in `pool` (tools/reproduce.py: the
+    paper simulations' pool, behind their runs); finish_stage() waits for them."""
+    start = time.monotonic()
+    futs = {
+        pool.submit(execute, sp, cmd, rd, logs / sp.label / f"seed_{s}.log", timeout): (sp, s)
+        for sp, cmd, rd, s in stage_runs(lpv_sim, out, seeds, scenario)
+    }
+    return PendingStage(futs, out, seeds, scenario, start)
+
+
+def finish_stage(pending: PendingStage) -> dict:
+    """Waits for the runs of submit_stage(); returns (and writes as OUT/manifest.json) the
+    manifest: the designs, the seeds, the failed runs and the wall time from the submission."""
+    failed = []
+    for f in concurrent.futures.as_completed(pending.futures):
+        r = f.result()
+        if not r.ok:
+            sp, s = pending.futures[f]
+            failed.append(f"{sp.label} seed {s}: {r.error}")
+    manifest = {
+        "scenario": str(pending.scenario),
+        "seeds": [1, pending.seeds],
+        "designs": [
+            {"label": d.label, "controller": d.controller, "gains": str(d.gains), "what": d.what}
+            for d in DESIGNS
+        ],
+        "failed": sorted(failed),
+        "wall_time_s": time.monotonic() - pending.start,
+    }
+    write_text_atomically(pending.out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
 def run_stage(
     lpv_sim: Path,
     out: Path,
@@ -148,33 +201,9 @@ def run_stage(
     timeout: float = 300.0,
     scenario: Path = DEFAULT_SCENARIO,
 ) -> dict:
-    """Every design x seeds 1..`seeds` on `scenario`; returns (and writes as OUT/manifest.json)
-    the manifest: the designs, the seeds, the failed runs and the wall time."""
-    start = time.monotonic()
-    todo = stage_runs(lpv_sim, out, seeds, scenario)
-    failed = []
+    """The stage on its own pool of `jobs` runs: submit_stage() then finish_stage()."""
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
-        futs = {
-            pool.submit(execute, sp, cmd, rd, logs / sp.label / f"seed_{s}.log", timeout): (sp, s)
-            for sp, cmd, rd, s in todo
-        }
-        for f in concurrent.futures.as_completed(futs):
-            r = f.result()
-            if not r.ok:
-                sp, s = futs[f]
-                failed.append(f"{sp.label} seed {s}: {r.error}")
-    manifest = {
-        "scenario": str(scenario),
-        "seeds": [1, seeds],
-        "designs": [
-            {"label": d.label, "controller": d.controller, "gains": str(d.gains), "what": d.what}
-            for d in DESIGNS
-        ],
-        "failed": sorted(failed),
-        "wall_time_s": time.monotonic() - start,
-    }
-    write_text_atomically(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
-    return manifest
+        return finish_stage(submit_stage(pool, lpv_sim, out, logs, seeds, timeout, scenario))
 
 
 # --------------------------------------------------------------------------------------------
