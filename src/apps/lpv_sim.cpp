@@ -153,10 +153,10 @@ void warn_about_the_plan(const Args& a, const lt::io::Scenario& scenario,
                  opt.polytope_min, opt.polytope_max);
 }
 
-/// What one closed-loop run leaves besides its files: the trace rows (for the metrics) and the
-/// loop's counters.
+/// What one closed-loop run leaves besides its files: its metrics (computed as the rows stream,
+/// so memory does not grow with the run) and the loop's counters.
 struct RunRecord {
-  std::vector<lt::sim::TraceRow> rows;
+  lt::sim::Metrics metrics;
   double wall_time_s = 0.0;
   std::uint64_t imu_gaps = 0;
   std::uint64_t physics_steps = 0;
@@ -166,10 +166,10 @@ struct RunRecord {
 /// directory through bounded buffers (none with --no-trace); SIGINT/SIGTERM stop it between
 /// control steps (Interrupted).
 RunRecord simulate(const lt::io::Scenario& scenario, const lt::sim::ClosedLoopOptions& opt,
-                   const Args& a, lt::apps::OutputSet& out) {
+                   const lt::sim::MetricsOptions& mopt, const Args& a, lt::apps::OutputSet& out) {
   lt::sim::ClosedLoop loop(scenario, opt);
+  lt::sim::MetricsAccumulator metrics(mopt);
   RunRecord rec;
-  rec.rows.reserve(std::size_t(loop.duration() / scenario.control_dt) + 2);
   std::optional<lt::apps::TraceWriter> trace;
   if (!a.no_trace) trace.emplace(out);
   Progress progress(!a.quiet);
@@ -177,15 +177,17 @@ RunRecord simulate(const lt::io::Scenario& scenario, const lt::sim::ClosedLoopOp
   while (!loop.finished()) {
     lt::apps::throw_if_interrupted();
     const auto t0 = std::chrono::steady_clock::now();
-    rec.rows.push_back(loop.step());
+    const lt::sim::TraceRow& row = loop.step();
     in_steps += std::chrono::steady_clock::now() - t0;
-    if (trace) trace->add(rec.rows.back(), loop.last_imu_samples());
+    metrics.add(row);
+    if (trace) trace->add(row, loop.last_imu_samples());
     progress.update(loop.time(), loop.duration());
   }
   rec.wall_time_s = std::chrono::duration<double>(in_steps).count();
   rec.imu_gaps = loop.imu_gaps();
   rec.physics_steps = loop.plant().physics_steps();
   if (trace) trace->close();
+  rec.metrics = metrics.finish();
   return rec;
 }
 
@@ -318,8 +320,6 @@ int run(const Args& a) {
   const std::vector<std::string> files = {"trace.csv", "imu.csv", "metrics.json"};
   lt::apps::OutputSet out(a.out, a.no_trace ? std::vector<std::string>{"metrics.json"} : files,
                           a.no_trace ? files : std::vector<std::string>{});
-  const RunRecord rec = simulate(scenario, opt, a, out);
-
   lt::sim::MetricsOptions mopt;
   mopt.control_dt = scenario.control_dt;
   if (!scenario.imu.faults.empty()) {  // pitch re-convergence after the first IMU fault ends
@@ -328,7 +328,8 @@ int run(const Args& a) {
     mopt.pitch_event_time = first_end;
   }
   mopt.phases = lt::sim::run_phases(scenario, phase_options(scenario));
-  const lt::sim::Metrics m = lt::sim::compute_metrics(rec.rows, mopt);
+  const RunRecord rec = simulate(scenario, opt, mopt, a, out);
+  const lt::sim::Metrics& m = rec.metrics;
   const std::string metrics = metrics_json(a, scenario, opt, spec, m, rec, *mopt.phases);
 
   lt::apps::throw_if_interrupted();

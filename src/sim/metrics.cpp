@@ -1,7 +1,9 @@
 #include "lpv_tracker/sim/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace lpv_tracker {
 namespace sim {
@@ -11,169 +13,157 @@ double rms(double sum_sq, std::size_t n) {
   return n ? std::sqrt(sum_sq / double(n)) : 0.0;
 }
 
-/// Sums of one phase's rows.
-struct PhaseSums {
-  std::size_t n = 0, n_moving = 0, n_outside = 0;
-  double s1 = 0, s2 = 0, s3 = 0, sgs = 0, sp = 0, skf = 0, sincl = 0, sacc = 0, sgyr = 0;
+double sq(double d) {
+  return d * d;
+}
+
+/// Rows of `span` [s] at the control period dt [s], rounded up (the hold of a settling search).
+std::size_t hold_rows(double span, double dt) {
+  return std::size_t(std::ceil(span / dt));
+}
+
+void add_row(MetricsAccumulator::Sums& s, const TraceRow& r, double slope_threshold) noexcept {
+  ++s.n;
+  s.s1 += r.e1 * r.e1;
+  s.s2 += r.e2 * r.e2;
+  s.s3 += r.e3 * r.e3;
+  s.max_e1 = std::max(s.max_e1, std::abs(r.e1));
+  s.max_e2 = std::max(s.max_e2, std::abs(r.e2));
+  s.max_e3 = std::max(s.max_e3, std::abs(r.e3));
+  if (r.v_r0 > 0) {
+    s.sgs_moving += sq(r.ground_speed - r.v_r0);
+    ++s.n_moving;
+    if (std::abs(r.theta_true) > slope_threshold) {
+      s.sgs_slope += sq(r.ground_speed - r.v_r0);
+      ++s.n_slope;
+    }
+  }
+  s.sp += sq(r.theta_hat - r.theta_true);
+  s.skf += sq(r.theta_kf - r.theta_true);
+  s.sincl += sq(r.theta_incl - r.theta_true);
+  s.sacc += sq(r.theta_accel - r.theta_true);
+  s.sgyr += sq(r.theta_gyro - r.theta_true);
+  s.sroll += sq(r.roll_incl - r.roll_true);
+  s.max_kf = std::max(s.max_kf, std::abs(r.theta_kf - r.theta_true));
+  s.max_incl = std::max(s.max_incl, std::abs(r.theta_incl - r.theta_true));
+  s.n_outside += r.outside_polytope ? 1 : 0;
+  s.n_slip += r.incl_slip ? 1 : 0;
+}
+
+PhaseMetrics phase_metrics(const MetricsAccumulator::Sums& s, double dt) {
   PhaseMetrics m;
-
-  void add(const TraceRow& r) {
-    ++n;
-    s1 += r.e1 * r.e1;
-    s2 += r.e2 * r.e2;
-    s3 += r.e3 * r.e3;
-    m.max_abs_e1 = std::max(m.max_abs_e1, std::abs(r.e1));
-    m.max_abs_e2 = std::max(m.max_abs_e2, std::abs(r.e2));
-    m.max_abs_e3 = std::max(m.max_abs_e3, std::abs(r.e3));
-    if (r.v_r0 > 0) {
-      sgs += (r.ground_speed - r.v_r0) * (r.ground_speed - r.v_r0);
-      ++n_moving;
-    }
-    sp += (r.theta_hat - r.theta_true) * (r.theta_hat - r.theta_true);
-    skf += (r.theta_kf - r.theta_true) * (r.theta_kf - r.theta_true);
-    sincl += (r.theta_incl - r.theta_true) * (r.theta_incl - r.theta_true);
-    sacc += (r.theta_accel - r.theta_true) * (r.theta_accel - r.theta_true);
-    sgyr += (r.theta_gyro - r.theta_true) * (r.theta_gyro - r.theta_true);
-    m.max_abs_pitch_error_kf =
-        std::max(m.max_abs_pitch_error_kf, std::abs(r.theta_kf - r.theta_true));
-    n_outside += r.outside_polytope ? 1 : 0;
-  }
-  PhaseMetrics finish(double dt) {
-    m.duration_s = double(n) * dt;
-    m.rms_e1 = rms(s1, n);
-    m.rms_e2 = rms(s2, n);
-    m.rms_e3 = rms(s3, n);
-    if (n_moving) m.ground_speed_rms_error = rms(sgs, n_moving);
-    m.pitch_rmse = rms(sp, n);
-    m.pitch_rmse_kf = rms(skf, n);
-    m.pitch_rmse_incl = rms(sincl, n);
-    m.pitch_rmse_accel = rms(sacc, n);
-    m.pitch_rmse_gyro = rms(sgyr, n);
-    m.time_outside_polytope = double(n_outside) * dt;
-    return m;
-  }
-};
-
-/// Per-phase metrics and the stop's settling (MetricsOptions::phases set).
-void phase_metrics(const std::vector<TraceRow>& rows, const MetricsOptions& o, Metrics& m) {
-  const PhaseSchedule& ps = *o.phases;
-  std::array<PhaseSums, kRunPhaseCount> sums{};
-  double overshoot = -1, final_error = -1;
-  for (const TraceRow& r : rows) {
-    const RunPhase p = ps.at(r.t);
-    sums[std::size_t(p)].add(r);
-    if (p == RunPhase::stop) {
-      overshoot = std::max(overshoot, std::abs(r.e1));
-      final_error = std::hypot(r.e1, r.e2);
-    }
-  }
-  for (std::size_t i = 0; i < kRunPhaseCount; ++i)
-    if (sums[i].n) m.phases[i] = sums[i].finish(o.control_dt);
-  if (overshoot >= 0) {
-    m.stop_overshoot = overshoot;
-    m.stop_final_error = final_error;
-  }
-  const std::size_t hold = std::size_t(std::ceil(o.stop_settle_hold / o.control_dt));
-  std::size_t run = 0;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].t < ps.reference_end - 1e-9) continue;
-    run = std::hypot(rows[i].e1, rows[i].e2) < o.stop_settle_tol ? run + 1 : 0;
-    if (run > hold) {
-      m.stop_settling_time = std::max(0.0, rows[i - hold].t - ps.reference_end);
-      break;
-    }
-  }
+  m.duration_s = double(s.n) * dt;
+  m.rms_e1 = rms(s.s1, s.n);
+  m.rms_e2 = rms(s.s2, s.n);
+  m.rms_e3 = rms(s.s3, s.n);
+  m.max_abs_e1 = s.max_e1;
+  m.max_abs_e2 = s.max_e2;
+  m.max_abs_e3 = s.max_e3;
+  if (s.n_moving) m.ground_speed_rms_error = rms(s.sgs_moving, s.n_moving);
+  m.pitch_rmse = rms(s.sp, s.n);
+  m.pitch_rmse_kf = rms(s.skf, s.n);
+  m.pitch_rmse_incl = rms(s.sincl, s.n);
+  m.pitch_rmse_accel = rms(s.sacc, s.n);
+  m.pitch_rmse_gyro = rms(s.sgyr, s.n);
+  m.max_abs_pitch_error_kf = s.max_kf;
+  m.time_outside_polytope = double(s.n_outside) * dt;
+  return m;
 }
 }  // namespace
 
+void MetricsAccumulator::HoldSearch::add(bool holds, double t) noexcept {
+  if (found) return;
+  if (!holds) {
+    run = 0;
+    return;
+  }
+  if (run == 0) run_start = t;
+  if (++run > hold) found = run_start;
+}
+
+MetricsAccumulator::MetricsAccumulator(MetricsOptions options) : o_(std::move(options)) {
+  stop_settling_.hold = hold_rows(o_.stop_settle_hold, o_.control_dt);
+  recovery_.hold = hold_rows(o_.recovery_hold, o_.control_dt);
+  reconvergence_.hold = hold_rows(o_.reconvergence_hold, o_.control_dt);
+}
+
+void MetricsAccumulator::add(const TraceRow& r) noexcept {
+  ++n_all_;
+  // With the phases, the whole-run metrics cover the reference's span only.
+  if (!o_.phases || r.t < o_.phases->reference_end - 1e-9) add_row(run_, r, o_.slope_threshold);
+  if (o_.phases) {
+    const RunPhase p = o_.phases->at(r.t);
+    add_row(phase_[std::size_t(p)], r, o_.slope_threshold);
+    if (p == RunPhase::stop) {
+      stop_overshoot_ = std::max(stop_overshoot_, std::abs(r.e1));
+      stop_final_error_ = std::hypot(r.e1, r.e2);
+    }
+    // Stop settling: from the reference end until |(e1, e2)| < stop_settle_tol holds.
+    if (r.t >= o_.phases->reference_end - 1e-9)
+      stop_settling_.add(std::hypot(r.e1, r.e2) < o_.stop_settle_tol, r.t);
+  }
+  // Recovery: from the first row after the first push_active run until the errors stay within
+  // the tolerances.
+  if (push_state_ == 0 && r.push_active) push_state_ = 1;
+  if (push_state_ == 1 && !r.push_active) {
+    push_state_ = 2;
+    push_end_ = r.t;
+  }
+  if (push_state_ == 2)
+    recovery_.add(std::abs(r.e1) < o_.recovery_position_tol &&
+                      std::abs(r.e2) < o_.recovery_position_tol &&
+                      std::abs(r.e3) < o_.recovery_heading_tol,
+                  r.t);
+  // Pitch re-convergence: from the event on until the Kalman pitch error stays within the
+  // tolerance.
+  if (o_.pitch_event_time && r.t >= *o_.pitch_event_time - 1e-9)
+    reconvergence_.add(std::abs(r.theta_kf - r.theta_true) < o_.reconvergence_pitch_tol, r.t);
+}
+
+Metrics MetricsAccumulator::finish() const {
+  if (n_all_ == 0) throw std::invalid_argument("run metrics: no rows");
+  const double dt = o_.control_dt;
+  const Sums& s = run_;
+  Metrics m;
+  m.duration_s = double(n_all_) * dt;
+  m.metric_span_s = double(s.n) * dt;
+  m.rms_e1 = rms(s.s1, s.n);
+  m.rms_e2 = rms(s.s2, s.n);
+  m.rms_e3 = rms(s.s3, s.n);
+  m.max_abs_e2 = s.max_e2;
+  m.pitch_rmse = rms(s.sp, s.n);
+  m.pitch_rmse_kf = rms(s.skf, s.n);
+  m.pitch_rmse_accel = rms(s.sacc, s.n);
+  m.pitch_rmse_gyro = rms(s.sgyr, s.n);
+  m.max_abs_pitch_error_kf = s.max_kf;
+  m.pitch_rmse_incl = rms(s.sincl, s.n);
+  m.roll_rmse_incl = rms(s.sroll, s.n);
+  m.max_abs_pitch_error_incl = s.max_incl;
+  m.incl_slip_time = double(s.n_slip) * dt;
+  if (s.n_slope) m.ground_speed_rms_error = rms(s.sgs_slope, s.n_slope);
+  m.time_outside_polytope = double(s.n_outside) * dt;
+
+  if (o_.phases) {
+    for (std::size_t i = 0; i < kRunPhaseCount; ++i)
+      if (phase_[i].n) m.phases[i] = phase_metrics(phase_[i], dt);
+    if (stop_overshoot_ >= 0) {
+      m.stop_overshoot = stop_overshoot_;
+      m.stop_final_error = stop_final_error_;
+    }
+    if (stop_settling_.found)
+      m.stop_settling_time = std::max(0.0, *stop_settling_.found - o_.phases->reference_end);
+  }
+  if (recovery_.found) m.recovery_time = *recovery_.found - push_end_;
+  if (reconvergence_.found)
+    m.pitch_reconvergence_time = std::max(0.0, *reconvergence_.found - *o_.pitch_event_time);
+  return m;
+}
+
 Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions& o) {
   if (rows.empty()) throw std::invalid_argument("compute_metrics: no rows");
-  Metrics m;
-  m.duration_s = double(rows.size()) * o.control_dt;
-  double s1 = 0, s2 = 0, s3 = 0, sp = 0, skf = 0, sacc = 0, sgyr = 0, sgs = 0;
-  double sincl = 0, sroll = 0;
-  std::size_t n_slope = 0, n_outside = 0, n_slip = 0, n = 0;
-  // With the phases, the whole-run metrics cover the reference's span only.
-  const double span_end = o.phases ? o.phases->reference_end : INFINITY;
-  for (const TraceRow& r : rows) {
-    if (r.t >= span_end - 1e-9) continue;
-    ++n;
-    s1 += r.e1 * r.e1;
-    s2 += r.e2 * r.e2;
-    s3 += r.e3 * r.e3;
-    m.max_abs_e2 = std::max(m.max_abs_e2, std::abs(r.e2));
-    const auto sq = [&](double est) { return (est - r.theta_true) * (est - r.theta_true); };
-    sp += sq(r.theta_hat);
-    skf += sq(r.theta_kf);
-    sacc += sq(r.theta_accel);
-    sgyr += sq(r.theta_gyro);
-    m.max_abs_pitch_error_kf =
-        std::max(m.max_abs_pitch_error_kf, std::abs(r.theta_kf - r.theta_true));
-    sincl += sq(r.theta_incl);
-    sroll += (r.roll_incl - r.roll_true) * (r.roll_incl - r.roll_true);
-    m.max_abs_pitch_error_incl =
-        std::max(m.max_abs_pitch_error_incl, std::abs(r.theta_incl - r.theta_true));
-    n_slip += r.incl_slip ? 1 : 0;
-    if (std::abs(r.theta_true) > o.slope_threshold && r.v_r0 > 0) {
-      sgs += (r.ground_speed - r.v_r0) * (r.ground_speed - r.v_r0);
-      ++n_slope;
-    }
-    n_outside += r.outside_polytope ? 1 : 0;
-  }
-  m.metric_span_s = double(n) * o.control_dt;
-  m.rms_e1 = rms(s1, n);
-  m.rms_e2 = rms(s2, n);
-  m.rms_e3 = rms(s3, n);
-  m.pitch_rmse = rms(sp, n);
-  m.pitch_rmse_kf = rms(skf, n);
-  m.pitch_rmse_accel = rms(sacc, n);
-  m.pitch_rmse_gyro = rms(sgyr, n);
-  m.pitch_rmse_incl = rms(sincl, n);
-  m.roll_rmse_incl = rms(sroll, n);
-  m.incl_slip_time = double(n_slip) * o.control_dt;
-  if (n_slope) m.ground_speed_rms_error = rms(sgs, n_slope);
-  m.time_outside_polytope = double(n_outside) * o.control_dt;
-
-  if (o.phases) phase_metrics(rows, o, m);
-
-  // Recovery: the first disturbance ends at the last row of its first push_active run.
-  const std::size_t n_all = rows.size();
-  std::size_t k = 0;
-  while (k < n_all && !rows[k].push_active) ++k;
-  if (k < n_all) {
-    while (k < n_all && rows[k].push_active) ++k;
-    const double t_end = k < n_all ? rows[k].t : rows.back().t;
-    const auto within = [&](const TraceRow& r) {
-      return std::abs(r.e1) < o.recovery_position_tol && std::abs(r.e2) < o.recovery_position_tol &&
-             std::abs(r.e3) < o.recovery_heading_tol;
-    };
-    // The first row after which the errors stay within the tolerances for recovery_hold.
-    const std::size_t hold = std::size_t(std::ceil(o.recovery_hold / o.control_dt));
-    std::size_t run = 0;
-    for (std::size_t i = k; i < n_all; ++i) {
-      run = within(rows[i]) ? run + 1 : 0;
-      if (run > hold) {
-        m.recovery_time = rows[i - hold].t - t_end;
-        break;
-      }
-    }
-  }
-  // Pitch re-convergence: the first row from the event on after which the Kalman pitch error
-  // stays within the tolerance for reconvergence_hold.
-  if (o.pitch_event_time) {
-    const std::size_t hold = std::size_t(std::ceil(o.reconvergence_hold / o.control_dt));
-    std::size_t run = 0;
-    for (std::size_t i = 0; i < n_all; ++i) {
-      if (rows[i].t < *o.pitch_event_time - 1e-9) continue;
-      run =
-          std::abs(rows[i].theta_kf - rows[i].theta_true) < o.reconvergence_pitch_tol ? run + 1 : 0;
-      if (run > hold) {
-        m.pitch_reconvergence_time = std::max(0.0, rows[i - hold].t - *o.pitch_event_time);
-        break;
-      }
-    }
-  }
-  return m;
+  MetricsAccumulator acc(o);
+  for (const TraceRow& r : rows) acc.add(r);
+  return acc.finish();
 }
 
 }  // namespace sim

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <vector>
 
@@ -73,8 +74,49 @@ struct Metrics {
   std::optional<double> stop_overshoot, stop_settling_time, stop_final_error;
 };
 
-/// Metrics over the rows (at least one). Without options.phases, rows after the reference
-/// finished are included.
+/// The metrics of a run computed as its rows stream: add() takes one row per control period
+/// (in time order; noexcept, no allocation), finish() gives the metrics of the rows so far.
+/// Its state has a fixed size (sums, maxima and the current run of each settling search), so
+/// memory does not grow with the run's duration; the numbers are those of the whole series
+/// (same sums in the same order, same settling rows).
+class MetricsAccumulator {
+ public:
+  /// Copies the options (and their phase schedule): the only allocation.
+  explicit MetricsAccumulator(MetricsOptions options);
+  void add(const TraceRow& row) noexcept;
+  std::size_t rows() const noexcept { return n_all_; }
+  /// Throws std::invalid_argument when no row was added.
+  Metrics finish() const;
+
+  /// The first row from which a condition holds for more than `hold` rows in a row: its time.
+  struct HoldSearch {
+    std::size_t hold = 0;  ///< rows
+    std::size_t run = 0;   ///< rows the condition has held up to the last one
+    double run_start = 0;  ///< time of the run's first row [s]
+    std::optional<double> found;
+    void add(bool holds, double t) noexcept;
+  };
+  /// Sums of the rows of one phase (or of the whole run's span).
+  struct Sums {
+    std::size_t n = 0, n_moving = 0, n_slope = 0, n_outside = 0, n_slip = 0;
+    double s1 = 0, s2 = 0, s3 = 0, sgs_moving = 0, sgs_slope = 0;
+    double sp = 0, skf = 0, sincl = 0, sacc = 0, sgyr = 0, sroll = 0;
+    double max_e1 = 0, max_e2 = 0, max_e3 = 0, max_kf = 0, max_incl = 0;
+  };
+
+ private:
+  MetricsOptions o_;
+  std::size_t n_all_ = 0;
+  Sums run_;                                 ///< rows before the span end
+  std::array<Sums, kRunPhaseCount> phase_{};  ///< with o_.phases
+  double stop_overshoot_ = -1, stop_final_error_ = -1;
+  HoldSearch stop_settling_, recovery_, reconvergence_;
+  int push_state_ = 0;  ///< 0: before the first push, 1: in it, 2: after it
+  double push_end_ = 0;  ///< time of the first row after the first push [s]
+};
+
+/// Metrics over the rows (at least one): a MetricsAccumulator fed every row. Without
+/// options.phases, rows after the reference finished are included.
 Metrics compute_metrics(const std::vector<TraceRow>& rows, const MetricsOptions& options);
 
 }  // namespace sim
