@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Compares the metrics.json of two lpv_sim builds over the shipped scenarios and the options that
 # change what the metrics see: byte for byte but for the timing keys (wall_time_s,
-# real_time_factor). For a change that must not move a metric (e.g. how the metrics are computed).
+# real_time_factor); the one run with a trace also compares trace.csv and imu.csv. For a change
+# that must not move an output (e.g. how the metrics are computed, or the plant's speed).
 #   scripts/compare_sim_metrics.sh BASE_LPV_SIM NEW_LPV_SIM [WORK_DIR]
 # Exit 0: all equal; 1: a run failed or a metrics.json differs (the diff is printed); 2: usage.
 set -u
@@ -50,6 +51,14 @@ for entry in "${cases[@]}"; do
   if ! diff <(strip "$work/base/$name/metrics.json") <(strip "$work/new/$name/metrics.json"); then
     echo "DIFFERS: $s $opts"
     status=1
+  fi
+  if [[ -z $trace ]]; then
+    for f in trace.csv imu.csv; do
+      if ! cmp "$work/base/$name/$f" "$work/new/$name/$f"; then
+        echo "DIFFERS: $s $opts: $f"
+        status=1
+      fi
+    done
   fi
 done
 [[ $status == 0 ]] && echo "all $n metrics.json equal (timing keys aside)"
