@@ -74,3 +74,40 @@ def test_jobs_must_be_positive():
     )
     assert r.returncode == 2
     assert "--jobs must be >= 1" in r.stderr
+
+
+def test_fixed_layout_keeps_every_text_inside_the_figure(tmp_path):
+    """The fixed margins (figures.fixed_layout) leave room for every title, label, tick label
+    and legend entry: none is cut by the figure's edge."""
+    import matplotlib.pyplot as plt
+
+    from lpv_tracker_tools import figures, report_slopes, runs, slope_runs
+
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, extra_ours=True, calibrated=rf.CALIBRATED_BETTER)
+    write_slope_runs(tmp_path / "slopes")
+    coll = runs.collect_runs(tmp_path / "runs", False)
+    sr = slope_runs.load_slope_runs(tmp_path / "slopes")
+    makes = [make for *_, make in figures.figure_jobs(coll, tmp_path, (0.2, 0.5))]
+    makes += [
+        lambda: lt_report._estimators_figure(coll, sr),
+        lambda: report_slopes.fig_arc_errors(sr),
+    ]
+    checked = 0
+    for make in makes:
+        fig = make()
+        if fig is None:
+            continue
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        w, h = fig.canvas.get_width_height()
+        # What tight_layout measured: each panel with its drawn tick labels, labels and title;
+        # the figure's legend and texts.
+        boxes = [(ax.get_title() or ax.get_ylabel(), ax.get_tightbbox(renderer)) for ax in fig.axes]
+        boxes += [("legend", leg.get_window_extent(renderer)) for leg in fig.legends]
+        boxes += [(t.get_text(), t.get_window_extent(renderer)) for t in fig.texts if t.get_text()]
+        for what, box in boxes:
+            assert box.x0 >= -1 and box.y0 >= -1, (fig.axes[0].get_title(), what, box)
+            assert box.x1 <= w + 1 and box.y1 <= h + 1, (fig.axes[0].get_title(), what, box)
+            checked += 1
+        plt.close(fig)
+    assert checked >= 40

@@ -73,11 +73,51 @@ def _finish(fig: plt.Figure, axes: list, ncol: int = 3) -> plt.Figure:
                 handles.append(h)
                 labels.append(lab)
     rows = math.ceil(len(labels) / ncol) if labels else 0
-    bottom = (0.15 + 0.22 * rows) / fig.get_figheight()
     if labels:
         fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize="small", frameon=False)
-    fig.tight_layout(rect=(0.0, bottom, 1.0, 1.0))
+    fixed_layout(fig, axes, legend_in=0.15 + 0.22 * rows)
     return fig
+
+
+#: Fixed margins of the figures [in], instead of tight_layout's measuring pass (a third of a
+#: figure's drawing time; issue 18): the y tick labels and the y label at the left, a title line
+#: (12 pt), the x tick labels and the x label, and the gap between stacked panels (their shared
+#: x axis has no tick labels between them). Every text stays inside the figure: tests/python/
+#: test_report_parallel.py.
+LEFT_IN = 0.95
+RIGHT_IN = 0.25
+TOP_IN = 0.12
+TITLE_LINE_IN = 0.22
+XAXIS_IN = 0.58
+GAP_IN = 0.15
+#: A 3D panel's z label is at its right, and its box sits inside the axes with room around it.
+RIGHT_3D_IN = 0.65
+
+
+def fixed_layout(fig: plt.Figure, axes: list, legend_in: float = 0.0, gap_in: float = GAP_IN):
+    """Places the panels of a grid (one figure's `axes`) with the fixed margins above, leaving
+    legend_in inches at the bottom for the figure's legend and gap_in between panels."""
+    width, height = fig.get_size_inches()
+    lines = max((ax.get_title().count("\n") + 1) if ax.get_title() else 0 for ax in axes)
+    is_3d = any(ax.name == "3d" for ax in axes)
+    nrows, ncols = axes[0].get_subplotspec().get_gridspec().get_geometry()
+    left, right = (0.0, RIGHT_3D_IN) if is_3d else (LEFT_IN, RIGHT_IN)
+    top = TOP_IN + lines * TITLE_LINE_IN
+    bottom = legend_in + (0.0 if is_3d else XAXIS_IN)
+    panel_h = (height - top - bottom - (nrows - 1) * gap_in) / nrows
+    panel_w = (width - left - right - (ncols - 1) * LEFT_IN) / ncols
+    fig.subplots_adjust(
+        left=left / width,
+        right=1.0 - right / width,
+        bottom=bottom / height,
+        top=1.0 - top / height,
+        hspace=gap_in / panel_h,
+        wspace=LEFT_IN / panel_w,
+    )
+    if ncols == 1 and not is_3d:  # long titles: centred on the figure, not on the offset panel
+        x = (0.5 * width - left) / (width - left - right)
+        for ax in axes:
+            ax.title.set_x(x)
 
 
 def _new_figure(nrows: int = 1, height: float = FIGSIZE[1], sharex: bool = True):

@@ -265,11 +265,15 @@ def _axis_limit(errs: list) -> float:
     return lim
 
 
+#: Gap between the figure's panels [in]: the x tick labels of one, the title of the next.
+ESTIMATOR_GAP_IN = 0.6
+
+
 def fig_estimators(sources: list):
     """Pitch error vs time of every estimator on paper_ramps and paper_curve, roll error on
     side_slope_20 (FIGURE_PANELS; a panel whose run is absent is left out); None when no panel
     has a run. The error axis: _axis_limit()."""
-    from .figures import _new_figure
+    from .figures import _new_figure, fixed_layout
 
     by_scenario = {s.scenario: s for s in sources}
     panels = [(by_scenario[sc], kind) for sc, kind in FIGURE_PANELS if sc in by_scenario]
@@ -292,7 +296,7 @@ def fig_estimators(sources: list):
         ax.set_title(f"{src.scenario} (run {src.run}): {kind} estimate - true", fontsize="small")
         ax.legend(fontsize="x-small", loc="upper right", ncol=2)
     axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
+    fixed_layout(fig, axes, gap_in=ESTIMATOR_GAP_IN)  # each panel has x tick labels and a title
     return fig
 
 
