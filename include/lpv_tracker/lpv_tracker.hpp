@@ -6,6 +6,7 @@
 #include "lpv_tracker/command_limiter.hpp"
 #include "lpv_tracker/control_status.hpp"
 #include "lpv_tracker/diff_drive.hpp"
+#include "lpv_tracker/fast_atan2.hpp"
 #include "lpv_tracker/gain_schedule.hpp"
 #include "lpv_tracker/imu_mounting.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
