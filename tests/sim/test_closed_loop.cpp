@@ -11,8 +11,12 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::run_rows;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::ClosedLoop;
 using lt::sim::ClosedLoopOptions;
 using lt::sim::ControllerKind;
@@ -20,28 +24,12 @@ using lt::sim::TraceRow;
 
 namespace {
 
-const std::string kConfig = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/";
-
-lt::io::Scenario scenario(const std::string& name) {
-  return lt::io::load_scenario_file(kConfig + "scenarios/" + name + ".yaml");
-}
-
 ClosedLoopOptions options(ControllerKind kind) {
   ClosedLoopOptions o;
   o.controller = kind;
-  if (kind == ControllerKind::linear)
-    o.gains = lt::io::load_gain_file(kConfig + "gains/linear.yaml").schedule;
-  else
-    o.gains = lt::io::load_gain_file(kConfig + "gains/paper.yaml").schedule;
+  o.gains = shipped_gains(kind);
   o.kalman.r = std::pow(0.15 / 9.81, 2);  // the scenarios' accelerometer noise, eq. (25)
   return o;
-}
-
-std::vector<TraceRow> run(const lt::io::Scenario& s, const ClosedLoopOptions& o) {
-  ClosedLoop loop(s, o);
-  std::vector<TraceRow> rows;
-  while (!loop.finished()) rows.push_back(loop.step());
-  return rows;
 }
 
 lt::sim::Metrics metrics(const std::vector<TraceRow>& rows) {
@@ -55,7 +43,7 @@ class EveryController : public ::testing::TestWithParam<ControllerKind> {};
 // paper_ramps: +-30 deg ramps, speed changes, 0.5 m arcs and a 45 N sideways push. Bounds: a few cm
 // RMS, the push's peak cross-track error well under the 0.6 m the ramps leave on each side.
 TEST_P(EveryController, TracksThePaperRampsWithBoundedErrors) {
-  const auto rows = run(scenario("paper_ramps"), options(GetParam()));
+  const auto rows = run_rows(shipped_scenario("paper_ramps"), options(GetParam()));
   const auto m = metrics(rows);
   const double kRmsPosition = 0.03;    // [m]
   const double kRmsHeading = 0.10;     // [rad]
@@ -81,19 +69,19 @@ INSTANTIATE_TEST_SUITE_P(ClosedLoop, EveryController,
                          [](const auto& info) { return std::string(to_string(info.param)); });
 
 TEST(ClosedLoop, KalmanPitchBeatsAccelerometerAndGyroAlone) {
-  const auto m = metrics(run(scenario("paper_ramps"), options(ControllerKind::lpv)));
+  const auto m = metrics(run_rows(shipped_scenario("paper_ramps"), options(ControllerKind::lpv)));
   EXPECT_LT(m.pitch_rmse_kf, m.pitch_rmse_accel);
   EXPECT_LT(m.pitch_rmse_kf, m.pitch_rmse_gyro);
   EXPECT_DOUBLE_EQ(m.pitch_rmse, m.pitch_rmse_kf);  // the filter is what the controller saw
 }
 
 TEST(ClosedLoop, TiltCompensationReducesTheAlongTrackLagOnRamps) {
-  const auto s = scenario("paper_ramps");
+  const auto s = shipped_scenario("paper_ramps");
   auto with = options(ControllerKind::lpv);
   auto without = with;
   without.tilt_mode = lt::TiltCompensationMode::off;
-  const auto m_with = metrics(run(s, with));
-  const auto m_without = metrics(run(s, without));
+  const auto m_with = metrics(run_rows(s, with));
+  const auto m_without = metrics(run_rows(s, without));
   EXPECT_LT(m_with.rms_e1, m_without.rms_e1);
   ASSERT_TRUE(m_with.ground_speed_rms_error && m_without.ground_speed_rms_error);
   EXPECT_LT(*m_with.ground_speed_rms_error, *m_without.ground_speed_rms_error);
@@ -102,7 +90,7 @@ TEST(ClosedLoop, TiltCompensationReducesTheAlongTrackLagOnRamps) {
 // Wheel odometry on the ramps: without the cos(theta) correction it overestimates the ground
 // distance rolled on each slope, so the true position drifts from the reference.
 TEST(ClosedLoop, TiltCorrectedOdometryEndsCloserToTheReference) {
-  const auto s = scenario("paper_ramps");
+  const auto s = shipped_scenario("paper_ramps");
   auto plain = options(ControllerKind::lpv);
   plain.pose_source = lt::sim::PoseSource::odometry;
   auto tilted = plain;
@@ -111,14 +99,14 @@ TEST(ClosedLoop, TiltCorrectedOdometryEndsCloserToTheReference) {
     const TraceRow& r = rows.back();
     return std::hypot(r.x - r.x_r, r.y - r.y_r);
   };
-  EXPECT_LT(true_error(run(s, tilted)), true_error(run(s, plain)));
+  EXPECT_LT(true_error(run_rows(s, tilted)), true_error(run_rows(s, plain)));
 }
 
 TEST(ClosedLoop, SameSeedGivesAnIdenticalTraceAndAnotherSeedDoesNot) {
-  auto s = scenario("short_test");
+  auto s = shipped_scenario("short_test");
   const auto o = options(ControllerKind::lpv);
-  const auto a = run(s, o);
-  const auto b = run(s, o);
+  const auto a = run_rows(s, o);
+  const auto b = run_rows(s, o);
   ASSERT_EQ(a.size(), b.size());
   std::string ta, tb;
   for (const auto& r : a) lt::sim::append_csv(r, ta);
@@ -126,7 +114,7 @@ TEST(ClosedLoop, SameSeedGivesAnIdenticalTraceAndAnotherSeedDoesNot) {
   EXPECT_EQ(ta, tb);
   s.seed += 1;
   std::string tc;
-  for (const auto& r : run(s, o)) lt::sim::append_csv(r, tc);
+  for (const auto& r : run_rows(s, o)) lt::sim::append_csv(r, tc);
   EXPECT_NE(ta, tc);
 }
 
@@ -141,7 +129,7 @@ TEST(ClosedLoop, TraceColumnsMatchTheRowWriter) {
 TEST(ClosedLoop, RejectsAFixedGainWithANonZeroK1) {
   auto o = options(ControllerKind::linear);
   o.gains.K1(1, 1) = 1.0;
-  EXPECT_THROW(ClosedLoop(scenario("short_test"), o), std::invalid_argument);
+  EXPECT_THROW(ClosedLoop(shipped_scenario("short_test"), o), std::invalid_argument);
 }
 
 // compute_metrics on rows with known answers.

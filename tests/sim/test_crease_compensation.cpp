@@ -19,14 +19,16 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/wheel_slope.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::ClosedLoop;
 using lt::sim::ClosedLoopOptions;
 
 namespace {
 
-const std::string kConfig = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/";
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr double kBehind = 0.1, kBeyond = 0.1;  // [m] around the wheel-caster span
 constexpr double kSlopeChange = 0.5 * kDeg;     // a change of slope larger than this
@@ -42,9 +44,9 @@ struct CreaseFigures {
 };
 
 CreaseFigures measure(const std::string& name, Mode mode, lt::sim::EstimatorKind est) {
-  const auto sc = lt::io::load_scenario_file(kConfig + "scenarios/" + name + ".yaml");
+  const auto sc = shipped_scenario(name);
   ClosedLoopOptions o;
-  o.gains = lt::io::load_gain_file(kConfig + "gains/paper.yaml").schedule;
+  o.gains = shipped_gains(lt::sim::ControllerKind::lpv);
   o.kalman.r = std::pow(sc.imu.accel_noise_std / 9.81, 2);  // eq. (25)
   o.estimator = est;
   o.tilt_mode = mode == Mode::none ? lt::TiltCompensationMode::off

@@ -20,8 +20,11 @@
 #include "lpv_tracker/sim/metrics.hpp"
 #include "sim_test_support.hpp"
 #include "text_file.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::ClosedLoop;
 using lt::sim::ClosedLoopOptions;
 using lt::sim::ControllerKind;
@@ -153,7 +156,7 @@ TEST(ImuFaults, ValidationNamesTheFault) {
 // ---- scenario files ---------------------------------------------------------------------------
 
 lt::io::Scenario fault_scenario(const std::string& name) {
-  return lt::io::load_scenario_file(kConfig + "scenarios/faults/" + name + ".yaml");
+  return shipped_scenario("faults/" + name);
 }
 
 TEST(FaultScenarios, AllLoadAreShortAndTheImuOnesCarryTheirFaults) {
@@ -235,9 +238,7 @@ TEST(FaultMetrics, PitchReconvergenceTimeOnSyntheticRows) {
 ClosedLoopOptions options(ControllerKind kind = ControllerKind::lpv) {
   ClosedLoopOptions o;
   o.controller = kind;
-  o.gains = lt::io::load_gain_file(kConfig + (kind == ControllerKind::linear ? "gains/linear.yaml"
-                                                                             : "gains/paper.yaml"))
-                .schedule;
+  o.gains = shipped_gains(kind);
   o.kalman.r = std::pow(0.15 / 9.81, 2);  // the scenarios' accelerometer noise, eq. (25)
   return o;
 }

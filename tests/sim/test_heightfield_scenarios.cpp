@@ -27,8 +27,12 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::run_rows;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::ClosedLoop;
 using lt::sim::ClosedLoopOptions;
 using lt::sim::ControllerKind;
@@ -36,29 +40,19 @@ using lt::sim::TraceRow;
 
 namespace {
 
-const std::string kConfig = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/";
 constexpr double kDeg = M_PI / 180.0;
-
-lt::io::Scenario scenario(const std::string& name) {
-  return lt::io::load_scenario_file(kConfig + "scenarios/" + name + ".yaml");
-}
 
 ClosedLoopOptions options(ControllerKind kind) {
   ClosedLoopOptions o;
   o.controller = kind;
-  o.gains = lt::io::load_gain_file(kConfig + (kind == ControllerKind::linear ? "gains/linear.yaml"
-                                                                             : "gains/paper.yaml"))
-                .schedule;
+  o.gains = shipped_gains(kind);
   o.estimator = lt::sim::EstimatorKind::truth;
   o.body_rate = true;
   return o;
 }
 
 std::vector<TraceRow> trace(const std::string& name, const ClosedLoopOptions& o) {
-  ClosedLoop loop(scenario(name), o);
-  std::vector<TraceRow> rows;
-  while (!loop.finished()) rows.push_back(loop.step());
-  return rows;
+  return run_rows(shipped_scenario(name), o);
 }
 
 double max_abs(const std::vector<TraceRow>& rows, double TraceRow::*field) {
@@ -69,7 +63,7 @@ double max_abs(const std::vector<TraceRow>& rows, double TraceRow::*field) {
 
 TEST(HeightfieldScenarios, TheHillsPathMeetsItsStatedSlopes) {
   const lt::io::PathTerrainReport rep =
-      lt::io::analyse_path_on_terrain(scenario("rolling_hills_heightfield"));
+      lt::io::analyse_path_on_terrain(shipped_scenario("rolling_hills_heightfield"));
   // The ridges' 24.07 deg along the path, as the triangles sample it: their gradient differs
   // from the raised cosine's by up to cell * max|h''| / 2 = 0.05 * 1.56 / 2 = 0.039 (1.9 deg
   // at 24 deg), and none exceeds the stated 25 deg.

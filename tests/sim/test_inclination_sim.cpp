@@ -14,25 +14,23 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::ClosedLoop;
 using lt::sim::ClosedLoopOptions;
 using lt::sim::TraceRow;
 
 namespace {
 
-const std::string kConfig = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/";
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-lt::io::Scenario scenario(const std::string& file) {
-  return lt::io::load_scenario_file(kConfig + "scenarios/" + file + ".yaml");
-}
 
 /// lpv_sim's defaults: the LPV controller on the paper's gains, the Kalman pitch feeding it.
 ClosedLoopOptions options(const lt::io::Scenario& s) {
   ClosedLoopOptions o;
-  o.gains = lt::io::load_gain_file(kConfig + "gains/paper.yaml").schedule;
+  o.gains = shipped_gains(lt::sim::ControllerKind::lpv);
   o.kalman.r = lt::sim::kalman_r_from_accel_noise(s.imu.accel_noise_std);
   o.inclination.accel_noise_std = s.imu.accel_noise_std;
   return o;
@@ -50,7 +48,7 @@ class PaperScenario : public ::testing::TestWithParam<const char*> {};
 // Targets of issue 15 over the whole run (start, push and stop included): pitch RMSE <= 0.4 deg,
 // max |error| <= 3 deg; the paper's filter on the same run for comparison.
 TEST_P(PaperScenario, InclinationPitchMeetsTheTargets) {
-  const lt::io::Scenario s = scenario(GetParam());
+  const lt::io::Scenario s = shipped_scenario(GetParam());
   const auto rows = run(s, options(s));
   const lt::sim::Metrics m = lt::sim::compute_metrics(rows, lt::sim::MetricsOptions{});
   std::printf("%s: inclination pitch RMSE %.3f deg, max %.3f deg, roll RMSE %.3f deg, slip %.2f s; "
@@ -70,7 +68,7 @@ INSTANTIATE_TEST_SUITE_P(Paper, PaperScenario, ::testing::Values("paper_ramps", 
 // and its gravity-measurement NIS (3 dof). Not over-confident: at most 5 % of the NEES values
 // above the 99 % chi-square point (1 % if consistent), mean NIS and NEES below twice their dof.
 TEST(InclinationConsistency, NeesAndNisOnPaperRamps) {
-  const lt::io::Scenario s = scenario("paper_ramps");
+  const lt::io::Scenario s = shipped_scenario("paper_ramps");
   ClosedLoopOptions o = options(s);
   ClosedLoop loop(s, o);
   lt::InclinationFilterConfig<double> c = o.inclination;
@@ -121,7 +119,7 @@ TEST(InclinationConsistency, NeesAndNisOnPaperRamps) {
 // descent. The filter flags slip while the encoders and the chassis disagree, and its pitch
 // stays within the 3 deg target all along.
 TEST(InclinationSlip, FlaggedAndBridgedOnTheLowFrictionRamp) {
-  const lt::io::Scenario s = scenario("faults/low_friction_ramp");
+  const lt::io::Scenario s = shipped_scenario("faults/low_friction_ramp");
   ClosedLoop loop(s, options(s));
   std::size_t slipping = 0, flagged_while_slipping = 0, flagged = 0;
   double max_err = 0;

@@ -30,8 +30,12 @@
 #include "lpv_tracker/io/scenario_file.hpp"
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::run_rows;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::ClosedLoop;
 using lt::sim::ClosedLoopOptions;
 using lt::sim::ControllerKind;
@@ -39,29 +43,18 @@ using lt::sim::TraceRow;
 
 namespace {
 
-const std::string kConfig = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/";
-
-lt::io::Scenario scenario(const std::string& name) {
-  return lt::io::load_scenario_file(kConfig + "scenarios/" + name + ".yaml");
-}
-
 ClosedLoopOptions options(ControllerKind kind, bool body_rate = true,
                           lt::sim::EstimatorKind estimator = lt::sim::EstimatorKind::truth) {
   ClosedLoopOptions o;
   o.controller = kind;
-  o.gains = lt::io::load_gain_file(kConfig + (kind == ControllerKind::linear ? "gains/linear.yaml"
-                                                                             : "gains/paper.yaml"))
-                .schedule;
+  o.gains = shipped_gains(kind);
   o.estimator = estimator;
   o.body_rate = body_rate;
   return o;
 }
 
 std::vector<TraceRow> trace(const std::string& name, const ClosedLoopOptions& o) {
-  ClosedLoop loop(scenario(name), o);
-  std::vector<TraceRow> rows;
-  while (!loop.finished()) rows.push_back(loop.step());
-  return rows;
+  return run_rows(shipped_scenario(name), o);
 }
 
 lt::sim::Metrics run(const std::string& name, const ClosedLoopOptions& o) {
@@ -81,7 +74,7 @@ TEST(SlopeScenarios, PathsMeetTheSlopesTheyAreNamedAfter) {
                {"side_slope_20", 0.0},  // across the path only
                {"rolling_hills", 25 * deg}};
   for (const auto& c : cases) {
-    const lt::io::PathTerrainReport rep = lt::io::analyse_path_on_terrain(scenario(c.name));
+    const lt::io::PathTerrainReport rep = lt::io::analyse_path_on_terrain(shipped_scenario(c.name));
     EXPECT_NEAR(rep.max_abs_slope, c.max_slope, 1e-3) << c.name;
     EXPECT_GE(rep.min_lateral_support, 0.5) << c.name;
     EXPECT_GE(rep.min_compensated_speed, 0.2) << c.name;
