@@ -154,10 +154,11 @@ struct Plant::Impl {
     dWorldSetGravity(world, config.gravity.x(), config.gravity.y(), config.gravity.z());
     dWorldSetQuickStepNumIterations(world, config.solver_iterations);
     dWorldSetAutoDisableFlag(world, 0);
+    // NULL from an ODE built without its threading interface: the world keeps ODE's default.
     threading = dThreadingAllocateSelfThreadedImplementation();
-    if (!threading) throw std::runtime_error("lpv_tracker_sim: ODE allocated no threading");
-    dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading),
-                                         threading);
+    if (threading)
+      dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading),
+                                           threading);
     robot_space = dSimpleSpaceCreate(nullptr);
     terrain_space = dSimpleSpaceCreate(nullptr);
     contact_group = dJointGroupCreate(0);
