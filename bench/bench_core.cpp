@@ -138,7 +138,20 @@ struct FloorLpv {
 /// The textbook 2-state filter of eqs. (21), (23)-(25): x = (theta, b), F = [[1, -dt], [0, 1]],
 /// H = [1, 0], Q = q diag(dt^2 / 2, dt), scalar innovation; P in three scalars, the standard
 /// (I - K H) P update. Publishes what KalmanPitchFilter publishes (a PitchEstimate).
-template <typename S>
+struct StdAtan2 {
+  template <typename S>
+  S operator()(S y, S x) const {
+    return std::atan2(y, x);
+  }
+};
+struct FastAtan2 {
+  template <typename S>
+  S operator()(S y, S x) const {
+    return fast_atan2(y, x);
+  }
+};
+
+template <typename S, typename Atan2 = StdAtan2>
 struct FloorKalman {
   S th = S(0), b = S(0), p00 = S(1e-2), p01 = S(0), p11 = S(2.5e-3);
   S q = S(0.01), r = S(4e-4);
@@ -155,7 +168,7 @@ struct FloorKalman {
     p01 = p01n;
     p11 = p11 + q * dt;
     const S ax = imu.specific_force.x(), ay = imu.specific_force.y(), az = imu.specific_force.z();
-    const S y = std::atan2(ax, std::sqrt(ay * ay + az * az));
+    const S y = Atan2{}(ax, std::sqrt(ay * ay + az * az));
     const S sv = p00 + r, nu = y - th;
     const S k0 = p00 / sv, k1 = p01 / sv;
     th += k0 * nu;
@@ -232,10 +245,12 @@ void BM_FloorLpvStep(benchmark::State& state) {
 
 /// One Kalman predict + update (eqs. 21, 23-25) per streamed IMU sample; every step after the
 /// first must be ok (--dt=0 makes them invalid_dt: the benchmark fails).
-template <typename S>
-void BM_KalmanStep(benchmark::State& state) {
+template <typename S, bool kFastAtan2 = false>
+void run_kalman(benchmark::State& state) {
   static const PitchStream<S> in;
-  KalmanPitchFilter<S> kf;
+  KalmanPitchConfig<S> cfg;
+  cfg.fast_atan2 = kFastAtan2;
+  KalmanPitchFilter<S> kf(cfg);
   kf.update(in.imu[0], S(g_dt));  // initialise
   const S dt = S(g_dt);
   std::int64_t n = 0, ok = 0;
@@ -248,12 +263,21 @@ void BM_KalmanStep(benchmark::State& state) {
   if (ok != n) fail(state, "Kalman step not ok");
   state.counters["ok_fraction"] = n ? double(ok) / double(n) : 0.0;
 }
-
-/// The floor of BM_KalmanStep.
 template <typename S>
-void BM_FloorKalmanStep(benchmark::State& state) {
+void BM_KalmanStep(benchmark::State& state) {
+  run_kalman<S, false>(state);
+}
+/// With KalmanPitchConfig::fast_atan2 (fast_atan2.hpp); its floor uses the same fast_atan2.
+template <typename S>
+void BM_KalmanStepFastAtan2(benchmark::State& state) {
+  run_kalman<S, true>(state);
+}
+
+/// The floor of BM_KalmanStep (std::atan2) or of BM_KalmanStepFastAtan2 (fast_atan2).
+template <typename S, typename Atan2 = StdAtan2>
+void run_floor_kalman(benchmark::State& state) {
   static const PitchStream<S> in;
-  FloorKalman<S> kf;
+  FloorKalman<S, Atan2> kf;
   const S dt = S(g_dt);
   std::int64_t n = 0, ok = 0;
   for (auto _ : state) {
@@ -264,6 +288,14 @@ void BM_FloorKalmanStep(benchmark::State& state) {
   }
   if (ok != n) fail(state, "floor Kalman step not ok");
   state.counters["ok_fraction"] = n ? double(ok) / double(n) : 0.0;
+}
+template <typename S>
+void BM_FloorKalmanStep(benchmark::State& state) {
+  run_floor_kalman<S, StdAtan2>(state);
+}
+template <typename S>
+void BM_FloorKalmanStepFastAtan2(benchmark::State& state) {
+  run_floor_kalman<S, FastAtan2>(state);
 }
 
 // predict() + correct() directly (no input checks, no atan2 of eq. (21)), on the stream's
@@ -383,6 +415,10 @@ BENCHMARK_TEMPLATE(BM_KalmanStep, double);
 BENCHMARK_TEMPLATE(BM_KalmanStep, float);
 BENCHMARK_TEMPLATE(BM_FloorKalmanStep, double);
 BENCHMARK_TEMPLATE(BM_FloorKalmanStep, float);
+BENCHMARK_TEMPLATE(BM_KalmanStepFastAtan2, double);
+BENCHMARK_TEMPLATE(BM_KalmanStepFastAtan2, float);
+BENCHMARK_TEMPLATE(BM_FloorKalmanStepFastAtan2, double);
+BENCHMARK_TEMPLATE(BM_FloorKalmanStepFastAtan2, float);
 BENCHMARK(BM_KalmanPredictCorrect);
 BENCHMARK(BM_InclinationAidedUpdate);
 BENCHMARK_TEMPLATE(BM_ReferenceEvaluate, double);
@@ -396,6 +432,8 @@ std::string floor_of(const std::string& name) {
       {"BM_LpvStepVirtual", "BM_FloorLpvStep<double>"},
       {"BM_KalmanStep<double>", "BM_FloorKalmanStep<double>"},
       {"BM_KalmanStep<float>", "BM_FloorKalmanStep<float>"},
+      {"BM_KalmanStepFastAtan2<double>", "BM_FloorKalmanStepFastAtan2<double>"},
+      {"BM_KalmanStepFastAtan2<float>", "BM_FloorKalmanStepFastAtan2<float>"},
   };
   const auto it = floors.find(name);
   return it == floors.end() ? "" : it->second;

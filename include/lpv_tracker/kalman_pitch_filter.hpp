@@ -5,14 +5,17 @@
 // (The paper's eq. (24) measures x_{k-1}; docs/design.md section 3.8 states the fix.)
 // omega is the paper's pitch rate = -angular_rate.y() (FLU); b_g is its bias [rad/s].
 // Templated all the way (float, double, ceres::Jet): every constant is written Scalar(...).
-// Joseph-form covariance update; P is kept exactly symmetric.
+// Covariance update P - h h^T / S (the Joseph form for the optimal gain, written for the scalar
+// measurement); P is kept exactly symmetric.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
+#include "lpv_tracker/fast_atan2.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/types.hpp"
 
@@ -40,6 +43,10 @@ struct KalmanPitchConfig {
   /// Standard deviation of the unmeasured pitch rate during an IMU dropout, for coast()
   /// [rad/s] (0.5: driving onto a 30 deg ramp in about a second).
   Scalar coast_pitch_rate_std = Scalar(0.5);
+  /// theta_a of eq. (21) with fast_atan2 (fast_atan2.hpp: error at most 4e-7 rad in float,
+  /// 1e-13 rad in double) instead of std::atan2; float and double only (an AD scalar keeps
+  /// std::atan2). Off by default: the paper reproduction keeps std::atan2's bits.
+  bool fast_atan2 = false;
 
   void validate() const {
     auto need = [](bool ok, const char* field, const char* why) {
@@ -76,13 +83,18 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   /// result) is written out in scalars for this 2x2 case and checked once, by one isfinite of
   /// the sum of its results; anything else is left untouched and redone by checked_update(),
   /// which sorts out every rule. Both give the same bits on the good path.
-  PitchEstimate<Scalar> update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept override {
+  /// Inlined where called directly (the checked path is out of line); through the interface it
+  /// is an ordinary virtual call.
+  [[gnu::always_inline]] inline PitchEstimate<Scalar> update(const ImuSample<Scalar>& imu,
+                                                             const Scalar& dt) noexcept override {
     if (!initialized_ || !(dt > Scalar(0)) || !(dt <= cfg_.max_dt))  // also NaN
       return checked_update(imu, dt);
     const Vector3<Scalar>& a = imu.specific_force;
     const Scalar a2 = a.squaredNorm();
     if (!(a2 >= cfg_.min_specific_force * cfg_.min_specific_force))
       return checked_update(imu, dt);  // rejected: weak or NaN (an infinite one: below)
+    // theta_a of eq. (21) first: only the sample is live across the atan2 call.
+    const Scalar theta_a = measured_pitch(a);
     // eq. (23), as predict().
     const Scalar w = paper_pitch_rate(imu);
     const Scalar th = x_(0) + dt * (w - x_(1)), b = x_(1);
@@ -90,19 +102,19 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     const Scalar c01 = p01 - dt * p11;
     const Scalar c00 = P_(0, 0) - dt * (p01 + c01) + cfg_.q * dt * dt / Scalar(2);
     const Scalar c11 = p11 + cfg_.q * dt;
-    // eq. (24) with theta_a of eq. (21), as correct().
+    // eq. (24), as correct().
     const Scalar S = c00 + cfg_.r;
-    const Scalar nu = accelerometer_pitch(a) - th;
-    const Scalar k0 = c00 / S, k1 = c01 / S;
+    const Scalar nu = theta_a - th;
+    const Vector2<Scalar> K = Vector2<Scalar>(c00, c01) / S;  // one packed division
+    const Scalar k0 = K(0), k1 = K(1);
     if (cfg_.innovation_gate > Scalar(0) && nu * nu > cfg_.innovation_gate * S)
       return checked_update(imu, dt);
-    const Scalar m = Scalar(1) - k0;
-    const Scalar n01 = m * (c01 - k1 * c00) + cfg_.r * k0 * k1;
-    const Scalar n00 = m * m * c00 + cfg_.r * k0 * k0;
-    const Scalar n11 = c11 - Scalar(2) * k1 * c01 + k1 * k1 * (c00 + cfg_.r);
     const Scalar th_new = th + k0 * nu, b_new = b + k1 * nu;
-    // One check of everything (a tree: short dependency chains); a2 stands for the sample.
-    if (!is_finite(((th_new + b_new) + (n00 + n01)) + ((n11 + nu) + (S + (k0 + k1))) + a2))
+    const Scalar n00 = cfg_.r * k0, n01 = cfg_.r * k1, n11 = c11 - k1 * c01;
+    // One check of everything (a tree: short dependency chains). The state and S finite imply
+    // nu, k0 and k1 finite (n00 = R k0, n01 = R k1; a non-finite th or nu makes th_new
+    // non-finite); a2 stands for the sample (an infinite one can give a finite atan2).
+    if (!is_finite(((th_new + b_new) + (n00 + n01)) + ((n11 + S) + a2)))
       return checked_update(imu, dt);  // a non-finite input, an overflow, or a sum overflow
     x_(0) = th_new;
     x_(1) = b_new;
@@ -110,14 +122,26 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     P_(0, 1) = n01;
     P_(1, 0) = n01;
     P_(1, 1) = n11;
-    est_.innovation = nu;
-    est_.innovation_variance = S;
-    est_.gain(0) = k0;
-    est_.gain(1) = k1;
-    publish();
-    est_.measurement_used = true;
-    est_.status = EstimatorStatus::ok;
-    return est_;
+    // publish() and the returned copy, both from the registers: reading x_ or est_ back right
+    // after their scalar stores would stall on store forwarding (about 10 ns a step).
+    const auto fill = [&](PitchEstimate<Scalar>& e) noexcept {
+      e.pitch = th_new;
+      e.bias = b_new;
+      e.covariance(0, 0) = n00;
+      e.covariance(0, 1) = n01;
+      e.covariance(1, 0) = n01;
+      e.covariance(1, 1) = n11;
+      e.innovation = nu;
+      e.innovation_variance = S;
+      e.gain(0) = k0;
+      e.gain(1) = k1;
+      e.measurement_used = true;
+      e.status = EstimatorStatus::ok;
+    };
+    fill(est_);
+    PitchEstimate<Scalar> out;  // roll 0 and slip false, as in est_ (this filter sets neither)
+    fill(out);
+    return out;
   }
 
   /// eq. (23): x = F x + G omega, P = F P F^T + Q with Q = q diag(Ts^2/2, Ts) of eq. (25).
@@ -165,14 +189,15 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     if (!is_finite(theta_a)) return false;
     if (cfg_.innovation_gate > Scalar(0) && nu * nu > cfg_.innovation_gate * S) return false;
     x_ += K * nu;
-    // Joseph form P = (I - K H) P (I - K H)^T + K R K^T, written out (stays symmetric).
-    const Scalar a = P_(0, 0), b = P_(0, 1), c = P_(1, 1);
-    const Scalar k0 = K(0), k1 = K(1), m = Scalar(1) - k0;
-    const Scalar p01 = m * (b - k1 * a) + cfg_.r * k0 * k1;
-    P_(0, 0) = m * m * a + cfg_.r * k0 * k0;
-    P_(0, 1) = p01;
-    P_(1, 0) = p01;
-    P_(1, 1) = c - Scalar(2) * k1 * b + k1 * k1 * (a + cfg_.r);
+    // A scalar measurement with the optimal gain: the Joseph form (I - K H) P (I - K H)^T +
+    // K R K^T equals P - h h^T / S, h = P H^T = S K, which is written out as P00 = R k0,
+    // P01 = R k1, P11 = P11 - k1 P01 (P stays exactly symmetric and P00 > 0).
+    const Scalar k0 = K(0), k1 = K(1);
+    const Scalar p11 = P_(1, 1) - k1 * P_(0, 1);
+    P_(0, 0) = cfg_.r * k0;
+    P_(0, 1) = cfg_.r * k1;
+    P_(1, 0) = P_(0, 1);
+    P_(1, 1) = p11;
     return true;
   }
 
@@ -212,8 +237,11 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   bool initialized() const noexcept { return initialized_; }
 
  private:
-  /// update() with every rule checked in turn (the good path gives the same bits).
-  PitchEstimate<Scalar> checked_update(const ImuSample<Scalar>& imu, const Scalar& dt) noexcept {
+  /// update() with every rule checked in turn (the good path gives the same bits). Out of line:
+  /// the good path stays small enough to be inlined (not cold: GCC then sizes the caller's loop
+  /// for size).
+  [[gnu::noinline]] PitchEstimate<Scalar> checked_update(const ImuSample<Scalar>& imu,
+                                                         const Scalar& dt) noexcept {
     if (!initialized_ || (is_finite(dt) && (dt < Scalar(0) || dt > cfg_.max_dt))) {
       const EstimatorStatus st =
           initialized_ ? EstimatorStatus::reset : EstimatorStatus::initialized;
@@ -236,7 +264,7 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     predict(w, dt);
     bool used = false;
     if (accelerometer_usable(imu.specific_force, cfg_.min_specific_force))
-      used = correct(accelerometer_pitch(imu.specific_force));
+      used = correct(measured_pitch(imu.specific_force));
     else
       est_.innovation = est_.innovation_variance = Scalar(0), est_.gain.setZero();
     if (!finite_state()) {  // a huge dt or rate overflowed: nothing is known, start again
@@ -256,13 +284,24 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     initialized_ = true;
     const bool usable = accelerometer_usable(imu.specific_force, cfg_.min_specific_force);
     if (usable && cfg_.init_pitch_from_accel) {
-      x_(0) = accelerometer_pitch(imu.specific_force);
+      x_(0) = measured_pitch(imu.specific_force);
       P_(0, 0) = cfg_.r;
       est_.measurement_used = true;
     } else if (usable) {
-      est_.measurement_used = correct(accelerometer_pitch(imu.specific_force));
+      est_.measurement_used = correct(measured_pitch(imu.specific_force));
     }
     publish();
+  }
+
+  /// theta_a of eq. (21) [rad], with fast_atan2 if configured.
+  Scalar measured_pitch(const Vector3<Scalar>& a) const noexcept {
+    if constexpr (std::is_same<Scalar, float>::value || std::is_same<Scalar, double>::value) {
+      if (cfg_.fast_atan2) {
+        using std::sqrt;
+        return lpv_tracker::fast_atan2(a.x(), sqrt(a.y() * a.y() + a.z() * a.z()));
+      }
+    }
+    return accelerometer_pitch(a);
   }
 
   bool finite_state() const noexcept {

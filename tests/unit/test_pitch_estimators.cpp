@@ -213,9 +213,15 @@ TYPED_TEST(PitchTest, KalmanGoodPathIsBitIdenticalToPredictCorrect) {
   const Synthetic s = make_stream([](double t) { return 0.25 * std::sin(0.4 * t); },
                                   [](double t) { return 0.1 * std::cos(0.4 * t); }, 30.0, 0.01,
                                   0.01, 0.005, 0.3, 7u);
-  for (double gate : {0.0, 4.0}) {
+  for (const int variant : {0, 1, 2}) {  // no gate, a gate, a gate and fast_atan2
+    const double gate = variant == 0 ? 0.0 : 4.0;
     KalmanPitchConfig<S> cfg;
     cfg.innovation_gate = S(gate);
+    cfg.fast_atan2 = variant == 2;
+    auto theta_a = [&cfg](const Vector3<S>& a) {
+      return cfg.fast_atan2 ? fast_atan2(a.x(), std::sqrt(a.y() * a.y() + a.z() * a.z()))
+                            : accelerometer_pitch(a);
+    };
     KalmanPitchFilter<S> fast(cfg), ref(cfg);
     std::size_t ok = 0, rejected = 0;
     for (std::size_t k = 0; k < s.imu.size(); ++k) {
@@ -233,7 +239,7 @@ TYPED_TEST(PitchTest, KalmanGoodPathIsBitIdenticalToPredictCorrect) {
       if (dt > S(0)) {
         ref.predict(paper_pitch_rate(m), dt);
         if (accelerometer_usable(m.specific_force, cfg.min_specific_force))
-          ref.correct(accelerometer_pitch(m.specific_force));
+          ref.correct(theta_a(m.specific_force));
       }
       ok += e.status == EstimatorStatus::ok;
       rejected += e.status == EstimatorStatus::measurement_rejected;
@@ -243,6 +249,15 @@ TYPED_TEST(PitchTest, KalmanGoodPathIsBitIdenticalToPredictCorrect) {
       if (e.status == EstimatorStatus::ok) {
         ASSERT_EQ(e.innovation, ref.estimate().innovation) << "k = " << k;
         ASSERT_EQ(e.gain, ref.estimate().gain) << "k = " << k;
+        ASSERT_EQ(e.innovation_variance, ref.estimate().innovation_variance) << "k = " << k;
+        // What update() returns is what it publishes, and the state it keeps.
+        ASSERT_EQ(e.pitch, fast.state()(0)) << "k = " << k;
+        ASSERT_EQ(e.bias, fast.state()(1)) << "k = " << k;
+        ASSERT_EQ(e.covariance, fast.covariance()) << "k = " << k;
+        ASSERT_EQ(fast.estimate().pitch, e.pitch) << "k = " << k;
+        ASSERT_EQ(fast.estimate().covariance, e.covariance) << "k = " << k;
+        ASSERT_EQ(fast.estimate().gain, e.gain) << "k = " << k;
+        ASSERT_TRUE(e.measurement_used) << "k = " << k;
       }
     }
     EXPECT_GT(ok, s.imu.size() * 8 / 10);
