@@ -112,7 +112,13 @@ class TrackingController {
                is_finite(ref.omega_r);
     if (!pr.valid) return pr;
     pr.e = tracking_error(pose, ref);
-    pr.tilt = compensate_tilt(ref.v_r0, theta_hat, tilt_);
+    // Field by field: GCC copies the 13 bytes of a TiltCompensation<float> as two overlapping
+    // 8-byte moves, whose misaligned load stalls on store forwarding (a third of a float step).
+    const TiltCompensation<Scalar> tilt = compensate_tilt(ref.v_r0, theta_hat, tilt_);
+    pr.tilt.v_r = tilt.v_r;
+    pr.tilt.scale = tilt.scale;
+    pr.tilt.theta_used = tilt.theta_used;
+    pr.tilt.clamped = tilt.clamped;
     if (tilt_.mode == TiltCompensationMode::whole_command) {
       pr.v_law = ref.v_r0;
       pr.out_scale = pr.tilt.scale;
