@@ -187,6 +187,127 @@ struct FloorKalman {
   }
 };
 
+/// The inclination filter's maths (inclination_filter.hpp, docs/design.md 3.11) written out in
+/// scalars: own acceleration from the odometry and the gyro, u and E = [e1, e2] turned by
+/// Rodrigues, the 5x5 error covariance's upper triangle predicted and updated with the joint
+/// 2x2 tangent update, the NIS with the part along u, u and E renormalised (1/sqrt's series),
+/// roll, pitch and var(theta) published. No gate, no status, no finiteness check.
+struct FloorInclination {
+  double u[3] = {0, 0, 1}, e1[3] = {1, 0, 0}, e2[3] = {0, 1, 0}, b[3] = {0, 0, 0};
+  double P[5][5] = {};  // upper triangle
+  double w_last[3] = {0, 0, 0}, v_last = 0;
+  double g = 9.81, r, inv_s_along, qa, qb;
+  double lever[3] = {0.10, 0.0, 0.035}, axle = 0.075;
+  double nis = 0;
+  FloorInclination() {
+    const InclinationFilterConfig<double> c;
+    r = c.accel_noise_std * c.accel_noise_std + c.aided_residual_std * c.aided_residual_std;
+    inv_s_along = 1.0 / (g * g * 1e-4 + r);
+    qa = c.rate_noise_density * c.rate_noise_density;
+    qb = c.bias_random_walk * c.bias_random_walk;
+    P[0][0] = P[1][1] = r / (g * g);
+    P[2][2] = P[3][3] = P[4][4] = c.p0_bias;
+  }
+  static double dot(const double* a, const double* c) {
+    return a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
+  }
+  PitchEstimate<double> step(const ImuSample<double>& imu, const OdometrySample<double>& odo,
+                             double dt) {
+    double w[3];
+    for (int i = 0; i < 3; ++i) w[i] = imu.angular_rate(i) - b[i];
+    // own acceleration: (dv/dt, w_z v, -w_y v) + alpha x r + w x (w x r)
+    const double inv_dt = 1.0 / dt;
+    const double v = odo.speed + axle * w[1];
+    const double vm = 0.5 * (v + v_last), vd = (v - v_last) * inv_dt;
+    v_last = v;
+    double al[3];
+    for (int i = 0; i < 3; ++i) al[i] = (w[i] - w_last[i]) * inv_dt, w_last[i] = w[i];
+    const double* l = lever;
+    const double wl[3] = {w[1] * l[2] - w[2] * l[1], w[2] * l[0] - w[0] * l[2],
+                          w[0] * l[1] - w[1] * l[0]};
+    double y[3] = {vd, w[2] * vm, -w[1] * vm};
+    y[0] += al[1] * l[2] - al[2] * l[1] + w[1] * wl[2] - w[2] * wl[1];
+    y[1] += al[2] * l[0] - al[0] * l[2] + w[2] * wl[0] - w[0] * wl[2];
+    y[2] += al[0] * l[1] - al[1] * l[0] + w[0] * wl[1] - w[1] * wl[0];
+    for (int i = 0; i < 3; ++i) y[i] = imu.specific_force(i) - y[i];
+    // predict: Rot = I + c1 [a]x + c2 (a a^T - t2 I), a = -w dt
+    const double a[3] = {-dt * w[0], -dt * w[1], -dt * w[2]};
+    const double t2 = dot(a, a);
+    const double c1 = 1 - t2 * (1.0 / 6) * (1 - t2 * (1.0 / 20));
+    const double c2 = 0.5 - t2 * (1.0 / 24) * (1 - t2 * (1.0 / 30));
+    const double d = 1 - c2 * t2;
+    const double xy = c2 * a[0] * a[1], xz = c2 * a[0] * a[2], yz = c2 * a[1] * a[2];
+    const double R[3][3] = {{d + c2 * a[0] * a[0], xy - c1 * a[2], xz + c1 * a[1]},
+                            {xy + c1 * a[2], d + c2 * a[1] * a[1], yz - c1 * a[0]},
+                            {xz - c1 * a[1], yz + c1 * a[0], d + c2 * a[2] * a[2]}};
+    double un[3], e1n[3], e2n[3];
+    for (int i = 0; i < 3; ++i) {
+      un[i] = dot(R[i], u), e1n[i] = dot(R[i], e1), e2n[i] = dot(R[i], e2);
+    }
+    double g0[3], g1[3], h0[3], h1[3];
+    for (int i = 0; i < 3; ++i) g0[i] = dt * e2n[i], g1[i] = -dt * e1n[i];
+    const double pb[3][3] = {{P[2][2], P[2][3], P[2][4]}, {P[2][3], P[3][3], P[3][4]},
+                             {P[2][4], P[3][4], P[4][4]}};
+    for (int i = 0; i < 3; ++i) h0[i] = dot(pb[i], g0), h1[i] = dot(pb[i], g1);
+    const double p0[3] = {P[0][2], P[0][3], P[0][4]}, p1[3] = {P[1][2], P[1][3], P[1][4]};
+    P[0][0] += 2 * dot(p0, g0) + dot(h0, g0) + qa * dt;
+    P[0][1] += dot(p0, g1) + dot(p1, g0) + dot(h0, g1);
+    P[1][1] += 2 * dot(p1, g1) + dot(h1, g1) + qa * dt;
+    for (int j = 0; j < 3; ++j) P[0][2 + j] += h0[j], P[1][2 + j] += h1[j];
+    for (int j = 2; j < 5; ++j) P[j][j] += qb * dt;
+    // update: nu = y - g u split in (e1, e2, u); S = g^2 P_dd + r I2
+    const double nu[3] = {y[0] - g * un[0], y[1] - g * un[1], y[2] - g * un[2]};
+    const double n0 = dot(e1n, nu), n1 = dot(e2n, nu), na = dot(un, nu);
+    const double g2 = g * g;
+    const double s00 = g2 * P[0][0] + r, s01 = g2 * P[0][1], s11 = g2 * P[1][1] + r;
+    const double id = 1.0 / (s00 * s11 - s01 * s01);
+    const double i00 = id * s11, i01 = -id * s01, i11 = id * s00;
+    const double w0 = i00 * n0 + i01 * n1, w1 = i01 * n0 + i11 * n1;
+    nis = n0 * w0 + n1 * w1 + na * na * inv_s_along;
+    double l0[5], l1[5], m0[5], m1[5];
+    for (int i = 0; i < 5; ++i) l0[i] = P[0][i], l1[i] = i == 0 ? P[0][1] : P[1][i];  // P_:0, P_:1
+    for (int i = 0; i < 5; ++i) {
+      m0[i] = g2 * (i00 * l0[i] + i01 * l1[i]);
+      m1[i] = g2 * (i01 * l0[i] + i11 * l1[i]);
+    }
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i <= j; ++i) P[i][j] -= m0[i] * l0[j] + m1[i] * l1[j];
+    double dx[5];
+    for (int i = 0; i < 5; ++i) dx[i] = g * (w0 * l0[i] + w1 * l1[i]);
+    for (int i = 0; i < 3; ++i) un[i] += dx[0] * e1n[i] + dx[1] * e2n[i], b[i] += dx[2 + i];
+    // renormalise u, e1 across u, e2 = u x e1
+    const double du = dot(un, un) - 1, ku = 1 + du * (-0.5 + du * (0.375 - du * 0.3125));
+    for (int i = 0; i < 3; ++i) u[i] = un[i] * ku;
+    const double eu = dot(e1n, u);
+    for (int i = 0; i < 3; ++i) e1n[i] -= eu * u[i];
+    const double de = dot(e1n, e1n) - 1, ke = 1 + de * (-0.5 + de * (0.375 - de * 0.3125));
+    for (int i = 0; i < 3; ++i) e1[i] = e1n[i] * ke;
+    e2[0] = u[1] * e1[2] - u[2] * e1[1], e2[1] = u[2] * e1[0] - u[0] * e1[2];
+    e2[2] = u[0] * e1[1] - u[1] * e1[0];
+    // publish: roll, pitch, var(theta) = c^T P_dd c, c = E^T d theta/du
+    PitchEstimate<double> e;
+    const double rho = std::sqrt(u[1] * u[1] + u[2] * u[2]), inv = 1.0 / rho;
+    e.roll = std::atan2(u[1], u[2]);
+    e.pitch = std::atan2(u[0], rho);
+    const double jt[3] = {rho, -u[0] * u[1] * inv, -u[0] * u[2] * inv};
+    const double k0 = dot(e1, jt), k1 = dot(e2, jt);
+    const double pt = k0 * k0 * P[0][0] + 2 * k0 * k1 * P[0][1] + k1 * k1 * P[1][1];
+    const double ptb = -(k0 * P[0][3] + k1 * P[1][3]);
+    e.covariance << pt, ptb, ptb, P[3][3];
+    e.bias = -b[1];
+    e.measurement_used = true;
+    e.status = EstimatorStatus::ok;
+    return e;
+  }
+  void init(const ImuSample<double>& imu, const OdometrySample<double>& odo) {
+    const Vector3<double> f = imu.specific_force.normalized();
+    for (int i = 0; i < 3; ++i) u[i] = f(i), w_last[i] = imu.angular_rate(i) - b[i];
+    const Vector3<double> x = (Vector3<double>::UnitX() - f * f.x()).normalized(), z = f.cross(x);
+    for (int i = 0; i < 3; ++i) e1[i] = x(i), e2[i] = z(i);
+    v_last = odo.speed + axle * w_last[1];
+  }
+};
+
 // ---------------------------------------------------------------------------------------
 
 template <typename Controller, typename S>
@@ -381,6 +502,25 @@ void BM_InclinationAidedUpdate(benchmark::State& state) {
   }
 }
 
+/// The floor of BM_InclinationAidedUpdate, on the same stream.
+void BM_FloorInclinationAidedUpdate(benchmark::State& state) {
+  static const InclinationStream stream;
+  FloorInclination f;
+  f.init(stream.imu[0], stream.odo[0]);
+  int k = 1;
+  for (auto _ : state) {
+    const PitchEstimate<double> e = f.step(stream.imu[k], stream.odo[k], 0.01);
+    benchmark::DoNotOptimize(e);
+    if (++k == InclinationStream::kSize) {  // as BM_InclinationAidedUpdate: start again, untimed
+      state.PauseTiming();
+      f = FloorInclination{};
+      f.init(stream.imu[0], stream.odo[0]);
+      k = 1;
+      state.ResumeTiming();
+    }
+  }
+}
+
 template <typename S>
 void BM_ReferenceEvaluate(benchmark::State& state) {
   const ReferenceTrajectory<S> ref = bench_reference<S>();
@@ -421,6 +561,7 @@ BENCHMARK_TEMPLATE(BM_FloorKalmanStepFastAtan2, double);
 BENCHMARK_TEMPLATE(BM_FloorKalmanStepFastAtan2, float);
 BENCHMARK(BM_KalmanPredictCorrect);
 BENCHMARK(BM_InclinationAidedUpdate);
+BENCHMARK(BM_FloorInclinationAidedUpdate);
 BENCHMARK_TEMPLATE(BM_ReferenceEvaluate, double);
 BENCHMARK(BM_WheelSpeeds);
 
@@ -434,6 +575,7 @@ std::string floor_of(const std::string& name) {
       {"BM_KalmanStep<float>", "BM_FloorKalmanStep<float>"},
       {"BM_KalmanStepFastAtan2<double>", "BM_FloorKalmanStepFastAtan2<double>"},
       {"BM_KalmanStepFastAtan2<float>", "BM_FloorKalmanStepFastAtan2<float>"},
+      {"BM_InclinationAidedUpdate", "BM_FloorInclinationAidedUpdate"},
   };
   const auto it = floors.find(name);
   return it == floors.end() ? "" : it->second;

@@ -4,29 +4,38 @@
 // docs/design.md section 3.11 gives the model; the paper's 2-state filter (eqs. 23-25,
 // kalman_pitch_filter.hpp) stays the reference.
 //
-// State x = [u, b]: u the unit vector of the world's "up" (+z) in the body frame (FLU), valid
-// in any attitude (no angle wraps, no singularity at +-90 deg or upside down), and b the FLU
-// gyro biases [rad/s]. Roll and pitch are outputs: u = (sin theta, cos theta sin phi,
+// Nominal state [u, b]: u the unit vector of the world's "up" (+z) in the body frame (FLU),
+// valid in any attitude (no angle wraps, no singularity at +-90 deg or upside down), and b the
+// FLU gyro biases [rad/s]. Roll and pitch are outputs: u = (sin theta, cos theta sin phi,
 // cos theta cos phi), theta the paper's pitch (positive climbing), phi the ZYX roll.
+// Error state (5): d = (d1, d2) the tangent displacement of u [rad] in an orthonormal basis
+// E = [e1, e2] across u (e1 x e2 = u), true u = normalised(u + E d), and the bias error db
+// [rad/s]; P its 5x5 covariance (upper triangle kept). u's length is no attitude, so it has no
+// error coordinate: the previous 6-state form projected its covariance across u every step,
+// which this form is by construction.
 // Prediction with w = gyro - b over dt (u is fixed in the world, so it turns by -w dt in the
-// body): u+ = Rot(a) u, a = -w dt, Rodrigues to O(|a|^5) without trig; b+ = b (random walk).
-//   F = [[Rot(a), -dt [u]x], [0, I]],  Q = diag(rate_noise_density^2 dt (I - u u^T),
-//   bias_random_walk^2 dt I).
-// Measurement (linear): y = f - a_own = g u + eta, H = [g I, 0],
+// body): u+ = Rot(a) u, a = -w dt, Rodrigues to O(|a|^5) without trig, and E+ = Rot(a) E
+// (transported with u); b+ = b (random walk).
+//   F = [[I2, G], [0, I3]], G = dd+/db = -dt E+^T [u]x = dt [e2^T; -e1^T],
+//   Q = diag(rate_noise_density^2 dt I2, bias_random_walk^2 dt I3).
+// Measurement: y = f - a_own = g u + eta, Cov(eta) = r I, r = accel_noise_std^2 + residual^2,
 //   a_own = own_acceleration(v, dv/dt, w, alpha, r): dv/dt and the centripetal terms need the
 //   wheel odometry (speed v of the wheel axle), the lever-arm terms only the gyro;
-//   Cov(eta) = (accel_noise_std^2 + residual^2) I, residual = aided_residual_std with odometry,
-//   unaided_residual_std without (then the robot's acceleration is noise to it).
-//   Fused as three sequential scalar updates (R is diagonal, so this is the joint update); the
-//   sum of their normalised squared innovations is the NIS nu^T S^-1 nu of the joint one.
+//   residual = aided_residual_std with odometry, unaided_residual_std without (then the
+//   robot's acceleration is noise to it). In the basis (e1, e2, u) the innovation
+//   nu = y - g u splits into its tangent part E^T nu = g d + E^T eta (H = [g I2, 0], fused as
+//   two sequential scalar updates: the joint update, R being r I2) and its part along u,
+//   u^T nu = |y| - g to first order, which moves no state but counts in the NIS with the
+//   variance g^2 kAlongVariance + r: NIS = nu^T S^-1 nu of the 3-axis measurement.
 // Gate: a measurement whose NIS exceeds innovation_gate (chi-square, 3 dof; without odometry
 // unaided_innovation_gate, off by default) is not fused; with odometry that is wheel slip (the
-// estimate's `slip` flag). While measurements are rejected the
-// filter runs on the gyro alone and the vertical's variance grows by fallback_rate_std^2 dt per
-// step, so the gate opens again once the disagreement is within the grown uncertainty; after
-// reacquire_time of uninterrupted rejection the vertical's variance is raised to
-// reacquire_variance and the next measurement is fused whatever its NIS, so a filter that
-// drifted far re-acquires from the accelerometer.
+// estimate's `slip` flag). The NIS is computed before anything is changed (the second scalar
+// update's S and innovation in closed form), so the state is never copied. While measurements
+// are rejected the filter runs on the gyro alone and the vertical's variance grows by
+// fallback_rate_std^2 dt per step, so the gate opens again once the disagreement is within the
+// grown uncertainty; after reacquire_time of uninterrupted rejection the vertical's variance is
+// raised to reacquire_variance and the next measurement is fused whatever its NIS, so a filter
+// that drifted far re-acquires from the accelerometer.
 // Without odometry (OdometrySample::valid false, or update(imu, dt)) it is a plain roll/pitch
 // filter. Step rules: pitch_estimator.hpp. noexcept, allocation-free, templated on the scalar.
 #pragma once
@@ -128,11 +137,21 @@ template <typename Scalar = double>
 class InclinationFilter final : public PitchEstimator<Scalar> {
  public:
   using State = Eigen::Matrix<Scalar, 6, 1>;  ///< [u (up in the body frame), b [rad/s]]
+  /// Of [u, b]: u's part across u (E P_dd E^T) plus along_variance() u u^T.
   using Covariance = Eigen::Matrix<Scalar, 6, 6>;
+  using ErrorCovariance = Eigen::Matrix<Scalar, 5, 5>;  ///< of (d1, d2 [rad], db [rad/s])
+  using TangentBasis = Eigen::Matrix<Scalar, 3, 2>;     ///< E = [e1, e2], e1 x e2 = u
 
   explicit InclinationFilter(const InclinationFilterConfig<Scalar>& cfg = {}) : cfg_(cfg) {
     cfg_.validate();
     lever_ = cfg_.imu_position - Vector3<Scalar>(Scalar(0), Scalar(0), cfg_.axle_height);
+    const Scalar g2 = cfg_.gravity * cfg_.gravity;
+    inv_g_ = Scalar(1) / cfg_.gravity;
+    const Scalar a2 = cfg_.accel_noise_std * cfg_.accel_noise_std;
+    r_aided_ = a2 + cfg_.aided_residual_std * cfg_.aided_residual_std;
+    r_unaided_ = a2 + cfg_.unaided_residual_std * cfg_.unaided_residual_std;
+    inv_s_along_aided_ = Scalar(1) / (g2 * along_variance() + r_aided_);
+    inv_s_along_unaided_ = Scalar(1) / (g2 * along_variance() + r_unaided_);
     reset();
   }
 
@@ -165,7 +184,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
       est_.measurement_used = false;
       return est_;
     }
-    const Vector3<Scalar> w = gyro - x_.template tail<3>();
+    const Vector3<Scalar> w = gyro - b_;
     const bool aided = odo.valid && is_finite(odo.speed);
     own_accel_ = motion(w, odo, aided, dt);
     predict(w, dt);
@@ -221,7 +240,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     const Scalar now = tangent_variance();
     raise_tangent_variance(endless ? max_angle_variance
                                    : max(now, min(now + spread * spread, max_angle_variance)));
-    for (int i = 3; i < 6; ++i)
+    for (int i = 2; i < 5; ++i)
       P_(i, i) = max(P_(i, i), endless ? cfg_.p0_bias : min(P_(i, i) + rw * gap, cfg_.p0_bias));
     has_speed_ = false;
     has_rate_ = false;
@@ -229,12 +248,11 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   }
 
   void reset() noexcept override {
-    x_.template head<3>() = vertical_from(cfg_.initial_roll, cfg_.initial_pitch);
-    x_.template tail<3>() = cfg_.initial_bias;
-    P_.setZero();
-    P_(0, 0) = P_(1, 1) = P_(2, 2) = cfg_.p0_angle;
-    P_(3, 3) = P_(4, 4) = P_(5, 5) = cfg_.p0_bias;
-    constrain_covariance();
+    set_vertical(vertical_from(cfg_.initial_roll, cfg_.initial_pitch));
+    b_ = cfg_.initial_bias;
+    P_.setZero();  // the strict lower triangle stays zero: only i <= j is ever written
+    P_(0, 0) = P_(1, 1) = cfg_.p0_angle;
+    P_(2, 2) = P_(3, 3) = P_(4, 4) = cfg_.p0_bias;
     est_ = PitchEstimate<Scalar>{};
     own_accel_.setZero();
     innovation_.setZero();
@@ -251,19 +269,46 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   const PitchEstimate<Scalar>& estimate() const noexcept override { return est_; }
   const char* name() const noexcept override { return "inclination"; }
   const InclinationFilterConfig<Scalar>& config() const noexcept { return cfg_; }
-  const State& state() const noexcept { return x_; }
-  const Covariance& covariance() const noexcept { return P_; }
   bool initialized() const noexcept { return initialized_; }
+  /// [u, b]: the vertical and the gyro biases.
+  State state() const noexcept {
+    State x;
+    x << u_, b_;
+    return x;
+  }
+  /// The error state's covariance, both triangles filled.
+  ErrorCovariance error_covariance() const noexcept {
+    return P_.template selfadjointView<Eigen::Upper>();
+  }
+  /// The covariance of [u, b] the error state stands for (see Covariance).
+  Covariance covariance() const noexcept {
+    const ErrorCovariance P = error_covariance();
+    const TangentBasis E = tangent_basis();
+    Covariance C;
+    C.template topLeftCorner<3, 3>() = E * P.template topLeftCorner<2, 2>() * E.transpose() +
+                                       along_variance() * (u_ * u_.transpose());
+    C.template topRightCorner<3, 3>() = E * P.template topRightCorner<2, 3>();
+    C.template bottomLeftCorner<3, 3>() = C.template topRightCorner<3, 3>().transpose();
+    C.template bottomRightCorner<3, 3>() = P.template bottomRightCorner<3, 3>();
+    return C;
+  }
+  /// The basis across u the tangent error (d1, d2) is expressed in.
+  TangentBasis tangent_basis() const noexcept {
+    TangentBasis E;
+    E << e1_, e2_;
+    return E;
+  }
   /// The world's up (+z) in the body frame (FLU), unit.
-  Vector3<Scalar> vertical() const noexcept { return x_.template head<3>(); }
-  Vector3<Scalar> gyro_bias() const noexcept { return x_.template tail<3>(); }  ///< [rad/s]
-  Scalar roll() const noexcept { return est_.roll; }    ///< phi [rad]
-  Scalar pitch() const noexcept { return est_.pitch; }  ///< theta, paper sign [rad]
+  Vector3<Scalar> vertical() const noexcept { return u_; }
+  Vector3<Scalar> gyro_bias() const noexcept { return b_; }  ///< [rad/s]
+  Scalar roll() const noexcept { return est_.roll; }         ///< phi [rad]
+  Scalar pitch() const noexcept { return est_.pitch; }       ///< theta, paper sign [rad]
   /// Covariance of (roll, theta) [rad^2], from the vertical's through the output Jacobian
   /// (roll's row is 0 at theta = +-90 deg, where roll is undefined).
   Matrix2<Scalar> angle_covariance() const noexcept {
-    const Eigen::Matrix<Scalar, 2, 3> J = output_jacobian();
-    return J * P_.template topLeftCorner<3, 3>() * J.transpose();
+    const Matrix2<Scalar> JE = output_jacobian() * tangent_basis();
+    const Matrix2<Scalar> Pdd = error_covariance().template topLeftCorner<2, 2>();
+    return JE * Pdd * JE.transpose();
   }
   /// The own acceleration removed in the last step, body frame [m/s^2].
   const Vector3<Scalar>& own_acceleration_estimate() const noexcept { return own_accel_; }
@@ -271,6 +316,12 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   /// when the gate rejected it; zero when no measurement was formed).
   const Vector3<Scalar>& innovation() const noexcept { return innovation_; }
   Scalar nis() const noexcept { return nis_; }
+
+  /// The variance of u along itself the 3-axis measurement assumes (its NIS counts the
+  /// measurement's part along u with the variance g^2 along_variance() + r). 0.1 let a skid's
+  /// start through the slip gate on low_friction_ramp (7.5 deg); 1 cost 10 deg on BROAD's fast
+  /// translation.
+  static Scalar along_variance() noexcept { return Scalar(1e-4); }
 
   /// Up in the body frame for roll phi and paper pitch theta [rad].
   static Vector3<Scalar> vertical_from(const Scalar& phi, const Scalar& theta) noexcept {
@@ -307,71 +358,90 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     return own_acceleration(v_mean, v_dot, w, alpha, lever_);
   }
 
-  /// u+ = Rot(a) u with a = -w dt (Rodrigues, sin and 1 - cos to O(|a|^5)); P = F P F^T + Q.
+  /// u+ = Rot(a) u, E+ = Rot(a) E with a = -w dt (Rodrigues, sin and 1 - cos to O(|a|^5));
+  /// P = F P F^T + Q with F = [[I2, G], [0, I3]], G = dt [e2^T; -e1^T] (of E+).
   void predict(const Vector3<Scalar>& w, const Scalar& dt) noexcept {
     const Vector3<Scalar> a = -dt * w;
     const Scalar t2 = a.squaredNorm();
-    const Scalar c1 = Scalar(1) - t2 / Scalar(6) * (Scalar(1) - t2 / Scalar(20));  // sin t / t
-    const Scalar c2 = Scalar(0.5) - t2 / Scalar(24) * (Scalar(1) - t2 / Scalar(30));  // (1-cos)/t^2
-    Matrix3<Scalar> A;  // [a]x
-    A << Scalar(0), -a.z(), a.y(), a.z(), Scalar(0), -a.x(), -a.y(), a.x(), Scalar(0);
-    const Matrix3<Scalar> Rot = Matrix3<Scalar>::Identity() + c1 * A + c2 * (A * A);
-    const Vector3<Scalar> u = x_.template head<3>();
-    Matrix3<Scalar> B;  // d u+ / d b = -dt [u]x (to first order in dt)
-    B << Scalar(0), dt * u.z(), -dt * u.y(), -dt * u.z(), Scalar(0), dt * u.x(), dt * u.y(),
-        -dt * u.x(), Scalar(0);
-    x_.template head<3>() = Rot * u;
-    // F = [[Rot, B], [0, I]]: only the vertical's rows change.
-    Eigen::Matrix<Scalar, 3, 6> M;
-    M << Rot, B;
-    const Eigen::Matrix<Scalar, 3, 6> MP = M * P_;
-    P_.template topLeftCorner<3, 3>() = MP * M.transpose();
-    P_.template topRightCorner<3, 3>() = MP.template rightCols<3>();
-    P_.template bottomLeftCorner<3, 3>() = MP.template rightCols<3>().transpose();
+    // sin t / t and (1 - cos t) / t^2 (multiplications by the reciprocals: no division)
+    const Scalar c1 = Scalar(1) - t2 * Scalar(1.0 / 6) * (Scalar(1) - t2 * Scalar(1.0 / 20));
+    const Scalar c2 = Scalar(0.5) - t2 * Scalar(1.0 / 24) * (Scalar(1) - t2 * Scalar(1.0 / 30));
+    // Rot = I + c1 [a]x + c2 [a]x^2, [a]x^2 = a a^T - t2 I
+    const Scalar d = Scalar(1) - c2 * t2;
+    const Scalar xy = c2 * a.x() * a.y(), xz = c2 * a.x() * a.z(), yz = c2 * a.y() * a.z();
+    const Vector3<Scalar> s = c1 * a;
+    Matrix3<Scalar> Rot;
+    Rot << d + c2 * a.x() * a.x(), xy - s.z(), xz + s.y(),  //
+        xy + s.z(), d + c2 * a.y() * a.y(), yz - s.x(),     //
+        xz - s.y(), yz + s.x(), d + c2 * a.z() * a.z();
+    const Vector3<Scalar> e1 = Rot * e1_, e2 = Rot * e2_;
+    u_ = Rot * u_;
+    e1_ = e1;
+    e2_ = e2;
+    // G's rows g0 = dt e2, g1 = -dt e1; P_db = P(0..1, 2..4), P_bb = P(2..4, 2..4) (upper).
+    const Vector3<Scalar> g0 = dt * e2, g1 = -dt * e1;
+    Matrix3<Scalar> Pbb;
+    Pbb << P_(2, 2), P_(2, 3), P_(2, 4), P_(2, 3), P_(3, 3), P_(3, 4), P_(2, 4), P_(3, 4), P_(4, 4);
+    const Vector3<Scalar> h0 = Pbb * g0, h1 = Pbb * g1;  // rows of G P_bb (P_bb symmetric)
+    const Vector3<Scalar> p0(P_(0, 2), P_(0, 3), P_(0, 4)), p1(P_(1, 2), P_(1, 3), P_(1, 4));
     const Scalar qa = cfg_.rate_noise_density * cfg_.rate_noise_density * dt;
     const Scalar qb = cfg_.bias_random_walk * cfg_.bias_random_walk * dt;
-    const Vector3<Scalar> un = x_.template head<3>();
-    P_.template topLeftCorner<3, 3>() +=
-        qa * (Matrix3<Scalar>::Identity() - un * un.transpose());  // rate noise turns u only
+    // P_dd += P_db G^T + G P_bd + G P_bb G^T + qa I
+    P_(0, 0) += Scalar(2) * p0.dot(g0) + h0.dot(g0) + qa;
+    P_(0, 1) += p0.dot(g1) + p1.dot(g0) + h0.dot(g1);
+    P_(1, 1) += Scalar(2) * p1.dot(g1) + h1.dot(g1) + qa;
+    // P_db += G P_bb
+    for (int j = 0; j < 3; ++j) {
+      P_(0, 2 + j) += h0(j);
+      P_(1, 2 + j) += h1(j);
+    }
+    P_(2, 2) += qb;
     P_(3, 3) += qb;
     P_(4, 4) += qb;
-    P_(5, 5) += qb;
   }
 
-  /// The gravity measurement y = f - a_own [m/s^2], three sequential scalar updates on a copy;
-  /// false (state untouched) when the gate rejects it. Innovation and NIS recorded either way.
+  /// The gravity measurement y = f - a_own [m/s^2]: NIS first (nothing changed), then, unless
+  /// the gate rejects it (false), the update of the tangent error (H = [g I2, 0], R = r I2,
+  /// S = g^2 P_dd + r I2: one 2x2 inverse) folded into u and b. Innovation and NIS recorded
+  /// either way.
   bool correct(const Vector3<Scalar>& y, bool aided) noexcept {
     const Scalar g = cfg_.gravity;
-    const Scalar res = aided ? cfg_.aided_residual_std : cfg_.unaided_residual_std;
-    const Scalar r = cfg_.accel_noise_std * cfg_.accel_noise_std + res * res;
-    innovation_ = y - g * x_.template head<3>();
-    State x = x_;
-    Covariance P = P_;
-    Scalar nis = Scalar(0);
-    for (int i = 0; i < 3; ++i) {  // H_i = g e_i: S_i = g^2 P_ii + r, K_i = g P_:i / S_i
-      const Scalar s = g * g * P(i, i) + r;
-      const Scalar nu = y(i) - g * x(i);
-      const State pc = P.col(i);
-      const Scalar k = g / s;
-      x += (k * nu) * pc;
-      P.noalias() -= (k * g) * (pc * pc.transpose());
-      nis += nu * nu / s;
-      if (i == 0) est_.gain << pc(0) * k, -pc(4) * k;  // x-axis gains (u_x ~ theta, paper bias)
-    }
-    nis_ = nis;
-    est_.innovation = innovation_.x() / g;  // ~ theta_a - theta near level [rad]
-    est_.innovation_variance = P_(0, 0) + r / (g * g);
+    const Scalar g2 = g * g;
+    const Scalar r = aided ? r_aided_ : r_unaided_;
+    innovation_ = y - g * u_;
+    const Scalar n0 = e1_.dot(innovation_), n1 = e2_.dot(innovation_);
+    const Scalar na = u_.dot(innovation_);  // along u: moves no state, counts in the NIS
+    const Scalar p00 = P_(0, 0), p01 = P_(0, 1), p11 = P_(1, 1);
+    const Scalar s00 = g2 * p00 + r, s01 = g2 * p01, s11 = g2 * p11 + r;
+    const Scalar id = Scalar(1) / (s00 * s11 - s01 * s01);
+    const Scalar i00 = id * s11, i01 = -id * s01, i11 = id * s00;  // S^-1
+    const Scalar w0 = i00 * n0 + i01 * n1, w1 = i01 * n0 + i11 * n1;  // S^-1 nu_d
+    nis_ = n0 * w0 + n1 * w1 + na * na * (aided ? inv_s_along_aided_ : inv_s_along_unaided_);
+    // the x-axis measurement's innovation (~ theta near level) [rad] and variance [rad^2]
+    const Scalar ex0 = e1_.x(), ex1 = e2_.x();
+    est_.innovation = innovation_.x() * inv_g_;
+    est_.innovation_variance = ex0 * ex0 * p00 + Scalar(2) * ex0 * ex1 * p01 + ex1 * ex1 * p11 +
+                               along_variance() * u_.x() * u_.x() + r * inv_g_ * inv_g_;
     if (!is_finite(nis_)) return false;
     const Scalar gate = aided ? cfg_.innovation_gate : cfg_.unaided_innovation_gate;
     if (gate > Scalar(0) && nis_ > gate && !reacquire_) return false;
     reacquire_ = false;
-    // u's correction across u only: its part along u would rescale the length and so the
-    // tangent step after normalize() (by 1 / (1 + nu_r / g): unbounded as |f| -> 0)
-    const Vector3<Scalar> u = x_.template head<3>();
-    const Vector3<Scalar> du = x.template head<3>() - u;
-    x.template head<3>() = u + (du - u * u.dot(du));
-    x_ = x;
-    P_ = P;
+    // L = P_:d (5x2), K = g L S^-1; dx = K nu_d, P -= g^2 L S^-1 L^T (upper triangle)
+    Eigen::Matrix<Scalar, 5, 1> l0, l1;
+    l0 << p00, p01, P_(0, 2), P_(0, 3), P_(0, 4);
+    l1 << p01, p11, P_(1, 2), P_(1, 3), P_(1, 4);
+    const Eigen::Matrix<Scalar, 5, 1> m0 = g2 * (i00 * l0 + i01 * l1);
+    const Eigen::Matrix<Scalar, 5, 1> m1 = g2 * (i01 * l0 + i11 * l1);
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i <= j; ++i) P_(i, j) -= m0(i) * l0(j) + m1(i) * l1(j);
+    const Eigen::Matrix<Scalar, 5, 1> dx = g * (w0 * l0 + w1 * l1);
+    // the gains of u_x and the paper bias for a unit x-axis innovation [1/(m/s^2)] (the
+    // tangent innovation is then E^T e_x)
+    const Scalar k0 = g * (i00 * ex0 + i01 * ex1), k1 = g * (i01 * ex0 + i11 * ex1);
+    est_.gain << ex0 * (k0 * p00 + k1 * p01) + ex1 * (k0 * p01 + k1 * p11),
+        -(k0 * l0(3) + k1 * l1(3));
+    u_ += dx(0) * e1_ + dx(1) * e2_;
+    b_ += dx.template tail<3>();
     return true;
   }
 
@@ -380,17 +450,15 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     const Vector3<Scalar>& f = imu.specific_force;
     const bool usable = accelerometer_usable(f, cfg_.min_specific_force);
     if (usable && cfg_.init_from_accel) {  // the robot is taken to be at rest
-      x_.template head<3>() = f.normalized();
-      const Scalar res = odo.valid ? cfg_.aided_residual_std : cfg_.unaided_residual_std;
-      const Scalar r = cfg_.accel_noise_std * cfg_.accel_noise_std + res * res;
-      P_.template topLeftCorner<3, 3>() =
-          Matrix3<Scalar>::Identity() * (r / (cfg_.gravity * cfg_.gravity));
-      constrain_covariance();
+      set_vertical(f.normalized());
+      const Scalar r = odo.valid ? r_aided_ : r_unaided_;
+      P_(0, 0) = P_(1, 1) = r / (cfg_.gravity * cfg_.gravity);
+      P_(0, 1) = Scalar(0);
       est_.measurement_used = true;
     }
     const Vector3<Scalar>& gyro = imu.angular_rate;
     if (is_finite(gyro.x()) && is_finite(gyro.y()) && is_finite(gyro.z())) {
-      last_rate_ = gyro - x_.template tail<3>();
+      last_rate_ = gyro - b_;
       has_rate_ = true;
       if (odo.valid && is_finite(odo.speed)) {
         last_speed_ = odo.speed + cfg_.axle_height * last_rate_.y();
@@ -404,53 +472,68 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     }
   }
 
-  /// Back to unit length (one Newton step of 1/sqrt: |u| stays within 1e-12 of 1 at the steps'
-  /// size of change; a far-off length is renormalised exactly), then constrain_covariance().
-  void normalize() noexcept {
-    using std::sqrt;
-    const Scalar n2 = x_.template head<3>().squaredNorm();
-    const Scalar d = n2 - Scalar(1);
-    if (d > Scalar(-0.01) && d < Scalar(0.01))
-      x_.template head<3>() *= (Scalar(3) - n2) / Scalar(2);
-    else if (n2 > Scalar(0) && is_finite(n2))
-      x_.template head<3>() /= sqrt(n2);
-    constrain_covariance();
+  /// u = up (unit) and a fresh basis across it: e1 from the body axis least aligned with u.
+  void set_vertical(const Vector3<Scalar>& up) noexcept {
+    using std::abs;
+    u_ = up;
+    const Scalar ax = abs(u_.x()), ay = abs(u_.y()), az = abs(u_.z());
+    const Vector3<Scalar> axis = ax <= ay && ax <= az ? Vector3<Scalar>::UnitX()
+                                 : ay <= az           ? Vector3<Scalar>::UnitY()
+                                                      : Vector3<Scalar>::UnitZ();
+    e1_ = (axis - u_ * u_.dot(axis)).normalized();
+    e2_ = u_.cross(e1_);
   }
 
-  /// u's length is no attitude: the covariance keeps only u's tangent part (projected with
-  /// T = I - u u^T) plus a small fixed variance 1e-4 along u, uncorrelated with the rest. The
-  /// measurement's part along u (|f| - g, and g (cos(error) - 1)) still counts in the NIS, so
-  /// the slip gate sees it (0.1 let a skid's start through on low_friction_ramp: 7.5 deg).
-  void constrain_covariance() noexcept {
-    const Vector3<Scalar> u = x_.template head<3>();
-    const Matrix3<Scalar> T = Matrix3<Scalar>::Identity() - u * u.transpose();
-    const Matrix3<Scalar> Puu = T * P_.template topLeftCorner<3, 3>() * T;
-    const Matrix3<Scalar> Pub = T * P_.template topRightCorner<3, 3>();
-    P_.template topLeftCorner<3, 3>() = Puu + Scalar(1e-4) * (u * u.transpose());
-    P_.template topRightCorner<3, 3>() = Pub;
-    P_.template bottomLeftCorner<3, 3>() = Pub.transpose();
+  /// u back to unit length and E re-orthonormalised across it (Gram-Schmidt of e1, e2 = u x e1:
+  /// to first order the transport of E with the correction). 1/sqrt(1 + d) by its series to d^3
+  /// (error 0.27 d^4: 3e-13 for a 0.03 rad correction, d = 1e-3; one Newton step left 4e-7); a
+  /// far-off length is renormalised exactly.
+  void normalize() noexcept {
+    using std::sqrt;
+    Vector3<Scalar> u = u_, e1 = e1_;  // locals: no store-to-load round trips through members
+    const Scalar n2 = u.squaredNorm();
+    const Scalar d = n2 - Scalar(1);
+    if (d > Scalar(-0.01) && d < Scalar(0.01))
+      u *= inv_sqrt_near_one(d);
+    else if (n2 > Scalar(0) && is_finite(n2))
+      u /= sqrt(n2);
+    e1 -= u * u.dot(e1);
+    const Scalar m2 = e1.squaredNorm();
+    const Scalar dm = m2 - Scalar(1);
+    if (dm > Scalar(-0.01) && dm < Scalar(0.01)) {
+      e1 *= inv_sqrt_near_one(dm);
+    } else if (m2 > Scalar(1e-6) && is_finite(m2)) {
+      e1 /= sqrt(m2);
+    } else if (is_finite(n2)) {  // e1 collapsed onto u (a correction of ~90 deg): a new basis
+      set_vertical(u);
+      return;
+    }
+    u_ = u;
+    e1_ = e1;
+    e2_ = u.cross(e1);
+  }
+
+  /// 1 / sqrt(1 + d) for |d| < 0.01: 1 - d/2 + 3 d^2/8 - 5 d^3/16.
+  static Scalar inv_sqrt_near_one(const Scalar& d) noexcept {
+    return Scalar(1) + d * (Scalar(-0.5) + d * (Scalar(0.375) - d * Scalar(0.3125)));
   }
 
   /// The vertical's variance across itself: half the trace of the tangent part [rad^2].
-  Scalar tangent_variance() const noexcept {
-    const Vector3<Scalar> u = x_.template head<3>();
-    const Matrix3<Scalar>& Puu = P_.template topLeftCorner<3, 3>();
-    return (Puu.trace() - u.dot(Puu * u)) / Scalar(2);
-  }
+  Scalar tangent_variance() const noexcept { return (P_(0, 0) + P_(1, 1)) / Scalar(2); }
 
-  /// Adds (target - tangent_variance()) (I - u u^T) to the vertical's covariance if positive.
+  /// Adds (target - tangent_variance()) I2 to the tangent covariance if positive.
   void raise_tangent_variance(const Scalar& target) noexcept {
     const Scalar add = target - tangent_variance();
     if (!(add > Scalar(0))) return;
-    const Vector3<Scalar> u = x_.template head<3>();
-    P_.template topLeftCorner<3, 3>() += add * (Matrix3<Scalar>::Identity() - u * u.transpose());
+    P_(0, 0) += add;
+    P_(1, 1) += add;
   }
 
   /// d(roll, theta)/du at the current u (unit).
   Eigen::Matrix<Scalar, 2, 3> output_jacobian() const noexcept {
     using std::max;
     using std::sqrt;
-    const Vector3<Scalar> u = x_.template head<3>();
+    const Vector3<Scalar>& u = u_;
     const Scalar rho2 = max(u.y() * u.y() + u.z() * u.z(), Scalar(1e-12));
     const Scalar rho = sqrt(rho2);
     Eigen::Matrix<Scalar, 2, 3> J;
@@ -458,31 +541,41 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     return J;
   }
 
+  /// One check of everything the step wrote (a NaN or an infinity anywhere makes the sum
+  /// non-finite; e2 = u x e1 is finite with them): free on the good path.
   bool finite_state() const noexcept {
-    return x_.allFinite() && P_.allFinite() && est_.gain.allFinite() &&
-           is_finite(est_.innovation) && is_finite(est_.innovation_variance);
+    return is_finite(u_.sum() + e1_.sum() + b_.sum() + P_.sum() + est_.gain.sum() +
+                     est_.innovation + est_.innovation_variance);
   }
 
   void publish() noexcept {
     using std::atan2;
     using std::sqrt;
-    const Vector3<Scalar> u = x_.template head<3>();
+    const Vector3<Scalar>& u = u_;
     const Scalar rho = sqrt(u.y() * u.y() + u.z() * u.z());
     est_.roll = atan2(u.y(), u.z());
     est_.pitch = atan2(u.x(), rho);
-    est_.bias = -x_(4);  // paper-sign pitch-rate bias = -FLU y bias
-    // (theta, -b_y): d theta/du = (rho, -u_x u_y / rho, -u_x u_z / rho)
+    est_.bias = -b_.y();  // paper-sign pitch-rate bias = -FLU y bias
+    // (theta, -b_y): d theta/du = jt = (rho, -u_x u_y / rho, -u_x u_z / rho), across u, so
+    // var(theta) = c^T P_dd c with c = E^T jt
     const Scalar inv = rho > Scalar(1e-9) ? Scalar(1) / rho : Scalar(0);
     const Vector3<Scalar> jt(rho, -u.x() * u.y() * inv, -u.x() * u.z() * inv);
-    const Scalar pt = jt.dot(P_.template topLeftCorner<3, 3>() * jt);
-    const Scalar ptb = -jt.dot(P_.template block<3, 1>(0, 4));
-    est_.covariance << pt, ptb, ptb, P_(4, 4);
+    const Scalar c0 = e1_.dot(jt), c1 = e2_.dot(jt);
+    const Scalar pt = c0 * c0 * P_(0, 0) + Scalar(2) * c0 * c1 * P_(0, 1) + c1 * c1 * P_(1, 1);
+    const Scalar ptb = -(c0 * P_(0, 3) + c1 * P_(1, 3));
+    est_.covariance << pt, ptb, ptb, P_(3, 3);
   }
 
   InclinationFilterConfig<Scalar> cfg_;
   Vector3<Scalar> lever_ = Vector3<Scalar>::Zero();
-  State x_ = State::Zero();
-  Covariance P_ = Covariance::Identity();
+  Scalar inv_g_ = Scalar(1);                            ///< 1 / gravity [s^2/m]
+  Scalar r_aided_ = Scalar(0), r_unaided_ = Scalar(0);  ///< Cov(eta) per axis [(m/s^2)^2]
+  Scalar inv_s_along_aided_ = Scalar(0), inv_s_along_unaided_ = Scalar(0);  ///< 1 / S along u
+  Vector3<Scalar> u_ = Vector3<Scalar>::UnitZ();   ///< up in the body frame, unit
+  Vector3<Scalar> e1_ = Vector3<Scalar>::UnitX();  ///< tangent basis across u
+  Vector3<Scalar> e2_ = Vector3<Scalar>::UnitY();  ///< u x e1
+  Vector3<Scalar> b_ = Vector3<Scalar>::Zero();    ///< FLU gyro biases [rad/s]
+  ErrorCovariance P_ = ErrorCovariance::Zero();    ///< upper triangle; the lower stays zero
   PitchEstimate<Scalar> est_;
   Vector3<Scalar> own_accel_ = Vector3<Scalar>::Zero();
   Vector3<Scalar> innovation_ = Vector3<Scalar>::Zero();

@@ -395,6 +395,82 @@ TEST(InclinationFilter, StepRules) {
   EXPECT_EQ(k1.estimate().pitch, k2.estimate().pitch);
 }
 
+TEST(InclinationFilter, ErrorStateKeepsItsBasisAndCovarianceInShape) {
+  // The error-state form (docs/design.md 3.11): u and the basis E = [e1, e2] across it stay
+  // orthonormal and right-handed (to 1e-10) through 60 s of tumbling at up to 4 rad/s, the error
+  // covariance stays symmetric positive definite, and the 6x6 covariance it stands for has u
+  // as an eigenvector of variance along_variance(), uncorrelated with the biases.
+  InclinationFilter<double> f;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double dt = 0.01;
+  Mat3 R = rot_x(0.3);  // body -> world
+  double worst_basis = 0, worst_along = 0;
+  for (int k = 0; k < 6000; ++k) {
+    const double t = k * dt;
+    const Vec3 w(4.0 * std::sin(0.7 * t), 2.5 * std::cos(0.4 * t), 1.0);
+    R = R * Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix();
+    ImuSample<double> s;
+    s.specific_force = R.transpose() * Vec3(0, 0, kG) + 0.5 * Vec3(n(rng), n(rng), n(rng));
+    s.angular_rate = w + 0.002 * Vec3(n(rng), n(rng), n(rng));
+    ASSERT_NE(f.update(s, k ? dt : 0.0).status, EstimatorStatus::reset) << "k = " << k;
+    const Vec3 u = f.vertical();
+    const Eigen::Matrix<double, 3, 2> E = f.tangent_basis();
+    Mat3 B;
+    B << E, u;
+    const double off = (B.transpose() * B - Mat3::Identity()).cwiseAbs().maxCoeff();
+    worst_basis = std::max(worst_basis, off);
+    worst_basis = std::max(worst_basis, std::abs(B.determinant() - 1));
+    const Eigen::Matrix<double, 6, 6> C = f.covariance();
+    const Vec3 Cu = C.topLeftCorner<3, 3>() * u;
+    const double along = InclinationFilter<double>::along_variance();
+    worst_along = std::max(worst_along, (Cu - along * u).norm());
+    worst_along = std::max(worst_along, (C.bottomLeftCorner<3, 3>() * u).norm());
+    const Eigen::Matrix<double, 5, 5> P = f.error_covariance();
+    ASSERT_EQ(P, P.transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(P);
+    ASSERT_GT(eig.eigenvalues().minCoeff(), 0.0) << "k = " << k;
+  }
+  EXPECT_LT(worst_basis, 1e-10);  // rounding and the 1/sqrt series (0.27 d^4)
+  EXPECT_LT(worst_along, 1e-12);
+}
+
+TEST(InclinationFilter, NisIsTheThreeAxisMeasurements) {
+  // The NIS is computed from the tangent part and the part along u separately, before the
+  // update; it must equal nu^T S^-1 nu of the 3-axis measurement y = g u + eta with
+  // S = g^2 P_uu + r I from the 6x6 covariance at the predicted state. The predicted state is
+  // a copy stepped with the same gyro and odometry but an unusable (zero) specific force.
+  InclinationFilterConfig<double> c;
+  InclinationFilter<double> f(c);
+  const double r = c.accel_noise_std * c.accel_noise_std +
+                   c.aided_residual_std * c.aided_residual_std;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const OdometrySample<double> odo = odometry_from_wheel_rates(4.0, 4.4, 0.075);
+  int checked = 0;
+  for (int k = 0; k < 400; ++k) {
+    ImuSample<double> s;
+    s.specific_force = rot_y(0.2) * Vec3(0.3, 0, kG) + 0.4 * Vec3(n(rng), n(rng), n(rng));
+    s.angular_rate = Vec3(0.3, -0.2, 0.5) + 0.01 * Vec3(n(rng), n(rng), n(rng));
+    if (k == 0) {
+      f.update_with_odometry(s, odo, 0.0);
+      continue;
+    }
+    InclinationFilter<double> predicted = f;
+    ImuSample<double> no_force = s;
+    no_force.specific_force.setZero();
+    predicted.update_with_odometry(no_force, odo, 0.01);
+    f.update_with_odometry(s, odo, 0.01);
+    const Vec3 nu = s.specific_force - f.own_acceleration_estimate() - kG * predicted.vertical();
+    const Mat3 S = kG * kG * predicted.covariance().topLeftCorner<3, 3>() + r * Mat3::Identity();
+    const double expected = nu.dot(S.inverse() * nu);
+    ASSERT_NEAR(f.nis(), expected, 1e-9 * (1 + expected)) << "k = " << k;
+    EXPECT_LT((f.innovation() - nu).norm(), 1e-10);  // [m/s^2]
+    ++checked;
+  }
+  EXPECT_EQ(checked, 399);
+}
+
 TEST(InclinationFilter, FloatInstantiates) {
   InclinationFilter<float> f;
   ImuSample<float> s;
