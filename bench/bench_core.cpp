@@ -191,7 +191,8 @@ struct FloorKalman {
 /// scalars: own acceleration from the odometry and the gyro, u and E = [e1, e2] turned by
 /// Rodrigues, the 5x5 error covariance's upper triangle predicted and updated with the joint
 /// 2x2 tangent update, the NIS with the part along u, u and E renormalised (1/sqrt's series),
-/// roll, pitch and var(theta) published. No gate, no status, no finiteness check.
+/// roll and pitch (fast_atan2, as the filter) and var(theta) published. No gate, no status,
+/// no finiteness check.
 struct FloorInclination {
   double u[3] = {0, 0, 1}, e1[3] = {1, 0, 0}, e2[3] = {0, 1, 0}, b[3] = {0, 0, 0};
   double P[5][5] = {};  // upper triangle
@@ -287,8 +288,8 @@ struct FloorInclination {
     // publish: roll, pitch, var(theta) = c^T P_dd c, c = E^T d theta/du
     PitchEstimate<double> e;
     const double rho = std::sqrt(u[1] * u[1] + u[2] * u[2]), inv = 1.0 / rho;
-    e.roll = std::atan2(u[1], u[2]);
-    e.pitch = std::atan2(u[0], rho);
+    e.roll = fast_atan2(u[1], u[2]);  // as the filter (fast_atan2.hpp)
+    e.pitch = fast_atan2(u[0], rho);
     const double jt[3] = {rho, -u[0] * u[1] * inv, -u[0] * u[2] * inv};
     const double k0 = dot(e1, jt), k1 = dot(e2, jt);
     const double pt = k0 * k0 * P[0][0] + 2 * k0 * k1 * P[0][1] + k1 * k1 * P[1][1];

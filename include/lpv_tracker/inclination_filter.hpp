@@ -37,7 +37,9 @@
 // raised to reacquire_variance and the next measurement is fused whatever its NIS, so a filter
 // that drifted far re-acquires from the accelerometer.
 // Without odometry (OdometrySample::valid false, or update(imu, dt)) it is a plain roll/pitch
-// filter. Step rules: pitch_estimator.hpp. noexcept, allocation-free, templated on the scalar.
+// filter. Roll and pitch through fast_atan2 (bounded error: 1e-13 rad in double, 4e-7 in float).
+// Step rules: pitch_estimator.hpp. noexcept, allocation-free, templated on the scalar (float,
+// double: fast_atan2's).
 #pragma once
 
 #include <algorithm>
@@ -45,6 +47,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "lpv_tracker/fast_atan2.hpp"
 #include "lpv_tracker/own_acceleration.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
 #include "lpv_tracker/types.hpp"
@@ -548,13 +551,14 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
                      est_.innovation + est_.innovation_variance);
   }
 
+  /// Roll and pitch with fast_atan2 (fast_atan2.hpp: within 1e-13 rad of atan2 in double,
+  /// 4e-7 in float; float and double only), the bias and the covariance of (theta, bias).
   void publish() noexcept {
-    using std::atan2;
     using std::sqrt;
     const Vector3<Scalar>& u = u_;
     const Scalar rho = sqrt(u.y() * u.y() + u.z() * u.z());
-    est_.roll = atan2(u.y(), u.z());
-    est_.pitch = atan2(u.x(), rho);
+    est_.roll = fast_atan2(u.y(), u.z());
+    est_.pitch = fast_atan2(u.x(), rho);
     est_.bias = -b_.y();  // paper-sign pitch-rate bias = -FLU y bias
     // (theta, -b_y): d theta/du = jt = (rho, -u_x u_y / rho, -u_x u_z / rho), across u, so
     // var(theta) = c^T P_dd c with c = E^T jt
