@@ -30,7 +30,7 @@ class HeightfieldMarker(unittest.TestCase):
 
     def run_plant(self, name, scenario):
         """The plant on `scenario` for 2 s of real time; (the MarkerArray messages received
-        while it ran, the master's published topics once its odom was up, its log)."""
+        while it ran, the master's published topics once all of the plant's were up, its log)."""
         import rospy
         from visualization_msgs.msg import MarkerArray
 
@@ -52,7 +52,9 @@ class HeightfieldMarker(unittest.TestCase):
             deadline = time.time() + NODE_TIMEOUT
             while time.time() < deadline and proc.poll() is None:
                 topics = [t for t, _ in rospy.get_published_topics()]
-                if "/odom" in topics and (got or "/terrain_heightfield" not in topics):
+                # diagnostics is advertised last, once every other topic is (run() after the
+                # constructor): a list taken before it may miss terrain_heightfield
+                if "/diagnostics" in topics and (got or "/terrain_heightfield" not in topics):
                     break
                 time.sleep(0.05)
             time.sleep(0.5)  # a second message would be a bug: give it the time to come
