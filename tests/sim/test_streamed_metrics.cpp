@@ -17,16 +17,17 @@
 #include "lpv_tracker/sim/closed_loop.hpp"
 #include "lpv_tracker/sim/metrics.hpp"
 #include "lpv_tracker/sim/run_phases.hpp"
+#include "shipped_config.hpp"
 
 namespace lt = lpv_tracker;
+using lt::sim::test::shipped_gains;
+using lt::sim::test::shipped_scenario;
 using lt::sim::Metrics;
 using lt::sim::MetricsOptions;
 using lt::sim::PhaseMetrics;
 using lt::sim::TraceRow;
 
 namespace {
-
-const std::string kConfig = std::string(LPV_TRACKER_SOURCE_DIR) + "/config/";
 
 // ---- the batch reference: compute_metrics of commit 3efe146, unchanged but for its name --------
 namespace batch {
@@ -270,10 +271,10 @@ Metrics streamed(const std::vector<TraceRow>& rows, const MetricsOptions& o) {
 // with its phases and a pitch event: the accumulator fed row by row as lpv_sim does equals the
 // batch metrics.
 TEST(StreamedMetrics, EqualTheBatchOnesOnAClosedLoopRun) {
-  lt::io::Scenario sc = lt::io::load_scenario_file(kConfig + "scenarios/faults/big_push.yaml");
+  lt::io::Scenario sc = shipped_scenario("faults/big_push");
   sc.duration = 26.0;
   lt::sim::ClosedLoopOptions o;
-  o.gains = lt::io::load_gain_file(kConfig + "gains/paper.yaml").schedule;
+  o.gains = shipped_gains(lt::sim::ControllerKind::lpv);
   o.kalman.r = std::pow(0.15 / 9.81, 2);
   MetricsOptions mo;
   mo.control_dt = sc.control_dt;
@@ -307,7 +308,7 @@ TEST(StreamedMetrics, EqualTheBatchOnesOnAClosedLoopRun) {
 // answers worked out by hand.
 TEST(StreamedMetrics, SettlingSearchesRestartAsTheBatchOnes) {
   MetricsOptions mo;  // 10 ms rows; holds: recovery 2 s, re-convergence 1 s, stop 1 s
-  lt::io::Scenario sc = lt::io::load_scenario_file(kConfig + "scenarios/short_test.yaml");
+  lt::io::Scenario sc = shipped_scenario("short_test");
   lt::sim::PhaseOptions po;
   po.time_step = 0.01;
   mo.phases = lt::sim::run_phases(sc, po);
@@ -356,7 +357,7 @@ TEST(StreamedMetrics, AddAllocatesNothing) {
   MetricsOptions mo;
   mo.pitch_event_time = 1.0;
   mo.phases = lt::sim::run_phases(
-      lt::io::load_scenario_file(kConfig + "scenarios/short_test.yaml"), lt::sim::PhaseOptions{});
+      shipped_scenario("short_test"), lt::sim::PhaseOptions{});
   lt::sim::MetricsAccumulator acc(mo);
   TraceRow r;
   r.push_active = true;
