@@ -356,8 +356,7 @@ TEST(StreamedMetrics, NoRowsIsAnError) {
 TEST(StreamedMetrics, AddAllocatesNothing) {
   MetricsOptions mo;
   mo.pitch_event_time = 1.0;
-  mo.phases = lt::sim::run_phases(
-      shipped_scenario("short_test"), lt::sim::PhaseOptions{});
+  mo.phases = lt::sim::run_phases(shipped_scenario("short_test"), lt::sim::PhaseOptions{});
   lt::sim::MetricsAccumulator acc(mo);
   TraceRow r;
   r.push_active = true;
