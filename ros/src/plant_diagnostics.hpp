@@ -7,9 +7,10 @@
 //
 // Three statuses, named "<node name>: <task>" (as diagnostic_updater names them):
 //   cmd_vel  ERROR while the newest cmd_vel is invalid (non-finite or overflowing: wheels
-//            stopped); WARN when, since the last report, cmd_vel timed out (realtime, wheels
-//            stopped) or a command was scaled to the wheel speed limit (curvature kept);
-//            else OK (before the first command: OK "waiting for cmd_vel").
+//            stopped); WARN from a cmd_vel timeout (realtime, wheels stopped) until the next
+//            command, or when, since the last report, a command was scaled to the wheel speed
+//            limit (curvature kept); else OK (before the first command: OK "waiting for
+//            cmd_vel").
 //   physics  ERROR after a blow-up or a non-finite state (the node stops, exit 3); WARN when,
 //            since the last report, a motor was at its torque limit (wheels.max_torque) at a
 //            control instant or a wheel odometry update was rejected; else OK.
@@ -39,6 +40,7 @@ struct PlantHealth {
   std::uint64_t scaled = 0;    ///< beyond the wheel speed limit (scaled down)
   std::uint64_t timeouts = 0;  ///< realtime: no cmd_vel for cmd_vel_timeout (wheels stopped)
   bool cmd_invalid = false;    ///< the newest cmd_vel was invalid
+  bool cmd_timed_out = false;  ///< realtime: no cmd_vel since the last timeout
   // physics
   std::uint64_t torque_limited_steps = 0;  ///< control instants with a motor at its torque limit
   std::uint64_t odometry_rejected = 0;     ///< wheel odometry updates skipped (non-finite)
@@ -59,7 +61,7 @@ struct PlantHealth {
     cmd.hardware_id = hw;
     if (cmd_invalid)
       cmd.summary(kError, "invalid cmd_vel (non-finite or overflowing): wheels stopped");
-    else if (timeouts > last_.timeouts)
+    else if (cmd_timed_out || timeouts > last_.timeouts)
       cmd.summary(kWarn, "cmd_vel timed out: wheels stopped");
     else if (scaled > last_.scaled)
       cmd.summary(kWarn, "cmd_vel beyond the wheel speed limit: scaled down, curvature kept");

@@ -314,6 +314,7 @@ class PlantNode {
           ROS_WARN_THROTTLE(1.0, "lpv_tracker_plant: no cmd_vel for %.2f s: wheels stopped",
                             p_.cmd_vel_timeout);
           ++health_.timeouts;
+          health_.cmd_timed_out = true;
           wheels_ = {};
           have_cmd_ = false;
         }
@@ -529,6 +530,7 @@ class PlantNode {
     have_cmd_ = true;
     last_cmd_wall_ = Clock::now();
     ++health_.commands;
+    health_.cmd_timed_out = false;
     const double v = m->linear.x, w = m->angular.z;
     // Non-finite, or finite with overflowing wheel speeds (to_wheel_speeds: invalid): zero
     // wheel speeds. ERROR at the first of a run of bad commands, then every 5 s while it lasts.

@@ -5,7 +5,7 @@ wheels with an ERROR log, a huge finite command is scaled down to the motors' sp
 (curvature kept) without blowing the physics up, the odometry stays finite throughout, and a
 good command afterwards moves the robot again; without any cmd_vel the wheels stop after
 cmd_vel_timeout. The plant's cmd_vel diagnostic says so: ERROR while a bad command stands, WARN
-while commands are scaled or after the timeout, OK again on good ones."""
+while commands are scaled or from the timeout to the next command, OK again on good ones."""
 
 import math
 import sys
@@ -209,7 +209,11 @@ class PlantCmdFaults(unittest.TestCase):
                         f"cmd_vel timeout: still moving {[round(v, 3) for _, v, _, _ in quiet]}")
         logs = self.rec.window(self.rec.logs, t0, t1 + LOG_REACT)
         self.assertTrue(any(level == 4 and "no cmd_vel" in m for _, level, m in logs), logs)
-        self.assert_diagnostic(t0, t1, 1, "cmd_vel timed out", "cmd_vel timeout")
+        # WARN from the timeout (about t0 + TIMEOUT) until the next command: every report a
+        # further STOP later says so, however the first one fell against the period
+        late = self.rec.window(self.rec.diags, t0 + TIMEOUT + STOP, t1)
+        self.assertTrue(late and all(lv == 1 and "cmd_vel timed out" in m for _, lv, m in late),
+                        f"cmd_vel timeout: cmd_vel diagnostics {late}")
         self.assert_moving(*self.phase(GOOD, 1.2), "after the timeout")
         print("time to stop [s]: " + ", ".join(f"{k} {v:.3f}" for k, v in stops.items()) +
               f"; saturated v max {v_max:.3f} m/s (limit {HUGE_V:.3f}), "
