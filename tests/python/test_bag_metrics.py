@@ -131,21 +131,49 @@ def test_metrics_match_the_analytic_values(bag_path):
 
 
 def test_flat_run_without_push_has_null_optional_metrics():
-    rows = [bag_metrics.Row(t=k * DT, e1=0.0, e2=0.0, e3=0.0, theta_true=0.0, theta_hat=0.0,
-                            theta_kf=0.0, theta_accel=0.0, theta_gyro=0.0, v_r0=0.3,
-                            ground_speed=0.3, outside_polytope=False, push_active=False)
-            for k in range(10)]
+    rows = [
+        bag_metrics.Row(
+            t=k * DT,
+            e1=0.0,
+            e2=0.0,
+            e3=0.0,
+            theta_true=0.0,
+            theta_hat=0.0,
+            theta_kf=0.0,
+            theta_accel=0.0,
+            theta_gyro=0.0,
+            v_r0=0.3,
+            ground_speed=0.3,
+            outside_polytope=False,
+            push_active=False,
+        )
+        for k in range(10)
+    ]
     m = bag_metrics.compute_metrics(rows, DT)
     assert m["ground_speed_rms_error"] is None and m["recovery_time"] is None
 
 
 def test_rows_past_the_reference_end_are_outside_the_error_span():
     """As sim::compute_metrics: the errors over the reference's span, the duration over all."""
-    rows = [bag_metrics.Row(t=k * DT, e1=0.1 if k >= 6 else 0.0, e2=0.0, e3=0.0,
-                            theta_true=0.0, theta_hat=0.0, theta_kf=0.0, theta_accel=0.0,
-                            theta_gyro=0.0, v_r0=0.3, ground_speed=0.3, outside_polytope=k >= 6,
-                            push_active=False, reference_finished=k >= 8)
-            for k in range(10)]
+    rows = [
+        bag_metrics.Row(
+            t=k * DT,
+            e1=0.1 if k >= 6 else 0.0,
+            e2=0.0,
+            e3=0.0,
+            theta_true=0.0,
+            theta_hat=0.0,
+            theta_kf=0.0,
+            theta_accel=0.0,
+            theta_gyro=0.0,
+            v_r0=0.3,
+            ground_speed=0.3,
+            outside_polytope=k >= 6,
+            push_active=False,
+            reference_finished=k >= 8,
+        )
+        for k in range(10)
+    ]
     m = bag_metrics.compute_metrics(rows, DT)
     assert m["duration_s"] == pytest.approx(10 * DT) and m["metric_span_s"] == pytest.approx(8 * DT)
     assert m["rms_e1"] == pytest.approx(0.1 * math.sqrt(2 / 8), abs=1e-12)
@@ -164,23 +192,48 @@ def test_cli_writes_json_and_compares(bag_path, tmp_path):
     r = subprocess.run(cmd + ["--compare", str(ref), "--rtol", "0.01"], capture_output=True)
     assert r.returncode == 0, r.stdout
     ref.write_text(json.dumps({**m, "rms_e3": m["rms_e3"] * 1.02}))  # 2 % off: fails
-    r = subprocess.run(cmd + ["--compare", str(ref), "--rtol", "0.01"], capture_output=True,
-                       text=True)
+    r = subprocess.run(
+        cmd + ["--compare", str(ref), "--rtol", "0.01"], capture_output=True, text=True
+    )
     assert r.returncode == 1 and "FAIL rms_e3" in r.stdout
 
 
 def test_missing_rows_are_counted():
-    rows = [bag_metrics.Row(t=k * DT, e1=0.0, e2=0.0, e3=0.0, theta_true=0.0, theta_hat=0.0,
-                            theta_kf=0.0, theta_accel=0.0, theta_gyro=0.0, v_r0=0.3,
-                            ground_speed=0.3, outside_polytope=False, push_active=False)
-            for k in range(10) if k not in (3, 4, 7)]
+    rows = [
+        bag_metrics.Row(
+            t=k * DT,
+            e1=0.0,
+            e2=0.0,
+            e3=0.0,
+            theta_true=0.0,
+            theta_hat=0.0,
+            theta_kf=0.0,
+            theta_accel=0.0,
+            theta_gyro=0.0,
+            v_r0=0.3,
+            ground_speed=0.3,
+            outside_polytope=False,
+            push_active=False,
+        )
+        for k in range(10)
+        if k not in (3, 4, 7)
+    ]
     assert bag_metrics.missing_rows(rows, DT) == 3
     assert bag_metrics.missing_rows(rows[:3], DT) == 0
 
 
 def test_bag_without_status_topic_is_an_error(bag_path):
-    r = subprocess.run([sys.executable, str(REPO / "tools/bag_metrics.py"), str(bag_path),
-                        "--status-topic", "/nothing"], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(REPO / "tools/bag_metrics.py"),
+            str(bag_path),
+            "--status-topic",
+            "/nothing",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "no /nothing messages" in r.stderr
 
 
@@ -192,9 +245,13 @@ def test_a_dropped_message_is_a_recording_problem(bag_path, tmp_path):
     cut = tmp_path / "cut.bag"
     copy_bag(bag_path, cut, lambda topic, k: not (topic == "/plant_truth" and k == 17))
     assert bag_metrics.recording_problems(str(cut)) == [
-        f"{cut}: /plant_truth: {N - 1} messages, the run produced {N} (1 lost)"]
-    r = subprocess.run([sys.executable, str(REPO / "tools/bag_metrics.py"), str(cut)],
-                       capture_output=True, text=True)
+        f"{cut}: /plant_truth: {N - 1} messages, the run produced {N} (1 lost)"
+    ]
+    r = subprocess.run(
+        [sys.executable, str(REPO / "tools/bag_metrics.py"), str(cut)],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "the recording is incomplete" in r.stderr
     assert "/plant_truth: 599 messages, the run produced 600 (1 lost)" in r.stderr
 
@@ -209,13 +266,15 @@ def test_a_bag_without_summary_is_incomplete(bag_path, tmp_path):
 def test_expected_counts_from_a_stats_file(bag_path, tmp_path):
     """--expect: another recorder's bag against the plant's counts; more is fine, less is not."""
     stats = tmp_path / "stats.json"
-    stats.write_text(json.dumps({"recorded": {"/plant_truth": N - 5, "/tracking_status": N + 3,
-                                              "/odom": 2}}))
+    stats.write_text(
+        json.dumps({"recorded": {"/plant_truth": N - 5, "/tracking_status": N + 3, "/odom": 2}})
+    )
     expected = bag_metrics.expected_counts(str(stats))
     problems = bag_metrics.recording_problems(str(bag_path), expected)
-    assert problems == [f"{bag_path}: /odom: 0 messages, the run produced 2 (2 lost)",
-                        f"{bag_path}: /tracking_status: {N + 1} messages, the run produced "
-                        f"{N + 3} (2 lost)"]
+    assert problems == [
+        f"{bag_path}: /odom: 0 messages, the run produced 2 (2 lost)",
+        f"{bag_path}: /tracking_status: {N + 1} messages, the run produced {N + 3} (2 lost)",
+    ]
     stats.write_text(json.dumps({"recorded": {}}))
     with pytest.raises(ValueError, match="recorded: expected a non-empty mapping"):
         bag_metrics.expected_counts(str(stats))

@@ -47,7 +47,7 @@ def test_core_header_includes_only_std_eigen_and_core(header):
     bad = []
     for inc in includes(header):
         if inc.startswith("lpv_tracker/"):
-            rest = inc[len("lpv_tracker/"):]
+            rest = inc[len("lpv_tracker/") :]
             if "/" in rest:  # lpv_tracker/io/..., lpv_tracker/sim/... are not core
                 bad.append(inc)
         elif not (inc.startswith("Eigen/") or "/" not in inc and "." not in inc):
@@ -56,8 +56,10 @@ def test_core_header_includes_only_std_eigen_and_core(header):
 
 
 @pytest.mark.parametrize(
-    "path", declaration_headers() + sorted((REPO / "src/node").glob("*.*pp")),
-    ids=lambda p: str(p.relative_to(REPO)))
+    "path",
+    declaration_headers() + sorted((REPO / "src/node").glob("*.*pp")),
+    ids=lambda p: str(p.relative_to(REPO)),
+)
 def test_no_ros_ode_yaml_or_ceres_outside_src_and_ros(path):
     bad = [inc for inc in includes(path) if FOREIGN.match(inc)]
     assert not bad, f"{path.relative_to(REPO)} includes {bad}"

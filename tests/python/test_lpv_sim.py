@@ -3,6 +3,7 @@
 Needs the built binary: build/src/apps/lpv_sim, or the path in $LPV_SIM (skipped otherwise, so
 that the Python tools can be tested without a C++ build).
 """
+
 import csv
 import json
 import os
@@ -43,9 +44,18 @@ def test_writes_the_documented_outputs(tmp_path):
     duration = json.loads((tmp_path / "metrics.json").read_text())["duration_s"]
     assert len(rows) - 1 == pytest.approx(duration / 0.01, abs=1)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
-    for key in ["rms_e1", "rms_e2", "rms_e3", "max_abs_e2", "ground_speed_rms_error",
-                "pitch_rmse", "time_outside_polytope", "recovery_time", "wall_time_s",
-                "real_time_factor"]:
+    for key in [
+        "rms_e1",
+        "rms_e2",
+        "rms_e3",
+        "max_abs_e2",
+        "ground_speed_rms_error",
+        "pitch_rmse",
+        "time_outside_polytope",
+        "recovery_time",
+        "wall_time_s",
+        "real_time_factor",
+    ]:
         assert key in metrics, key
     imu = (tmp_path / "imu.csv").read_text().splitlines()
     assert imu[0] == "t,ax,ay,az,gx,gy,gz"
@@ -55,22 +65,40 @@ def test_writes_the_documented_outputs(tmp_path):
 
 def test_options_change_the_run(tmp_path):
     base = run("--scenario", SHORT, "--out", tmp_path / "a", "-q", "--duration", "3")
-    other = run("--scenario", SHORT, "--out", tmp_path / "b", "-q", "--duration", "3",
-                "--controller", "nonlinear", "--estimator", "accel", "--no-tilt-compensation",
-                "--seed", "99")
+    other = run(
+        "--scenario",
+        SHORT,
+        "--out",
+        tmp_path / "b",
+        "-q",
+        "--duration",
+        "3",
+        "--controller",
+        "nonlinear",
+        "--estimator",
+        "accel",
+        "--no-tilt-compensation",
+        "--seed",
+        "99",
+    )
     assert base.returncode == 0 and other.returncode == 0, base.stderr + other.stderr
     a = json.loads((tmp_path / "a" / "metrics.json").read_text())
     b = json.loads((tmp_path / "b" / "metrics.json").read_text())
     assert a["duration_s"] == pytest.approx(3.0, abs=0.011)
     assert (b["controller"], b["estimator"], b["tilt_compensation"], b["seed"]) == (
-        "nonlinear", "accel", False, 99)
+        "nonlinear",
+        "accel",
+        False,
+        99,
+    )
     assert a["rms_e2"] != b["rms_e2"]
 
 
 def test_a_malformed_scenario_names_the_key_and_writes_nothing(tmp_path):
     bad = tmp_path / "bad.yaml"
-    text = SHORT.read_text().replace("robot: ../robots/default.yaml",
-                                     f"robot: {ROOT / 'config' / 'robots' / 'default.yaml'}")
+    text = SHORT.read_text().replace(
+        "robot: ../robots/default.yaml", f"robot: {ROOT / 'config' / 'robots' / 'default.yaml'}"
+    )
     bad.write_text(text.replace("control_dt: 0.01", "control_dt: .nan"))
     out = tmp_path / "out"
     r = run("--scenario", bad, "--out", out, "-q")
@@ -88,7 +116,8 @@ def scenario_copy(tmp_path, name=b"scenario.yaml", robot=None, **subs):
     """short_test.yaml written under tmp_path as `name` (bytes: any file name), its robot path
     absolute (or `robot`), with text substitutions old=new from `subs`."""
     text = SHORT.read_text().replace(
-        "robot: ../robots/default.yaml", f"robot: {robot or ROOT / 'config/robots/default.yaml'}")
+        "robot: ../robots/default.yaml", f"robot: {robot or ROOT / 'config/robots/default.yaml'}"
+    )
     for old, new in subs.values():
         assert old in text, old
         text = text.replace(old, new)
@@ -107,10 +136,20 @@ def litter(parent):
     return sorted(p.name for p in parent.rglob("*") if ".lpv-" in p.name or ".tmp." in p.name)
 
 
-@pytest.mark.parametrize("option,value", [
-    ("--duration", "nan"), ("--duration", "inf"), ("--duration", "-1"), ("--duration", "1e300"),
-    ("--innovation-gate", "nan"), ("--innovation-gate", "inf"), ("--kalman-q", "nan"),
-    ("--kalman-r", "inf"), ("--max-tilt-deg", "nan")])
+@pytest.mark.parametrize(
+    "option,value",
+    [
+        ("--duration", "nan"),
+        ("--duration", "inf"),
+        ("--duration", "-1"),
+        ("--duration", "1e300"),
+        ("--innovation-gate", "nan"),
+        ("--innovation-gate", "inf"),
+        ("--kalman-q", "nan"),
+        ("--kalman-r", "inf"),
+        ("--max-tilt-deg", "nan"),
+    ],
+)
 def test_non_finite_and_out_of_range_numbers_are_refused(tmp_path, option, value):
     r = run("--scenario", SHORT, "--out", tmp_path / "out", "-q", option, value)
     assert r.returncode != 0
@@ -122,15 +161,18 @@ def test_a_control_period_longer_than_the_run_is_an_error(tmp_path):
     r = run("--scenario", SHORT, "--out", tmp_path / "out", "-q", "--duration", "0.005")
     assert r.returncode == 1
     assert "--duration: the control period rates.control_dt = 0.01 s is longer than the run" in (
-        r.stderr), r.stderr
+        r.stderr
+    ), r.stderr
     assert not (tmp_path / "out").exists()
 
 
 def test_a_robot_that_odes_asserts_on_is_refused_not_aborted(tmp_path):
     """ODE asserted (SIGABRT) on such robots, which the loader once accepted."""
     robot = tmp_path / "robot.yaml"
-    for key, old, new in [("wheels.track", "track: 0.34", "track: 1.0e9"),
-                          ("chassis.size[0]", "size: [0.42,", "size: [1.0e300,")]:
+    for key, old, new in [
+        ("wheels.track", "track: 0.34", "track: 1.0e9"),
+        ("chassis.size[0]", "size: [0.42,", "size: [1.0e300,"),
+    ]:
         robot.write_text((ROOT / "config/robots/default.yaml").read_text().replace(old, new))
         sc = scenario_copy(tmp_path, robot=robot)
         r = run("--scenario", os.fsdecode(sc), "--out", tmp_path / "out", "-q")
@@ -173,8 +215,12 @@ def test_a_full_disk_while_writing_leaves_the_previous_set(tmp_path):
         resource.setrlimit(resource.RLIMIT_FSIZE, (100000, 100000))
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 
-    r = subprocess.run([str(LPV_SIM), "--scenario", str(SHORT), "--out", str(out), "-q"],
-                       capture_output=True, text=True, preexec_fn=small_files)
+    r = subprocess.run(
+        [str(LPV_SIM), "--scenario", str(SHORT), "--out", str(out), "-q"],
+        capture_output=True,
+        text=True,
+        preexec_fn=small_files,
+    )
     assert r.returncode == 1, r.stderr
     assert "trace.csv: cannot write" in r.stderr, r.stderr
     assert snapshot(out) == before
@@ -189,8 +235,11 @@ def test_a_signal_during_a_run_leaves_the_previous_set_and_no_temporaries(tmp_pa
     out = tmp_path / "out"
     assert run("--scenario", SHORT, "--out", out, "-q", "--duration", "1").returncode == 0
     before = snapshot(out)
-    proc = subprocess.Popen([str(LPV_SIM), "--scenario", str(SHORT), "--out", str(out), "-q",
-                             "--duration", "3600"], stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [str(LPV_SIM), "--scenario", str(SHORT), "--out", str(out), "-q", "--duration", "3600"],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         staging = tmp_path / f".out.lpv-out.{proc.pid}"
         deadline = time.monotonic() + 120  # a bound on the wait, not a timing assertion
@@ -221,12 +270,16 @@ def test_stale_staging_of_a_dead_process_is_removed(tmp_path):
     for d in (dead, alive):
         d.mkdir()
         (d / "trace.csv").write_text("half a trace")
-    assert run("--scenario", SHORT, "--out", tmp_path / "out", "-q", "--duration", "1"
-               ).returncode == 0
+    assert (
+        run("--scenario", SHORT, "--out", tmp_path / "out", "-q", "--duration", "1").returncode == 0
+    )
     assert not dead.exists()
     assert alive.exists()
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
-        "imu.csv", "metrics.json", "trace.csv"]
+        "imu.csv",
+        "metrics.json",
+        "trace.csv",
+    ]
 
 
 def test_an_out_directory_with_other_files_is_refused(tmp_path):

@@ -18,21 +18,33 @@ import scipy.integrate
 import scipy.linalg
 import yaml
 
-HERE = Path(__file__).resolve().parent
-REPO = HERE.parent.parent
-TOOL = REPO / "tools" / "lpv_synth.py"
-GAINS = REPO / "config" / "gains"
-
 from lpv_tracker_tools import gain_file
 from lpv_tracker_tools import synth_cli as lpv_synth
 from lpv_tracker_tools.model import B, Region, a_matrix
 from lpv_tracker_tools.verification import verify
 
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+TOOL = REPO / "tools" / "lpv_synth.py"
+GAINS = REPO / "config" / "gains"
+
 PAPER_REGION = ["--strip", "-1.7", "--disk", "5", "--cone-deg", "25"]
 PAPER_RANGE = ["--p-range", "0.2", "0.5"]
 FIG_TOL = 1e-9  # [1/s or deg] agreement of eigenvalue figures computed two ways
-ALL_KEYS = {"source", "p_min", "p_max", "K0", "K1", "region", "omega_range", "design",
-            "certificate", "verification", "solver", "timing"}
+ALL_KEYS = {
+    "source",
+    "p_min",
+    "p_max",
+    "K0",
+    "K1",
+    "region",
+    "omega_range",
+    "design",
+    "certificate",
+    "verification",
+    "solver",
+    "timing",
+}
 
 
 class Result:
@@ -95,10 +107,20 @@ def test_paper_gain_passes_its_region(run):
 
 
 def test_paper_gain_fails_a_disk_of_radius_4(run):
-    res = run("--check", GAINS / "paper.yaml", *PAPER_RANGE, "--strip", "-1.7", "--disk", "4",
-              "--cone-deg", "25")
+    res = run(
+        "--check",
+        GAINS / "paper.yaml",
+        *PAPER_RANGE,
+        "--strip",
+        "-1.7",
+        "--disk",
+        "4",
+        "--cone-deg",
+        "25",
+    )
     assert res.rc == 1
-    assert res.out.startswith("FAIL") and "disk" in res.out and "strip" not in res.out.split("--")[0]
+    assert res.out.startswith("FAIL") and "disk" in res.out
+    assert "strip" not in res.out.split("--")[0]
 
 
 def test_paper_gain_figures_match_the_characteristic_polynomial():
@@ -124,14 +146,24 @@ def test_shipped_files_carry_figures_that_recompute():
     for name in ("paper.yaml", "paper_lpv.yaml", "linear.yaml", *FIXED_AT_ENDS):
         gf = gain_file.load(str(GAINS / name))
         v = gf.verification
-        ver = verify(gf.k0, gf.k1, (gf.p_min, gf.p_max), gf.region, (gf.p_min, gf.p_max),
-                     gf.omega_range, v["n_p"], v["n_omega"], v["ts"])
+        ver = verify(
+            gf.k0,
+            gf.k1,
+            (gf.p_min, gf.p_max),
+            gf.region,
+            (gf.p_min, gf.p_max),
+            gf.omega_range,
+            v["n_p"],
+            v["n_omega"],
+            v["ts"],
+        )
         assert ver.passed, name
         assert ver.worst_real_part == pytest.approx(v["worst_real_part"], abs=FIG_TOL), name
         assert ver.worst_modulus == pytest.approx(v["worst_modulus"], abs=FIG_TOL), name
         assert ver.worst_angle_deg == pytest.approx(v["worst_angle_deg"], abs=FIG_TOL), name
-        assert ver.discrete_spectral_radius == pytest.approx(v["discrete_spectral_radius"],
-                                                             abs=FIG_TOL), name
+        assert ver.discrete_spectral_radius == pytest.approx(
+            v["discrete_spectral_radius"], abs=FIG_TOL
+        ), name
 
 
 def test_shipped_headers_survive_and_files_load():
@@ -186,8 +218,12 @@ def lmi_blocks(region, w, m):
     phi = math.radians(region.cone_deg)
     return {
         "strip": s - 2 * region.strip_h * w,  # eq. (17)
-        "cone": np.block([[math.sin(phi) * s, math.cos(phi) * (m - m.T)],
-                          [math.cos(phi) * (m.T - m), math.sin(phi) * s]]),  # eq. (18)
+        "cone": np.block(
+            [
+                [math.sin(phi) * s, math.cos(phi) * (m - m.T)],
+                [math.cos(phi) * (m.T - m), math.sin(phi) * s],
+            ]
+        ),  # eq. (18)
         "disk": np.block([[-region.disk_r * w, m.T], [m, -region.disk_r * w]]),  # eq. (19)
     }
 
@@ -238,8 +274,12 @@ def test_omega_range_matters(run, designs):
     gf = gain_file.load(str(designs["feasibility"]))
     worst_angle = max(
         np.degrees(np.arctan2(np.abs(ev.imag), -ev.real)).max()
-        for ev in (closed_loop_poles(gf.k0, gf.k1, p, om)
-                   for p in np.linspace(0.2, 0.5, 101) for om in np.linspace(-0.8, 0.8, 21)))
+        for ev in (
+            closed_loop_poles(gf.k0, gf.k1, p, om)
+            for p in np.linspace(0.2, 0.5, 101)
+            for om in np.linspace(-0.8, 0.8, 21)
+        )
+    )
     assert worst_angle >= 25.0
 
 
@@ -269,10 +309,20 @@ def test_written_yaml_is_complete(designs):
     assert doc["omega_range"] == [0.0, 0.0]
     assert doc["design"] == {"objective": "feasibility", "margin": 1e-4}
     assert {k: np.shape(v) for k, v in doc["certificate"].items()} == {
-        "W": (3, 3), "Y0": (2, 3), "Y1": (2, 3)}
+        "W": (3, 3),
+        "Y0": (2, 3),
+        "Y1": (2, 3),
+    }
     v = doc["verification"]
-    assert set(v) == {"n_p", "n_omega", "worst_real_part", "worst_modulus", "worst_angle_deg",
-                      "ts", "discrete_spectral_radius"}
+    assert set(v) == {
+        "n_p",
+        "n_omega",
+        "worst_real_part",
+        "worst_modulus",
+        "worst_angle_deg",
+        "ts",
+        "discrete_spectral_radius",
+    }
     assert (v["n_p"], v["n_omega"], v["ts"], v["discrete_spectral_radius"]) == (101, 1, None, None)
     import clarabel
 
@@ -284,8 +334,11 @@ def test_written_yaml_is_complete(designs):
 def test_only_the_given_region_parts_are_written_and_absent_ones_are_null(run, tmp_path):
     out = tmp_path / "strip_only.yaml"
     assert run(*PAPER_RANGE, "--strip", "-1", "--out", out).rc == 0
-    assert yaml.safe_load(out.read_text())["region"] == {"strip_h": -1.0, "disk_r": None,
-                                                         "cone_deg": None}
+    assert yaml.safe_load(out.read_text())["region"] == {
+        "strip_h": -1.0,
+        "disk_r": None,
+        "cone_deg": None,
+    }
 
 
 def test_disk_alone_still_gives_a_stable_loop(run, tmp_path):
@@ -300,8 +353,19 @@ def test_disk_alone_still_gives_a_stable_loop(run, tmp_path):
 
 def test_comment_header_survives_check_and_restamp(run, tmp_path):
     out = tmp_path / "c.yaml"
-    assert run(*PAPER_RANGE, *PAPER_REGION, "--comment", "first line", "--comment", "second",
-               "--out", out).rc == 0
+    assert (
+        run(
+            *PAPER_RANGE,
+            *PAPER_REGION,
+            "--comment",
+            "first line",
+            "--comment",
+            "second",
+            "--out",
+            out,
+        ).rc
+        == 0
+    )
     lines = out.read_text().splitlines()
     assert lines[:2] == ["# first line", "# second"]
     restamped = tmp_path / "r.yaml"
@@ -318,8 +382,9 @@ def test_zoh_radius_tends_to_the_continuous_bound():
     gf = gain_file.load(str(GAINS / "paper.yaml"))
     ts = 1e-4
     ver = verify(gf.k0, gf.k1, (0.2, 0.5), gf.region, (0.2, 0.5), (0, 0), 11, 1, ts)
-    assert ver.discrete_spectral_radius == pytest.approx(math.exp(ts * ver.worst_real_part),
-                                                         abs=1e-6)
+    assert ver.discrete_spectral_radius == pytest.approx(
+        math.exp(ts * ver.worst_real_part), abs=1e-6
+    )
 
 
 def sampled_loop_growth(k, p, ts, steps):
@@ -330,8 +395,9 @@ def sampled_loop_growth(k, p, ts, steps):
     x0 = np.linalg.norm(x)
     for _ in range(steps):
         u = -k @ x
-        sol = scipy.integrate.solve_ivp(lambda t, s: a @ s + B @ u, (0, ts), x, rtol=1e-10,
-                                        atol=1e-12)
+        sol = scipy.integrate.solve_ivp(
+            lambda t, s: a @ s + B @ u, (0, ts), x, rtol=1e-10, atol=1e-12
+        )
         x = sol.y[:, -1]
     return np.linalg.norm(x) / x0
 
@@ -421,8 +487,10 @@ def test_bad_arguments_exit_2_naming_the_argument(run, argv, named):
         (lambda d: d["region"].pop("disk_r"), "region.disk_r: missing key"),
         (lambda d: d["region"].update(radius=3), "region.radius: unknown key"),
         (lambda d: d["region"].update(strip_h=1.0), "region.strip_h: must be finite and < 0"),
-        (lambda d: d.update(region={"strip_h": None, "disk_r": None, "cone_deg": None}),
-         "region: give at least one"),
+        (
+            lambda d: d.update(region={"strip_h": None, "disk_r": None, "cone_deg": None}),
+            "region: give at least one",
+        ),
         (lambda d: d.update(omega_range=[0.0]), "omega_range: expected a list of 2"),
         (lambda d: d["verification"].update(n_p=0), "verification.n_p: must be >= 1"),
     ],
@@ -441,14 +509,23 @@ def test_malformed_check_file_exits_2_naming_file_and_key(run, tmp_path, edit, k
 def test_command_line_process_exit_codes(tmp_path):
     """The real process: exit status, one-line stderr, nothing written."""
     out = tmp_path / "x.yaml"
-    bad = subprocess.run([sys.executable, str(TOOL), "--p-range", "0.5", "0.2", *PAPER_REGION,
-                          "--out", str(out)], capture_output=True, text=True)
+    bad = subprocess.run(
+        [sys.executable, str(TOOL), "--p-range", "0.5", "0.2", *PAPER_REGION, "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
     assert bad.returncode == 2 and "argument --p-range" in bad.stderr
-    good = subprocess.run([sys.executable, str(TOOL), *PAPER_RANGE, *PAPER_REGION, "--out",
-                           str(out)], capture_output=True, text=True)
+    good = subprocess.run(
+        [sys.executable, str(TOOL), *PAPER_RANGE, *PAPER_REGION, "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
     assert good.returncode == 0 and good.stderr == "" and out.exists()
-    chk = subprocess.run([sys.executable, str(TOOL), "--check", str(out), "--disk", "4"],
-                         capture_output=True, text=True)
+    chk = subprocess.run(
+        [sys.executable, str(TOOL), "--check", str(out), "--disk", "4"],
+        capture_output=True,
+        text=True,
+    )
     assert chk.returncode == 1 and chk.stdout.startswith("FAIL")
     help_ = subprocess.run([sys.executable, str(TOOL), "--help"], capture_output=True, text=True)
     for text in ("[m/s]", "[rad/s]", "[1/s]", "[deg]", "[s]", "exit status"):
@@ -459,7 +536,8 @@ def test_number_format_round_trips_through_pyyaml():
     for x in (1e-5, -2.5e-8, 1e20, 0.1, 41.54, 5.0, -0.0, 123456789.123456789):
         text = gain_file.fmt_number(x)
         assert yaml.safe_load(f"v: {text}")["v"] == x and isinstance(
-            yaml.safe_load(f"v: {text}")["v"], float), text
+            yaml.safe_load(f"v: {text}")["v"], float
+        ), text
     with pytest.raises(ValueError):
         gain_file.fmt_number(float("inf"))
 
@@ -475,7 +553,10 @@ def test_atomic_write_leaves_no_temporary_file(tmp_path):
 def test_region_validation_names_the_field():
     assert Region().problems()[0][0] == "region"
     assert [f for f, _ in Region(strip_h=0.0, disk_r=-1.0, cone_deg=95.0).problems()] == [
-        "strip_h", "disk_r", "cone_deg"]
+        "strip_h",
+        "disk_r",
+        "cone_deg",
+    ]
 
 
 def _modules_after(argv):

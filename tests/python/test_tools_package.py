@@ -29,9 +29,19 @@ WRAPPERS = {
     "broad_eval.py": "lpv-broad-eval",
 }
 #: What tests/ros and bench/ros use of tools/bag_metrics.py, imported from tools/ by path.
-BAG_METRICS_NAMES = ("read_rows", "compute_metrics", "control_period", "recording_problems",
-                     "expected_counts", "SUMMARY_TOPIC", "Row", "main", "reproduce_check",
-                     "record", "missing_rows")
+BAG_METRICS_NAMES = (
+    "read_rows",
+    "compute_metrics",
+    "control_period",
+    "recording_problems",
+    "expected_counts",
+    "SUMMARY_TOPIC",
+    "Row",
+    "main",
+    "reproduce_check",
+    "record",
+    "missing_rows",
+)
 
 
 def test_every_entry_point_names_a_main():
@@ -64,13 +74,16 @@ def test_installed_entry_points_run(name):
 def test_bag_metrics_imports_by_path_with_debians_python():
     """As tests/ros and bench/ros do: tools/ on sys.path, `import bag_metrics`, with Debian's
     interpreter (no numpy, no venv)."""
-    code = (f"import sys; sys.path.insert(0, {str(REPO / 'tools')!r}); import bag_metrics as b; "
-            f"missing = [n for n in {BAG_METRICS_NAMES!r} if not hasattr(b, n)]; "
-            "assert not missing, missing; assert 'numpy' not in sys.modules; "
-            "print(b.SUMMARY_TOPIC)")
+    code = (
+        f"import sys; sys.path.insert(0, {str(REPO / 'tools')!r}); import bag_metrics as b; "
+        f"missing = [n for n in {BAG_METRICS_NAMES!r} if not hasattr(b, n)]; "
+        "assert not missing, missing; assert 'numpy' not in sys.modules; "
+        "print(b.SUMMARY_TOPIC)"
+    )
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
-    r = subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True,
-                       cwd="/", env=env)
+    r = subprocess.run(
+        ["/usr/bin/python3", "-c", code], capture_output=True, text=True, cwd="/", env=env
+    )
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "/lpv_tracker/recording"
 
@@ -105,10 +118,23 @@ def test_trace_reader_tolerant_and_strict(tmp_path):
 
 
 def test_ruff_format_and_lint_clean():
+    """The tools package, its wrappers and these tests follow tools/pyproject.toml's ruff."""
     ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
     if ruff is None:
         pytest.skip("ruff is not installed (tools/requirements.txt)")
     for cmd in (["format", "--check"], ["check"]):
-        r = subprocess.run([ruff, *cmd, "lpv_tracker_tools", *WRAPPERS], cwd=REPO / "tools",
-                           capture_output=True, text=True)
+        r = subprocess.run(
+            [
+                ruff,
+                *cmd,
+                "--config",
+                "pyproject.toml",
+                "lpv_tracker_tools",
+                *WRAPPERS,
+                "../tests/python",
+            ],
+            cwd=REPO / "tools",
+            capture_output=True,
+            text=True,
+        )
         assert r.returncode == 0, r.stdout + r.stderr

@@ -34,7 +34,8 @@ examples:
   # the paper's design: h = -1.7, r = 5, phi = 25 deg, p in [0.2, 0.5] m/s
   %(prog)s --p-range 0.2 0.5 --strip -1.7 --disk 5 --cone-deg 25 --out config/gains/paper_lpv.yaml
   # a fixed gain at 0.35 m/s (the linear baseline; K1 = 0)
-  %(prog)s --p-range 0.35 0.35 --strip -1.7 --disk 5 --cone-deg 25 --objective min-gain --out lin.yaml
+  %(prog)s --p-range 0.35 0.35 --strip -1.7 --disk 5 --cone-deg 25 --objective min-gain \
+      --out lin.yaml
   # robust to omega_r in [-0.5, 0.5] rad/s, checked for a 20 ms ZOH control loop
   %(prog)s --p-range 0.2 0.5 --omega-range -0.5 0.5 --strip -1.7 --disk 5 --cone-deg 25 --ts 0.02
   # slope-aware: K = K0 + v_r0 K1 + cos(theta) K2 for |theta| <= 30 deg
