@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -185,6 +186,29 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
         "pass",
     ]
     assert rows["NaN outputs (must be 0)"][1] == "pass"
+
+
+def test_reproduce_reads_each_trace_in_the_pool_beside_the_runs(fake_setup, monkeypatch):
+    # Issue 18: the report's start-up overlaps the simulations: each run's trace.csv is read
+    # once, by the pool thread that ran it, and the report takes it from there.
+    from lpv_tracker_tools import runs as lt_runs
+
+    tmp_path, argv, _ = fake_setup
+    reads = []
+    read_file = lt_runs._read_trace_file
+
+    def counted(path):
+        reads.append((path.resolve(), threading.current_thread() is threading.main_thread()))
+        return read_file(path)
+
+    monkeypatch.setattr(lt_runs, "_read_trace_file", counted)
+    assert reproduce.main(argv + ["--no-figures"]) == 0
+    paper = sorted((tmp_path / "out/runs").glob("*/*/trace.csv"))
+    assert len(paper) == 22
+    read = [p for p, _ in reads]
+    assert all(read.count(p.resolve()) == 1 for p in paper)
+    assert not any(main for p, main in reads if p in {q.resolve() for q in paper})
+    assert not lt_runs._PRELOADED
 
 
 @pytest.mark.parametrize(

@@ -117,6 +117,27 @@ def test_trace_reader_tolerant_and_strict(tmp_path):
         runs.read_trace(tmp_path / "none.csv")
 
 
+def test_a_preloaded_trace_is_taken_once_and_only_while_its_file_is_unchanged(tmp_path):
+    # reproduce.py reads each run's trace ahead (runs.preload_trace) for the report's read.
+    path = tmp_path / "trace.csv"
+    header = ",".join(runs.TRACE_COLUMNS)
+    path.write_text(f"{header}\n" + ",".join(["0.5"] * len(runs.TRACE_COLUMNS)) + "\n")
+    runs.preload_trace(path)
+    preloaded = runs._PRELOADED[path.resolve()][1]
+    assert runs.read_trace(tmp_path / "." / "trace.csv").columns is preloaded.columns
+    assert not runs._PRELOADED  # taken once: a second read reads the file
+    assert runs.read_trace(path).columns is not preloaded.columns
+    runs.preload_trace(path)
+    path.write_text(f"{header}\n" + ",".join(["0.25"] * len(runs.TRACE_COLUMNS)) + "\n")
+    assert runs.read_trace(path).columns["e2"].tolist() == [0.25]  # rewritten: read again
+    runs.preload_trace(tmp_path / "none.csv")  # never raises; read_trace() does
+    with pytest.raises(runs.MissingRunFile):
+        runs.read_trace(tmp_path / "none.csv")
+    runs.preload_trace(path)
+    runs.clear_preloaded()
+    assert not runs._PRELOADED
+
+
 def test_ruff_format_and_lint_clean():
     """The tools package, its wrappers and these tests follow tools/pyproject.toml's ruff."""
     ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")

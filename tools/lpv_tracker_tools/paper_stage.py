@@ -17,7 +17,15 @@ from . import bounded_file
 from .atomic_file import write_text_atomically
 from .cli import UserError
 from .runs import CALIBRATED, DESIGN, OURS, run_name
-from .simulation import RunResult, RunSpec, error_text, execute, stderr_tail, warnings_in
+from .simulation import (
+    RunResult,
+    RunSpec,
+    error_text,
+    execute,
+    execute_then,
+    stderr_tail,
+    warnings_in,
+)
 
 
 def build_matrix(
@@ -175,13 +183,15 @@ def run_matrix(
     cal_file: Optional[Path] = None,
     pool: Optional[concurrent.futures.Executor] = None,
     then: Optional[Callable] = None,
+    after_run: Optional[Callable[[Path], None]] = None,
 ) -> MatrixResult:
     """Runs the (spec, command) jobs, n_parallel at a time, printing each outcome. With
     `calibration` (the arguments of calibrate(), which writes `cal_file`) the calibration goes
     first and the cal_jobs are queued once it succeeded. `pool`: run them there (shared with
     other work) instead of a pool of n_parallel; `then(pool)` is called once the jobs are
     queued (with the calibrated runs: once the calibration ended), to queue more work behind
-    them (the scheduling stage)."""
+    them (the scheduling stage). `after_run(run_dir)`: called in the pool's thread after each
+    successful run (simulation.execute_then)."""
     n_total = len(jobs) + len(cal_jobs)
     results = []
     cal_result: Optional[CalibrationResult] = None
@@ -189,7 +199,8 @@ def run_matrix(
 
     def submit_run(pool, s, cmd):
         return pool.submit(
-            execute,
+            execute_then,
+            after_run,
             s,
             cmd,
             (s.root or runs_dir) / s.stem / s.name,

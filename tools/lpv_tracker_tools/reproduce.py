@@ -16,7 +16,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from . import bounded_file, paper_stage, physics_stage, robustness_stage, scheduling, slope_runs
+from . import (
+    bounded_file,
+    paper_stage,
+    physics_stage,
+    robustness_stage,
+    runs,
+    scheduling,
+    slope_runs,
+)
 from .atomic_file import output_dir_problem, write_text_atomically
 from .cli import UserError, user_errors
 from .paper_stage import build_matrix, calibrated_specs, run_entry, run_matrix, sum_of_run_times
@@ -449,9 +457,12 @@ def print_dry_run(args, plan: Plan) -> None:
             print(" ".join(physics_stage.physics_command(args, plan.lpv_sim, args.out / "physics")))
 
 
-def paper_simulations(args, plan: Plan, pool=None, then=None) -> paper_stage.MatrixResult:
+def paper_simulations(
+    args, plan: Plan, pool=None, then=None, after_run=None
+) -> paper_stage.MatrixResult:
     """The matrix (and the calibration with the calibrated runs), then OUT/runs/manifest.json.
-    `pool`, `then`: those of run_matrix() (a pool shared with the scheduling stage)."""
+    `pool`, `then`, `after_run`: those of run_matrix() (a pool shared with the scheduling
+    stage)."""
     n_total = len(plan.jobs) + len(plan.cal_jobs)
     print(
         f"reproduce: {n_total} runs of {plan.lpv_sim} with {args.jobs} in parallel -> "
@@ -480,6 +491,7 @@ def paper_simulations(args, plan: Plan, pool=None, then=None) -> paper_stage.Mat
         plan.cal_file,
         pool,
         then,
+        after_run,
     )
     results, cal_result = matrix.results, matrix.calibration
     failed = [r for r in results if not r.ok]
@@ -530,6 +542,18 @@ def paper_simulations(args, plan: Plan, pool=None, then=None) -> paper_stage.Mat
         f"{sum_runs:.1f} s)"
     )
     return matrix
+
+
+def _import_report() -> None:
+    """Imports the report's modules (matplotlib, a third of a second of CPU) in a thread of the
+    simulation pool, beside the first run, instead of after the last one (issue 18)."""
+    from . import report  # noqa: F401
+
+
+def _preload_trace(run_dir: Path) -> None:
+    """Reads a finished run's trace.csv in the pool's thread, for the report (runs.read_trace
+    takes it if the file is unchanged), while the other runs go on (issue 18)."""
+    runs.preload_trace(run_dir / "trace.csv")
 
 
 def write_report(args, plan: Plan, rob_manifest: Optional[dict], partial: bool) -> int:
@@ -603,11 +627,17 @@ def main(argv=None) -> int:
                     plan.logs_dir / "scheduling",
                     args.scheduling_seeds,
                     args.timeout,
+                    after_run=preload,
                 )
             )
 
+    # The report's start-up in the pool, beside the runs rather than after them (issue 18): its
+    # imports first in the queue, and each run's trace read in the thread that ran it.
+    preload = None if args.no_report else _preload_trace
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        matrix = paper_simulations(args, plan, pool, queue_scheduling)
+        if not args.no_report:
+            pool.submit(_import_report)  # a failure shows when write_report() imports it
+        matrix = paper_simulations(args, plan, pool, queue_scheduling, preload)
         failed = [r for r in matrix.results if not r.ok]
         cal_failed = matrix.calibration is not None and not matrix.calibration.ok
         sched_failed = []
@@ -656,6 +686,7 @@ def main(argv=None) -> int:
     report_rc = 0
     if not args.no_report:
         report_rc = write_report(args, plan, rob_manifest, bool(failed or cal_failed))
+        runs.clear_preloaded()  # the traces of runs the report did not read
     ros_rc = 0
     if args.ros:  # the same runs through ROS: docs/experiments.md, docs/ros.md
         from . import bag_metrics

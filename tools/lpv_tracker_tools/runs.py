@@ -13,6 +13,7 @@ import dataclasses
 import io
 import json
 import math
+import threading
 import warnings
 from pathlib import Path
 from typing import Optional
@@ -169,10 +170,64 @@ class Trace:
         return {name: n for name, n in bad.items() if n}
 
 
+#: Traces read ahead by preload_trace(): resolved path -> (the file's identity when it was
+#: read, Trace); read_trace() takes each one once, if the file has not changed since.
+_PRELOADED: dict = {}
+_PRELOAD_LOCK = threading.Lock()
+
+
+def _identity(path: Path) -> tuple:
+    """What says the file is still the one that was read: inode, size, modification time."""
+    st = path.stat()
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def preload_trace(path: Path) -> None:
+    """Reads `path` now (reproduce.py: in the simulation pool's thread, as soon as its run has
+    ended, while the other runs go on) for a later read_trace() of the same, unchanged file.
+    Never raises: a file that cannot be read is read (and its error raised) by read_trace()."""
+    try:
+        before = _identity(path)
+        trace = _read_trace_file(path)
+        if _identity(path) != before:
+            return
+    except (OSError, UserError):
+        return
+    with _PRELOAD_LOCK:
+        _PRELOADED[path.resolve()] = (before, trace)
+
+
+def _take_preloaded(path: Path) -> Optional[Trace]:
+    """The preloaded Trace of `path` (removed from the cache), if the file is unchanged."""
+    with _PRELOAD_LOCK:
+        if not _PRELOADED:
+            return None
+        try:
+            entry = _PRELOADED.pop(path.resolve(), None)
+            return entry[1] if entry is not None and entry[0] == _identity(path) else None
+        except OSError:
+            return None
+
+
 def read_trace(path: Path) -> Trace:
     """The one reader of trace.csv. Tolerant: a cell that is not a number (or is missing from a
     short row) is NaN and `malformed` says where the first one is; load_trace() is the strict
-    use. Raises MissingRunFile when the file does not exist, ReportError without a header."""
+    use. Raises MissingRunFile when the file does not exist, ReportError without a header. A
+    trace preload_trace() read ahead is returned instead of reading the unchanged file again."""
+    preloaded = _take_preloaded(path)
+    if preloaded is not None:
+        return dataclasses.replace(preloaded, path=path)
+    return _read_trace_file(path)
+
+
+def clear_preloaded() -> None:
+    """Drops the traces preload_trace() read that nobody took."""
+    with _PRELOAD_LOCK:
+        _PRELOADED.clear()
+
+
+def _read_trace_file(path: Path) -> Trace:
+    """read_trace() from the file."""
     if not path.exists():
         raise MissingRunFile(f"missing file {path}")
     text = _read_text(path, bounded_file.MAX_RECORDING_BYTES)

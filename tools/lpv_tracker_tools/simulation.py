@@ -9,7 +9,7 @@ import shutil
 import subprocess
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 from . import bounded_file
 from .atomic_file import write_text_atomically
@@ -134,6 +134,22 @@ def execute(spec: RunSpec, cmd: list, run_dir: Path, log: Path, timeout: float) 
     if error is not None and not any(run_dir.iterdir()):
         run_dir.rmdir()  # a failed run leaves no half-empty directory for the report to trip on
     return RunResult(spec, cmd, rc, wall, stderr, error)
+
+
+def execute_then(
+    after: Optional[Callable[[Path], None]],
+    spec: RunSpec,
+    cmd: list,
+    run_dir: Path,
+    log: Path,
+    timeout: float,
+) -> RunResult:
+    """execute(), then after(run_dir) in the same thread once the run succeeded (reproduce.py
+    reads the run's trace there, while the pool's other runs go on: issue 18)."""
+    result = execute(spec, cmd, run_dir, log, timeout)
+    if after is not None and result.ok:
+        after(run_dir)
+    return result
 
 
 def find_lpv_sim() -> Optional[Path]:

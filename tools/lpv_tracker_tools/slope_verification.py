@@ -12,7 +12,6 @@ import time
 from typing import Optional
 
 import numpy as np
-import scipy.linalg
 
 from .model import Region
 from .slope_model import applied_gain, row_scales, scaled_b, slope_a_matrices
@@ -92,6 +91,8 @@ def _expm(m: np.ndarray) -> np.ndarray:
     (remainder below 1e-21; a control period's [[A, DB], [0, 0]] ts is about 0.03), else
     scipy.linalg.expm (which is slow on a large stack)."""
     if np.abs(m).sum(axis=1).max() > 0.5:
+        import scipy.linalg  # only here: the report's pole table needs no scipy (issue 18)
+
         return scipy.linalg.expm(m)
     out = np.broadcast_to(np.eye(m.shape[-1]), m.shape).copy()
     term = out.copy()

@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
-import scipy.linalg
 
 from .model import B, Region, a_matrices, gain_at
 
@@ -126,6 +125,8 @@ def verify(
         aug = np.zeros((n, 5, 5))
         aug[:, :3, :3] = a
         aug[:, :3, 3:] = B
+        import scipy.linalg  # only here: the report's pole table needs no scipy (issue 18)
+
         phi = scipy.linalg.expm(aug * ts)
         acl_d = phi[:, :3, :3] - phi[:, :3, 3:] @ k
         rho = np.abs(np.linalg.eigvals(acl_d)).max(axis=1)
