@@ -627,12 +627,12 @@ def main(argv=None) -> int:
                     plan.logs_dir / "scheduling",
                     args.scheduling_seeds,
                     args.timeout,
-                    after_run=preload,
                 )
             )
 
     # The report's start-up in the pool, beside the runs rather than after them (issue 18): its
-    # imports first in the queue, and each run's trace read in the thread that ran it.
+    # imports first in the queue, and each paper or slope run's trace read in the thread that
+    # ran it (the report reads them before drawing; the scheduling stage's, while it draws).
     preload = None if args.no_report else _preload_trace
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         if not args.no_report:
@@ -685,8 +685,10 @@ def main(argv=None) -> int:
     )
     report_rc = 0
     if not args.no_report:
-        report_rc = write_report(args, plan, rob_manifest, bool(failed or cal_failed))
-        runs.clear_preloaded()  # the traces of runs the report did not read
+        try:
+            report_rc = write_report(args, plan, rob_manifest, bool(failed or cal_failed))
+        finally:
+            runs.clear_preloaded()  # the traces of runs the report did not read
     ros_rc = 0
     if args.ros:  # the same runs through ROS: docs/experiments.md, docs/ros.md
         from . import bag_metrics

@@ -21,7 +21,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Optional
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from .bootstrap import paired_difference
 from .cli import UserError
 from .project import REPO
 from .runs import load_metrics, load_trace
-from .simulation import RunSpec, command, execute, execute_then  # noqa: F401 (execute: tests)
+from .simulation import RunSpec, command, execute
 
 DEFAULT_SCENARIO = REPO / "config/scenarios/scheduling_sweep.yaml"
 DEFAULT_SEEDS = 6
@@ -158,16 +158,12 @@ def submit_stage(
     seeds: int = DEFAULT_SEEDS,
     timeout: float = 300.0,
     scenario: Path = DEFAULT_SCENARIO,
-    after_run: Optional[Callable[[Path], None]] = None,
 ) -> PendingStage:
     """Queues every design x seeds 1..`seeds` on `scenario` in `pool` (tools/reproduce.py: the
-    paper simulations' pool, behind their runs); finish_stage() waits for them.
-    `after_run(run_dir)`: called in the pool's thread after each successful run."""
+    paper simulations' pool, behind their runs); finish_stage() waits for them."""
     start = time.monotonic()
     futs = {
-        pool.submit(
-            execute_then, after_run, sp, cmd, rd, logs / sp.label / f"seed_{s}.log", timeout
-        ): (sp, s)
+        pool.submit(execute, sp, cmd, rd, logs / sp.label / f"seed_{s}.log", timeout): (sp, s)
         for sp, cmd, rd, s in stage_runs(lpv_sim, out, seeds, scenario)
     }
     return PendingStage(futs, out, seeds, scenario, start)
