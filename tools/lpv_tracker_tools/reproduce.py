@@ -12,6 +12,7 @@ import concurrent.futures
 import json
 import os
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -685,10 +686,12 @@ def main(argv=None) -> int:
     )
     report_rc = 0
     if not args.no_report:
+        report_start = time.monotonic()
         try:
             report_rc = write_report(args, plan, rob_manifest, bool(failed or cal_failed))
         finally:
             runs.clear_preloaded()  # the traces of runs the report did not read
+        print(f"reproduce: wall time: report {time.monotonic() - report_start:.1f} s")
     ros_rc = 0
     if args.ros:  # the same runs through ROS: docs/experiments.md, docs/ros.md
         from . import bag_metrics
