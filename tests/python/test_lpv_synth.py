@@ -590,4 +590,7 @@ def test_fast_exits_import_neither_cvxpy_nor_scipy(argv):
 
 
 def test_the_import_probe_sees_scipy_when_a_check_runs():
-    assert "scipy" in _modules_after(["--check", str(GAINS / "paper.yaml")])
+    # scipy only for the sampled-data check's matrix exponential (--ts); the eigenvalue check
+    # itself is numpy's (the report's pole table imports no scipy: issue 18).
+    assert "scipy" in _modules_after(["--check", str(GAINS / "paper.yaml"), "--ts", "0.02"])
+    assert "scipy" not in _modules_after(["--check", str(GAINS / "paper.yaml")])

@@ -338,7 +338,7 @@ def run_check(args) -> int:
         gf = gain_file.load(args.check)
     except gain_file.GainFileError as exc:
         raise UsageError(str(exc))
-    from .verification import verify  # scipy: only once the file is good (a fast error)
+    from .verification import verify  # only once the file is good (a fast error)
 
     if args.theta_max is not None or gf.slope is not None:
         return _run_check_slope(args, gf)
