@@ -190,23 +190,26 @@ struct FloorKalman {
 /// The inclination filter's maths (inclination_filter.hpp, docs/design.md 3.11) written out in
 /// scalars: own acceleration from the odometry and the gyro, u and E = [e1, e2] turned by
 /// Rodrigues, the 5x5 error covariance's upper triangle predicted and updated with the joint
-/// 2x2 tangent update, the NIS with the part along u, u and E renormalised (1/sqrt's series),
-/// roll and pitch (fast_atan2, as the filter) and var(theta) published. No gate, no status,
-/// no finiteness check.
+/// 2x2 tangent update in units of g (the tangent rows' short form r S^-1 P_d:), the NIS with the
+/// part along u, u and E renormalised (1/sqrt's series), roll and pitch (fast_atan2, as the
+/// filter) and var(theta) published; 1/dt and the process noises computed once per spacing, as
+/// the filter. No gate, no status, no finiteness check.
 struct FloorInclination {
   double u[3] = {0, 0, 1}, e1[3] = {1, 0, 0}, e2[3] = {0, 1, 0}, b[3] = {0, 0, 0};
   double P[5][5] = {};  // upper triangle
   double w_last[3] = {0, 0, 0}, v_last = 0;
-  double g = 9.81, r, inv_s_along, qa, qb;
+  double g = 9.81, inv_g = 1 / 9.81, r, inv_s_along, qa, qb;
   double lever[3] = {0.10, 0.0, 0.035}, axle = 0.075;
+  double last_dt = 0, inv_dt = 0, qa_dt = 0, qb_dt = 0;
   double nis = 0;
   FloorInclination() {
     const InclinationFilterConfig<double> c;
-    r = c.accel_noise_std * c.accel_noise_std + c.aided_residual_std * c.aided_residual_std;
-    inv_s_along = 1.0 / (g * g * 1e-4 + r);
+    r = (c.accel_noise_std * c.accel_noise_std + c.aided_residual_std * c.aided_residual_std) *
+        inv_g * inv_g;  // in units of g
+    inv_s_along = 1.0 / (1e-4 + r);
     qa = c.rate_noise_density * c.rate_noise_density;
     qb = c.bias_random_walk * c.bias_random_walk;
-    P[0][0] = P[1][1] = r / (g * g);
+    P[0][0] = P[1][1] = r;
     P[2][2] = P[3][3] = P[4][4] = c.p0_bias;
   }
   static double dot(const double* a, const double* c) {
@@ -214,10 +217,10 @@ struct FloorInclination {
   }
   PitchEstimate<double> step(const ImuSample<double>& imu, const OdometrySample<double>& odo,
                              double dt) {
+    if (dt != last_dt) last_dt = dt, inv_dt = 1.0 / dt, qa_dt = qa * dt, qb_dt = qb * dt;
     double w[3];
     for (int i = 0; i < 3; ++i) w[i] = imu.angular_rate(i) - b[i];
     // own acceleration: (dv/dt, w_z v, -w_y v) + alpha x r + w x (w x r)
-    const double inv_dt = 1.0 / dt;
     const double v = odo.speed + axle * w[1];
     const double vm = 0.5 * (v + v_last), vd = (v - v_last) * inv_dt;
     v_last = v;
@@ -245,37 +248,45 @@ struct FloorInclination {
     for (int i = 0; i < 3; ++i) {
       un[i] = dot(R[i], u), e1n[i] = dot(R[i], e1), e2n[i] = dot(R[i], e2);
     }
-    double g0[3], g1[3], h0[3], h1[3];
+    // P_db += G P_bb (rows q = p + h), P_dd += g (p + q)^T (off-diagonal p0 g1 + g0 q1)
+    double g0[3], g1[3], q0[3], q1[3], s0[3], s1[3];
     for (int i = 0; i < 3; ++i) g0[i] = dt * e2n[i], g1[i] = -dt * e1n[i];
     const double pb[3][3] = {{P[2][2], P[2][3], P[2][4]}, {P[2][3], P[3][3], P[3][4]},
                              {P[2][4], P[3][4], P[4][4]}};
-    for (int i = 0; i < 3; ++i) h0[i] = dot(pb[i], g0), h1[i] = dot(pb[i], g1);
     const double p0[3] = {P[0][2], P[0][3], P[0][4]}, p1[3] = {P[1][2], P[1][3], P[1][4]};
-    P[0][0] += 2 * dot(p0, g0) + dot(h0, g0) + qa * dt;
-    P[0][1] += dot(p0, g1) + dot(p1, g0) + dot(h0, g1);
-    P[1][1] += 2 * dot(p1, g1) + dot(h1, g1) + qa * dt;
-    for (int j = 0; j < 3; ++j) P[0][2 + j] += h0[j], P[1][2 + j] += h1[j];
-    for (int j = 2; j < 5; ++j) P[j][j] += qb * dt;
-    // update: nu = y - g u split in (e1, e2, u); S = g^2 P_dd + r I2
+    for (int i = 0; i < 3; ++i) {
+      q0[i] = p0[i] + dot(pb[i], g0), q1[i] = p1[i] + dot(pb[i], g1);
+      s0[i] = p0[i] + q0[i], s1[i] = p1[i] + q1[i];
+    }
+    P[0][0] += dot(g0, s0) + qa_dt;
+    P[0][1] += dot(g1, p0) + dot(g0, q1);
+    P[1][1] += dot(g1, s1) + qa_dt;
+    for (int j = 0; j < 3; ++j) P[0][2 + j] = q0[j], P[1][2 + j] = q1[j];
+    for (int j = 2; j < 5; ++j) P[j][j] += qb_dt;
+    // update in units of g: nu = y - g u split in (e1, e2, u); S = P_dd + r I2
     const double nu[3] = {y[0] - g * un[0], y[1] - g * un[1], y[2] - g * un[2]};
-    const double n0 = dot(e1n, nu), n1 = dot(e2n, nu), na = dot(un, nu);
-    const double g2 = g * g;
-    const double s00 = g2 * P[0][0] + r, s01 = g2 * P[0][1], s11 = g2 * P[1][1] + r;
-    const double id = 1.0 / (s00 * s11 - s01 * s01);
-    const double i00 = id * s11, i01 = -id * s01, i11 = id * s00;
+    const double n0 = inv_g * dot(e1n, nu), n1 = inv_g * dot(e2n, nu), na = inv_g * dot(un, nu);
+    const double s00 = P[0][0] + r, s11 = P[1][1] + r;
+    const double id = 1.0 / (s00 * s11 - P[0][1] * P[0][1]);
+    const double i00 = id * s11, i01 = -id * P[0][1], i11 = id * s00;
     const double w0 = i00 * n0 + i01 * n1, w1 = i01 * n0 + i11 * n1;
     nis = n0 * w0 + n1 * w1 + na * na * inv_s_along;
+    // K = L S^-1 (rows m), L = P_:d; tangent rows r m, bias block -= K_b L_b^T
     double l0[5], l1[5], m0[5], m1[5];
     for (int i = 0; i < 5; ++i) l0[i] = P[0][i], l1[i] = i == 0 ? P[0][1] : P[1][i];  // P_:0, P_:1
     for (int i = 0; i < 5; ++i) {
-      m0[i] = g2 * (i00 * l0[i] + i01 * l1[i]);
-      m1[i] = g2 * (i01 * l0[i] + i11 * l1[i]);
+      m0[i] = i00 * l0[i] + i01 * l1[i];
+      m1[i] = i01 * l0[i] + i11 * l1[i];
     }
-    for (int j = 0; j < 5; ++j)
-      for (int i = 0; i <= j; ++i) P[i][j] -= m0[i] * l0[j] + m1[i] * l1[j];
-    double dx[5];
-    for (int i = 0; i < 5; ++i) dx[i] = g * (w0 * l0[i] + w1 * l1[i]);
-    for (int i = 0; i < 3; ++i) un[i] += dx[0] * e1n[i] + dx[1] * e2n[i], b[i] += dx[2 + i];
+    for (int j = 0; j < 5; ++j) P[0][j] = r * m0[j];
+    for (int j = 1; j < 5; ++j) P[1][j] = r * m1[j];
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i <= j; ++i) P[i][j] -= m0[i] * l0[j] + m1[i] * l1[j];
+    const double d1 = n0 - r * w0, d2 = n1 - r * w1;  // L_d S^-1 nu_d
+    for (int i = 0; i < 3; ++i) {
+      un[i] += d1 * e1n[i] + d2 * e2n[i];
+      b[i] += m0[2 + i] * n0 + m1[2 + i] * n1;
+    }
     // renormalise u, e1 across u, e2 = u x e1
     const double du = dot(un, un) - 1, ku = 1 + du * (-0.5 + du * (0.375 - du * 0.3125));
     for (int i = 0; i < 3; ++i) u[i] = un[i] * ku;
@@ -285,13 +296,12 @@ struct FloorInclination {
     for (int i = 0; i < 3; ++i) e1[i] = e1n[i] * ke;
     e2[0] = u[1] * e1[2] - u[2] * e1[1], e2[1] = u[2] * e1[0] - u[0] * e1[2];
     e2[2] = u[0] * e1[1] - u[1] * e1[0];
-    // publish: roll, pitch, var(theta) = c^T P_dd c, c = E^T d theta/du
+    // publish: roll, pitch, var(theta) = c^T P_dd c, c = E^T d theta/du = (e1_x, e2_x) / rho
     PitchEstimate<double> e;
     const double rho = std::sqrt(u[1] * u[1] + u[2] * u[2]), inv = 1.0 / rho;
     e.roll = fast_atan2(u[1], u[2]);  // as the filter (fast_atan2.hpp)
     e.pitch = fast_atan2(u[0], rho);
-    const double jt[3] = {rho, -u[0] * u[1] * inv, -u[0] * u[2] * inv};
-    const double k0 = dot(e1, jt), k1 = dot(e2, jt);
+    const double k0 = e1[0] * inv, k1 = e2[0] * inv;
     const double pt = k0 * k0 * P[0][0] + 2 * k0 * k1 * P[0][1] + k1 * k1 * P[1][1];
     const double ptb = -(k0 * P[0][3] + k1 * P[1][3]);
     e.covariance << pt, ptb, ptb, P[3][3];
@@ -489,8 +499,8 @@ void BM_InclinationAidedUpdate(benchmark::State& state) {
   for (auto _ : state) {
     const PitchEstimate<double>& e = f.update_with_odometry(stream.imu[k], stream.odo[k], 0.01);
     benchmark::DoNotOptimize(e);
-    if (e.status != EstimatorStatus::ok) {
-      state.SkipWithError("inclination update not ok");
+    if (e.status != EstimatorStatus::ok) {  // fails the benchmark and the binary (exit 1)
+      fail(state, "inclination update not ok");
       break;
     }
     if (++k == InclinationStream::kSize) {  // the stream is not periodic: start again, untimed

@@ -23,14 +23,14 @@
 //   wheel odometry (speed v of the wheel axle), the lever-arm terms only the gyro;
 //   residual = aided_residual_std with odometry, unaided_residual_std without (then the
 //   robot's acceleration is noise to it). In the basis (e1, e2, u) the innovation
-//   nu = y - g u splits into its tangent part E^T nu = g d + E^T eta (H = [g I2, 0], fused as
-//   two sequential scalar updates: the joint update, R being r I2) and its part along u,
-//   u^T nu = |y| - g to first order, which moves no state but counts in the NIS with the
-//   variance g^2 kAlongVariance + r: NIS = nu^T S^-1 nu of the 3-axis measurement.
+//   nu = y - g u splits into its tangent part E^T nu = g d + E^T eta (fused in units of g:
+//   H = [I2, 0], R = r / g^2 I2, one 2x2 inverse) and its part along u, u^T nu = |y| - g to
+//   first order, which moves no state but counts in the NIS with the variance
+//   g^2 along_variance() + r: NIS = nu^T S^-1 nu of the 3-axis measurement.
 // Gate: a measurement whose NIS exceeds innovation_gate (chi-square, 3 dof; without odometry
 // unaided_innovation_gate, off by default) is not fused; with odometry that is wheel slip (the
-// estimate's `slip` flag). The NIS is computed before anything is changed (the second scalar
-// update's S and innovation in closed form), so the state is never copied. While measurements
+// estimate's `slip` flag). The NIS is computed before anything is changed, so the state is
+// never copied. While measurements
 // are rejected the filter runs on the gyro alone and the vertical's variance grows by
 // fallback_rate_std^2 dt per step, so the gate opens again once the disagreement is within the
 // grown uncertainty; after reacquire_time of uninterrupted rejection the vertical's variance is
@@ -38,6 +38,8 @@
 // that drifted far re-acquires from the accelerometer.
 // Without odometry (OdometrySample::valid false, or update(imu, dt)) it is a plain roll/pitch
 // filter. Roll and pitch through fast_atan2 (bounded error: 1e-13 rad in double, 4e-7 in float).
+// PitchEstimate's Kalman-only fields (innovation, innovation_variance, gain) stay zero: the
+// 3-axis innovation and its NIS are innovation() and nis().
 // Step rules: pitch_estimator.hpp. noexcept, allocation-free, templated on the scalar (float,
 // double: fast_atan2's).
 #pragma once
@@ -148,13 +150,13 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   explicit InclinationFilter(const InclinationFilterConfig<Scalar>& cfg = {}) : cfg_(cfg) {
     cfg_.validate();
     lever_ = cfg_.imu_position - Vector3<Scalar>(Scalar(0), Scalar(0), cfg_.axle_height);
-    const Scalar g2 = cfg_.gravity * cfg_.gravity;
     inv_g_ = Scalar(1) / cfg_.gravity;
+    const Scalar inv_g2 = inv_g_ * inv_g_;
     const Scalar a2 = cfg_.accel_noise_std * cfg_.accel_noise_std;
-    r_aided_ = a2 + cfg_.aided_residual_std * cfg_.aided_residual_std;
-    r_unaided_ = a2 + cfg_.unaided_residual_std * cfg_.unaided_residual_std;
-    inv_s_along_aided_ = Scalar(1) / (g2 * along_variance() + r_aided_);
-    inv_s_along_unaided_ = Scalar(1) / (g2 * along_variance() + r_unaided_);
+    r_aided_ = (a2 + cfg_.aided_residual_std * cfg_.aided_residual_std) * inv_g2;
+    r_unaided_ = (a2 + cfg_.unaided_residual_std * cfg_.unaided_residual_std) * inv_g2;
+    inv_s_along_aided_ = Scalar(1) / (along_variance() + r_aided_);
+    inv_s_along_unaided_ = Scalar(1) / (along_variance() + r_unaided_);
     reset();
   }
 
@@ -187,9 +189,15 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
       est_.measurement_used = false;
       return est_;
     }
+    if (dt != dt_) {  // the constants of this spacing (a stream keeps one: computed once)
+      dt_ = dt;
+      inv_dt_ = Scalar(1) / dt;
+      qa_dt_ = cfg_.rate_noise_density * cfg_.rate_noise_density * dt;
+      qb_dt_ = cfg_.bias_random_walk * cfg_.bias_random_walk * dt;
+    }
     const Vector3<Scalar> w = gyro - b_;
     const bool aided = odo.valid && is_finite(odo.speed);
-    own_accel_ = motion(w, odo, aided, dt);
+    own_accel_ = motion(w, odo, aided);
     predict(w, dt);
     bool used = false;
     bool rejected = false;
@@ -336,9 +344,9 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
 
  private:
   /// The own acceleration at the IMU for this step; updates the speed and rate history.
-  Vector3<Scalar> motion(const Vector3<Scalar>& w, const OdometrySample<Scalar>& odo, bool aided,
-                         const Scalar& dt) noexcept {
-    const Scalar inv_dt = Scalar(1) / dt;
+  Vector3<Scalar> motion(const Vector3<Scalar>& w, const OdometrySample<Scalar>& odo,
+                         bool aided) noexcept {
+    const Scalar inv_dt = inv_dt_;
     const Vector3<Scalar> alpha = has_rate_ ? Vector3<Scalar>((w - last_rate_) * inv_dt)
                                             : Vector3<Scalar>(Vector3<Scalar>::Zero());
     last_rate_ = w;
@@ -381,70 +389,64 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     u_ = Rot * u_;
     e1_ = e1;
     e2_ = e2;
-    // G's rows g0 = dt e2, g1 = -dt e1; P_db = P(0..1, 2..4), P_bb = P(2..4, 2..4) (upper).
+    // G's rows g0 = dt e2, g1 = -dt e1; P_db = P(0..1, 2..4) rows p0, p1, P_bb = P(2..4, 2..4).
     const Vector3<Scalar> g0 = dt * e2, g1 = -dt * e1;
     Matrix3<Scalar> Pbb;
     Pbb << P_(2, 2), P_(2, 3), P_(2, 4), P_(2, 3), P_(3, 3), P_(3, 4), P_(2, 4), P_(3, 4), P_(4, 4);
-    const Vector3<Scalar> h0 = Pbb * g0, h1 = Pbb * g1;  // rows of G P_bb (P_bb symmetric)
     const Vector3<Scalar> p0(P_(0, 2), P_(0, 3), P_(0, 4)), p1(P_(1, 2), P_(1, 3), P_(1, 4));
-    const Scalar qa = cfg_.rate_noise_density * cfg_.rate_noise_density * dt;
-    const Scalar qb = cfg_.bias_random_walk * cfg_.bias_random_walk * dt;
-    // P_dd += P_db G^T + G P_bd + G P_bb G^T + qa I
-    P_(0, 0) += Scalar(2) * p0.dot(g0) + h0.dot(g0) + qa;
-    P_(0, 1) += p0.dot(g1) + p1.dot(g0) + h0.dot(g1);
-    P_(1, 1) += Scalar(2) * p1.dot(g1) + h1.dot(g1) + qa;
-    // P_db += G P_bb
+    // P_db += G P_bb: the predicted rows q = p + h, h the rows of G P_bb (P_bb symmetric)
+    const Vector3<Scalar> q0 = p0 + Pbb * g0, q1 = p1 + Pbb * g1;
+    // P_dd += P_db G^T + G P_bd + G P_bb G^T + qa I2: the diagonal g (p + q), the off-diagonal
+    // p0 g1 + g0 q1
+    P_(0, 0) += g0.dot(p0 + q0) + qa_dt_;
+    P_(0, 1) += g1.dot(p0) + g0.dot(q1);
+    P_(1, 1) += g1.dot(p1 + q1) + qa_dt_;
     for (int j = 0; j < 3; ++j) {
-      P_(0, 2 + j) += h0(j);
-      P_(1, 2 + j) += h1(j);
+      P_(0, 2 + j) = q0(j);
+      P_(1, 2 + j) = q1(j);
     }
-    P_(2, 2) += qb;
-    P_(3, 3) += qb;
-    P_(4, 4) += qb;
+    P_(2, 2) += qb_dt_;
+    P_(3, 3) += qb_dt_;
+    P_(4, 4) += qb_dt_;
   }
 
-  /// The gravity measurement y = f - a_own [m/s^2]: NIS first (nothing changed), then, unless
-  /// the gate rejects it (false), the update of the tangent error (H = [g I2, 0], R = r I2,
-  /// S = g^2 P_dd + r I2: one 2x2 inverse) folded into u and b. Innovation and NIS recorded
-  /// either way.
+  /// The gravity measurement y = f - a_own [m/s^2], in units of g (z = y / g = u + E d + noise,
+  /// H = [I2, 0], R = r I2 with r = Cov(eta) / g^2): NIS first (nothing changed), then, unless
+  /// the gate rejects it (false), the update of the tangent error (S = P_dd + r I2: one 2x2
+  /// inverse) folded into u and b. Innovation and NIS recorded either way.
   bool correct(const Vector3<Scalar>& y, bool aided) noexcept {
-    const Scalar g = cfg_.gravity;
-    const Scalar g2 = g * g;
     const Scalar r = aided ? r_aided_ : r_unaided_;
-    innovation_ = y - g * u_;
-    const Scalar n0 = e1_.dot(innovation_), n1 = e2_.dot(innovation_);
-    const Scalar na = u_.dot(innovation_);  // along u: moves no state, counts in the NIS
+    innovation_ = y - cfg_.gravity * u_;
+    // the innovation in the basis (e1, e2, u) [units of g]
+    const Scalar n0 = inv_g_ * e1_.dot(innovation_), n1 = inv_g_ * e2_.dot(innovation_);
+    const Scalar na = inv_g_ * u_.dot(innovation_);  // along u: moves no state, counts in the NIS
     const Scalar p00 = P_(0, 0), p01 = P_(0, 1), p11 = P_(1, 1);
-    const Scalar s00 = g2 * p00 + r, s01 = g2 * p01, s11 = g2 * p11 + r;
-    const Scalar id = Scalar(1) / (s00 * s11 - s01 * s01);
-    const Scalar i00 = id * s11, i01 = -id * s01, i11 = id * s00;  // S^-1
+    const Scalar s00 = p00 + r, s11 = p11 + r;
+    const Scalar id = Scalar(1) / (s00 * s11 - p01 * p01);
+    const Scalar i00 = id * s11, i01 = -id * p01, i11 = id * s00;    // S^-1
     const Scalar w0 = i00 * n0 + i01 * n1, w1 = i01 * n0 + i11 * n1;  // S^-1 nu_d
     nis_ = n0 * w0 + n1 * w1 + na * na * (aided ? inv_s_along_aided_ : inv_s_along_unaided_);
-    // the x-axis measurement's innovation (~ theta near level) [rad] and variance [rad^2]
-    const Scalar ex0 = e1_.x(), ex1 = e2_.x();
-    est_.innovation = innovation_.x() * inv_g_;
-    est_.innovation_variance = ex0 * ex0 * p00 + Scalar(2) * ex0 * ex1 * p01 + ex1 * ex1 * p11 +
-                               along_variance() * u_.x() * u_.x() + r * inv_g_ * inv_g_;
     if (!is_finite(nis_)) return false;
     const Scalar gate = aided ? cfg_.innovation_gate : cfg_.unaided_innovation_gate;
     if (gate > Scalar(0) && nis_ > gate && !reacquire_) return false;
     reacquire_ = false;
-    // L = P_:d (5x2), K = g L S^-1; dx = K nu_d, P -= g^2 L S^-1 L^T (upper triangle)
-    Eigen::Matrix<Scalar, 5, 1> l0, l1;
-    l0 << p00, p01, P_(0, 2), P_(0, 3), P_(0, 4);
-    l1 << p01, p11, P_(1, 2), P_(1, 3), P_(1, 4);
-    const Eigen::Matrix<Scalar, 5, 1> m0 = g2 * (i00 * l0 + i01 * l1);
-    const Eigen::Matrix<Scalar, 5, 1> m1 = g2 * (i01 * l0 + i11 * l1);
-    for (int j = 0; j < 5; ++j)
-      for (int i = 0; i <= j; ++i) P_(i, j) -= m0(i) * l0(j) + m1(i) * l1(j);
-    const Eigen::Matrix<Scalar, 5, 1> dx = g * (w0 * l0 + w1 * l1);
-    // the gains of u_x and the paper bias for a unit x-axis innovation [1/(m/s^2)] (the
-    // tangent innovation is then E^T e_x)
-    const Scalar k0 = g * (i00 * ex0 + i01 * ex1), k1 = g * (i01 * ex0 + i11 * ex1);
-    est_.gain << ex0 * (k0 * p00 + k1 * p01) + ex1 * (k0 * p01 + k1 * p11),
-        -(k0 * l0(3) + k1 * l1(3));
-    u_ += dx(0) * e1_ + dx(1) * e2_;
-    b_ += dx.template tail<3>();
+    // L = P_:d (5x2, rows l_i = (P_i0, P_i1)), K = L S^-1 (rows m_i), dx = K nu_d,
+    // P -= K L^T: for the tangent rows P_d: - P_dd S^-1 P_d: = r S^-1 P_d: (rows r m),
+    // for the bias block P_bb -= K_b L_b^T (upper triangle)
+    Scalar m0[5], m1[5];
+    const Scalar l0[5] = {p00, p01, P_(0, 2), P_(0, 3), P_(0, 4)};
+    const Scalar l1[5] = {p01, p11, P_(1, 2), P_(1, 3), P_(1, 4)};
+    for (int i = 0; i < 5; ++i) {
+      m0[i] = i00 * l0[i] + i01 * l1[i];
+      m1[i] = i01 * l0[i] + i11 * l1[i];
+    }
+    for (int j = 0; j < 5; ++j) P_(0, j) = r * m0[j];
+    for (int j = 1; j < 5; ++j) P_(1, j) = r * m1[j];
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i <= j; ++i) P_(i, j) -= m0[i] * l0[j] + m1[i] * l1[j];
+    // the tangent correction d = L_d S^-1 nu_d = nu_d - r S^-1 nu_d (L_d = S - r I2) [rad]
+    u_ += (n0 - r * w0) * e1_ + (n1 - r * w1) * e2_;
+    for (int j = 0; j < 3; ++j) b_(j) += m0[2 + j] * n0 + m1[2 + j] * n1;
     return true;
   }
 
@@ -455,7 +457,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     if (usable && cfg_.init_from_accel) {  // the robot is taken to be at rest
       set_vertical(f.normalized());
       const Scalar r = odo.valid ? r_aided_ : r_unaided_;
-      P_(0, 0) = P_(1, 1) = r / (cfg_.gravity * cfg_.gravity);
+      P_(0, 0) = P_(1, 1) = r;  // Cov(eta) / g^2 [rad^2]
       P_(0, 1) = Scalar(0);
       est_.measurement_used = true;
     }
@@ -547,8 +549,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
   /// One check of everything the step wrote (a NaN or an infinity anywhere makes the sum
   /// non-finite; e2 = u x e1 is finite with them): free on the good path.
   bool finite_state() const noexcept {
-    return is_finite(u_.sum() + e1_.sum() + b_.sum() + P_.sum() + est_.gain.sum() +
-                     est_.innovation + est_.innovation_variance);
+    return is_finite(u_.sum() + e1_.sum() + b_.sum() + P_.sum());
   }
 
   /// Roll and pitch with fast_atan2 (fast_atan2.hpp: within 1e-13 rad of atan2 in double,
@@ -561,10 +562,10 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
     est_.pitch = fast_atan2(u.x(), rho);
     est_.bias = -b_.y();  // paper-sign pitch-rate bias = -FLU y bias
     // (theta, -b_y): d theta/du = jt = (rho, -u_x u_y / rho, -u_x u_z / rho), across u, so
-    // var(theta) = c^T P_dd c with c = E^T jt
+    // var(theta) = c^T P_dd c with c = E^T jt = (e1_x, e2_x) / rho (u unit, e1 and e2 across it:
+    // e^T jt = e_x rho + e_x u_x^2 / rho)
     const Scalar inv = rho > Scalar(1e-9) ? Scalar(1) / rho : Scalar(0);
-    const Vector3<Scalar> jt(rho, -u.x() * u.y() * inv, -u.x() * u.z() * inv);
-    const Scalar c0 = e1_.dot(jt), c1 = e2_.dot(jt);
+    const Scalar c0 = e1_.x() * inv, c1 = e2_.x() * inv;
     const Scalar pt = c0 * c0 * P_(0, 0) + Scalar(2) * c0 * c1 * P_(0, 1) + c1 * c1 * P_(1, 1);
     const Scalar ptb = -(c0 * P_(0, 3) + c1 * P_(1, 3));
     est_.covariance << pt, ptb, ptb, P_(3, 3);
@@ -572,9 +573,12 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
 
   InclinationFilterConfig<Scalar> cfg_;
   Vector3<Scalar> lever_ = Vector3<Scalar>::Zero();
-  Scalar inv_g_ = Scalar(1);                            ///< 1 / gravity [s^2/m]
-  Scalar r_aided_ = Scalar(0), r_unaided_ = Scalar(0);  ///< Cov(eta) per axis [(m/s^2)^2]
+  Scalar inv_g_ = Scalar(1);  ///< 1 / gravity [s^2/m]
+  /// Cov(eta) / g^2 per axis: the measurement's noise in units of g [rad^2]
+  Scalar r_aided_ = Scalar(0), r_unaided_ = Scalar(0);
   Scalar inv_s_along_aided_ = Scalar(0), inv_s_along_unaided_ = Scalar(0);  ///< 1 / S along u
+  /// The step's constants for the last sample spacing dt_ [s]: 1 / dt, the two process noises
+  Scalar dt_ = Scalar(0), inv_dt_ = Scalar(0), qa_dt_ = Scalar(0), qb_dt_ = Scalar(0);
   Vector3<Scalar> u_ = Vector3<Scalar>::UnitZ();   ///< up in the body frame, unit
   Vector3<Scalar> e1_ = Vector3<Scalar>::UnitX();  ///< tangent basis across u
   Vector3<Scalar> e2_ = Vector3<Scalar>::UnitY();  ///< u x e1
