@@ -124,23 +124,9 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     P_(1, 1) = n11;
     // publish() and the returned copy, both from the registers: reading x_ or est_ back right
     // after their scalar stores would stall on store forwarding (about 10 ns a step).
-    const auto fill = [&](PitchEstimate<Scalar>& e) noexcept {
-      e.pitch = th_new;
-      e.bias = b_new;
-      e.covariance(0, 0) = n00;
-      e.covariance(0, 1) = n01;
-      e.covariance(1, 0) = n01;
-      e.covariance(1, 1) = n11;
-      e.innovation = nu;
-      e.innovation_variance = S;
-      e.gain(0) = k0;
-      e.gain(1) = k1;
-      e.measurement_used = true;
-      e.status = EstimatorStatus::ok;
-    };
-    fill(est_);
+    fill_ok(est_, th_new, b_new, n00, n01, n11, nu, S, k0, k1);
     PitchEstimate<Scalar> out;  // roll 0 and slip false, as in est_ (this filter sets neither)
-    fill(out);
+    fill_ok(out, th_new, b_new, n00, n01, n11, nu, S, k0, k1);
     return out;
   }
 
@@ -279,6 +265,28 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     return est_;
   }
 
+
+  /// The good path's estimate, written from the registers. Always inlined: left out of line
+  /// (GCC did so for float), the caller read the returned copy back with 16-byte loads of this
+  /// function's 4-byte stores, a store-forwarding stall of about a third of the float step.
+  [[gnu::always_inline]] static inline void fill_ok(PitchEstimate<Scalar>& e, const Scalar& pitch,
+                                                    const Scalar& bias, const Scalar& p00,
+                                                    const Scalar& p01, const Scalar& p11,
+                                                    const Scalar& nu, const Scalar& S,
+                                                    const Scalar& k0, const Scalar& k1) noexcept {
+    e.pitch = pitch;
+    e.bias = bias;
+    e.covariance(0, 0) = p00;
+    e.covariance(0, 1) = p01;
+    e.covariance(1, 0) = p01;
+    e.covariance(1, 1) = p11;
+    e.innovation = nu;
+    e.innovation_variance = S;
+    e.gain(0) = k0;
+    e.gain(1) = k1;
+    e.measurement_used = true;
+    e.status = EstimatorStatus::ok;
+  }
 
   void initialize(const ImuSample<Scalar>& imu) noexcept {
     initialized_ = true;
