@@ -165,8 +165,47 @@ class LpvController final : public TrackingController<Scalar> {
     schedule_.validate();
   }
 
-  ControlResult<Scalar> compute(const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
-                                const Scalar& theta_hat) const noexcept override {
+  /// The paper's configuration (tilt mode feedforward_only, a one-parameter schedule) takes a
+  /// good path: the step computed first and checked once at the end, by one all_finite of v,
+  /// omega, v_r and theta_hat (a non-finite pose or reference value makes v or omega non-finite:
+  /// every error component enters both through a gain, 0 * inf being NaN). Anything else, and
+  /// a step that fails that check, is (re)done by checked_compute(), which sorts out every rule.
+  /// Both give the same bits on the good path. Inlined where called directly (the checked path
+  /// is out of line); through the interface it is an ordinary virtual call.
+  [[gnu::always_inline]] inline ControlResult<Scalar> compute(
+      const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
+      const Scalar& theta_hat) const noexcept override {
+    using std::cos;
+    if (this->tilt_.mode != TiltCompensationMode::feedforward_only || schedule_.slope_aware)
+      return checked_compute(pose, ref, theta_hat);
+    const Vector3<Scalar> e = tracking_error(pose, ref);  // eq. (6)
+    const TiltCompensation<Scalar> tilt = compensate_tilt(ref.v_r0, theta_hat, this->tilt_);
+    const ScheduledGain<Scalar> g = schedule_.at(tilt.v_r);     // p = v_r of eq. (11)
+    const Scalar v = tilt.v_r * cos(e(2)) + g.K.row(0).dot(e);  // eq. (8)
+    const Scalar omega = ref.omega_r + g.K.row(1).dot(e);       // eq. (8)
+    // compensate_tilt() takes a non-finite theta_hat as 0: it is checked here.
+    if (!all_finite(v, omega, tilt.v_r, theta_hat)) return checked_compute(pose, ref, theta_hat);
+    ControlResult<Scalar> r;
+    r.command.v = v;
+    r.command.omega = omega;
+    r.yaw_rate = omega;
+    r.error = e;
+    r.v_r = tilt.v_r;
+    r.p = g.p_used;
+    r.status.set(ControlFlag::parameter_clamped, g.clamped);
+    r.status.set(ControlFlag::tilt_clamped, tilt.clamped);
+    return r;
+  }
+
+  const char* name() const noexcept override { return "lpv"; }
+  const GainSchedule<Scalar>& schedule() const noexcept { return schedule_; }
+
+ private:
+  /// compute() with every rule checked in turn (the inputs first, then the outputs); every
+  /// tilt mode and schedule. Out of line: the good path stays small enough to be inlined.
+  [[gnu::noinline]] ControlResult<Scalar> checked_compute(const Pose2<Scalar>& pose,
+                                                          const ReferenceSample<Scalar>& ref,
+                                                          const Scalar& theta_hat) const noexcept {
     using std::cos;
     const typename Base::Prepared pr = this->prepare(pose, ref, theta_hat);
     if (!pr.valid) return Base::finish(pr, Scalar(0), Scalar(0), Scalar(0), false);
@@ -179,10 +218,6 @@ class LpvController final : public TrackingController<Scalar> {
     return Base::finish(pr, v, omega, g.p_used, g.clamped);
   }
 
-  const char* name() const noexcept override { return "lpv"; }
-  const GainSchedule<Scalar>& schedule() const noexcept { return schedule_; }
-
- private:
   GainSchedule<Scalar> schedule_;
 };
 

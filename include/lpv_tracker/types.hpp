@@ -79,4 +79,24 @@ inline bool is_finite(const Scalar& value) noexcept {
   return isfinite(value);
 }
 
+/// x - x: 0 for a finite x, NaN for an infinite or NaN one (IEEE arithmetic).
+template <typename Scalar>
+inline Scalar finite_zero(const Scalar& x) noexcept {
+  return x - x;
+}
+template <typename Scalar, typename... Rest>
+inline Scalar finite_zero(const Scalar& a, const Scalar& b, const Rest&... rest) noexcept {
+  if constexpr (sizeof...(rest) == 0)
+    return (a - a) + (b - b);
+  else
+    return ((a - a) + (b - b)) + finite_zero(rest...);  // in pairs: short dependency chains
+}
+
+/// True when every value is finite, with one is_finite test: the sum of the x - x is 0 when
+/// all are finite and NaN otherwise (every term is 0 or NaN, so the sum cannot overflow).
+template <typename Scalar, typename... Rest>
+inline bool all_finite(const Scalar& x, const Rest&... rest) noexcept {
+  return is_finite(finite_zero(x, rest...));
+}
+
 }  // namespace lpv_tracker

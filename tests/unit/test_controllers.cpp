@@ -222,6 +222,101 @@ TYPED_TEST(ControllerTest, NonFiniteInputGivesZeroCommand) {
   EXPECT_TRUE(lpv.compute(Pose2<S>{}, ref, nan).ok());
 }
 
+// A non-finite pose, reference or (tilt modes other than off) theta_hat value gives
+// invalid_input, whichever input it is and whatever the other inputs: LpvController's good path
+// finds it through the outputs it reaches (v, omega, v_r) and theta_hat, so it is tried in every
+// slot, as NaN and both infinities, next to inputs with exact zeros (psi = 0: sin = 0, e = 0),
+// for every controller, tilt mode and (LPV) schedule kind.
+TYPED_TEST(ControllerTest, EveryNonFiniteInputIsCaughtInEveryMode) {
+  using S = TypeParam;
+  const S bad_values[] = {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
+                          -std::numeric_limits<S>::infinity()};
+  std::vector<std::pair<Pose2<S>, ReferenceSample<S>>> bases;
+  ReferenceSample<S> ref;  // the robot on the reference: e = 0, psi = 0
+  ref.v_r0 = S(0.3);
+  bases.push_back({Pose2<S>{}, ref});
+  ref.x = S(0.1), ref.y = S(-0.05), ref.psi = S(3.1), ref.omega_r = S(0.2);
+  bases.push_back({Pose2<S>{S(0.02), S(0.01), S(-3.1)}, ref});  // e3 wraps
+  ref.v_r0 = S(0);  // the stop sample: p clamped at p_min
+  bases.push_back({Pose2<S>{S(1), S(2), S(1.5707964)}, ref});
+  GainSchedule<S> slope;
+  slope.slope_aware = true;
+  slope.cos_theta_min = S(0.8);
+  slope.K2 = paper_K1<S>();
+  for (const TiltCompensationMode mode : {TiltCompensationMode::feedforward_only,
+                                          TiltCompensationMode::whole_command,
+                                          TiltCompensationMode::off}) {
+    TiltCompensationConfig<S> tilt;
+    tilt.mode = mode;
+    auto controllers = all_controllers<S>(tilt);
+    controllers.push_back(std::make_unique<LpvController<S>>(slope, tilt));
+    for (const auto& c : controllers) {
+      for (const auto& [pose0, ref0] : bases) {
+        for (int slot = 0; slot < 9; ++slot) {
+          for (const S bad : bad_values) {
+            Pose2<S> pose = pose0;
+            ReferenceSample<S> r = ref0;
+            S theta = S(0.1);
+            S* const slots[9] = {&pose.x, &pose.y,    &pose.psi, &r.x,  &r.y,
+                                 &r.psi,  &r.v_r0,    &r.omega_r, &theta};
+            *slots[slot] = bad;
+            const ControlResult<S> out = c->compute(pose, r, theta);
+            const bool ignored = slot == 8 && mode == TiltCompensationMode::off;
+            EXPECT_EQ(out.valid(), ignored)
+                << c->name() << " mode " << int(mode) << " slot " << slot << " value " << bad;
+            if (!ignored) {
+              EXPECT_EQ(to_string(out.status), "invalid_input");
+              EXPECT_EQ(out.command.v, S(0));
+              EXPECT_EQ(out.command.omega, S(0));
+              EXPECT_EQ(out.error, Vector3<S>::Zero());
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+// LpvController's good path (the paper's tilt mode and schedule) computes the step first and
+// checks it once at the end; its bits are those of the parts the checked path strings together:
+// eq. (6), eq. (11) with its clamp, the schedule with its clamp, eq. (8) with v scaled by 1.
+TYPED_TEST(ControllerTest, LpvGoodPathIsBitIdenticalToItsParts) {
+  using S = TypeParam;
+  using std::cos;
+  const LpvController<S> lpv;
+  const GainSchedule<S> schedule;
+  const TiltCompensationConfig<S> tilt;
+  const ReferenceTrajectory<S> traj = sloped_reference<S>();
+  int p_clamped = 0, tilt_clamped = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = 0.01 * k;
+    ReferenceSample<S> ref = traj.evaluate(S(std::fmod(t, double(traj.duration()))));
+    ref.v_r0 *= S(1.0 + 0.8 * std::sin(0.37 * t));  // below p_min and above p_max too
+    const Pose2<S> pose{ref.x - S(0.05 * std::cos(0.7 * t)), ref.y + S(0.04 * std::sin(0.9 * t)),
+                        S(wrap_angle(double(ref.psi) + 0.3 * std::sin(1.3 * t)))};
+    const S theta = S(1.2 * std::sin(0.11 * t));  // beyond max_tilt (60 deg) too
+    const ControlResult<S> r = lpv.compute(pose, ref, theta);
+    const Vector3<S> e = tracking_error(pose, ref);
+    const TiltCompensation<S> tc = compensate_tilt(ref.v_r0, theta, tilt);
+    const ScheduledGain<S> g = schedule.at(tc.v_r);
+    const S v = S(1) * (tc.v_r * cos(e(2)) + g.K.row(0).dot(e));
+    const S omega = ref.omega_r + g.K.row(1).dot(e);
+    ASSERT_EQ(r.command.v, v) << "k = " << k;
+    ASSERT_EQ(r.command.omega, omega) << "k = " << k;
+    ASSERT_EQ(r.yaw_rate, omega) << "k = " << k;
+    ASSERT_EQ(r.error, e) << "k = " << k;
+    ASSERT_EQ(r.v_r, tc.v_r) << "k = " << k;
+    ASSERT_EQ(r.p, g.p_used) << "k = " << k;
+    ASSERT_EQ(r.has(ControlFlag::parameter_clamped), g.clamped) << "k = " << k;
+    ASSERT_EQ(r.has(ControlFlag::tilt_clamped), tc.clamped) << "k = " << k;
+    ASSERT_TRUE(r.valid()) << "k = " << k;
+    p_clamped += g.clamped;
+    tilt_clamped += tc.clamped;
+  }
+  EXPECT_GT(p_clamped, 100);  // the clamps were exercised
+  EXPECT_GT(tilt_clamped, 100);
+}
+
 TYPED_TEST(ControllerTest, ClampFlags) {
   using S = TypeParam;
   const LpvController<S> lpv;
