@@ -166,12 +166,16 @@ class LpvController final : public TrackingController<Scalar> {
   }
 
   /// The paper's configuration (tilt mode feedforward_only, a one-parameter schedule) takes a
-  /// good path: the step computed first and checked once at the end, by one all_finite of v,
-  /// omega, v_r and theta_hat (a non-finite pose or reference value makes v or omega non-finite:
-  /// every error component enters both through a gain, 0 * inf being NaN). Anything else, and
-  /// a step that fails that check, is (re)done by checked_compute(), which sorts out every rule.
-  /// Both give the same bits on the good path. Inlined where called directly (the checked path
-  /// is out of line); through the interface it is an ordinary virtual call.
+  /// good path: the step first, then one all_finite() of v, omega, v_r and theta_hat. That
+  /// catches every non-finite input: x, y and psi of the pose and the reference reach e of
+  /// eq. (6) (sin, cos and wrap_angle of a non-finite angle are NaN), every e_i enters v and
+  /// omega through a finite gain (0 * inf is NaN), v_r0 reaches v_r and omega_r omega; only
+  /// theta_hat is clamped to a finite value, so it is tested itself (test
+  /// ControllerTest.EveryNonFiniteInputIsCaughtInEveryMode). Any other configuration, and a
+  /// step that fails the check, is (re)done by checked_compute(), which tests the inputs
+  /// first; both give the same bits on the good path (test LpvGoodPathIsBitIdenticalToItsParts).
+  /// Inlined where called directly (the checked path is out of line); through the interface
+  /// it is an ordinary virtual call.
   [[gnu::always_inline]] inline ControlResult<Scalar> compute(
       const Pose2<Scalar>& pose, const ReferenceSample<Scalar>& ref,
       const Scalar& theta_hat) const noexcept override {

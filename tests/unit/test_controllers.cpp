@@ -257,9 +257,8 @@ TYPED_TEST(ControllerTest, EveryNonFiniteInputIsCaughtInEveryMode) {
             Pose2<S> pose = pose0;
             ReferenceSample<S> r = ref0;
             S theta = S(0.1);
-            S* const slots[9] = {&pose.x, &pose.y,    &pose.psi, &r.x,  &r.y,
-                                 &r.psi,  &r.v_r0,    &r.omega_r, &theta};
-            *slots[slot] = bad;
+            S* const in[] = {&pose.x, &pose.y, &pose.psi, &r.x, &r.y, &r.psi, &r.v_r0};
+            *(slot < 7 ? in[slot] : slot == 7 ? &r.omega_r : &theta) = bad;
             const ControlResult<S> out = c->compute(pose, r, theta);
             const bool ignored = slot == 8 && mode == TiltCompensationMode::off;
             EXPECT_EQ(out.valid(), ignored)
