@@ -130,25 +130,29 @@ def test_metrics_match_the_analytic_values(bag_path):
     assert m["recovery_time"] == pytest.approx(0.45, abs=1e-9)
 
 
+def flat_row(k, **changes):
+    """Row k of a quiet run on flat ground at 0.3 m/s (every error and angle 0), with `changes`."""
+    fields = dict(
+        t=k * DT,
+        e1=0.0,
+        e2=0.0,
+        e3=0.0,
+        theta_true=0.0,
+        theta_hat=0.0,
+        theta_kf=0.0,
+        theta_accel=0.0,
+        theta_gyro=0.0,
+        v_r0=0.3,
+        ground_speed=0.3,
+        outside_polytope=False,
+        push_active=False,
+    )
+    fields.update(changes)
+    return bag_metrics.Row(**fields)
+
+
 def test_flat_run_without_push_has_null_optional_metrics():
-    rows = [
-        bag_metrics.Row(
-            t=k * DT,
-            e1=0.0,
-            e2=0.0,
-            e3=0.0,
-            theta_true=0.0,
-            theta_hat=0.0,
-            theta_kf=0.0,
-            theta_accel=0.0,
-            theta_gyro=0.0,
-            v_r0=0.3,
-            ground_speed=0.3,
-            outside_polytope=False,
-            push_active=False,
-        )
-        for k in range(10)
-    ]
+    rows = [flat_row(k) for k in range(10)]
     m = bag_metrics.compute_metrics(rows, DT)
     assert m["ground_speed_rms_error"] is None and m["recovery_time"] is None
 
@@ -156,22 +160,7 @@ def test_flat_run_without_push_has_null_optional_metrics():
 def test_rows_past_the_reference_end_are_outside_the_error_span():
     """As sim::compute_metrics: the errors over the reference's span, the duration over all."""
     rows = [
-        bag_metrics.Row(
-            t=k * DT,
-            e1=0.1 if k >= 6 else 0.0,
-            e2=0.0,
-            e3=0.0,
-            theta_true=0.0,
-            theta_hat=0.0,
-            theta_kf=0.0,
-            theta_accel=0.0,
-            theta_gyro=0.0,
-            v_r0=0.3,
-            ground_speed=0.3,
-            outside_polytope=k >= 6,
-            push_active=False,
-            reference_finished=k >= 8,
-        )
+        flat_row(k, e1=0.1 if k >= 6 else 0.0, outside_polytope=k >= 6, reference_finished=k >= 8)
         for k in range(10)
     ]
     m = bag_metrics.compute_metrics(rows, DT)
@@ -199,25 +188,7 @@ def test_cli_writes_json_and_compares(bag_path, tmp_path):
 
 
 def test_missing_rows_are_counted():
-    rows = [
-        bag_metrics.Row(
-            t=k * DT,
-            e1=0.0,
-            e2=0.0,
-            e3=0.0,
-            theta_true=0.0,
-            theta_hat=0.0,
-            theta_kf=0.0,
-            theta_accel=0.0,
-            theta_gyro=0.0,
-            v_r0=0.3,
-            ground_speed=0.3,
-            outside_polytope=False,
-            push_active=False,
-        )
-        for k in range(10)
-        if k not in (3, 4, 7)
-    ]
+    rows = [flat_row(k) for k in range(10) if k not in (3, 4, 7)]
     assert bag_metrics.missing_rows(rows, DT) == 3
     assert bag_metrics.missing_rows(rows[:3], DT) == 0
 
