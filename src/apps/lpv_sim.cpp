@@ -304,6 +304,8 @@ std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
   mj.set("roll_rmse_incl", m.roll_rmse_incl);
   mj.set("incl_slip_time", m.incl_slip_time);
   phases_json(j, mj, m, phases);
+  j["friction_normal"] =
+      scenario.friction_normal == lt::sim::PlantConfig::FrictionNormal::lcp ? "lcp" : "contact_law";
   mj.finish();
   // A scenario name that is not UTF-8 fails here, before anything is written.
   return j.dump(2) + "\n";

@@ -460,6 +460,7 @@ ReferenceTrajectoryConfig<double> read_reference_section(const StrictReader& rd,
 sim::PlantConfig Scenario::plant_config() const {
   sim::PlantConfig c;
   c.physics_dt = physics_dt;
+  c.friction_normal = friction_normal;
   return c;
 }
 
@@ -476,7 +477,8 @@ Scenario load_scenario_file(const std::string& path) {
   const detail::StrictReader rd(path);
   const YAML::Node root = rd.load_root();
   rd.check_keys(root, "", {"robot", "duration", "seed", "rates", "terrain", "reference", "imu"},
-                {"initial_offset", "disturbances", "faults", "command_limits", "governor"});
+                {"initial_offset", "disturbances", "faults", "command_limits", "governor",
+                 "physics"});
   Scenario sc;
   sc.file = path;
   sc.name = fs::path(path).stem().string();
@@ -503,6 +505,20 @@ Scenario load_scenario_file(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     rd.fail(rates["physics_dt"], "rates.physics_dt",
             detail::split_validate_message(e.what(), "PlantConfig.physics_dt").second);
+  }
+  if (detail::StrictReader::has(root, "physics")) {
+    const YAML::Node physics = root["physics"];
+    rd.check_keys(physics, "physics", {}, {"friction_normal"});
+    if (detail::StrictReader::has(physics, "friction_normal")) {
+      const std::string f = rd.string(physics["friction_normal"], "physics.friction_normal");
+      if (f == "lcp")
+        sc.friction_normal = sim::PlantConfig::FrictionNormal::lcp;
+      else if (f == "contact_law")
+        sc.friction_normal = sim::PlantConfig::FrictionNormal::contact_law;
+      else
+        rd.fail(physics["friction_normal"], "physics.friction_normal",
+                "must be 'lcp' or 'contact_law', got '" + f + "'");
+    }
   }
   if (!whole_multiple(sc.control_dt, sc.physics_dt))
     rd.fail(rates["control_dt"], "rates.control_dt",

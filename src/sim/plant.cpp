@@ -8,9 +8,11 @@
 // y turned to world z; ground contacts under its footprint are dropped; the wheel and caster
 // spheres meet it through the exact heightfield_contact.hpp, not ODE's sphere collider, which
 // misses contacts beside grid lines). Only robot-vs-terrain
-// pairs are collided (dSpaceCollide2). Contacts: friction pyramid (dContactApprox1) with
-// mu = min(robot part, surface); wheels set the first friction direction to their rolling
-// direction; compliance from stiffness kp / damping kd:
+// pairs are collided (dSpaceCollide2). Contacts: friction pyramid |f1|, |f2| <= mu N with
+// mu = min(robot part, surface) and N per PlantConfig::friction_normal (lcp: dContactApprox1;
+// contact_law: a fixed bound mu N from the contact law at the start of the step); wheels set
+// the first friction direction to their rolling direction; compliance from stiffness kp /
+// damping kd:
 //   ERP = h kp / (h kp + kd),  CFM = 1 / (h kp + kd)   (ODE manual, "soft contact").
 #include "lpv_tracker/sim/plant.hpp"
 
@@ -335,6 +337,16 @@ struct Plant::Impl {
     return 1;
   }
 
+  /// The contact's normal force from its spring-damper law at the start of the step [N]:
+  /// kp depth - kd v_sep, v_sep the velocity of the body's contact point along the normal
+  /// (into the robot, so > 0 separates; the terrain is static); 0 when that pulls.
+  double contact_law_normal(dBodyID body, const dContactGeom& g) const {
+    dVector3 v;
+    dBodyGetPointVel(body, g.pos[0], g.pos[1], g.pos[2], v);
+    const double separating = v[0] * g.normal[0] + v[1] * g.normal[1] + v[2] * g.normal[2];
+    return std::max(0.0, robot.contact_stiffness * g.depth - robot.contact_damping * separating);
+  }
+
   void collide(dGeomID o1, dGeomID o2) {
     const auto* i1 = static_cast<const GeomInfo*>(dGeomGetData(o1));
     const auto* i2 = static_cast<const GeomInfo*>(dGeomGetData(o2));
@@ -362,8 +374,14 @@ struct Plant::Impl {
       touched = true;
       dContact c{};
       c.geom = cg[k];
-      c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-      c.surface.mu = std::min(ri->friction, ti->friction);
+      const double mu = std::min(ri->friction, ti->friction);
+      if (config.friction_normal == PlantConfig::FrictionNormal::lcp) {
+        c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+        c.surface.mu = mu;
+      } else {
+        c.surface.mode = dContactSoftERP | dContactSoftCFM;  // mu is then a force bound [N]
+        c.surface.mu = mu * contact_law_normal(body, cg[k]);
+      }
       c.surface.soft_erp = contact_erp;
       c.surface.soft_cfm = contact_cfm;
       if (is_wheel) {

@@ -122,6 +122,17 @@ TEST(ScenarioFile, DefaultsForOptionalKeys) {
   EXPECT_EQ(s.initial_offset.x, 0.0);
   EXPECT_EQ(s.initial_offset.psi, 0.0);
   EXPECT_TRUE(s.disturbances.empty());
+  EXPECT_EQ(s.plant_config().friction_normal, sim::PlantConfig::FrictionNormal::lcp);
+}
+
+TEST(ScenarioFile, PhysicsFrictionNormalReachesThePlantConfig) {
+  const std::string path =
+      write_temp("friction_normal", kText + "physics:\n  friction_normal: contact_law\n");
+  const Scenario s = load_scenario_file(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(s.friction_normal, sim::PlantConfig::FrictionNormal::contact_law);
+  EXPECT_EQ(s.plant_config().friction_normal, sim::PlantConfig::FrictionNormal::contact_law);
+  EXPECT_DOUBLE_EQ(s.plant_config().physics_dt, 0.001);
 }
 
 TEST(ScenarioFile, DisturbancePointDefaultsToTheCentreOfMass) {
@@ -180,6 +191,10 @@ TEST(ScenarioFile, BadEnumerations) {
                "disturbances[0].type", "'force' or 'impulse'");
   expect_error("frame", replaced(kText, "frame: body", "frame: robot"), "disturbances[0].frame",
                "'world' or 'body'");
+  expect_error("friction_normal", kText + "physics:\n  friction_normal: exact\n",
+               "physics.friction_normal", "'lcp' or 'contact_law'");
+  expect_error("physics_key", kText + "physics:\n  solver: exact\n", "physics.solver",
+               "unknown key");
 }
 
 TEST(ScenarioFile, InvalidValues) {

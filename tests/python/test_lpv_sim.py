@@ -94,6 +94,20 @@ def test_options_change_the_run(tmp_path):
     assert a["rms_e2"] != b["rms_e2"]
 
 
+def test_metrics_name_the_friction_bound_of_the_run(tmp_path):
+    law = os.fsdecode(
+        scenario_copy(
+            tmp_path, physics=("rates:", "physics:\n  friction_normal: contact_law\nrates:")
+        )
+    )
+    for scenario, out, bound in ((SHORT, "default", "lcp"), (law, "law", "contact_law")):
+        r = run(
+            "--scenario", scenario, "--out", tmp_path / out, "-q", "--duration", "1", "--no-trace"
+        )
+        assert r.returncode == 0, r.stderr
+        assert json.loads((tmp_path / out / "metrics.json").read_text())["friction_normal"] == bound
+
+
 def test_a_malformed_scenario_names_the_key_and_writes_nothing(tmp_path):
     bad = tmp_path / "bad.yaml"
     text = SHORT.read_text().replace(

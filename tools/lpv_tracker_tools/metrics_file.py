@@ -16,7 +16,16 @@ from typing import Iterable
 NON_FINITE_STRINGS = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}
 #: The keys of metrics.json that hold text (names of the run), never a number.
 TEXT_KEYS = frozenset(
-    ("scenario", "scenario_file", "controller", "gains", "estimator", "tilt_mode", "pose_source")
+    (
+        "scenario",
+        "scenario_file",
+        "controller",
+        "gains",
+        "estimator",
+        "tilt_mode",
+        "pose_source",
+        "friction_normal",
+    )
 )
 
 

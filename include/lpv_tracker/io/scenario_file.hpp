@@ -36,6 +36,8 @@ struct Scenario {
   sim::ImuParams imu;         ///< includes the injected faults of the `faults` list
   double physics_dt = 0.001;  ///< [s]
   double control_dt = 0.01;   ///< [s], a whole multiple of physics_dt
+  /// Optional `physics.friction_normal` (lcp | contact_law): PlantConfig::friction_normal.
+  sim::PlantConfig::FrictionNormal friction_normal = sim::PlantConfig::FrictionNormal::lcp;
   double duration = 10.0;     ///< simulated time [s]
   std::uint64_t seed = 1;
   std::vector<sim::Disturbance> disturbances;  ///< sorted by time
@@ -48,7 +50,7 @@ struct Scenario {
   bool governor_enabled = false;
   SlopeGovernorConfig<double> governor{};
 
-  /// PlantConfig with this scenario's physics_dt (other fields default).
+  /// PlantConfig with this scenario's physics_dt and friction_normal (other fields default).
   sim::PlantConfig plant_config() const;
   /// The reference start composed with initial_offset (world x, y [m], psi [rad]).
   Pose2<double> robot_start() const;

@@ -1,7 +1,8 @@
 // The simulated robot: an ODE rigid-body differential-drive robot (chassis box, two driven
 // sphere wheels on hinge joints with velocity motors and a torque limit, a frictionless ball
 // caster on the chassis) on a Terrain, with gravity and Coulomb friction (friction pyramid,
-// dContactApprox1, first friction direction along the wheel's rolling direction).
+// its normal force per PlantConfig::friction_normal, first friction direction along the
+// wheel's rolling direction).
 // No ODE header here: the implementation hides behind a pimpl (src/sim/plant.cpp).
 //
 // Conventions (docs/design.md section 2): world ENU, body FLU, base_link on the ground under
@@ -34,6 +35,17 @@ struct PlantConfig {
   Solver solver = Solver::exact;
   int solver_iterations = 20;          ///< QuickStep iterations (quickstep only)
   int max_chassis_contacts = 4;        ///< contact points per chassis-box pair
+  /// The normal force N of each contact's friction bound |f1|, |f2| <= mu N (the pyramid).
+  /// lcp: ODE's dContactApprox1, the normal force the Dantzig LCP holds when it adds the friction
+  /// rows, before the friction's own load transfer (a wheel sliding under the push carries up
+  /// to 13 % more friction than mu N at 1 ms); converges in physics_dt only below ~0.25 ms.
+  /// contact_law: the contact's spring-damper law at the start of the step,
+  /// N = max(0, kp depth - kd v_sep) (robot contact_stiffness, contact_damping; v_sep the
+  /// separating speed along the normal [m/s]): first-order convergent under the push, but it
+  /// lags the contact's transients by a step (the -30 deg crease at 2 ms).
+  /// docs/experiments.md, "The friction bound and physics_dt".
+  enum class FrictionNormal { lcp, contact_law };
+  FrictionNormal friction_normal = FrictionNormal::lcp;
   double blowup_speed = 50.0;          ///< any body faster than this is a blow-up [m/s]
   double blowup_angular_rate = 500.0;  ///< ... or spinning faster than this [rad/s]
 

@@ -1,0 +1,110 @@
+// PlantConfig::friction_normal: which normal force N bounds each contact's friction pyramid
+// (|f1|, |f2| <= mu N), and the convergence in physics_dt that follows from it
+// (docs/experiments.md, "The friction bound and physics_dt").
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lpv_tracker/sim/plant.hpp"
+#include "sim_test_support.hpp"
+
+namespace lpv_tracker {
+namespace sim {
+namespace {
+
+using test::deg;
+using FrictionNormal = PlantConfig::FrictionNormal;
+
+/// Yaw [deg] after paper_ramps' push (45 N along body +y at (0.30, 0, 0.08) m for 0.2 s) on flat
+/// ground, open loop: both wheels held at 6 rad/s (0.45 m/s), the push 1 s after the start and
+/// 0.8 s to settle. The wheels slide (the yaw torque exceeds what friction holds) and the robot
+/// turns by about 36 deg; the motors stay below their torque limit.
+double yaw_after_push(FrictionNormal mode, double physics_dt) {
+  const RobotParams robot;
+  PlantConfig cfg;
+  cfg.physics_dt = physics_dt;
+  cfg.friction_normal = mode;
+  Plant plant(robot, Terrain{}, cfg, {0.0, 0.0, 0.0}, 1);
+  plant.set_wheel_speed_targets(6.0, 6.0);
+  plant.step(1.0);
+  Disturbance push;
+  push.kind = Disturbance::Kind::force;
+  push.time = plant.time();
+  push.vector = {0.0, 45.0, 0.0};  // [N]
+  push.duration = 0.2;             // [s]
+  push.frame = Disturbance::Frame::body;
+  push.point = {0.30, 0.0, 0.08};  // base_link [m]
+  plant.schedule(push);
+  plant.step(1.0);
+  EXPECT_LT(std::abs(plant.state().left.torque), robot.wheel_max_torque);
+  return plant.state().yaw / deg(1.0);
+}
+
+struct Steps {
+  double coarse, middle, fine;  // yaw at physics_dt 2, 1, 0.5 ms [deg]
+  double first() const { return coarse - middle; }
+  double second() const { return middle - fine; }
+};
+
+Steps yaw_at_three_steps(FrictionNormal mode) {
+  return {yaw_after_push(mode, 0.002), yaw_after_push(mode, 0.001), yaw_after_push(mode, 0.0005)};
+}
+
+// The bound from the contact law converges at first order: halving the step halves the change
+// (measured: 36.378 / 36.318 / 36.288 deg, changes 0.060 then 0.030 deg), and 2 ms is within
+// 0.15 deg of 0.5 ms.
+TEST(FrictionNormal, ContactLawConvergesAtFirstOrderUnderThePush) {
+  const Steps s = yaw_at_three_steps(FrictionNormal::contact_law);
+  EXPECT_GT(s.first(), 0.0);
+  EXPECT_GT(s.second(), 0.35 * s.first());
+  EXPECT_LT(s.second(), 0.65 * s.first());
+  EXPECT_LT(std::abs(s.coarse - s.fine), 0.15);
+}
+
+// ODE's dContactApprox1 (the default, the shipped physics) does not yet at these steps: the
+// changes hardly shrink (measured: 37.572 / 37.121 / 36.742 deg, changes 0.451 then 0.379 deg),
+// the symptom of docs/experiments.md. Fails if ODE's bound changes: then re-measure the docs'
+// physics_dt figures.
+TEST(FrictionNormal, LcpBoundIsNotConvergedAtTheShippedSteps) {
+  const Steps s = yaw_at_three_steps(FrictionNormal::lcp);
+  EXPECT_GT(s.second(), 0.75 * s.first());
+  EXPECT_GT(std::abs(s.coarse - s.fine), 0.5);
+}
+
+// Both bounds tend to the same limit: at 0.5 ms they are 0.45 deg apart, at 2 ms 1.2 deg.
+TEST(FrictionNormal, BothBoundsApproachTheSameLimit) {
+  const double gap_fine = yaw_after_push(FrictionNormal::lcp, 0.0005) -
+                          yaw_after_push(FrictionNormal::contact_law, 0.0005);
+  const double gap_coarse = yaw_after_push(FrictionNormal::lcp, 0.002) -
+                            yaw_after_push(FrictionNormal::contact_law, 0.002);
+  EXPECT_GT(gap_fine, 0.0);
+  EXPECT_LT(gap_fine, 0.5 * gap_coarse);
+}
+
+// The contact-law bound keeps the statics of slope_margins(): on 30 deg the robot holds with 5 %
+// more friction than required and slides with 5 % less (as FrictionThreshold for lcp).
+TEST(FrictionNormal, ContactLawKeepsTheStaticFrictionThreshold) {
+  for (const double psi : {0.0, test::kPi}) {
+    const SlopeMargins m = slope_margins(RobotParams{}, deg(30));
+    const double mu_req = std::cos(psi) > 0 ? m.mu_required_up : m.mu_required_down;
+    for (const double factor : {1.05, 0.95}) {
+      RobotParams robot;
+      robot.tyre_friction = factor * mu_req;
+      PlantConfig cfg;
+      cfg.friction_normal = FrictionNormal::contact_law;
+      Plant plant(robot, test::plane_slope(deg(30)), cfg, {0.5, 0.0, psi}, 1);
+      plant.step(0.3);
+      const Eigen::Vector3d p0 = plant.state().position;
+      plant.step(2.0);
+      const double moved = (plant.state().position - p0).norm();
+      if (factor > 1.0)
+        EXPECT_LT(moved, 1e-3) << "psi " << psi << ", mu = " << robot.tyre_friction;
+      else
+        EXPECT_GT(moved, 0.05) << "psi " << psi << ", mu = " << robot.tyre_friction;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sim
+}  // namespace lpv_tracker
