@@ -97,10 +97,10 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     const Scalar theta_a = measured_pitch(a);
     // eq. (23), as predict().
     const Scalar w = paper_pitch_rate(imu);
-    const Scalar th = x_(0) + dt * (w - x_(1)), b = x_(1);
-    const Scalar p01 = P_(0, 1), p11 = P_(1, 1);
+    const Scalar th = est_.pitch + dt * (w - est_.bias), b = est_.bias;
+    const Scalar p01 = est_.covariance(0, 1), p11 = est_.covariance(1, 1);
     const Scalar c01 = p01 - dt * p11;
-    const Scalar c00 = P_(0, 0) - dt * (p01 + c01) + cfg_.q * dt * dt / Scalar(2);
+    const Scalar c00 = est_.covariance(0, 0) - dt * (p01 + c01) + cfg_.q * dt * dt / Scalar(2);
     const Scalar c11 = p11 + cfg_.q * dt;
     // eq. (24), as correct().
     const Scalar S = c00 + cfg_.r;
@@ -116,14 +116,8 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     // non-finite); a2 stands for the sample (an infinite one can give a finite atan2).
     if (!is_finite(((th_new + b_new) + (n00 + n01)) + ((n11 + S) + a2)))
       return checked_update(imu, dt);  // a non-finite input, an overflow, or a sum overflow
-    x_(0) = th_new;
-    x_(1) = b_new;
-    P_(0, 0) = n00;
-    P_(0, 1) = n01;
-    P_(1, 0) = n01;
-    P_(1, 1) = n11;
-    // publish() and the returned copy, both from the registers: reading x_ or est_ back right
-    // after their scalar stores would stall on store forwarding (about 10 ns a step).
+    // The state (est_ holds it) and the returned copy, both from the registers: reading est_
+    // back right after its scalar stores would stall on store forwarding (about 10 ns a step).
     fill_ok(est_, th_new, b_new, n00, n01, n11, nu, S, k0, k1);
     PitchEstimate<Scalar> out;  // roll 0 and slip false, as in est_ (this filter sets neither)
     fill_ok(out, th_new, b_new, n00, n01, n11, nu, S, k0, k1);
@@ -131,16 +125,18 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   }
 
   /// eq. (23): x = F x + G omega, P = F P F^T + Q with Q = q diag(Ts^2/2, Ts) of eq. (25).
-  /// omega: paper-sign pitch rate [rad/s]; dt = Ts [s] > 0 (not checked here).
+  /// omega: paper-sign pitch rate [rad/s]; dt = Ts [s] > 0 (not checked here). The state is
+  /// held in the estimate: estimate() shows the prediction at once (its status stays update()'s).
   void predict(const Scalar& omega, const Scalar& dt) noexcept {
-    x_(0) = x_(0) + dt * (omega - x_(1));
+    est_.pitch = est_.pitch + dt * (omega - est_.bias);
     // F P F^T + Q written out for F = [[1, -dt], [0, 1]] (P symmetric).
-    const Scalar p00 = P_(0, 0), p01 = P_(0, 1), p11 = P_(1, 1);
+    Covariance& P = est_.covariance;
+    const Scalar p00 = P(0, 0), p01 = P(0, 1), p11 = P(1, 1);
     const Scalar p01_new = p01 - dt * p11;
-    P_(0, 0) = p00 - dt * (p01 + p01_new) + cfg_.q * dt * dt / Scalar(2);
-    P_(0, 1) = p01_new;
-    P_(1, 0) = p01_new;
-    P_(1, 1) = p11 + cfg_.q * dt;
+    P(0, 0) = p00 - dt * (p01 + p01_new) + cfg_.q * dt * dt / Scalar(2);
+    P(0, 1) = p01_new;
+    P(1, 0) = p01_new;
+    P(1, 1) = p11 + cfg_.q * dt;
   }
 
   /// An IMU dropout: `gap` [s] passed with no sample (ImuSampleTiming::next() gives it). No
@@ -157,59 +153,62 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     const Scalar max_pitch_variance = Scalar(2.4674011002723395);  // (pi/2)^2 [rad^2]
     const Scalar spread = cfg_.coast_pitch_rate_std * gap;         // [rad]
     const bool endless = !is_finite(gap);                          // +inf: nothing is known
-    P_(0, 0) = max(P_(0, 0), endless ? max_pitch_variance
-                                     : min(P_(0, 0) + spread * spread, max_pitch_variance));
-    P_(1, 1) = max(P_(1, 1), endless ? cfg_.p0_bias : min(P_(1, 1) + cfg_.q * gap, cfg_.p0_bias));
-    publish();
+    Covariance& P = est_.covariance;
+    P(0, 0) = max(P(0, 0), endless ? max_pitch_variance
+                                   : min(P(0, 0) + spread * spread, max_pitch_variance));
+    P(1, 1) = max(P(1, 1), endless ? cfg_.p0_bias : min(P(1, 1) + cfg_.q * gap, cfg_.p0_bias));
   }
 
   /// eq. (24) measurement update with theta_a [rad]. Returns false (state untouched) if theta_a
   /// is non-finite or fails the innovation gate; the innovation, S and gain are recorded anyway.
   bool correct(const Scalar& theta_a) noexcept {
-    const Scalar S = P_(0, 0) + cfg_.r;
-    const Scalar nu = theta_a - x_(0);
-    const Vector2<Scalar> K = P_.col(0) / S;
+    Covariance& P = est_.covariance;
+    const Scalar S = P(0, 0) + cfg_.r;
+    const Scalar nu = theta_a - est_.pitch;
+    const Vector2<Scalar> K = P.col(0) / S;
     est_.innovation = nu;
     est_.innovation_variance = S;
     est_.gain = K;
     if (!is_finite(theta_a)) return false;
     if (cfg_.innovation_gate > Scalar(0) && nu * nu > cfg_.innovation_gate * S) return false;
-    x_ += K * nu;
+    est_.pitch += K(0) * nu;
+    est_.bias += K(1) * nu;
     // A scalar measurement with the optimal gain: the Joseph form (I - K H) P (I - K H)^T +
     // K R K^T equals P - h h^T / S, h = P H^T = S K, which is written out as P00 = R k0,
     // P01 = R k1, P11 = P11 - k1 P01 (P stays exactly symmetric and P00 > 0).
     const Scalar k0 = K(0), k1 = K(1);
-    const Scalar p11 = P_(1, 1) - k1 * P_(0, 1);
-    P_(0, 0) = cfg_.r * k0;
-    P_(0, 1) = cfg_.r * k1;
-    P_(1, 0) = P_(0, 1);
-    P_(1, 1) = p11;
+    const Scalar p11 = P(1, 1) - k1 * P(0, 1);
+    P(0, 0) = cfg_.r * k0;
+    P(0, 1) = cfg_.r * k1;
+    P(1, 0) = P(0, 1);
+    P(1, 1) = p11;
     return true;
   }
 
   void reset() noexcept override {
-    x_ << cfg_.initial_pitch, cfg_.initial_bias;
-    P_ = Covariance::Zero();
-    P_(0, 0) = cfg_.p0_pitch;
-    P_(1, 1) = cfg_.p0_bias;
     est_ = PitchEstimate<Scalar>{};
-    publish();
+    est_.pitch = cfg_.initial_pitch;
+    est_.bias = cfg_.initial_bias;
+    est_.covariance(0, 0) = cfg_.p0_pitch;
+    est_.covariance(1, 1) = cfg_.p0_bias;
     initialized_ = false;
   }
 
   /// Overrides the state and covariance (e.g. for tests or a warm start); marks initialised.
   void set_state(const State& x, const Covariance& P) noexcept {
-    x_ = x;
-    P_ = P;
+    est_.pitch = x(0);
+    est_.bias = x(1);
+    est_.covariance = P;
     symmetrise();
     initialized_ = true;
-    publish();
   }
 
   const PitchEstimate<Scalar>& estimate() const noexcept override { return est_; }
   const char* name() const noexcept override { return "kalman"; }
-  const State& state() const noexcept { return x_; }
-  const Covariance& covariance() const noexcept { return P_; }
+  /// x = (theta, b_g) [rad, rad/s] (held in the estimate: estimate().pitch, .bias).
+  State state() const noexcept { return State(est_.pitch, est_.bias); }
+  /// P of x (estimate().covariance).
+  const Covariance& covariance() const noexcept { return est_.covariance; }
   const KalmanPitchConfig<Scalar>& config() const noexcept { return cfg_; }
   /// New process noise q and measurement variance R [rad^2] of eq. (25) from the next step on;
   /// the state and covariance are kept. Validates first (std::invalid_argument, nothing changed).
@@ -259,7 +258,6 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
       est_.status = EstimatorStatus::reset;
       return est_;
     }
-    publish();
     est_.measurement_used = used;
     est_.status = used ? EstimatorStatus::ok : EstimatorStatus::measurement_rejected;
     return est_;
@@ -292,13 +290,12 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     initialized_ = true;
     const bool usable = accelerometer_usable(imu.specific_force, cfg_.min_specific_force);
     if (usable && cfg_.init_pitch_from_accel) {
-      x_(0) = measured_pitch(imu.specific_force);
-      P_(0, 0) = cfg_.r;
+      est_.pitch = measured_pitch(imu.specific_force);
+      est_.covariance(0, 0) = cfg_.r;
       est_.measurement_used = true;
     } else if (usable) {
       est_.measurement_used = correct(measured_pitch(imu.specific_force));
     }
-    publish();
   }
 
   /// theta_a of eq. (21) [rad], with fast_atan2 if configured.
@@ -313,27 +310,23 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
   }
 
   bool finite_state() const noexcept {
-    return is_finite(x_(0)) && is_finite(x_(1)) && is_finite(P_(0, 0)) && is_finite(P_(0, 1)) &&
-           is_finite(P_(1, 1)) && is_finite(est_.innovation) &&
+    const Covariance& P = est_.covariance;
+    return is_finite(est_.pitch) && is_finite(est_.bias) && is_finite(P(0, 0)) &&
+           is_finite(P(0, 1)) && is_finite(P(1, 1)) && is_finite(est_.innovation) &&
            is_finite(est_.innovation_variance) && is_finite(est_.gain(0)) &&
            is_finite(est_.gain(1));
   }
 
   void symmetrise() noexcept {
-    const Scalar off = (P_(0, 1) + P_(1, 0)) / Scalar(2);
-    P_(0, 1) = off;
-    P_(1, 0) = off;
-  }
-
-  void publish() noexcept {
-    est_.pitch = x_(0);
-    est_.bias = x_(1);
-    est_.covariance = P_;
+    Covariance& P = est_.covariance;
+    const Scalar off = (P(0, 1) + P(1, 0)) / Scalar(2);
+    P(0, 1) = off;
+    P(1, 0) = off;
   }
 
   KalmanPitchConfig<Scalar> cfg_;
-  State x_ = State::Zero();
-  Covariance P_ = Covariance::Identity();
+  /// The filter's state x = (pitch, bias) and P = covariance, with the last step's innovation,
+  /// S, gain and status: the estimate is the state (no copy to publish).
   PitchEstimate<Scalar> est_;
   bool initialized_ = false;
 };

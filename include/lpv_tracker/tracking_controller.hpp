@@ -182,11 +182,14 @@ class LpvController final : public TrackingController<Scalar> {
     using std::cos;
     if (this->tilt_.mode != TiltCompensationMode::feedforward_only || schedule_.slope_aware)
       return checked_compute(pose, ref, theta_hat);
-    const Vector3<Scalar> e = tracking_error(pose, ref);  // eq. (6)
+    // The libm calls first (cos theta_hat, cos e3, then sincos psi in tracking_error): little
+    // is live across them, so little is spilled around them.
     const TiltCompensation<Scalar> tilt = compensate_tilt(ref.v_r0, theta_hat, this->tilt_);
-    const ScheduledGain<Scalar> g = schedule_.at(tilt.v_r);     // p = v_r of eq. (11)
-    const Scalar v = tilt.v_r * cos(e(2)) + g.K.row(0).dot(e);  // eq. (8)
-    const Scalar omega = ref.omega_r + g.K.row(1).dot(e);       // eq. (8)
+    const Scalar cos_e3 = cos(heading_error(pose, ref));
+    const Vector3<Scalar> e = tracking_error(pose, ref);     // eq. (6)
+    const ScheduledGain<Scalar> g = schedule_.at(tilt.v_r);  // p = v_r of eq. (11)
+    const Scalar v = tilt.v_r * cos_e3 + g.K.row(0).dot(e);  // eq. (8)
+    const Scalar omega = ref.omega_r + g.K.row(1).dot(e);    // eq. (8)
     // compensate_tilt() takes a non-finite theta_hat as 0: it is checked here.
     if (!all_finite(v, omega, tilt.v_r, theta_hat)) return checked_compute(pose, ref, theta_hat);
     ControlResult<Scalar> r;

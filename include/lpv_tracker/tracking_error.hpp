@@ -10,6 +10,12 @@
 
 namespace lpv_tracker {
 
+/// e3 of eq. (6): wrap(psi_r - psi) [rad] in (-pi, pi].
+template <typename Scalar = double>
+inline Scalar heading_error(const Pose2<Scalar>& pose, const Pose2<Scalar>& reference) noexcept {
+  return wrap_angle(reference.psi - pose.psi);
+}
+
 /// eq. (6): e1 along-track [m], e2 cross-track [m] (positive = reference to the robot's left),
 /// e3 = wrap(psi_r - psi) [rad] in (-pi, pi].
 template <typename Scalar = double>
@@ -21,7 +27,14 @@ inline Vector3<Scalar> tracking_error(const Pose2<Scalar>& pose,
   const Scalar dy = reference.y - pose.y;
   const Scalar c = cos(pose.psi);
   const Scalar s = sin(pose.psi);
-  return Vector3<Scalar>(c * dx + s * dy, -s * dx + c * dy, wrap_angle(reference.psi - pose.psi));
+  return Vector3<Scalar>(c * dx + s * dy, -s * dx + c * dy, heading_error(pose, reference));
+}
+
+/// e3 of eq. (6) against a reference sample.
+template <typename Scalar = double>
+inline Scalar heading_error(const Pose2<Scalar>& pose,
+                            const ReferenceSample<Scalar>& reference) noexcept {
+  return wrap_angle(reference.psi - pose.psi);
 }
 
 /// eq. (6) against a reference sample.

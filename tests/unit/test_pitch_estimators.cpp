@@ -1,3 +1,5 @@
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -262,6 +264,96 @@ TYPED_TEST(PitchTest, KalmanGoodPathIsBitIdenticalToPredictCorrect) {
     }
     EXPECT_GT(ok, s.imu.size() * 8 / 10);
     EXPECT_GT(rejected, 45u);  // the zeroed and infinite samples (with the gate, outliers too)
+  }
+}
+
+/// FNV-1a over the bits of every field of an estimate (not the struct's padding).
+class EstimateHash {
+ public:
+  template <typename S>
+  void add(const PitchEstimate<S>& e) {
+    for (const S v : {e.pitch, e.bias, e.covariance(0, 0), e.covariance(1, 0), e.covariance(0, 1),
+                      e.covariance(1, 1), e.innovation, e.innovation_variance, e.gain(0),
+                      e.gain(1), e.roll})
+      add_bytes(&v, sizeof v);
+    const int flags[] = {int(e.measurement_used), int(e.status), int(e.slip)};
+    add_bytes(flags, sizeof flags);
+  }
+  std::uint64_t value() const { return h_; }
+
+ private:
+  void add_bytes(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h_ = (h_ ^ b[i]) * 0x100000001b3ull;
+  }
+  std::uint64_t h_ = 0xcbf29ce484222325ull;
+};
+
+template <typename S>
+void expect_same_bits(const PitchEstimate<S>& a, const PitchEstimate<S>& b, std::size_t k) {
+  EstimateHash ha, hb;
+  ha.add(a);
+  hb.add(b);
+  ASSERT_EQ(ha.value(), hb.value()) << "k = " << k;
+}
+
+// The Kalman filter's outputs pinned to their bits: a stream made with integer and IEEE
+// arithmetic only (no libm, no <random>; fast_atan2 for eq. (21)), with rejected, non-finite,
+// zero, negative and too long steps, gyro faults and dropouts (coast), without and with a gate.
+// The hashes were taken from the filter before its state moved into its estimate (commit
+// 3701c53): a change of them is a change of results. estimate() and state()/covariance() must
+// also be what update() returned, in every field, after every step.
+TYPED_TEST(PitchTest, KalmanEstimateBitsArePinned) {
+  using S = TypeParam;
+  const bool is_float = std::is_same<S, float>::value;
+  const std::uint64_t pinned[2] = {is_float ? 0x5d4adc131d1d9190ull : 0x17e0bb7d4bb58d9full,
+                                    is_float ? 0x55ae20a9c7f53117ull : 0x44641e9b7096d1ceull};
+  for (const int variant : {0, 1}) {
+    KalmanPitchConfig<S> cfg;
+    cfg.fast_atan2 = true;
+    cfg.innovation_gate = variant == 0 ? S(0) : S(4);
+    KalmanPitchFilter<S> kf(cfg);
+    std::uint32_t lcg = 12345u;
+    auto noise = [&lcg] {  // in [-1, 1)
+      lcg = lcg * 1664525u + 1013904223u;
+      return S(double(lcg >> 8) / double(1u << 23) - 1.0);
+    };
+    EstimateHash hash;
+    int count[6] = {};  // steps by EstimatorStatus
+    for (std::size_t k = 0; k < 3000; ++k) {
+      // tan(theta / 2) on a triangle wave (|theta| < 0.5 rad), sin and cos from it.
+      const S t = S(0.25) * (S(2) * std::abs(S(k % 800) / S(400) - S(1)) - S(1));
+      const S sin_th = S(2) * t / (S(1) + t * t), cos_th = (S(1) - t * t) / (S(1) + t * t);
+      const S nx = noise(), ny = noise(), nz = noise(), nw = noise();  // in this order
+      ImuSample<S> m;
+      m.specific_force =
+          Vector3<S>(S(kG) * sin_th + S(0.3) * nx, S(0.2) * ny, S(kG) * cos_th + S(0.3) * nz);
+      m.angular_rate = Vector3<S>(S(0), S(-0.01) + S(0.02) * nw, S(0));
+      S dt = S(0.01);
+      if (k % 97 == 50) m.specific_force.setZero();                                  // rejected
+      if (k % 151 == 75) m.specific_force.x() = std::numeric_limits<S>::infinity();  // rejected
+      if (k % 601 == 300) m.angular_rate.y() = std::numeric_limits<S>::infinity();   // invalid
+      if (k % 211 == 100) dt = S(0);                                 // invalid_dt
+      if (k % 307 == 150) dt = std::numeric_limits<S>::quiet_NaN();  // invalid_dt
+      if (k % 401 == 200) dt = S(-0.5);                              // reset
+      if (k % 503 == 250) dt = S(2);                                 // > max_dt: reset
+      if (k % 257 == 128) kf.coast(S(0.3));                          // a dropout
+      const PitchEstimate<S> e = kf.update(m, dt);
+      hash.add(e);
+      ++count[int(e.status)];
+      expect_same_bits(kf.estimate(), e, k);
+      ASSERT_EQ(kf.state()(0), e.pitch) << "k = " << k;
+      ASSERT_EQ(kf.state()(1), e.bias) << "k = " << k;
+      ASSERT_EQ(kf.covariance(), e.covariance) << "k = " << k;
+    }
+    EXPECT_GT(count[int(EstimatorStatus::ok)], 2500);
+    EXPECT_GE(count[int(EstimatorStatus::initialized)], 1);
+    EXPECT_GE(count[int(EstimatorStatus::reset)], 10);  // dt < 0 and dt > max_dt
+    EXPECT_GE(count[int(EstimatorStatus::invalid_dt)], 20);
+    EXPECT_GE(count[int(EstimatorStatus::invalid_input)], 4);
+    EXPECT_GE(count[int(EstimatorStatus::measurement_rejected)], 45);
+    EXPECT_EQ(hash.value(), pinned[variant])
+        << std::hex << "0x" << hash.value() << " variant " << variant << " float " << is_float;
   }
 }
 
