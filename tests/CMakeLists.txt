@@ -41,10 +41,10 @@ if(TARGET lpv_tracker_app_support)
   # The apps' support code: metrics.json's number rule, outputs published as one set.
   lpv_add_test_folder(lpv_app_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/apps lpv_tracker_app_support)
 endif()
-if(TARGET lpv_tracker_app_support AND TARGET lpv_tracker::sim)
+if(TARGET lpv_tracker_app_trace)
   # lpv_sim's streamed trace against the in-memory writer on a short closed-loop run.
   lpv_add_test_folder(lpv_app_sim_tests sim ${CMAKE_CURRENT_SOURCE_DIR}/apps_sim
-                      lpv_tracker_app_support lpv_tracker::sim)
+                      lpv_tracker_app_trace)
 endif()
 
 # A consumer project built against the installed package (find_package(lpv_tracker)): one

@@ -6,8 +6,14 @@ target_include_directories(lpv_tracker_app_support PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(lpv_tracker_app_support PUBLIC nlohmann_json::nlohmann_json)
 target_link_libraries(lpv_tracker_app_support PRIVATE $<BUILD_INTERFACE:lpv_tracker_warnings>)
 
+# lpv_sim's trace.csv and imu.csv, formatted and written by a writer thread (trace_writer.hpp).
+find_package(Threads REQUIRED)
+add_library(lpv_tracker_app_trace STATIC trace_writer.cpp)
+target_link_libraries(lpv_tracker_app_trace PUBLIC lpv_tracker::sim lpv_tracker_app_support
+                      Threads::Threads PRIVATE $<BUILD_INTERFACE:lpv_tracker_warnings>)
+
 add_executable(lpv_sim lpv_sim.cpp)
-target_link_libraries(lpv_sim PRIVATE lpv_tracker::sim lpv_tracker_app_support CLI11::CLI11
+target_link_libraries(lpv_sim PRIVATE lpv_tracker::sim lpv_tracker_app_trace CLI11::CLI11
                       nlohmann_json::nlohmann_json lpv_tracker_warnings)
 if(LPV_TRACKER_INSTALL)
   install(TARGETS lpv_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -122,6 +122,7 @@ OutputSet::OutputSet(const std::string& dir, std::vector<std::string> names,
 }
 
 OutputSet::~OutputSet() {
+  for (const Unsynced& f : unsynced_) ::close(f.fd);
   if (published_) return;
   std::error_code ec;
   fs::remove_all(staging_, ec);
@@ -192,21 +193,32 @@ void OutputSet::Stream::flush() {
 
 void OutputSet::Stream::close() {
   flush();
-  const int fd = fd_;
+  // The disk writes start now; publish() waits for them (fsync). One journal commit then
+  // covers every file of the set instead of one commit per file's fsync.
+  (void)::sync_file_range(fd_, 0, 0, SYNC_FILE_RANGE_WRITE);  // a hint: fsync reports errors
+  set_->unsynced_.push_back({path_, fd_});
   fd_ = -1;
-  if (::fsync(fd) != 0) {
-    const int err = errno;
-    ::close(fd);
-    fail(path_, "cannot flush", err);
-  }
-  if (::close(fd) != 0) fail(path_, "cannot write", errno);
   set_->written_.push_back(name_);
+}
+
+void OutputSet::sync_written_files() {
+  while (!unsynced_.empty()) {  // in the order written; the rest are closed by ~OutputSet
+    const Unsynced f = unsynced_.front();
+    unsynced_.erase(unsynced_.begin());
+    if (::fsync(f.fd) != 0) {
+      const int err = errno;
+      ::close(f.fd);
+      fail(f.path, "cannot flush", err);
+    }
+    if (::close(f.fd) != 0) fail(f.path, "cannot write", errno);
+  }
 }
 
 void OutputSet::publish() {
   for (const std::string& n : names_)
     if (std::find(written_.begin(), written_.end(), n) == written_.end())
       throw std::logic_error("OutputSet::publish: " + n + " was not written");
+  sync_written_files();
   fsync_path(staging_, O_RDONLY | O_DIRECTORY);
   const std::string parent = fs::path(staging_).parent_path().string();
   std::error_code ec;

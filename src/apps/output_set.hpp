@@ -51,13 +51,14 @@ class OutputSet {
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
 
-  /// Writes one of `names` into the staging directory (flushed to disk). Throws
+  /// Writes one of `names` into the staging directory (flushed to disk by publish()). Throws
   /// std::runtime_error naming the file.
   void write(const std::string& name, const std::string& text);
   /// One of `names` written in pieces into the staging directory through a buffer of about
   /// `capacity` bytes, so that memory does not grow with the file (a long run's trace). Append
-  /// to buffer(), call flush_if_full() now and then, and close() at the end (flushed to disk;
-  /// the file then counts as written). Throws std::runtime_error naming the file.
+  /// to buffer(), call flush_if_full() now and then, and close() at the end (the file then
+  /// counts as written; its disk writes start, publish() waits for them). Throws
+  /// std::runtime_error naming the file.
   class Stream {
    public:
     ~Stream();
@@ -84,7 +85,8 @@ class OutputSet {
   };
   Stream open(const std::string& name, std::size_t capacity = std::size_t(1) << 16);
 
-  /// Every name written: the staging directory replaces `dir`; the previous set is removed.
+  /// Every name written: each file is flushed to disk (fsync; an error names the file), then
+  /// the staging directory replaces `dir`; the previous set is removed.
   void publish();
 
   const std::string& dir() const noexcept { return dir_; }
@@ -92,12 +94,21 @@ class OutputSet {
 
  private:
   void check_contents(const std::string& path) const;
+  /// fsync and close of the files closed since (the first fsync's journal commit usually
+  /// carries the others' metadata too).
+  void sync_written_files();
+
+  struct Unsynced {
+    std::string path;
+    int fd;
+  };
 
   std::string dir_;
   std::string staging_;
   std::vector<std::string> names_;
   std::vector<std::string> also_replaced_;
   std::vector<std::string> written_;
+  std::vector<Unsynced> unsynced_;  ///< written and closed, not yet flushed to disk
   bool published_ = false;
 };
 

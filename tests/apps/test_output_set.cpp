@@ -118,6 +118,30 @@ TEST(OutputSet, RemovesStaleStagingOfDeadProcessesOnly) {
   EXPECT_TRUE(fs::exists(other));
 }
 
+/// Open file descriptors of this process.
+int open_fds() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator("/proc/self/fd")) ++n;
+  return n;
+}
+
+// A closed file stays open until publish() fsyncs it (one journal commit for the set): publish()
+// and an unpublished set's destructor both close every one of them.
+TEST(OutputSet, ClosesTheWrittenFilesWhenPublishedOrDropped) {
+  const fs::path root = fresh_dir("fds");
+  const int before = open_fds();
+  {
+    OutputSet set((root / "dropped").string(), kNames);
+    set.write("trace.csv", "x");
+    set.write("imu.csv", "y");
+    EXPECT_EQ(open_fds(), before + 2);
+  }
+  EXPECT_EQ(open_fds(), before);
+  write_set(root / "published", "z");
+  EXPECT_EQ(open_fds(), before);
+  for (const auto& n : kNames) EXPECT_EQ(read(root / "published" / n), "z " + n);
+}
+
 TEST(OutputSet, RefusesAFileInPlaceOfTheDirectory) {
   const fs::path root = fresh_dir("file");
   std::ofstream(root / "run") << "a file";
