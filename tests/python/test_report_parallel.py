@@ -111,3 +111,58 @@ def test_fixed_layout_keeps_every_text_inside_the_figure(tmp_path):
             checked += 1
         plt.close(fig)
     assert checked >= 40
+
+
+def test_saved_png_holds_exactly_the_pixels_drawn(tmp_path):
+    """save_figure packs with a fast zlib level (figures.PNG_COMPRESS_LEVEL): the file is a
+    lossless PNG of the drawn RGBA canvas, pixel for pixel, and smaller than the raw pixels."""
+    import matplotlib.image
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from lpv_tracker_tools import figures, runs
+
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS)
+    coll = runs.collect_runs(tmp_path / "runs", False)
+    (_, kind, _, make), *_ = figures.figure_jobs(coll, tmp_path, (0.2, 0.5))
+    fig = make()
+    fig.set_dpi(40)
+    fig.canvas.draw()
+    drawn = np.asarray(fig.canvas.buffer_rgba()).copy()
+    number = fig.number
+    figures.save_figure(fig, tmp_path / "f.png", 40)  # draws again at the same dpi, closes
+    assert number not in plt.get_fignums()
+    assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", kind
+    saved = matplotlib.image.imread(tmp_path / "f.png")  # RGBA floats: 8-bit value / 255
+    assert saved.shape == drawn.shape, kind
+    assert np.array_equal(np.rint(saved * 255.0).astype(np.uint8), drawn), kind
+    assert (tmp_path / "f.png").stat().st_size < drawn.nbytes / 4
+
+
+def _record_gc_threshold(path: Path):
+    """A figure job that draws nothing and writes the GC thresholds it ran with."""
+    import gc
+
+    path.write_text(repr(gc.get_threshold()))
+    return None
+
+
+def test_figures_are_drawn_with_the_drawing_gc_thresholds(tmp_path):
+    """Forked workers and the serial path draw with figure_pool.DRAWING_GC_THRESHOLDS; the
+    serial path gives the caller its own thresholds back."""
+    import functools
+    import gc
+
+    want = repr(figure_pool.DRAWING_GC_THRESHOLDS)
+    assert figure_pool.DRAWING_GC_THRESHOLDS != gc.get_threshold()
+    before = gc.get_threshold()
+    for jobs in (1, 2):
+        batch = figure_pool.FigureBatch(40, jobs)
+        for i in range(2):
+            path = tmp_path / f"gc_{jobs}_{i}.txt"
+            batch.add(tmp_path / f"f{i}.png", functools.partial(_record_gc_threshold, path))
+        batch.start()
+        assert batch.results() == [False, False]
+        for i in range(2):
+            assert (tmp_path / f"gc_{jobs}_{i}.txt").read_text() == want, jobs
+        assert gc.get_threshold() == before

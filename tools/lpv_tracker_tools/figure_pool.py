@@ -11,6 +11,8 @@ method (not Linux), or with one job, the figures are drawn here, in order.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
+import gc
 import multiprocessing
 import os
 from pathlib import Path
@@ -19,6 +21,12 @@ from typing import Callable, Optional
 #: The jobs of the batch being rendered, read by the forked workers (set before they fork).
 _JOBS: list = []
 _DPI = 110
+#: Garbage-collector thresholds while figures are drawn (Python's default: 700, 10, 10). A figure
+#: is tens of thousands of small objects, so the default runs a collection every few hundred of
+#: them: 350 collections, 0.4 s of CPU (8 %) for the 19 figures of the issue's scope. A young
+#: generation of 50000 takes 4 collections and about half that CPU, and the same peak memory
+#: (a closed figure is freed at the next collection; issue 18, docs/performance.md).
+DRAWING_GC_THRESHOLDS = (50000, 10, 10)
 
 
 def default_jobs() -> int:
@@ -27,6 +35,22 @@ def default_jobs() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not Linux
         return max(1, os.cpu_count() or 1)
+
+
+def _init_worker() -> None:
+    """A figure worker's set-up: the drawing GC thresholds for its whole life."""
+    gc.set_threshold(*DRAWING_GC_THRESHOLDS)
+
+
+@contextlib.contextmanager
+def _drawing_gc():
+    """The drawing GC thresholds in this process for the block, then the previous ones."""
+    before = gc.get_threshold()
+    gc.set_threshold(*DRAWING_GC_THRESHOLDS)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*before)
 
 
 def _render(index: int) -> bool:
@@ -64,12 +88,13 @@ class FigureBatch:
         _JOBS, _DPI = self._items, self.dpi
         n = min(self.jobs, len(self._items))
         if n <= 1 or "fork" not in multiprocessing.get_all_start_methods():
-            self._done = [_render(i) for i in range(len(self._items))]
+            with _drawing_gc():
+                self._done = [_render(i) for i in range(len(self._items))]
             return
         # Every worker forks at the first submit (the fork start method launches them all),
         # so they see the data as it is now, whatever the caller changes afterwards.
         self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=n, mp_context=multiprocessing.get_context("fork")
+            max_workers=n, mp_context=multiprocessing.get_context("fork"), initializer=_init_worker
         )
         self._futures = [self._pool.submit(_render, i) for i in range(len(self._items))]
 

@@ -582,10 +582,18 @@ def fig_campaign_spread(campaign: dict) -> Optional[plt.Figure]:
     return fig
 
 
+#: zlib level of the PNG files (Pillow's default is 6). PNG is lossless: the level changes only
+#: how hard zlib packs the same pixels. Level 1 takes a third less encoding CPU than 6 (0.85 ->
+#: 0.58 s for the 19 figures of the issue's scope) for files 10 % larger (2.0 -> 2.2 MB; issue
+#: 18, docs/performance.md).
+PNG_COMPRESS_LEVEL = 1
+
+
 def save_figure(fig: plt.Figure, path: Path, dpi: int) -> None:
+    """Writes `fig` as a PNG at `dpi` (atomically) and closes it."""
     try:
         with atomic_output(path, binary=True) as f:
-            fig.savefig(f, format="png", dpi=dpi)
+            fig.savefig(f, format="png", dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     finally:
         plt.close(fig)
 
