@@ -271,6 +271,12 @@ class FollowPathAction(unittest.TestCase):
                 feedback=lambda f: feedback_b.append(f),
             )
             self.assertEqual(client.get_state(), GoalStatus.ACTIVE, logs())
+            # A's status and its result come on two topics (status, result), in either order:
+            # wait for the result, which ends A's communication (DONE).
+            deadline = time.time() + WAIT
+            while gh_a.get_comm_state() != actionlib.CommState.DONE and time.time() < deadline:
+                time.sleep(0.01)
+            self.assertEqual(gh_a.get_comm_state(), actionlib.CommState.DONE, logs())
             self.assertEqual(gh_a.get_goal_status(), GoalStatus.PREEMPTED)
             result_a = gh_a.get_result()
             self.assertEqual(result_a.code, FollowPathResult.PREEMPTED, result_a.message)
