@@ -2,7 +2,7 @@
 // staging directory through bounded buffers while the loop runs: memory does not grow with the
 // run's duration, and the files are still published as one set with metrics.json.
 //
-// The rows are formatted ("%.9g" through std::to_chars) and written by a writer thread, so that
+// The rows are formatted ("%.9g" through sim::write_g9) and written by a writer thread, so that
 // the loop's thread only copies each fixed-size row into a ring of preallocated batches. A full
 // batch is queued under a mutex without waking the writer, which looks for queued batches every
 // kWriterPeriod (a wake-up per batch would cost the loop's thread its core on a loaded machine);

@@ -8,6 +8,7 @@
 #include "lpv_tracker/diff_drive.hpp"
 #include "lpv_tracker/imu_sample_timing.hpp"
 #include "lpv_tracker/pitch_estimator.hpp"
+#include "lpv_tracker/sim/decimal_g9.hpp"
 #include "lpv_tracker/sim/plant_rig.hpp"
 #include "lpv_tracker/slope_governor.hpp"
 #include "lpv_tracker/wheel_slope.hpp"
@@ -115,14 +116,13 @@ const std::vector<std::string>& trace_columns() {
 }
 
 namespace {
-/// `v` as printf's "%.9g" writes it (std::to_chars with a precision is specified as printf),
-/// without printf's format parsing and locale; then `sep`.
+/// `v` as printf's "%.9g" writes it (write_g9), without printf's format parsing and locale;
+/// then `sep`.
 void append_g9(double v, char sep, std::string& out) {
   char buf[32];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf - 1, v,
-                                               std::chars_format::general, 9);
-  *r.ptr = sep;
-  out.append(buf, r.ptr + 1);
+  char* end = write_g9(buf, v);
+  *end = sep;
+  out.append(buf, end + 1);
 }
 
 void append_int(unsigned v, char sep, std::string& out) {
