@@ -1,11 +1,16 @@
 // lpv_sim: one closed-loop run of a scenario on the ODE plant.
 //   lpv_sim --scenario FILE --controller lpv|nonlinear|linear --out DIR [options]
 // Writes DIR/trace.csv, DIR/imu.csv (streamed while it runs; not with --no-trace) and
-// DIR/metrics.json as one set (output_set.hpp, docs/outputs.md). Exit codes: 0 written; 1 an
-// error; 130/143 SIGINT/SIGTERM (nothing written); CLI11's >= 100 for a bad command line.
+// DIR/metrics.json as one set (output_set.hpp, docs/outputs.md). With --batch-seeds S... --no-trace
+// it runs the scenario once per seed in this process (a campaign's runs without a process and a
+// file set each) and writes DIR/batch.json, every run's metrics.json object or its error.
+// Exit codes: 0 written (a batch: every run ok); 1 an error (a batch: batch.json is written
+// when only some runs failed); 130/143 SIGINT/SIGTERM (nothing written); CLI11's >= 100 for a
+// bad command line.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -49,6 +54,7 @@ struct Args {
   std::optional<double> governor_friction;  ///< overrides the scenario's governor.friction
   std::string pose_source = "truth";
   std::optional<std::uint64_t> seed;
+  std::vector<std::uint64_t> batch_seeds;  ///< --batch-seeds: one run per seed, batch.json
   std::optional<double> duration;
   std::optional<double> kalman_q;
   double innovation_gate = 0.0;
@@ -249,9 +255,9 @@ void phases_json(nlohmann::ordered_json& j, lt::apps::MetricsJson& mj, const lt:
   j["phases"] = phases;
 }
 
-/// metrics.json (docs/outputs.md): the run's settings, then its metrics, non-finite ones as
-/// "nan"/"inf"/"-inf" and listed in non_finite_metrics.
-std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
+/// metrics.json's object (docs/outputs.md): the run's settings, then its metrics, non-finite ones
+/// as "nan"/"inf"/"-inf" and listed in non_finite_metrics.
+nlohmann::ordered_json metrics_object(const Args& a, const lt::io::Scenario& scenario,
                          const lt::sim::ClosedLoopOptions& opt, const lt::sim::ControllerSpec& spec,
                          const lt::sim::Metrics& m, const RunRecord& rec,
                          const lt::sim::PhaseSchedule& phases) {
@@ -307,8 +313,37 @@ std::string metrics_json(const Args& a, const lt::io::Scenario& scenario,
   j["friction_normal"] =
       scenario.friction_normal == lt::sim::PlantConfig::FrictionNormal::lcp ? "lcp" : "contact_law";
   mj.finish();
-  // A scenario name that is not UTF-8 fails here, before anything is written.
-  return j.dump(2) + "\n";
+  return j;
+}
+
+/// The metrics options of a run of `scenario`: control period, IMU-fault event, phases.
+lt::sim::MetricsOptions metrics_options(const lt::io::Scenario& scenario) {
+  lt::sim::MetricsOptions mopt;
+  mopt.control_dt = scenario.control_dt;
+  if (!scenario.imu.faults.empty()) {  // pitch re-convergence after the first IMU fault ends
+    double first_end = INFINITY;
+    for (const auto& f : scenario.imu.faults) first_end = std::min(first_end, f.end());
+    mopt.pitch_event_time = first_end;
+  }
+  mopt.phases = lt::sim::run_phases(scenario, phase_options(scenario));
+  return mopt;
+}
+
+void warn_if_outside_polytope(const Args& a, const lt::sim::ClosedLoopOptions& opt,
+                              const lt::sim::Metrics& m) {
+  if (m.time_outside_polytope > 0)
+    std::fprintf(stderr,
+                 "lpv_sim: warning: %s: the compensated speed v_r left the polytope [%g, %g] m/s "
+                 "for %.2f s\n",
+                 a.scenario.c_str(), opt.polytope_min, opt.polytope_max, m.time_outside_polytope);
+}
+
+void print_summary(const Args& a, const lt::io::Scenario& scenario, const RunRecord& rec) {
+  const lt::sim::Metrics& m = rec.metrics;
+  std::printf(
+      "%s %s: rms e1 %.4f m, e2 %.4f m, e3 %.4f rad, pitch rmse %.4f rad, %.0fx real time\n",
+      scenario.name.c_str(), a.controller.c_str(), m.rms_e1, m.rms_e2, m.rms_e3, m.pitch_rmse,
+      rec.wall_time_s > 0 ? m.duration_s / rec.wall_time_s : 0.0);
 }
 
 int run(const Args& a) {
@@ -320,36 +355,72 @@ int run(const Args& a) {
   // Staged beside --out and published as one set (output_set.hpp); checked before the run.
   // --no-trace: the set is metrics.json alone (an earlier set's trace and IMU files go).
   const std::vector<std::string> files = {"trace.csv", "imu.csv", "metrics.json"};
-  lt::apps::OutputSet out(a.out, a.no_trace ? std::vector<std::string>{"metrics.json"} : files,
-                          a.no_trace ? files : std::vector<std::string>{});
-  lt::sim::MetricsOptions mopt;
-  mopt.control_dt = scenario.control_dt;
-  if (!scenario.imu.faults.empty()) {  // pitch re-convergence after the first IMU fault ends
-    double first_end = INFINITY;
-    for (const auto& f : scenario.imu.faults) first_end = std::min(first_end, f.end());
-    mopt.pitch_event_time = first_end;
-  }
-  mopt.phases = lt::sim::run_phases(scenario, phase_options(scenario));
+  lt::apps::OutputSet out(
+      a.out, a.no_trace ? std::vector<std::string>{"metrics.json"} : files,
+      a.no_trace ? std::vector<std::string>{"trace.csv", "imu.csv", "metrics.json", "batch.json"}
+                 : std::vector<std::string>{"batch.json"});
+  const lt::sim::MetricsOptions mopt = metrics_options(scenario);
   const RunRecord rec = simulate(scenario, opt, mopt, a, out);
-  const lt::sim::Metrics& m = rec.metrics;
-  const std::string metrics = metrics_json(a, scenario, opt, spec, m, rec, *mopt.phases);
+  // A scenario name that is not UTF-8 fails in dump(), before anything is written.
+  const std::string metrics =
+      metrics_object(a, scenario, opt, spec, rec.metrics, rec, *mopt.phases).dump(2) + "\n";
 
   lt::apps::throw_if_interrupted();
   out.write("metrics.json", metrics);
   lt::apps::throw_if_interrupted();
   out.publish();
 
-  if (m.time_outside_polytope > 0)
-    std::fprintf(stderr,
-                 "lpv_sim: warning: %s: the compensated speed v_r left the polytope [%g, %g] m/s "
-                 "for %.2f s\n",
-                 a.scenario.c_str(), opt.polytope_min, opt.polytope_max, m.time_outside_polytope);
-  if (!a.quiet)
-    std::printf(
-        "%s %s: rms e1 %.4f m, e2 %.4f m, e3 %.4f rad, pitch rmse %.4f rad, %.0fx real time\n",
-        scenario.name.c_str(), a.controller.c_str(), m.rms_e1, m.rms_e2, m.rms_e3, m.pitch_rmse,
-        rec.wall_time_s > 0 ? m.duration_s / rec.wall_time_s : 0.0);
+  warn_if_outside_polytope(a, opt, rec.metrics);
+  if (!a.quiet) print_summary(a, scenario, rec);
   return 0;
+}
+
+/// --batch-seeds: the scenario once per seed, in order, in this process (files, gains and the
+/// plan read once); DIR/batch.json holds {"scenario_file", "runs": [{"seed", "status": "ok",
+/// "metrics": <metrics.json's object>} or {"seed", "status": "failed", "error"}]}. A failed run
+/// does not stop the others; an interrupt stops the batch with nothing written.
+int run_batch(const Args& a) {
+  lt::io::Scenario scenario = load_scenario(a);
+  lt::sim::ControllerSpec spec;
+  const lt::sim::ClosedLoopOptions opt = make_options(a, scenario, spec);
+  warn_about_the_plan(a, scenario, opt);
+  lt::apps::OutputSet out(a.out, {"batch.json"}, {"trace.csv", "imu.csv", "metrics.json"});
+  const lt::sim::MetricsOptions mopt = metrics_options(scenario);
+
+  nlohmann::ordered_json runs = nlohmann::ordered_json::array();
+  int failed = 0;
+  for (const std::uint64_t seed : a.batch_seeds) {
+    scenario.seed = seed;
+    nlohmann::ordered_json entry;
+    entry["seed"] = seed;
+    try {
+      const RunRecord rec = simulate(scenario, opt, mopt, a, out);
+      nlohmann::ordered_json m = metrics_object(a, scenario, opt, spec, rec.metrics, rec,
+                                                *mopt.phases);
+      (void)m.dump();  // not UTF-8: fails here, as this run's error
+      entry["status"] = "ok";
+      entry["metrics"] = std::move(m);
+      warn_if_outside_polytope(a, opt, rec.metrics);
+      if (!a.quiet) print_summary(a, scenario, rec);
+    } catch (const lt::apps::Interrupted&) {
+      throw;
+    } catch (const std::exception& e) {
+      ++failed;
+      entry["status"] = "failed";
+      entry["error"] = e.what();
+      std::fprintf(stderr, "lpv_sim: error: %s: seed %llu: %s\n", a.scenario.c_str(),
+                   static_cast<unsigned long long>(seed), e.what());
+    }
+    runs.push_back(std::move(entry));
+  }
+  nlohmann::ordered_json batch;
+  batch["scenario_file"] = a.scenario;
+  batch["runs"] = std::move(runs);
+  lt::apps::throw_if_interrupted();
+  out.write("batch.json", batch.dump(1) + "\n");
+  lt::apps::throw_if_interrupted();
+  out.publish();
+  return failed == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -367,7 +438,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", a.out,
                  "Output directory (created if missing), replaced as a whole by the new set: it "
-                 "may hold only trace.csv, imu.csv and metrics.json")
+                 "may hold only trace.csv, imu.csv, metrics.json and batch.json")
       ->required();
   app.add_option("--gains", a.gains,
                  "Gain YAML file (default: config/gains/paper.yaml for lpv, "
@@ -424,7 +495,8 @@ int main(int argc, char** argv) {
                  "(wheel odometry with ground distance = wheel distance x cos(theta_hat))")
       ->check(CLI::IsMember({"truth", "odometry", "odometry-tilt"}))
       ->capture_default_str();
-  app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
+  CLI::Option* seed_opt =
+      app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
   app.add_option("--duration", a.duration,
                  "Override the scenario's duration [s] (the scenario files' bounds apply, "
                  "docs/outputs.md; at least one control period)")
@@ -448,14 +520,27 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("--allow-unverified-gains", a.allow_unverified,
                "Accept a gain that fails its D-region re-verification at load");
-  app.add_flag("--no-trace", a.no_trace,
-               "Write metrics.json only (no trace.csv, no imu.csv): for campaigns that need the "
-               "metrics alone");
+  CLI::Option* no_trace_opt =
+      app.add_flag("--no-trace", a.no_trace,
+                   "Write metrics.json only (no trace.csv, no imu.csv): for campaigns that need "
+                   "the metrics alone");
+  app.add_option("--batch-seeds", a.batch_seeds,
+                 "Run the scenario once per seed given, in this process, and write DIR/batch.json "
+                 "(every run's metrics.json object, or its error) instead of metrics.json: a "
+                 "campaign's runs without a process each (needs --no-trace; seeds distinct)")
+      ->expected(1, 100000)
+      ->excludes(seed_opt)
+      ->needs(no_trace_opt);
   app.add_flag("-q,--quiet", a.quiet, "No progress bar and no summary line");
   CLI11_PARSE(app, argc, argv);
   lt::apps::install_interrupt_handlers();
+  std::vector<std::uint64_t> sorted = a.batch_seeds;
+  std::sort(sorted.begin(), sorted.end());
+  const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+  if (twice != sorted.end())
+    return app.exit(CLI::ValidationError("--batch-seeds", std::to_string(*twice) + " given twice"));
   try {
-    return run(a);
+    return a.batch_seeds.empty() ? run(a) : run_batch(a);
   } catch (const lt::apps::Interrupted& e) {
     std::fprintf(stderr, "\nlpv_sim: %s: nothing written, %s unchanged\n", e.what(),
                  a.out.c_str());

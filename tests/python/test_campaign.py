@@ -387,3 +387,93 @@ def test_summarize_only_counts_stored_non_finite_results_as_failed(tmp_path):
     assert "lpv seed 2: non-finite metrics: rms_e2 = 'nan', max_abs_e2 = 'inf'" in r.stderr
     s = json.loads((tmp_path / "out" / "summary.json").read_text())["controllers"]["lpv"]
     assert (s["ok"], s["failed"]) == (1, 3)
+
+
+# Fake lpv_sim with --batch-seeds: batch.json from the seeds; seed 4 fails inside the batch, and a
+# batch holding seed {crash_seed} dies without batch.json (as on a segfault), so that the
+# campaign runs its seeds one by one again (seed by seed, --seed, metrics.json).
+FAKE_BATCH = textwrap.dedent("""\
+    #!{python}
+    import json, os, sys, pathlib
+    a = sys.argv[1:]
+    if "--help" in a:
+        print("  --no-trace  ...\\n  --batch-seeds  ...")
+        sys.exit(0)
+    out = pathlib.Path(a[a.index("--out") + 1])
+    log = pathlib.Path(r"{log}")
+    def metrics(seed):
+        return {{"rms_e1": float(seed), "rms_e2": 0.01 * seed, "rms_e3": 0.1, "max_abs_e2": 1.0,
+                 "ground_speed_rms_error": None, "pitch_rmse": 0.02,
+                 "time_outside_polytope": 0.0, "recovery_time": 1.5, "seed": seed}}
+    out.mkdir(parents=True, exist_ok=True)
+    if "--batch-seeds" in a:
+        seeds = [int(x) for x in a[a.index("--batch-seeds") + 1:] if x.isdigit()]
+        with open(log, "a") as f:
+            f.write("batch " + " ".join(map(str, seeds)) + "\\n")
+        if {crash_seed} in seeds:
+            os.kill(os.getpid(), 11)
+        runs = [{{"seed": s, "status": "failed", "error": "diverged on purpose"}} if s == 4
+                else {{"seed": s, "status": "ok", "metrics": metrics(s)}} for s in seeds]
+        (out / "batch.json").write_text(json.dumps({{"runs": runs}}))
+        sys.exit(1 if 4 in seeds else 0)
+    seed = int(a[a.index("--seed") + 1])
+    with open(log, "a") as f:
+        f.write(f"single {{seed}}\\n")
+    (out / "metrics.json").write_text(json.dumps(metrics(seed)))
+""")
+
+
+def test_seed_only_runs_go_in_batches_and_a_crashed_batch_runs_seed_by_seed(tmp_path):
+    log = tmp_path / "calls.log"
+    sim = tmp_path / "fake_batch_lpv_sim"
+    sim.write_text(FAKE_BATCH.format(python=sys.executable, log=log, crash_seed=13))
+    sim.chmod(0o755)
+    out = tmp_path / "out"
+    args = ["--scenario", RAMPS, "--controllers", "lpv", "--seeds", 1, 16, "--jobs", 1]
+    r = campaign(*args, "--out", out, "-q", "--no-plot", env_sim=sim)
+    assert r.returncode == 1  # seed 4 failed
+    assert "lpv seed 4: diverged on purpose" in r.stderr
+    calls = log.read_text().splitlines()
+    # 16 seeds, one worker: batches of ceil(16 / 4) = 4; the one with seed 13 crashed and ran
+    # again seed by seed.
+    assert calls == [
+        "batch 1 2 3 4",
+        "batch 5 6 7 8",
+        "batch 9 10 11 12",
+        "batch 13 14 15 16",
+        "single 13",
+        "single 14",
+        "single 15",
+        "single 16",
+    ]
+    s = json.loads((out / "summary.json").read_text())["controllers"]["lpv"]
+    assert (s["runs"], s["ok"], s["failed"]) == (16, 15, 1)
+    one = json.loads((out / "runs" / "lpv" / "seed_000002.json").read_text())
+    assert one["status"] == "ok" and one["metrics"]["seed"] == 2
+    assert "--batch-seeds" in one["command"]
+    again = json.loads((out / "runs" / "lpv" / "seed_000014.json").read_text())
+    assert again["status"] == "ok" and "--batch-seeds" not in again["command"]
+    # --no-batch: every seed its own process.
+    log.unlink()
+    r = campaign(*args, "--out", tmp_path / "single", "-q", "--no-plot", "--no-batch", env_sim=sim)
+    assert log.read_text().splitlines() == [f"single {k}" for k in range(1, 17)]
+
+
+@pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
+def test_a_real_batched_campaign_equals_one_process_per_run(tmp_path):
+    base = ["--scenario", SHORT, "--controllers", "lpv", "linear", "--seeds", 1, 3]
+    base += ["--duration", 2, "--jobs", 2, "--no-plot", "-q"]
+    r = campaign(*base, "--out", tmp_path / "batched", env_sim=LPV_SIM)
+    assert r.returncode == 0, r.stderr
+    r = campaign(*base, "--out", tmp_path / "single", "--no-batch", env_sim=LPV_SIM)
+    assert r.returncode == 0, r.stderr
+    for c in ("lpv", "linear"):
+        for seed in (1, 2, 3):
+            name = Path("runs") / c / f"seed_{seed:06d}.json"
+            a = json.loads((tmp_path / "batched" / name).read_text())
+            b = json.loads((tmp_path / "single" / name).read_text())
+            assert "--batch-seeds" in a["command"] and "--batch-seeds" not in b["command"]
+            for m in (a["metrics"], b["metrics"]):
+                for key in ("wall_time_s", "real_time_factor"):
+                    m.pop(key)
+            assert a["metrics"] == b["metrics"]

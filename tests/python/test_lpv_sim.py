@@ -324,3 +324,51 @@ def test_no_trace_writes_the_same_metrics_alone(tmp_path):
     (out / "notes.txt").write_text("mine")
     r = run("--scenario", SHORT, "--out", out, "-q", "--duration", "3", "--no-trace")
     assert r.returncode == 1 and "notes.txt" in r.stderr
+
+
+def without_timing(metrics):
+    """metrics.json without the machine's figures (the loop's wall time and real-time factor)."""
+    return {k: v for k, v in metrics.items() if k not in ("wall_time_s", "real_time_factor")}
+
+
+def test_batch_seeds_give_each_seed_its_single_run_metrics(tmp_path):
+    out = tmp_path / "batch"
+    r = run("--scenario", SHORT, "--out", out, "-q", "--duration", "2", "--no-trace",
+            "--batch-seeds", 7, 3, 5)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert [p.name for p in out.iterdir()] == ["batch.json"]
+    batch = json.loads((out / "batch.json").read_text())
+    assert batch["scenario_file"] == str(SHORT)
+    assert [(x["seed"], x["status"]) for x in batch["runs"]] == [(7, "ok"), (3, "ok"), (5, "ok")]
+    singles = {}
+    for seed in (3, 5, 7):
+        one = tmp_path / f"seed_{seed}"
+        r = run("--scenario", SHORT, "--out", one, "-q", "--duration", "2", "--no-trace",
+                "--seed", seed)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        singles[seed] = json.loads((one / "metrics.json").read_text())
+    for x in batch["runs"]:
+        assert x["metrics"]["seed"] == x["seed"]
+        assert without_timing(x["metrics"]) == without_timing(singles[x["seed"]])
+    # The seeds give different runs (the IMU noise), so the equality above compares something.
+    assert singles[3]["pitch_rmse_kf"] != singles[5]["pitch_rmse_kf"]
+    # A single run into the batch's directory replaces batch.json by its own set.
+    r = run("--scenario", SHORT, "--out", out, "-q", "--duration", "2", "--no-trace")
+    assert r.returncode == 0, r.stderr
+    assert [p.name for p in out.iterdir()] == ["metrics.json"]
+
+
+@pytest.mark.parametrize(
+    "args, why",
+    [
+        (["--batch-seeds", "1", "2"], "--no-trace"),  # a batch writes no traces
+        (["--no-trace", "--batch-seeds", "1", "--seed", "4"], "--seed"),
+        (["--no-trace", "--batch-seeds", "1", "2", "1"], "1 given twice"),
+        (["--no-trace", "--batch-seeds", "x"], "--batch-seeds"),
+    ],
+)
+def test_a_bad_batch_is_refused_before_any_run(tmp_path, args, why):
+    out = tmp_path / "batch"
+    r = run("--scenario", SHORT, "--out", out, "-q", *args)
+    assert r.returncode >= 100 and why in r.stderr, (r.returncode, r.stderr)
+    assert not out.exists()

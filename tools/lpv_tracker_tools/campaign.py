@@ -30,7 +30,11 @@ Scale-out: --dask runs the same task list on a dask.distributed LocalCluster (--
 --scheduler ADDRESS on a running cluster (docs/tools.md "On a cluster").
 
 Each perturbed run gets a temporary copy of the scenario (and robot) YAML written with PyYAML;
-lpv_sim writes into a temporary directory and only its metrics.json is kept.
+lpv_sim writes into a temporary directory and only its metrics.json is kept. Runs without a
+perturbation (a seed-only campaign) go to lpv_sim in batches of up to BATCH_SIZE seeds of one
+controller (`lpv_sim --batch-seeds`: one process, the files read once, one batch.json); a batch
+that does not finish with its batch.json (a crash, a timeout) is run again seed by seed, so
+that only the runs that fail count as failed. --no-batch runs every seed in its own process.
 
 Sharding: --shard I/N runs the seeds whose position in the range is I mod N (0 <= I < N), so a
 batch scheduler can split one campaign over N jobs or machines writing to the same (or merged)
@@ -52,6 +56,7 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import copy
+import functools
 import json
 import math
 import os
@@ -74,6 +79,9 @@ from .metrics_file import describe, non_finite_metrics
 from .project import CONTROLLERS, REPO
 
 DEFAULT_LPV_SIM = REPO / "build" / "src" / "apps" / "lpv_sim"
+#: The most seeds one `lpv_sim --batch-seeds` process runs (a batch's runs share its fate on a
+#: crash, and the pool balances whole batches).
+BATCH_SIZE = 10
 PERTURBATIONS = ("slope_scale", "friction_scale", "imu_noise_scale", "mass_scale")
 
 
@@ -172,15 +180,45 @@ class Job:
         return out / "runs" / self.controller.label / f"seed_{self.seed:06d}.json"
 
 
-def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
-    """Runs lpv_sim once; never raises: a failure is returned as a result with status 'failed'."""
-    start = time.monotonic()
-    result = {
+def _new_result(job: Job) -> dict:
+    return {
         "controller": job.controller.label,
         "seed": job.seed,
         "perturbation": job.perturbation,
         "status": "failed",
     }
+
+
+def _controller_args(controller: ControllerSpec, args, scenario: dict, robot: dict) -> list:
+    """lpv_sim's arguments after --scenario, --out and the seed(s), the same for every run of a
+    controller."""
+    cmd = ["--controller", controller.name, "-q"]
+    if controller.gains is not None:
+        cmd += ["--gains", str(controller.gains)]
+    if args.duration is not None:
+        cmd += ["--duration", str(args.duration)]
+    if args.physics:  # the controller side keeps the nominal robot and IMU noise
+        cmd += physics_draws.nominal_controller_args(scenario, robot)
+    return cmd + args.sim_args
+
+
+def _take_metrics(result: dict, metrics) -> None:
+    """Puts one run's metrics.json object into its result: status ok, or the error."""
+    if not isinstance(metrics, dict):
+        raise ValueError("metrics.json is not a JSON object")
+    result["metrics"] = metrics
+    result["sim_loop_s"] = metrics.get("wall_time_s")
+    bad = non_finite_metrics(metrics, METRICS)
+    if bad:
+        result["error"] = f"non-finite metrics: {describe(metrics, bad)}"
+    else:
+        result["status"] = "ok"
+
+
+def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
+    """Runs lpv_sim once; never raises: a failure is returned as a result with status 'failed'."""
+    start = time.monotonic()
+    result = _new_result(job)
     try:
         with tempfile.TemporaryDirectory(prefix="lpv_campaign_") as tmp:
             tmp = Path(tmp)
@@ -196,41 +234,16 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
                 scenario_file.write_text(yaml.safe_dump(sc, sort_keys=False))
             else:
                 scenario_file = args.scenario
-            cmd = [
-                str(args.lpv_sim),
-                "--scenario",
-                str(scenario_file),
-                "--controller",
-                job.controller.name,
-                "--out",
-                str(tmp / "out"),
-                "--seed",
-                str(job.seed),
-                "-q",
-            ]
-            if job.controller.gains is not None:
-                cmd += ["--gains", str(job.controller.gains)]
-            if args.duration is not None:
-                cmd += ["--duration", str(args.duration)]
-            if args.physics:  # the controller side keeps the nominal robot and IMU noise
-                cmd += physics_draws.nominal_controller_args(scenario, robot)
-            cmd += args.sim_args
+            cmd = [str(args.lpv_sim), "--scenario", str(scenario_file), "--out", str(tmp / "out")]
+            cmd += ["--seed", str(job.seed)]
+            cmd += _controller_args(job.controller, args, scenario, robot)
             result["command"] = cmd
             p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
             result["returncode"] = p.returncode
             if p.returncode != 0:
                 result["error"] = (p.stderr.strip().splitlines() or ["(no stderr)"])[-1]
             else:
-                metrics = bounded_file.read_json(tmp / "out" / "metrics.json")
-                if not isinstance(metrics, dict):
-                    raise ValueError("metrics.json is not a JSON object")
-                result["metrics"] = metrics
-                result["sim_loop_s"] = metrics.get("wall_time_s")
-                bad = non_finite_metrics(metrics, METRICS)
-                if bad:
-                    result["error"] = f"non-finite metrics: {describe(metrics, bad)}"
-                else:
-                    result["status"] = "ok"
+                _take_metrics(result, bounded_file.read_json(tmp / "out" / "metrics.json"))
     except subprocess.TimeoutExpired:
         result["error"] = f"timed out after {args.timeout} s"
     except UserError as e:
@@ -239,6 +252,63 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
         result["error"] = f"{type(e).__name__}: {e}"
     result["wall_time_s"] = time.monotonic() - start
     return result
+
+
+def run_batch(jobs: list, args, scenario: dict, robot: dict) -> list:
+    """Runs the jobs (one controller, no perturbation) in one `lpv_sim --batch-seeds` process;
+    returns their results in order. If lpv_sim ends without its batch.json (a crash, a timeout,
+    an unreadable file), each job runs again on its own (run_one). Never raises."""
+    start = time.monotonic()
+    results = [_new_result(j) for j in jobs]
+    try:
+        with tempfile.TemporaryDirectory(prefix="lpv_campaign_") as tmp:
+            out = Path(tmp) / "out"
+            cmd = [str(args.lpv_sim), "--scenario", str(args.scenario), "--out", str(out)]
+            cmd += ["--batch-seeds", *(str(j.seed) for j in jobs)]
+            cmd += _controller_args(jobs[0].controller, args, scenario, robot)
+            p = subprocess.run(
+                cmd, capture_output=True, text=True, timeout=args.timeout * len(jobs)
+            )
+            if p.returncode not in (0, 1) or not (out / "batch.json").is_file():
+                raise OSError(f"lpv_sim --batch-seeds exited with status {p.returncode}")
+            runs = bounded_file.read_json(out / "batch.json")["runs"]
+            if [r["seed"] for r in runs] != [j.seed for j in jobs]:
+                raise ValueError("batch.json does not hold the seeds asked for")
+            wall = (time.monotonic() - start) / len(jobs)
+            for res, run in zip(results, runs):
+                res["command"] = cmd
+                res["returncode"] = p.returncode
+                if run["status"] == "ok":
+                    _take_metrics(res, run["metrics"])
+                else:
+                    res["error"] = run["error"]
+                res["wall_time_s"] = wall
+            return results
+    except (subprocess.TimeoutExpired, OSError, ValueError, KeyError, TypeError, UserError):
+        return [run_one(j, args, scenario, robot) for j in jobs]
+
+
+def _tasks(jobs: list, args) -> list:
+    """The jobs in tasks: batches of one controller's seeds (run_batch) where lpv_sim can, else
+    one job each (run_one). A batch is small enough that the pool keeps every worker busy."""
+    if not args.batch:
+        return [[j] for j in jobs]
+    size = max(1, min(BATCH_SIZE, math.ceil(len(jobs) / (4 * args.jobs))))
+    singles, by_controller = [], {}
+    for j in jobs:
+        if j.perturbation:
+            singles.append([j])
+        else:
+            by_controller.setdefault(j.controller.label, []).append(j)
+    batches = [c[k : k + size] for c in by_controller.values() for k in range(0, len(c), size)]
+    return batches + singles
+
+
+def run_task(task: list, args, scenario: dict, robot: dict) -> list:
+    """[(job, result)] of a task of _tasks()."""
+    if args.batch and not task[0].perturbation:
+        return list(zip(task, run_batch(task, args, scenario, robot)))
+    return [(j, run_one(j, args, scenario, robot)) for j in task]
 
 
 def parse_shard(text: str) -> tuple[int, int]:
@@ -366,6 +436,12 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
         "--resume", action="store_true", help="skip runs whose result file exists with status ok"
     )
     p.add_argument(
+        "--no-batch",
+        action="store_true",
+        help="run every seed in its own lpv_sim process (default: the runs without a "
+        f"perturbation go in batches of up to {BATCH_SIZE} seeds, lpv_sim --batch-seeds)",
+    )
+    p.add_argument(
         "--summarize-only",
         action="store_true",
         help="run nothing; write the summary from the run files in --out (e.g. "
@@ -406,17 +482,18 @@ def _read_scenario(path: Path) -> tuple:
     return scenario, robot
 
 
-def _thread_results(jobs: list, args, scenario: dict, robot: dict):
-    """(job, result) as they finish, args.jobs lpv_sim processes at a time (the default)."""
+def _thread_results(tasks: list, args, scenario: dict, robot: dict):
+    """(job, result) as their tasks finish, args.jobs lpv_sim processes at a time (the
+    default)."""
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(run_one, j, args, scenario, robot): j for j in jobs}
+        futures = [pool.submit(run_task, t, args, scenario, robot) for t in tasks]
         for fut in concurrent.futures.as_completed(futures):
-            yield futures[fut], fut.result()
+            yield from fut.result()
 
 
-def _dask_results(jobs: list, args, scenario: dict, robot: dict):
-    """(job, result) as they finish on Dask: the same run_one tasks, one per job, on a
-    LocalCluster of args.jobs single-threaded worker processes or on the --scheduler's cluster."""
+def _dask_results(tasks: list, args, scenario: dict, robot: dict):
+    """(job, result) as their tasks finish on Dask: the same run_task tasks, on a LocalCluster
+    of args.jobs single-threaded worker processes or on the --scheduler's cluster."""
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -428,12 +505,12 @@ def _dask_results(jobs: list, args, scenario: dict, robot: dict):
         )
         client = Client(cluster)
     try:
-        futures = {
-            client.submit(run_one, j, args, scenario, robot, pure=False, key=f"run-{k}"): j
-            for k, j in enumerate(jobs)
-        }
+        futures = [
+            client.submit(run_task, t, args, scenario, robot, pure=False, key=f"task-{k}")
+            for k, t in enumerate(tasks)
+        ]
         for fut in as_completed(futures):
-            yield futures[fut], fut.result()
+            yield from fut.result()
     finally:
         client.close()
         if cluster is not None:
@@ -445,7 +522,7 @@ def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
     failed = 0
     t0 = time.monotonic()
     results = _dask_results if args.dask else _thread_results
-    for n, (job, res) in enumerate(results(jobs, args, scenario, robot), 1):
+    for n, (job, res) in enumerate(results(_tasks(jobs, args), args, scenario, robot), 1):
         write_text_atomically(job.result_path(args.out), json.dumps(res, indent=1) + "\n")
         if res["status"] != "ok":
             failed += 1
@@ -464,13 +541,19 @@ def _run_jobs(jobs: list, args, scenario: dict, robot: dict) -> int:
     return failed
 
 
-def _has_option(lpv_sim: Path, option: str) -> bool:
-    """Whether `lpv_sim --help` lists the option (e.g. --no-trace, which a newer build has)."""
+@functools.lru_cache(maxsize=None)
+def _help_text(lpv_sim: Path) -> str:
+    """`lpv_sim --help`'s output ("" if it cannot run)."""
     try:
         p = subprocess.run([str(lpv_sim), "--help"], capture_output=True, text=True, timeout=60)
     except (OSError, subprocess.TimeoutExpired):
-        return False
-    return option in p.stdout
+        return ""
+    return p.stdout
+
+
+def _has_option(lpv_sim: Path, option: str) -> bool:
+    """Whether `lpv_sim --help` lists the option (e.g. --no-trace, which a newer build has)."""
+    return option in _help_text(lpv_sim)
 
 
 def _done(job: Job, out: Path) -> bool:
@@ -539,6 +622,12 @@ def main(argv=None) -> int:
     jobs = [Job(c, s, draw(s)) for s in seeds for c in args.controllers]
     if "--no-trace" not in args.sim_args and _has_option(args.lpv_sim, "--no-trace"):
         args.sim_args = args.sim_args + ["--no-trace"]  # only metrics.json is kept anyway
+    # Batches need --batch-seeds (a newer lpv_sim), which needs --no-trace.
+    args.batch = (
+        not args.no_batch
+        and "--no-trace" in args.sim_args
+        and _has_option(args.lpv_sim, "--batch-seeds")
+    )
     if args.resume:
         jobs = [j for j in jobs if not _done(j, args.out)]
     failed = _run_jobs(jobs, args, scenario, robot)
