@@ -1,9 +1,10 @@
 // lpv_sim: one closed-loop run of a scenario on the ODE plant.
 //   lpv_sim --scenario FILE --controller lpv|nonlinear|linear --out DIR [options]
 // Writes DIR/trace.csv, DIR/imu.csv (streamed while it runs; not with --no-trace) and
-// DIR/metrics.json as one set (output_set.hpp, docs/outputs.md). With --batch-seeds S... --no-trace
-// it runs the scenario once per seed in this process (a campaign's runs without a process and a
-// file set each) and writes DIR/batch.json, every run's metrics.json object or its error.
+// DIR/metrics.json as one set (output_set.hpp, docs/outputs.md). With --batch-seeds S...
+// --no-trace it runs the scenario once per seed in this process (a campaign's runs without a
+// process and a file set each) and writes DIR/batch.json, every run's metrics.json object or
+// its error.
 // Exit codes: 0 written (a batch: every run ok); 1 an error (a batch: batch.json is written
 // when only some runs failed); 130/143 SIGINT/SIGTERM (nothing written); CLI11's >= 100 for a
 // bad command line.
@@ -258,9 +259,10 @@ void phases_json(nlohmann::ordered_json& j, lt::apps::MetricsJson& mj, const lt:
 /// metrics.json's object (docs/outputs.md): the run's settings, then its metrics, non-finite ones
 /// as "nan"/"inf"/"-inf" and listed in non_finite_metrics.
 nlohmann::ordered_json metrics_object(const Args& a, const lt::io::Scenario& scenario,
-                         const lt::sim::ClosedLoopOptions& opt, const lt::sim::ControllerSpec& spec,
-                         const lt::sim::Metrics& m, const RunRecord& rec,
-                         const lt::sim::PhaseSchedule& phases) {
+                                      const lt::sim::ClosedLoopOptions& opt,
+                                      const lt::sim::ControllerSpec& spec,
+                                      const lt::sim::Metrics& m, const RunRecord& rec,
+                                      const lt::sim::PhaseSchedule& phases) {
   nlohmann::ordered_json j;
   j["scenario"] = scenario.name;
   j["scenario_file"] = a.scenario;
@@ -527,18 +529,19 @@ int main(int argc, char** argv) {
   app.add_option("--batch-seeds", a.batch_seeds,
                  "Run the scenario once per seed given, in this process, and write DIR/batch.json "
                  "(every run's metrics.json object, or its error) instead of metrics.json: a "
-                 "campaign's runs without a process each (needs --no-trace; seeds distinct)")
-      ->expected(1, 100000)
+                 "campaign's runs without a process each (needs --no-trace; at most 1000 distinct "
+                 "seeds)")
+      ->expected(1, 1000)
       ->excludes(seed_opt)
       ->needs(no_trace_opt);
   app.add_flag("-q,--quiet", a.quiet, "No progress bar and no summary line");
   CLI11_PARSE(app, argc, argv);
-  lt::apps::install_interrupt_handlers();
   std::vector<std::uint64_t> sorted = a.batch_seeds;
   std::sort(sorted.begin(), sorted.end());
   const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
   if (twice != sorted.end())
     return app.exit(CLI::ValidationError("--batch-seeds", std::to_string(*twice) + " given twice"));
+  lt::apps::install_interrupt_handlers();
   try {
     return a.batch_seeds.empty() ? run(a) : run_batch(a);
   } catch (const lt::apps::Interrupted& e) {
