@@ -54,6 +54,7 @@ struct Args {
   std::string governor;                    ///< "", "on", "off": the scenario's governor.enabled
   std::optional<double> governor_friction;  ///< overrides the scenario's governor.friction
   std::string pose_source = "truth";
+  std::string friction_normal;  ///< "", "lcp", "contact_law": the scenario's physics.friction_normal
   std::optional<std::uint64_t> seed;
   std::vector<std::uint64_t> batch_seeds;  ///< --batch-seeds: one run per seed, batch.json
   std::optional<double> duration;
@@ -105,6 +106,10 @@ lt::io::Scenario load_scenario(const Args& a) {
   }
   if (!a.governor.empty()) scenario.governor_enabled = a.governor == "on";
   if (a.governor_friction) scenario.governor.friction = *a.governor_friction;
+  if (!a.friction_normal.empty())
+    scenario.friction_normal = a.friction_normal == "lcp"
+                                   ? lt::sim::PlantConfig::FrictionNormal::lcp
+                                   : lt::sim::PlantConfig::FrictionNormal::contact_law;
   return scenario;
 }
 
@@ -497,6 +502,12 @@ int main(int argc, char** argv) {
                  "(wheel odometry with ground distance = wheel distance x cos(theta_hat))")
       ->check(CLI::IsMember({"truth", "odometry", "odometry-tilt"}))
       ->capture_default_str();
+  app.add_option("--friction-normal", a.friction_normal,
+                 "The normal force N of each contact's friction bound mu N: lcp (ODE's "
+                 "dContactApprox1) or contact_law (the contact's spring-damper law at the start "
+                 "of the step; docs/experiments.md); default the scenario's "
+                 "physics.friction_normal (lcp without one)")
+      ->check(CLI::IsMember({"lcp", "contact_law"}));
   CLI::Option* seed_opt =
       app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
   app.add_option("--duration", a.duration,

@@ -108,6 +108,34 @@ def test_metrics_name_the_friction_bound_of_the_run(tmp_path):
         assert json.loads((tmp_path / out / "metrics.json").read_text())["friction_normal"] == bound
 
 
+def test_friction_normal_option_overrides_the_scenario(tmp_path):
+    law = os.fsdecode(
+        scenario_copy(
+            tmp_path, physics=("rates:", "physics:\n  friction_normal: contact_law\nrates:")
+        )
+    )
+    common = ["-q", "--duration", "1.5", "--no-trace"]
+    got = {}
+    for name, scenario, option in (
+        ("file_lcp", SHORT, []),
+        ("file_law", law, []),
+        ("law_by_option", SHORT, ["--friction-normal", "contact_law"]),
+        ("lcp_by_option", law, ["--friction-normal", "lcp"]),
+    ):
+        r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
+        assert r.returncode == 0, r.stderr
+        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
+        got[name].pop("scenario_file"), got[name].pop("scenario")  # the copy has its own name
+    assert got["law_by_option"]["friction_normal"] == "contact_law"
+    assert got["lcp_by_option"]["friction_normal"] == "lcp"
+    # The option gives the run the file's key would give, and the two bounds differ.
+    assert got["law_by_option"] == got["file_law"]
+    assert got["lcp_by_option"] == got["file_lcp"]
+    assert got["file_law"]["rms_e1"] != got["file_lcp"]["rms_e1"]
+    r = run("--scenario", SHORT, "--out", tmp_path / "bad", *common, "--friction-normal", "exact")
+    assert r.returncode >= 100 and "--friction-normal" in r.stderr
+
+
 def test_a_malformed_scenario_names_the_key_and_writes_nothing(tmp_path):
     bad = tmp_path / "bad.yaml"
     text = SHORT.read_text().replace(
