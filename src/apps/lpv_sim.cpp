@@ -54,7 +54,7 @@ struct Args {
   std::string governor;                    ///< "", "on", "off": the scenario's governor.enabled
   std::optional<double> governor_friction;  ///< overrides the scenario's governor.friction
   std::string pose_source = "truth";
-  std::string friction_normal;  ///< "", "lcp", "contact_law": the scenario's physics.friction_normal
+  std::string friction_normal;  ///< "" (the scenario's physics.friction_normal) or a name of it
   std::optional<std::uint64_t> seed;
   std::vector<std::uint64_t> batch_seeds;  ///< --batch-seeds: one run per seed, batch.json
   std::optional<double> duration;
@@ -106,10 +106,8 @@ lt::io::Scenario load_scenario(const Args& a) {
   }
   if (!a.governor.empty()) scenario.governor_enabled = a.governor == "on";
   if (a.governor_friction) scenario.governor.friction = *a.governor_friction;
-  if (!a.friction_normal.empty())
-    scenario.friction_normal = a.friction_normal == "lcp"
-                                   ? lt::sim::PlantConfig::FrictionNormal::lcp
-                                   : lt::sim::PlantConfig::FrictionNormal::contact_law;
+  if (!a.friction_normal.empty())  // CLI11 checked the name
+    (void)lt::sim::parse_friction_normal(a.friction_normal, scenario.friction_normal);
   return scenario;
 }
 
@@ -317,8 +315,7 @@ nlohmann::ordered_json metrics_object(const Args& a, const lt::io::Scenario& sce
   mj.set("roll_rmse_incl", m.roll_rmse_incl);
   mj.set("incl_slip_time", m.incl_slip_time);
   phases_json(j, mj, m, phases);
-  j["friction_normal"] =
-      scenario.friction_normal == lt::sim::PlantConfig::FrictionNormal::lcp ? "lcp" : "contact_law";
+  j["friction_normal"] = lt::sim::to_string(scenario.friction_normal);
   mj.finish();
   return j;
 }
@@ -504,10 +501,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--friction-normal", a.friction_normal,
                  "The normal force N of each contact's friction bound mu N: lcp (ODE's "
-                 "dContactApprox1) or contact_law (the contact's spring-damper law at the start "
-                 "of the step; docs/experiments.md); default the scenario's "
+                 "dContactApprox1), contact_law (the contact's spring-damper law at the start "
+                 "of the step) or previous_step (the contact's force in the previous step's "
+                 "solution); docs/experiments.md; default the scenario's "
                  "physics.friction_normal (lcp without one)")
-      ->check(CLI::IsMember({"lcp", "contact_law"}));
+      ->check(CLI::IsMember({"lcp", "contact_law", "previous_step"}));
   CLI::Option* seed_opt =
       app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
   app.add_option("--duration", a.duration,

@@ -511,13 +511,9 @@ Scenario load_scenario_file(const std::string& path) {
     rd.check_keys(physics, "physics", {}, {"friction_normal"});
     if (detail::StrictReader::has(physics, "friction_normal")) {
       const std::string f = rd.string(physics["friction_normal"], "physics.friction_normal");
-      if (f == "lcp")
-        sc.friction_normal = sim::PlantConfig::FrictionNormal::lcp;
-      else if (f == "contact_law")
-        sc.friction_normal = sim::PlantConfig::FrictionNormal::contact_law;
-      else
+      if (!sim::parse_friction_normal(f, sc.friction_normal))
         rd.fail(physics["friction_normal"], "physics.friction_normal",
-                "must be 'lcp' or 'contact_law', got '" + f + "'");
+                "must be 'lcp', 'contact_law' or 'previous_step', got '" + f + "'");
     }
   }
   if (!whole_multiple(sc.control_dt, sc.physics_dt))

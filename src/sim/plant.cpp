@@ -10,7 +10,8 @@
 // misses contacts beside grid lines). Only robot-vs-terrain
 // pairs are collided (dSpaceCollide2). Contacts: friction pyramid |f1|, |f2| <= mu N with
 // mu = min(robot part, surface) and N per PlantConfig::friction_normal (lcp: dContactApprox1;
-// contact_law: a fixed bound mu N from the contact law at the start of the step); wheels set
+// contact_law: a fixed bound mu N from the contact law at the start of the step;
+// previous_step: a fixed bound mu N from the contact's LCP force of the last step); wheels set
 // the first friction direction to their rolling direction; compliance from stiffness kp /
 // damping kd:
 //   ERP = h kp / (h kp + kd),  CFM = 1 / (h kp + kd)   (ODE manual, "soft contact").
@@ -112,6 +113,22 @@ struct Plant::Impl {
   double target[2] = {0.0, 0.0};
   double setpoint[2] = {0.0, 0.0};
   bool contact_wheel[2] = {false, false};
+  /// FrictionNormal::previous_step: each contact's normal force after the last step, and the
+  /// contacts of the step being solved (their joints' feedback), in fixed arrays: a contact
+  /// beyond kMaxRemembered gets contact_law's N.
+  struct RememberedContact {
+    GeomKind robot_part = GeomKind::ground;
+    dGeomID terrain = nullptr;
+    int index = 0;               ///< its place among the pair's contacts this step
+    double normal[3] = {0, 0, 0};
+    double normal_force = 0.0;   ///< [N]
+  };
+  static constexpr int kMaxRemembered = 32;
+  RememberedContact remembered[kMaxRemembered];
+  int n_remembered = 0;
+  RememberedContact solving[kMaxRemembered];
+  dJointFeedback solving_feedback[kMaxRemembered] = {};
+  int n_solving = 0;
   bool contact_caster = false;
   bool contact_chassis = false;
   bool push_active = false;
@@ -380,7 +397,15 @@ struct Plant::Impl {
         c.surface.mu = mu;
       } else {
         c.surface.mode = dContactSoftERP | dContactSoftCFM;  // mu is then a force bound [N]
-        c.surface.mu = mu * contact_law_normal(body, cg[k]);
+        double n = contact_law_normal(body, cg[k]);
+        if (config.friction_normal == PlantConfig::FrictionNormal::previous_step)
+          for (int q = 0; q < n_remembered; ++q)
+            if (remembered[q].robot_part == ri->kind && remembered[q].terrain == tg &&
+                remembered[q].index == k) {
+              n = remembered[q].normal_force;
+              break;
+            }
+        c.surface.mu = mu * n;
       }
       c.surface.soft_erp = contact_erp;
       c.surface.soft_cfm = contact_cfm;
@@ -400,6 +425,16 @@ struct Plant::Impl {
       }
       dJointID j = dJointCreateContact(world, contact_group, &c);
       dJointAttach(j, body, nullptr);
+      if (config.friction_normal == PlantConfig::FrictionNormal::previous_step &&
+          n_solving < kMaxRemembered) {
+        RememberedContact& r = solving[n_solving];
+        r.robot_part = ri->kind;
+        r.terrain = tg;
+        r.index = k;
+        for (int d = 0; d < 3; ++d) r.normal[d] = cg[k].normal[d];
+        dJointSetFeedback(j, &solving_feedback[n_solving]);
+        ++n_solving;
+      }
     }
     if (!touched) return;
     switch (ri->kind) {
@@ -547,6 +582,19 @@ struct Plant::Impl {
     s.push_active = push_active;
   }
 
+  /// FrictionNormal::previous_step: the normal force of each contact just solved, the force on
+  /// the robot's body along the contact normal (which points into the robot's geom) [N].
+  void remember_contact_forces() {
+    for (int q = 0; q < n_solving; ++q) {
+      const dReal* f = solving_feedback[q].f1;
+      const double* nrm = solving[q].normal;
+      solving[q].normal_force = std::max(0.0, f[0] * nrm[0] + f[1] * nrm[1] + f[2] * nrm[2]);
+      remembered[q] = solving[q];
+    }
+    n_remembered = n_solving;
+    n_solving = 0;
+  }
+
   void substep() {
     const double dt = config.physics_dt;
     const double t0 = static_cast<double>(steps) * dt;
@@ -568,6 +616,7 @@ struct Plant::Impl {
       dWorldStep(world, dt);
     else
       dWorldQuickStep(world, dt);
+    remember_contact_forces();
     dJointGroupEmpty(contact_group);
     ++steps;
     if (contact_chassis) ++chassis_contact_steps;

@@ -348,6 +348,7 @@ def cases_scenario(b):
         "zero_physics_dt": ("rates.physics_dt", sub(b, "physics_dt: 0.001", "physics_dt: 0")),
         "control_dt_not_multiple": ("rates.control_dt", sub(b, "control_dt: 0.01", "control_dt: 0.0105")),
         "ok_friction_contact_law": ("ok", sub(b, "rates:", "physics:\n  friction_normal: contact_law\nrates:")),
+        "ok_friction_previous_step": ("ok", sub(b, "rates:", "physics:\n  friction_normal: previous_step\nrates:")),
         "bad_friction_normal": ("physics.friction_normal", sub(b, "rates:", "physics:\n  friction_normal: exact\nrates:")),
         "imu_rate_not_multiple": ("imu.rate_hz", sub(b, "rate_hz: 100.0", "rate_hz: 333.0")),
         "negative_noise": ("imu.accel_noise_std", sub(b, "accel_noise_std: 0.15", "accel_noise_std: -0.15")),

@@ -126,13 +126,16 @@ TEST(ScenarioFile, DefaultsForOptionalKeys) {
 }
 
 TEST(ScenarioFile, PhysicsFrictionNormalReachesThePlantConfig) {
-  const std::string path =
-      write_temp("friction_normal", kText + "physics:\n  friction_normal: contact_law\n");
-  const Scenario s = load_scenario_file(path);
-  std::remove(path.c_str());
-  EXPECT_EQ(s.friction_normal, sim::PlantConfig::FrictionNormal::contact_law);
-  EXPECT_EQ(s.plant_config().friction_normal, sim::PlantConfig::FrictionNormal::contact_law);
-  EXPECT_DOUBLE_EQ(s.plant_config().physics_dt, 0.001);
+  using FrictionNormal = sim::PlantConfig::FrictionNormal;
+  for (const auto mode : {FrictionNormal::contact_law, FrictionNormal::previous_step}) {
+    const std::string path = write_temp(
+        "friction_normal", kText + "physics:\n  friction_normal: " + sim::to_string(mode) + "\n");
+    const Scenario s = load_scenario_file(path);
+    std::remove(path.c_str());
+    EXPECT_EQ(s.friction_normal, mode);
+    EXPECT_EQ(s.plant_config().friction_normal, mode);
+    EXPECT_DOUBLE_EQ(s.plant_config().physics_dt, 0.001);
+  }
 }
 
 TEST(ScenarioFile, DisturbancePointDefaultsToTheCentreOfMass) {
@@ -192,7 +195,7 @@ TEST(ScenarioFile, BadEnumerations) {
   expect_error("frame", replaced(kText, "frame: body", "frame: robot"), "disturbances[0].frame",
                "'world' or 'body'");
   expect_error("friction_normal", kText + "physics:\n  friction_normal: exact\n",
-               "physics.friction_normal", "'lcp' or 'contact_law'");
+               "physics.friction_normal", "'lcp', 'contact_law' or 'previous_step'");
   expect_error("physics_key", kText + "physics:\n  solver: exact\n", "physics.solver",
                "unknown key");
 }

@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "lpv_tracker/sim/plant.hpp"
+#include "shipped_config.hpp"
 #include "sim_test_support.hpp"
 
 namespace lpv_tracker {
@@ -71,6 +74,50 @@ TEST(FrictionNormal, LcpBoundIsNotConvergedAtTheShippedSteps) {
   EXPECT_GT(std::abs(s.coarse - s.fine), 0.5);
 }
 
+// The previous step's LCP force is the contact law's value on flat ground (the soft contact's
+// force after a step is kp depth - kd v_sep of the step's end), so it converges as contact_law
+// does under the push: measured 36.378 / 36.318 / 36.288 deg, the same to 1e-3 deg.
+TEST(FrictionNormal, PreviousStepConvergesAtFirstOrderUnderThePush) {
+  const Steps s = yaw_at_three_steps(FrictionNormal::previous_step);
+  EXPECT_GT(s.first(), 0.0);
+  EXPECT_GT(s.second(), 0.35 * s.first());
+  EXPECT_LT(s.second(), 0.65 * s.first());
+  EXPECT_LT(std::abs(s.coarse - s.fine), 0.15);
+  EXPECT_NEAR(s.middle, yaw_after_push(FrictionNormal::contact_law, 0.001), 0.01);
+}
+
+/// RMS of e1 over every row of faults/gyro_bias_step (lpv, Kalman pitch; no push, a -30 deg
+/// descent behind a convex crease) at `physics_dt` with the bound `mode` [m].
+double crease_run_rms_e1(FrictionNormal mode, double physics_dt) {
+  io::Scenario sc = test::shipped_scenario("faults/gyro_bias_step");
+  sc.physics_dt = physics_dt;
+  sc.friction_normal = mode;
+  ClosedLoopOptions o;
+  o.gains = test::shipped_gains(ControllerKind::lpv);
+  o.kalman.r = kalman_r_from_accel_noise(sc.imu.accel_noise_std);
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const TraceRow& r : test::run_rows(sc, o)) {
+    sum += r.e1 * r.e1;
+    ++n;
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+// Where the wheels roll over the convex edge onto the descent, contact_law's damper reads the
+// step's normal rotation as separation and the wheels slide: at 2 ms the run is 8.5 % off its
+// 0.5 ms value (RMS over every row, measured 4.808 vs 4.431 mm). The previous step's LCP force
+// is the constraint's own and holds them, as lcp (converged there) does: 4.389 vs 4.423 mm
+// (0.76 %, the start-up's first-order error, the same in every mode; lcp 4.388 vs 4.422 mm).
+TEST(FrictionNormal, PreviousStepHoldsTheWheelsOverAConvexEdgeAtTwoMilliseconds) {
+  const double coarse = crease_run_rms_e1(FrictionNormal::previous_step, 0.002);
+  const double fine = crease_run_rms_e1(FrictionNormal::previous_step, 0.0005);
+  EXPECT_NEAR(coarse, fine, 0.01 * fine);
+  EXPECT_NEAR(coarse, crease_run_rms_e1(FrictionNormal::lcp, 0.002), 0.001 * coarse);
+  const double law_fine = crease_run_rms_e1(FrictionNormal::contact_law, 0.0005);
+  EXPECT_GT(crease_run_rms_e1(FrictionNormal::contact_law, 0.002), 1.05 * law_fine);
+}
+
 // Both bounds tend to the same limit: at 0.5 ms they are 0.45 deg apart, at 2 ms 1.2 deg.
 TEST(FrictionNormal, BothBoundsApproachTheSameLimit) {
   const double gap_fine = yaw_after_push(FrictionNormal::lcp, 0.0005) -
@@ -81,9 +128,12 @@ TEST(FrictionNormal, BothBoundsApproachTheSameLimit) {
   EXPECT_LT(gap_fine, 0.5 * gap_coarse);
 }
 
-// The contact-law bound keeps the statics of slope_margins(): on 30 deg the robot holds with 5 %
-// more friction than required and slides with 5 % less (as FrictionThreshold for lcp).
-TEST(FrictionNormal, ContactLawKeepsTheStaticFrictionThreshold) {
+// The contact-law and previous-step bounds keep the statics of slope_margins(): on 30 deg the
+// robot holds with 5 % more friction than required and slides with 5 % less (as
+// FrictionThreshold for lcp).
+class StaticThreshold : public ::testing::TestWithParam<FrictionNormal> {};
+
+TEST_P(StaticThreshold, HoldsAboveAndSlidesBelowTheRequiredFriction) {
   for (const double psi : {0.0, test::kPi}) {
     const SlopeMargins m = slope_margins(RobotParams{}, deg(30));
     const double mu_req = std::cos(psi) > 0 ? m.mu_required_up : m.mu_required_down;
@@ -91,7 +141,7 @@ TEST(FrictionNormal, ContactLawKeepsTheStaticFrictionThreshold) {
       RobotParams robot;
       robot.tyre_friction = factor * mu_req;
       PlantConfig cfg;
-      cfg.friction_normal = FrictionNormal::contact_law;
+      cfg.friction_normal = GetParam();
       Plant plant(robot, test::plane_slope(deg(30)), cfg, {0.5, 0.0, psi}, 1);
       plant.step(0.3);
       const Eigen::Vector3d p0 = plant.state().position;
@@ -104,6 +154,13 @@ TEST(FrictionNormal, ContactLawKeepsTheStaticFrictionThreshold) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(FrictionNormal, StaticThreshold,
+                         ::testing::Values(FrictionNormal::contact_law,
+                                           FrictionNormal::previous_step),
+                         [](const ::testing::TestParamInfo<FrictionNormal>& i) {
+                           return std::string(to_string(i.param));
+                         });
 
 }  // namespace
 }  // namespace sim

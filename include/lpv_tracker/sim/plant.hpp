@@ -41,10 +41,15 @@ struct PlantConfig {
   /// to 13 % more friction than mu N at 1 ms); converges in physics_dt only below ~0.25 ms.
   /// contact_law: the contact's spring-damper law at the start of the step,
   /// N = max(0, kp depth - kd v_sep) (robot contact_stiffness, contact_damping; v_sep the
-  /// separating speed along the normal [m/s]): first-order convergent under the push, but it
-  /// lags the contact's transients by a step (the -30 deg crease at 2 ms).
+  /// separating speed along the normal [m/s]): first-order convergent under the push, but where
+  /// a wheel rolls over a convex edge the damper reads the step's normal rotation as separation
+  /// (the -30 deg crease at 2 ms: the wheels slide onto the descent).
+  /// previous_step: the normal force the previous step's LCP solution gave the same contact
+  /// (same robot part, same terrain geom; a new contact takes contact_law's N): the contact
+  /// law's value on flat ground, so first-order convergent under the push, and the constraint's
+  /// own force at an edge; converged at 2 ms to within 0.5 % on paper_ramps in every phase.
   /// docs/experiments.md, "The friction bound and physics_dt".
-  enum class FrictionNormal { lcp, contact_law };
+  enum class FrictionNormal { lcp, contact_law, previous_step };
   FrictionNormal friction_normal = FrictionNormal::lcp;
   double blowup_speed = 50.0;          ///< any body faster than this is a blow-up [m/s]
   double blowup_angular_rate = 500.0;  ///< ... or spinning faster than this [rad/s]
@@ -67,6 +72,30 @@ struct PlantConfig {
       bad("blowup_angular_rate", "must be finite and > 0 [rad/s]");
   }
 };
+
+/// The names of PlantConfig::FrictionNormal in scenario files, lpv_sim and metrics.json.
+inline const char* to_string(PlantConfig::FrictionNormal f) noexcept {
+  switch (f) {
+    case PlantConfig::FrictionNormal::contact_law:
+      return "contact_law";
+    case PlantConfig::FrictionNormal::previous_step:
+      return "previous_step";
+    case PlantConfig::FrictionNormal::lcp:
+      break;
+  }
+  return "lcp";
+}
+
+/// The FrictionNormal named `name` (to_string's names); false if none is.
+inline bool parse_friction_normal(const std::string& name, PlantConfig::FrictionNormal& out) {
+  for (const auto f : {PlantConfig::FrictionNormal::lcp, PlantConfig::FrictionNormal::contact_law,
+                       PlantConfig::FrictionNormal::previous_step})
+    if (name == to_string(f)) {
+      out = f;
+      return true;
+    }
+  return false;
+}
 
 struct WheelState {
   double angle = 0.0;   ///< accumulated (unwrapped) hinge angle, + = forward [rad]
