@@ -113,15 +113,19 @@ struct Plant::Impl {
   double target[2] = {0.0, 0.0};
   double setpoint[2] = {0.0, 0.0};
   bool contact_wheel[2] = {false, false};
+  bool contact_caster = false;
+  bool contact_chassis = false;
+  bool push_active = false;
+  std::uint64_t chassis_contact_steps = 0;
   /// FrictionNormal::previous_step: each contact's normal force after the last step, and the
   /// contacts of the step being solved (their joints' feedback), in fixed arrays: a contact
   /// beyond kMaxRemembered gets contact_law's N.
   struct RememberedContact {
     GeomKind robot_part = GeomKind::ground;
     dGeomID terrain = nullptr;
-    int index = 0;               ///< its place among the pair's contacts this step
+    int index = 0;              ///< its place among the pair's contacts this step
     double normal[3] = {0, 0, 0};
-    double normal_force = 0.0;   ///< [N]
+    double normal_force = 0.0;  ///< [N]
   };
   static constexpr int kMaxRemembered = 32;
   RememberedContact remembered[kMaxRemembered];
@@ -129,10 +133,6 @@ struct Plant::Impl {
   RememberedContact solving[kMaxRemembered];
   dJointFeedback solving_feedback[kMaxRemembered] = {};
   int n_solving = 0;
-  bool contact_caster = false;
-  bool contact_chassis = false;
-  bool push_active = false;
-  std::uint64_t chassis_contact_steps = 0;
   std::vector<Disturbance> disturbances;
   // The state after the last physics step and a spare one: with an observer, each substep
   // fills the spare and the two swap roles (no copy of the state before the step).
