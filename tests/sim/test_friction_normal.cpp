@@ -53,16 +53,27 @@ Steps yaw_at_three_steps(FrictionNormal mode) {
   return {yaw_after_push(mode, 0.002), yaw_after_push(mode, 0.001), yaw_after_push(mode, 0.0005)};
 }
 
-// The bound from the contact law converges at first order: halving the step halves the change
-// (measured: 36.378 / 36.318 / 36.288 deg, changes 0.060 then 0.030 deg), and 2 ms is within
-// 0.15 deg of 0.5 ms.
-TEST(FrictionNormal, ContactLawConvergesAtFirstOrderUnderThePush) {
-  const Steps s = yaw_at_three_steps(FrictionNormal::contact_law);
+// The bounds from the contact law and from the previous step's solution converge at first
+// order: halving the step halves the change (measured with contact_law: 36.378 / 36.318 /
+// 36.288 deg, changes 0.060 then 0.030 deg), and 2 ms is within 0.15 deg of 0.5 ms.
+class FirstOrderUnderThePush : public ::testing::TestWithParam<FrictionNormal> {};
+
+TEST_P(FirstOrderUnderThePush, HalvingTheStepHalvesTheChange) {
+  const Steps s = yaw_at_three_steps(GetParam());
   EXPECT_GT(s.first(), 0.0);
   EXPECT_GT(s.second(), 0.35 * s.first());
   EXPECT_LT(s.second(), 0.65 * s.first());
   EXPECT_LT(std::abs(s.coarse - s.fine), 0.15);
 }
+
+std::string mode_name(const ::testing::TestParamInfo<FrictionNormal>& i) {
+  return to_string(i.param);
+}
+
+INSTANTIATE_TEST_SUITE_P(FrictionNormal, FirstOrderUnderThePush,
+                         ::testing::Values(FrictionNormal::contact_law,
+                                           FrictionNormal::previous_step),
+                         mode_name);
 
 // ODE's dContactApprox1 (the default, the shipped physics) does not yet at these steps: the
 // changes hardly shrink (measured: 37.572 / 37.121 / 36.742 deg, changes 0.451 then 0.379 deg),
@@ -75,15 +86,14 @@ TEST(FrictionNormal, LcpBoundIsNotConvergedAtTheShippedSteps) {
 }
 
 // The previous step's LCP force is the contact law's value on flat ground (the soft contact's
-// force after a step is kp depth - kd v_sep of the step's end), so it converges as contact_law
-// does under the push: measured 36.378 / 36.318 / 36.288 deg, the same to 1e-3 deg.
-TEST(FrictionNormal, PreviousStepConvergesAtFirstOrderUnderThePush) {
-  const Steps s = yaw_at_three_steps(FrictionNormal::previous_step);
-  EXPECT_GT(s.first(), 0.0);
-  EXPECT_GT(s.second(), 0.35 * s.first());
-  EXPECT_LT(s.second(), 0.65 * s.first());
-  EXPECT_LT(std::abs(s.coarse - s.fine), 0.15);
-  EXPECT_NEAR(s.middle, yaw_after_push(FrictionNormal::contact_law, 0.001), 0.01);
+// force after a step is kp depth - kd v_sep of the step's end): under the push the two bounds
+// give the same yaw to 1e-3 deg at 2 and 1 ms (measured: 36.377801 and 36.317537 deg, both).
+TEST(FrictionNormal, PreviousStepIsTheContactLawOnFlatGround) {
+  for (const double dt : {0.002, 0.001}) {
+    const double ps = yaw_after_push(FrictionNormal::previous_step, dt);
+    const double law = yaw_after_push(FrictionNormal::contact_law, dt);
+    EXPECT_NEAR(ps, law, 1e-3) << "physics_dt " << dt;
+  }
 }
 
 /// RMS of e1 over every row of faults/gyro_bias_step (lpv, Kalman pitch; no push, a -30 deg
@@ -158,9 +168,7 @@ TEST_P(StaticThreshold, HoldsAboveAndSlidesBelowTheRequiredFriction) {
 INSTANTIATE_TEST_SUITE_P(FrictionNormal, StaticThreshold,
                          ::testing::Values(FrictionNormal::contact_law,
                                            FrictionNormal::previous_step),
-                         [](const ::testing::TestParamInfo<FrictionNormal>& i) {
-                           return std::string(to_string(i.param));
-                         });
+                         mode_name);
 
 }  // namespace
 }  // namespace sim
