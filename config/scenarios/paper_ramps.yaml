@@ -22,11 +22,11 @@
 #   seed                           unsigned integer: seeds the IMU noise and ODE
 #   rates.physics_dt               ODE step [s] (<= 0.05)
 #   rates.control_dt               control period [s], a whole multiple of physics_dt
-#   physics.friction_normal (optional)  the normal force N of the friction bound mu N: lcp
-#                                  (default: ODE's dContactApprox1), contact_law (the contact's
-#                                  spring-damper law at the start of the step) or previous_step
-#                                  (the contact's force in the previous step's solution: converged
-#                                  at 2 ms; docs/experiments.md)
+#   physics.friction_normal (optional)  the normal force N of the friction bound mu N:
+#                                  previous_step (default: the contact's force in the previous
+#                                  step's solution, converged at 2 ms), lcp (ODE's
+#                                  dContactApprox1) or contact_law (the contact's spring-damper
+#                                  law at the start of the step); docs/experiments.md
 #   initial_offset (optional)      {x, y, psi_deg}: robot start relative to the reference
 #                                  start, in its frame (x forward, y left) [m, m, deg]; default 0
 #   terrain.ground_friction        Coulomb coefficient of the ground plane z = 0

@@ -58,6 +58,7 @@ struct Args {
   std::optional<std::uint64_t> seed;
   std::vector<std::uint64_t> batch_seeds;  ///< --batch-seeds: one run per seed, batch.json
   std::optional<double> duration;
+  std::optional<double> physics_dt;  ///< overrides the scenario's rates.physics_dt [s]
   std::optional<double> kalman_q;
   double innovation_gate = 0.0;
   std::optional<double> kalman_r;
@@ -103,6 +104,12 @@ lt::io::Scenario load_scenario(const Args& a) {
                                                        scenario.control_dt, scenario.imu.rate_hz);
     if (!why.empty()) throw std::invalid_argument("--duration: " + why);
     scenario.duration = *a.duration;
+  }
+  if (a.physics_dt) {
+    const std::string why = lt::io::physics_dt_problem(*a.physics_dt, scenario.control_dt,
+                                                       scenario.imu.rate_hz, scenario.duration);
+    if (!why.empty()) throw std::invalid_argument("--physics-dt: " + why);
+    scenario.physics_dt = *a.physics_dt;
   }
   if (!a.governor.empty()) scenario.governor_enabled = a.governor == "on";
   if (a.governor_friction) scenario.governor.friction = *a.governor_friction;
@@ -500,11 +507,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"truth", "odometry", "odometry-tilt"}))
       ->capture_default_str();
   app.add_option("--friction-normal", a.friction_normal,
-                 "The normal force N of each contact's friction bound mu N: lcp (ODE's "
-                 "dContactApprox1), contact_law (the contact's spring-damper law at the start "
-                 "of the step) or previous_step (the contact's force in the previous step's "
-                 "solution); docs/experiments.md; default the scenario's "
-                 "physics.friction_normal (lcp without one)")
+                 "The normal force N of each contact's friction bound mu N: previous_step "
+                 "(the contact's force in the previous step's solution), lcp (ODE's "
+                 "dContactApprox1) or contact_law (the contact's spring-damper law at the "
+                 "start of the step); docs/experiments.md; default the scenario's "
+                 "physics.friction_normal (previous_step without one)")
       ->check(CLI::IsMember({"lcp", "contact_law", "previous_step"}));
   CLI::Option* seed_opt =
       app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
@@ -512,6 +519,11 @@ int main(int argc, char** argv) {
                  "Override the scenario's duration [s] (the scenario files' bounds apply, "
                  "docs/outputs.md; at least one control period)")
       ->check(lt::apps::finite_in(lt::io::limits::kDuration.lo, lt::io::limits::kDuration.hi));
+  app.add_option("--physics-dt", a.physics_dt,
+                 "Override the scenario's rates.physics_dt, the ODE step [s] (for convergence "
+                 "studies and campaigns; docs/experiments.md): rates.control_dt and the IMU "
+                 "period must stay whole multiples of it")
+      ->check(lt::apps::finite_in(lt::io::limits::kPhysicsDt.lo, lt::io::limits::kPhysicsDt.hi));
   app.add_option("--innovation-gate", a.innovation_gate,
                  "Kalman innovation gate on nu^2 / S (e.g. 9 = 3 sigma; 0 = off, the paper): "
                  "accelerometer samples outside it are not fused")

@@ -594,6 +594,22 @@ std::string run_length_problem(double duration, double physics_dt, double contro
   return "";
 }
 
+std::string physics_dt_problem(double physics_dt, double control_dt, double imu_rate_hz,
+                               double duration) {
+  const auto fmt = [](double v) { return detail::StrictReader::format_bound(v); };
+  if (!(physics_dt >= limits::kPhysicsDt.lo && physics_dt <= limits::kPhysicsDt.hi))
+    return detail::StrictReader::range_message(limits::kPhysicsDt) + ", got " + fmt(physics_dt);
+  if (!whole_multiple(control_dt, physics_dt))
+    return "the control period rates.control_dt = " + fmt(control_dt) +
+           " s is not a whole multiple of it";
+  if (control_dt / physics_dt > limits::kMaxControlRatio * (1.0 + 1e-9))
+    return "more than " + fmt(limits::kMaxControlRatio) + " physics steps per control step";
+  if (!whole_multiple(1.0 / imu_rate_hz, physics_dt))
+    return "the IMU period 1 / imu.rate_hz = " + fmt(1.0 / imu_rate_hz) +
+           " s is not a whole multiple of it";
+  return run_length_problem(duration, physics_dt, control_dt, imu_rate_hz);
+}
+
 PathTerrainReport analyse_path_on_terrain(const Scenario& scenario, double dt,
                                           double search_width) {
   if (!(dt > 0.0) || !(search_width >= 0.0))

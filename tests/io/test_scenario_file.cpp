@@ -122,7 +122,7 @@ TEST(ScenarioFile, DefaultsForOptionalKeys) {
   EXPECT_EQ(s.initial_offset.x, 0.0);
   EXPECT_EQ(s.initial_offset.psi, 0.0);
   EXPECT_TRUE(s.disturbances.empty());
-  EXPECT_EQ(s.plant_config().friction_normal, sim::PlantConfig::FrictionNormal::lcp);
+  EXPECT_EQ(s.plant_config().friction_normal, sim::PlantConfig::FrictionNormal::previous_step);
 }
 
 TEST(ScenarioFile, PhysicsFrictionNormalReachesThePlantConfig) {
@@ -257,6 +257,24 @@ TEST(ScenarioFile, AControlPeriodLongerThanTheRunIsAnError) {
             std::string::npos);
   EXPECT_NE(run_length_problem(1000.0, 1e-4, 0.01, 10000.0).find("IMU samples"),
             std::string::npos);
+}
+
+// lpv_sim --physics-dt: a step that every other rate of the scenario is a whole multiple of.
+TEST(ScenarioFile, PhysicsDtProblemNamesTheRateItBreaks) {
+  const auto why = [](double physics_dt, double imu_rate_hz, double duration) {
+    return physics_dt_problem(physics_dt, 0.01, imu_rate_hz, duration);
+  };
+  EXPECT_EQ(why(0.002, 100.0, 10.0), "");
+  EXPECT_EQ(why(0.0025, 100.0, 10.0), "");  // 4 steps per control and per IMU period
+  EXPECT_NE(why(0.003, 100.0, 10.0).find("rates.control_dt = 0.01 s is not a whole multiple"),
+            std::string::npos);
+  EXPECT_NE(why(0.01, 200.0, 10.0).find("IMU period 1 / imu.rate_hz = 0.005 s"),
+            std::string::npos);
+  EXPECT_NE(physics_dt_problem(1e-5, 0.02, 100.0, 10.0).find("more than 1000 physics steps"),
+            std::string::npos);
+  EXPECT_NE(why(0.06, 100.0, 10.0).find("must be in"), std::string::npos);
+  EXPECT_NE(why(std::nan(""), 100.0, 10.0).find("must be in"), std::string::npos);
+  EXPECT_NE(why(1e-4, 100.0, 3000.0).find("physics steps, more than"), std::string::npos);
 }
 
 // The start-up analysis walks only the simulated span: a ramp that the reference reaches after

@@ -249,18 +249,24 @@ def test_a_short_real_campaign(tmp_path):
         "--slope-scale",
         0.8,
         1.2,
+        "--physics-dt",
+        0.002,
         "--out",
         out,
         "-q",
         env_sim=LPV_SIM,
     )
     assert r.returncode == 0, r.stderr
-    s = json.loads((out / "summary.json").read_text())["controllers"]
+    summary = json.loads((out / "summary.json").read_text())
+    s = summary["controllers"]
     for c in ("lpv", "linear"):
         assert s[c]["ok"] == 2
         assert 0 < s[c]["metrics"]["rms_e2"]["worst"] < 0.1
+    assert summary["meta"]["physics_dt"] == 0.002
+    assert "ODE step 2 ms (--physics-dt)" in (out / "summary.md").read_text()
     run = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())
     assert run["metrics"]["duration_s"] == pytest.approx(2.0, abs=0.011)
+    assert run["metrics"]["physics_dt"] == 0.002
     assert 0.8 <= run["perturbation"]["slope_scale"] <= 1.2
 
 
@@ -462,7 +468,7 @@ def test_seed_only_runs_go_in_batches_and_a_crashed_batch_runs_seed_by_seed(tmp_
 @pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
 def test_a_real_batched_campaign_equals_one_process_per_run(tmp_path):
     base = ["--scenario", SHORT, "--controllers", "lpv", "linear", "--seeds", 1, 3]
-    base += ["--duration", 2, "--jobs", 2, "--no-plot", "-q"]
+    base += ["--duration", 2, "--physics-dt", 0.002, "--jobs", 2, "--no-plot", "-q"]
     r = campaign(*base, "--out", tmp_path / "batched", env_sim=LPV_SIM)
     assert r.returncode == 0, r.stderr
     r = campaign(*base, "--out", tmp_path / "single", "--no-batch", env_sim=LPV_SIM)
@@ -473,6 +479,7 @@ def test_a_real_batched_campaign_equals_one_process_per_run(tmp_path):
             a = json.loads((tmp_path / "batched" / name).read_text())
             b = json.loads((tmp_path / "single" / name).read_text())
             assert "--batch-seeds" in a["command"] and "--batch-seeds" not in b["command"]
+            assert a["metrics"]["physics_dt"] == b["metrics"]["physics_dt"] == 0.002
             for m in (a["metrics"], b["metrics"]):
                 for key in ("wall_time_s", "real_time_factor"):
                     m.pop(key)

@@ -100,7 +100,7 @@ def test_metrics_name_the_friction_bound_of_the_run(tmp_path):
             tmp_path, physics=("rates:", "physics:\n  friction_normal: contact_law\nrates:")
         )
     )
-    for scenario, out, bound in ((SHORT, "default", "lcp"), (law, "law", "contact_law")):
+    for scenario, out, bound in ((SHORT, "default", "previous_step"), (law, "law", "contact_law")):
         r = run(
             "--scenario", scenario, "--out", tmp_path / out, "-q", "--duration", "1", "--no-trace"
         )
@@ -114,13 +114,20 @@ def test_friction_normal_option_overrides_the_scenario(tmp_path):
             tmp_path, physics=("rates:", "physics:\n  friction_normal: contact_law\nrates:")
         )
     )
+    lcp = os.fsdecode(
+        scenario_copy(
+            tmp_path, b"lcp.yaml", physics=("rates:", "physics:\n  friction_normal: lcp\nrates:")
+        )
+    )
     common = ["-q", "--duration", "1.5", "--no-trace"]
     got = {}
     for name, scenario, option in (
-        ("file_lcp", SHORT, []),
+        ("file_default", SHORT, []),
+        ("file_lcp", lcp, []),
         ("file_law", law, []),
         ("law_by_option", SHORT, ["--friction-normal", "contact_law"]),
         ("lcp_by_option", law, ["--friction-normal", "lcp"]),
+        ("previous_step_by_option", law, ["--friction-normal", "previous_step"]),
     ):
         r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
         assert r.returncode == 0, r.stderr
@@ -131,9 +138,46 @@ def test_friction_normal_option_overrides_the_scenario(tmp_path):
     # The option gives the run the file's key would give, and the two bounds differ.
     assert got["law_by_option"] == got["file_law"]
     assert got["lcp_by_option"] == got["file_lcp"]
-    assert got["file_law"]["rms_e1"] != got["file_lcp"]["rms_e1"]
+    assert got["previous_step_by_option"] == got["file_default"]
+    assert got["file_default"]["friction_normal"] == "previous_step"
+    assert got["file_law"]["rms_e1"] != got["file_lcp"]["rms_e1"] != got["file_default"]["rms_e1"]
     r = run("--scenario", SHORT, "--out", tmp_path / "bad", *common, "--friction-normal", "exact")
     assert r.returncode >= 100 and "--friction-normal" in r.stderr
+
+
+def test_physics_dt_option_gives_the_run_of_the_file_with_that_step(tmp_path):
+    coarse = os.fsdecode(scenario_copy(tmp_path, dt=("physics_dt: 0.001", "physics_dt: 0.002")))
+    common = ["-q", "--duration", "1.5", "--no-trace"]
+    got = {}
+    for name, scenario, option in (
+        ("file_1ms", SHORT, []),
+        ("file_2ms", coarse, []),
+        ("option_2ms", SHORT, ["--physics-dt", "0.002"]),
+    ):
+        r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
+        assert r.returncode == 0, r.stderr
+        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
+        got[name].pop("scenario_file"), got[name].pop("scenario")
+    assert got["option_2ms"]["physics_dt"] == 0.002
+    assert got["option_2ms"] == got["file_2ms"]
+    assert got["file_2ms"]["rms_e1"] != got["file_1ms"]["rms_e1"]
+
+
+@pytest.mark.parametrize(
+    "value, why",
+    [
+        ("0.003", "the control period rates.control_dt = 0.01 s is not a whole multiple of it"),
+        ("0.01", "the IMU period 1 / imu.rate_hz = 0.005 s is not a whole multiple of it"),
+        ("0.1", "must be a finite number in [1e-05, 0.05], got 0.1"),
+        ("nan", "must be a finite number in [1e-05, 0.05], got nan"),
+    ],
+)
+def test_a_physics_dt_that_does_not_fit_the_rates_is_refused(tmp_path, value, why):
+    imu_200_hz = os.fsdecode(scenario_copy(tmp_path, imu=("rate_hz: 100.0", "rate_hz: 200.0")))
+    r = run("--scenario", imu_200_hz, "--out", tmp_path / "out", "-q", "--physics-dt", value)
+    assert r.returncode != 0
+    assert "--physics-dt" in r.stderr and why in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_malformed_scenario_names_the_key_and_writes_nothing(tmp_path):

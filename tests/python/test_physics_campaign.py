@@ -309,9 +309,11 @@ def test_reproduce_physics_command_is_the_campaign_with_physics():
         physics_seeds=7,
         jobs=2,
         timeout=60.0,
+        campaign_physics_dt=0.002,
     )
     cmd = physics_command(args, Path("/x/lpv_sim"), Path("/o/physics"))
     assert cmd[-1] == "--physics"
+    assert cmd[cmd.index("--physics-dt") + 1] == "0.002"
     i = cmd.index("--seeds")
     assert cmd[i + 1 : i + 3] == ["1", "7"]
     assert cmd[cmd.index("--out") + 1] == "/o/physics"

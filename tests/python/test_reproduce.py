@@ -120,10 +120,13 @@ def test_reproduce_runs_the_matrix_and_writes_the_report(fake_setup, capsys):
     camp = rman["campaign"]
     assert camp["ok"] and camp["runs"] == 6 and camp["failed"] == 0
     assert camp["command"][camp["command"].index("--seeds") + 1 :][:2] == ["1", "2"]
+    assert camp["command"][camp["command"].index("--physics-dt") + 1] == "0.002"
     summary = json.loads((rob / "campaign/summary.json").read_text())
+    assert summary["meta"]["physics_dt"] == 0.002
     assert sorted(summary["controllers"]) == ["linear-linear", "lpv-paper", "nonlinear"]
     assert "reproduce: wall time: paper simulations" in out and "robustness stage" in out
     rob_sec = text[text.index("## Robustness") : text.index("## Metrics of every run")]
+    assert "ODE step: 2 ms (--physics-dt)" in rob_sec
     assert (
         "**Totals (PASS)**: fault runs survived 6/6, crashes 0, NaN outputs 0; campaign runs ok 6/6"
         in rob_sec

@@ -197,6 +197,8 @@ def _controller_args(controller: ControllerSpec, args, scenario: dict, robot: di
         cmd += ["--gains", str(controller.gains)]
     if args.duration is not None:
         cmd += ["--duration", str(args.duration)]
+    if args.physics_dt is not None:
+        cmd += ["--physics-dt", repr(args.physics_dt)]
     if args.physics:  # the controller side keeps the nominal robot and IMU noise
         cmd += physics_draws.nominal_controller_args(scenario, robot)
     return cmd + args.sim_args
@@ -418,6 +420,13 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     """Each run, resuming, sharded summaries, output."""
     p.add_argument("--duration", type=float, help="override the scenario duration [s]")
     p.add_argument(
+        "--physics-dt",
+        type=float,
+        metavar="S",
+        help="override the scenario's rates.physics_dt, the ODE step of every run (lpv_sim "
+        "--physics-dt) [s]",
+    )
+    p.add_argument(
         "--timeout",
         type=float,
         default=600.0,
@@ -574,6 +583,8 @@ def main(argv=None) -> int:
         parser.error("--seeds START must be >= 0")
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
+    if args.physics_dt is not None and not args.physics_dt > 0:
+        parser.error("--physics-dt must be > 0")
     ranges = _ranges(parser, args)
     if args.physics and ranges:
         parser.error("--physics draws every factor itself: drop the --*-scale options")
@@ -593,6 +604,7 @@ def main(argv=None) -> int:
             if args.physics
             else ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in ranges.items())
         ),
+        "physics_dt": args.physics_dt,  # None: the scenario's rates.physics_dt
         "command": "lpv_campaign.py " + " ".join(argv if argv is not None else sys.argv[1:]),
     }
     if args.summarize_only:

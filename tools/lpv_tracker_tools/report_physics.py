@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .campaign_stats import LOST_E2, METRICS, fmt
+from .campaign_stats import LOST_E2, METRICS, fmt, physics_step
 from .markdown import md_table
 
 SHOWN = (
@@ -38,7 +38,8 @@ def section(physics_dir: Path, noise_floor_dir: Path) -> list:
         "its centre, wheel radius and track, friction, torque limit, IMU mounting, noise and "
         'bias, slopes, start pose; docs/tools.md "The physics campaign"), the same for every '
         "controller; the controllers keep the nominal robot model and Kalman R. A run fails when "
-        f"lpv_sim fails or a metric is not finite, and is lost when max |e2| > {LOST_E2:g} m."
+        f"lpv_sim fails or a metric is not finite, and is lost when max |e2| > {LOST_E2:g} m. "
+        f"ODE step: {physics_step(meta)}."
     )
     out += [
         "",

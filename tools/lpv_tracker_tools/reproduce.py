@@ -55,6 +55,9 @@ DEFAULT_CALIBRATION_SCENARIO = REPO / "config/calibration/record_slope.yaml"
 DEFAULT_FAULTS_DIR = REPO / "config/scenarios/faults"
 DEFAULT_CAMPAIGN_SCENARIO = REPO / "config/scenarios/paper_ramps.yaml"
 DEFAULT_CAMPAIGN_SEEDS = 100
+#: ODE step of both campaigns [s]: the friction bound previous_step converges at first order, 2 ms
+#: is within 0.5 % of 0.5 ms on paper_ramps (docs/experiments.md), at half the cost of 1 ms.
+DEFAULT_CAMPAIGN_PHYSICS_DT = 0.002
 #: Start-up dropped from the recording by lpv_calibrate --skip [s] (docs/tools.md: lpv_calibrate).
 DEFAULT_CALIBRATION_SKIP = 2.0
 
@@ -224,6 +227,15 @@ def _add_robustness_options(ap: argparse.ArgumentParser) -> None:
         help="robustness stage: scenario of the campaign",
     )
     ap.add_argument(
+        "--campaign-physics-dt",
+        type=float,
+        default=DEFAULT_CAMPAIGN_PHYSICS_DT,
+        metavar="S",
+        help="robustness stage: the ODE step of every run of both campaigns (lpv_sim "
+        "--physics-dt) [s]; the paper and slope stages keep their scenarios' rates.physics_dt "
+        f"(default {DEFAULT_CAMPAIGN_PHYSICS_DT:g})",
+    )
+    ap.add_argument(
         "--io-tests",
         type=Path,
         default=None,
@@ -285,6 +297,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--calibration-skip must be >= 0")
     if args.campaign_seeds < 1:
         ap.error("--campaign-seeds must be >= 1")
+    if not args.campaign_physics_dt > 0:
+        ap.error("--campaign-physics-dt must be > 0")
     if args.physics_seeds < 0:
         ap.error("--physics-seeds must be >= 0")
     if args.scheduling_seeds < 1:

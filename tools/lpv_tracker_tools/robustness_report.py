@@ -375,7 +375,9 @@ def _campaign(rob: Robustness, figure: Optional[str], spread_figure: Optional[st
         f"`tools/lpv_campaign.py` on `{meta.get('scenario', '?')}`, seeds "
         f"{meta.get('seeds', '?')}, controllers {', '.join(ctrls)} (default gains, Kalman "
         f"pitch, tilt compensation); perturbations: {meta.get('perturbations') or 'none'}. "
-        f"The seed changes the IMU noise. Its full output: `{summary_md / 'summary.md'}`."
+        f"The seed changes the IMU noise. ODE step: {campaign_stats.physics_step(meta)} (the "
+        "paper stage keeps its scenarios' rates.physics_dt; docs/experiments.md \"The "
+        f"campaigns' ODE step\"). Its full output: `{summary_md / 'summary.md'}`."
     ]
     out += [
         "",

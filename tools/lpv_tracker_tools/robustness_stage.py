@@ -85,6 +85,8 @@ def campaign_command(args: argparse.Namespace, lpv_sim: Path, out: Path) -> list
         str(lpv_sim),
         "--timeout",
         repr(args.timeout),
+        "--physics-dt",
+        repr(args.campaign_physics_dt),
     ]
 
 

@@ -36,8 +36,10 @@ struct Scenario {
   sim::ImuParams imu;         ///< includes the injected faults of the `faults` list
   double physics_dt = 0.001;  ///< [s]
   double control_dt = 0.01;   ///< [s], a whole multiple of physics_dt
-  /// Optional `physics.friction_normal` (lcp | contact_law): PlantConfig::friction_normal.
-  sim::PlantConfig::FrictionNormal friction_normal = sim::PlantConfig::FrictionNormal::lcp;
+  /// Optional `physics.friction_normal` (lcp | contact_law | previous_step, the default):
+  /// PlantConfig::friction_normal.
+  sim::PlantConfig::FrictionNormal friction_normal =
+      sim::PlantConfig::FrictionNormal::previous_step;
   double duration = 10.0;     ///< simulated time [s]
   std::uint64_t seed = 1;
   std::vector<sim::Disturbance> disturbances;  ///< sorted by time
@@ -64,6 +66,13 @@ Scenario load_scenario_file(const std::string& path);
 /// when it does not. The loader checks the file's duration with it; lpv_sim its --duration.
 std::string run_length_problem(double duration, double physics_dt, double control_dt,
                                double imu_rate_hz);
+
+/// Why an ODE step of `physics_dt` [s] does not fit a scenario's other rates (out of the range
+/// of rates.physics_dt, control period or IMU period not a whole multiple of it, too many
+/// physics steps per control step, or run_length_problem), or "" when it fits: lpv_sim checks
+/// its --physics-dt with it.
+std::string physics_dt_problem(double physics_dt, double control_dt, double imu_rate_hz,
+                               double duration);
 
 /// How the reference path sits on the terrain (sampled along the reference in time).
 struct PathTerrainReport {

@@ -48,9 +48,9 @@ struct PlantConfig {
   /// (same robot part, same terrain geom; a new contact takes contact_law's N): the contact
   /// law's value on flat ground, so first-order convergent under the push, and the constraint's
   /// own force at an edge; converged at 2 ms to within 0.5 % on paper_ramps in every phase.
-  /// docs/experiments.md, "The friction bound and physics_dt".
+  /// The default. docs/experiments.md, "The friction bound and physics_dt".
   enum class FrictionNormal { lcp, contact_law, previous_step };
-  FrictionNormal friction_normal = FrictionNormal::lcp;
+  FrictionNormal friction_normal = FrictionNormal::previous_step;
   double blowup_speed = 50.0;          ///< any body faster than this is a blow-up [m/s]
   double blowup_angular_rate = 500.0;  ///< ... or spinning faster than this [rad/s]
 
