@@ -2,7 +2,7 @@
 # the chassis front) on a flat straight line at t = 6 s, 20 s in all.
 # Expectation: no NaN, the robot stays upright and on its wheels, and it recovers: |e1|, |e2|
 # < 0.02 m and |e3| < 0.02 rad for 2 s within 6 s of the end of the push
-# (metrics.json: recovery_time); the peak cross-track error stays below 0.6 m (measured 0.55-0.56 m).
+# (metrics.json: recovery_time); the peak cross-track error stays below 0.6 m (measured 0.49-0.50 m).
 robot: ../../robots/default.yaml
 duration: 20.0
 seed: 1
