@@ -29,4 +29,11 @@ if(LPV_TRACKER_TESTS)
   set_tests_properties(bench_streamed_kalman_steps_are_ok PROPERTIES LABELS unit
                        FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
                        PASS_REGULAR_EXPRESSION "${_ratio_row}")
+  # the side-by-side table (paired_blocks.hpp): ours, the floor and their ratio per row
+  set(_paired_row "BM_PairedKalmanStep<float> +[0-9.]+ +[0-9.]+ +[0-9.]+\n")
+  add_test(NAME bench_paired_kalman_ratio_is_printed
+           COMMAND lpv_tracker_bench --benchmark_filter=PairedKalman --benchmark_min_time=0.001)
+  set_tests_properties(bench_paired_kalman_ratio_is_printed PROPERTIES LABELS unit
+                       FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
+                       PASS_REGULAR_EXPRESSION "${_paired_row}")
 endif()

@@ -4,22 +4,28 @@
 // against: a minimal hand-written LPV step and a minimal hand-written scalar 2-state Kalman
 // filter of the same maths. The steps' status goes into the counters (ok_fraction), and a step
 // that is not ok fails its benchmark (SkipWithError; the binary then exits 1). After the runs a
-// table gives each figure as a ratio to its floor.
+// table gives each figure as a ratio to its floor, and a second one the BM_Paired* ratios: the
+// step and its floor timed in alternating blocks of the same stream (paired_blocks.hpp), the
+// ratio to quote on a shared machine.
 //   lpv_tracker_bench [--dt=SECONDS] [benchmark flags]
 // --dt overrides the streams' sample period (default 0.01 s): --dt=0 makes every Kalman step
 // invalid_dt, which must fail the Kalman benchmarks (tests/bench: the benchmarks cannot lie).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <lpv_tracker/lpv_tracker.hpp>
+
+#include "paired_blocks.hpp"
 
 namespace {
 
@@ -532,6 +538,93 @@ void BM_FloorInclinationAidedUpdate(benchmark::State& state) {
   }
 }
 
+// ---------------------------------------------------------------------------------------
+// Each step and its floor side by side (paired_blocks.hpp): the `ratio` counter is the one to
+// quote; the separate benchmarks above give the absolute times.
+
+constexpr int kPairBlock = 128;  // steps per timed block (a pair of blocks: ~15-40 us)
+
+/// BM_KalmanStep (or its fast_atan2 variant) and its floor on the same stream.
+template <typename S, bool kFastAtan2 = false>
+void BM_PairedKalmanStep(benchmark::State& state) {
+  static const PitchStream<S> in;
+  KalmanPitchConfig<S> cfg;
+  cfg.fast_atan2 = kFastAtan2;
+  KalmanPitchFilter<S> kf(cfg);
+  kf.update(in.imu[0], S(g_dt));  // initialise
+  FloorKalman<S, std::conditional_t<kFastAtan2, FastAtan2, StdAtan2>> floor_kf;
+  const S dt = S(g_dt);
+  int i = 0, j = 0;
+  auto ours = [&] {
+    const PitchEstimate<S> e = kf.update(in.imu[++i & (kStreamSize - 1)], dt);
+    benchmark::DoNotOptimize(e);
+    return e.status == EstimatorStatus::ok;
+  };
+  auto floor = [&] {
+    const PitchEstimate<S> e = floor_kf.step(in.imu[++j & (kStreamSize - 1)], dt);
+    benchmark::DoNotOptimize(e);
+    return e.status == EstimatorStatus::ok;
+  };
+  if (lpv_tracker_bench::run_paired_blocks<kPairBlock>(state, ours, floor) != 0)
+    fail(state, "Kalman step not ok");
+}
+
+/// BM_LpvStep and BM_FloorLpvStep on the same stream.
+template <typename S>
+void BM_PairedLpvStep(benchmark::State& state) {
+  static const TrackingStream<S> in;
+  const LpvController<S> lpv;
+  const FloorLpv<S> floor_lpv{GainSchedule<S>{}};
+  int i = 0, j = 0;
+  auto ours = [&] {
+    const int k = ++i & (kStreamSize - 1);
+    const ControlResult<S> r = lpv.compute(in.pose[k], in.ref[k], in.theta[k]);
+    benchmark::DoNotOptimize(r);
+    return r.valid();
+  };
+  auto floor = [&] {
+    const int k = ++j & (kStreamSize - 1);
+    const typename FloorLpv<S>::Out r = floor_lpv.step(in.pose[k], in.ref[k], in.theta[k]);
+    benchmark::DoNotOptimize(r);
+    return r.ok;
+  };
+  if (lpv_tracker_bench::run_paired_blocks<kPairBlock>(state, ours, floor) != 0)
+    fail(state, "control step not valid");
+}
+
+/// BM_InclinationAidedUpdate and its floor on the same stream; each starts the (not periodic)
+/// stream again after its last sample, inside its block (one restart per 4095 steps).
+void BM_PairedInclinationAidedUpdate(benchmark::State& state) {
+  static const InclinationStream stream;
+  InclinationFilter<double> f;
+  FloorInclination floor_f;
+  int i = InclinationStream::kSize, j = InclinationStream::kSize;
+  auto ours = [&] {
+    if (i == InclinationStream::kSize) {
+      f.reset();
+      f.update_with_odometry(stream.imu[0], stream.odo[0], 0.0);
+      i = 1;
+    }
+    const PitchEstimate<double>& e = f.update_with_odometry(stream.imu[i], stream.odo[i], 0.01);
+    benchmark::DoNotOptimize(e);
+    ++i;
+    return e.status == EstimatorStatus::ok;
+  };
+  auto floor = [&] {
+    if (j == InclinationStream::kSize) {
+      floor_f = FloorInclination{};
+      floor_f.init(stream.imu[0], stream.odo[0]);
+      j = 1;
+    }
+    const PitchEstimate<double> e = floor_f.step(stream.imu[j], stream.odo[j], 0.01);
+    benchmark::DoNotOptimize(e);
+    ++j;
+    return true;  // the floor has no status
+  };
+  if (lpv_tracker_bench::run_paired_blocks<kPairBlock>(state, ours, floor) != 0)
+    fail(state, "inclination update not ok");
+}
+
 template <typename S>
 void BM_ReferenceEvaluate(benchmark::State& state) {
   const ReferenceTrajectory<S> ref = bench_reference<S>();
@@ -573,6 +666,13 @@ BENCHMARK_TEMPLATE(BM_FloorKalmanStepFastAtan2, float);
 BENCHMARK(BM_KalmanPredictCorrect);
 BENCHMARK(BM_InclinationAidedUpdate);
 BENCHMARK(BM_FloorInclinationAidedUpdate);
+BENCHMARK_TEMPLATE(BM_PairedKalmanStep, double);
+BENCHMARK_TEMPLATE(BM_PairedKalmanStep, float);
+BENCHMARK_TEMPLATE(BM_PairedKalmanStep, double, true);
+BENCHMARK_TEMPLATE(BM_PairedKalmanStep, float, true);
+BENCHMARK_TEMPLATE(BM_PairedLpvStep, double);
+BENCHMARK_TEMPLATE(BM_PairedLpvStep, float);
+BENCHMARK(BM_PairedInclinationAidedUpdate);
 BENCHMARK_TEMPLATE(BM_ReferenceEvaluate, double);
 BENCHMARK(BM_WheelSpeeds);
 
@@ -608,6 +708,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const std::string name = r.run_name.function_name;
       if (median) seen_median_[name] = true;
       times_[name] = r.GetAdjustedCPUTime();  // the last (median if any) wins
+      const auto ratio = r.counters.find("ratio");
+      if (ratio != r.counters.end())
+        paired_[name] = {r.counters.at("ours_ns").value, r.counters.at("floor_ns").value,
+                         ratio->second.value};
     }
   }
   void Finalize() override {
@@ -621,9 +725,15 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("%-30s %10.2f %10.2f %7.3f   %s\n", name.c_str(), t, it->second,
                   t / it->second, f.c_str());
     }
+    if (paired_.empty()) return;
+    std::printf("\n%-36s %10s %10s %7s\n", "side by side (blocks of the same stream)",
+                "ours [ns]", "floor [ns]", "ratio");
+    for (const auto& [name, v] : paired_)
+      std::printf("%-36s %10.2f %10.2f %7.3f\n", name.c_str(), v[0], v[1], v[2]);
   }
 
  private:
+  std::map<std::string, std::array<double, 3>> paired_;  ///< ours_ns, floor_ns, ratio
   std::map<std::string, double> times_;
   std::map<std::string, bool> seen_median_;
 };

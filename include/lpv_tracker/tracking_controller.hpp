@@ -182,11 +182,11 @@ class LpvController final : public TrackingController<Scalar> {
     using std::cos;
     if (this->tilt_.mode != TiltCompensationMode::feedforward_only || schedule_.slope_aware)
       return checked_compute(pose, ref, theta_hat);
-    // The libm calls first (cos theta_hat, cos e3, then sincos psi in tracking_error): little
-    // is live across them, so little is spilled around them.
+    // The libm calls first (cos theta_hat, sincos psi in tracking_error, cos e3): little is
+    // live across them, so little is spilled around them; e3 is wrapped once.
     const TiltCompensation<Scalar> tilt = compensate_tilt(ref.v_r0, theta_hat, this->tilt_);
-    const Scalar cos_e3 = cos(heading_error(pose, ref));
-    const Vector3<Scalar> e = tracking_error(pose, ref);     // eq. (6)
+    const Vector3<Scalar> e = tracking_error(pose, ref);  // eq. (6)
+    const Scalar cos_e3 = cos(e(2));
     const ScheduledGain<Scalar> g = schedule_.at(tilt.v_r);  // p = v_r of eq. (11)
     const Scalar v = tilt.v_r * cos_e3 + g.K.row(0).dot(e);  // eq. (8)
     const Scalar omega = ref.omega_r + g.K.row(1).dot(e);    // eq. (8)
