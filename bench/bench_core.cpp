@@ -383,13 +383,20 @@ void BM_FloorLpvStep(benchmark::State& state) {
 
 /// One Kalman predict + update (eqs. 21, 23-25) per streamed IMU sample; every step after the
 /// first must be ok (--dt=0 makes them invalid_dt: the benchmark fails).
-template <typename S, bool kFastAtan2 = false>
-void run_kalman(benchmark::State& state) {
-  static const PitchStream<S> in;
+/// The filter under test (std::atan2 or fast_atan2), initialised on the stream's first sample.
+template <typename S, bool kFastAtan2>
+KalmanPitchFilter<S> initialised_kalman(const PitchStream<S>& in) {
   KalmanPitchConfig<S> cfg;
   cfg.fast_atan2 = kFastAtan2;
   KalmanPitchFilter<S> kf(cfg);
-  kf.update(in.imu[0], S(g_dt));  // initialise
+  kf.update(in.imu[0], S(g_dt));
+  return kf;
+}
+
+template <typename S, bool kFastAtan2 = false>
+void run_kalman(benchmark::State& state) {
+  static const PitchStream<S> in;
+  KalmanPitchFilter<S> kf = initialised_kalman<S, kFastAtan2>(in);
   const S dt = S(g_dt);
   std::int64_t n = 0, ok = 0;
   for (auto _ : state) {
@@ -548,10 +555,7 @@ constexpr int kPairBlock = 128;  // steps per timed block (a pair of blocks: ~15
 template <typename S, bool kFastAtan2 = false>
 void BM_PairedKalmanStep(benchmark::State& state) {
   static const PitchStream<S> in;
-  KalmanPitchConfig<S> cfg;
-  cfg.fast_atan2 = kFastAtan2;
-  KalmanPitchFilter<S> kf(cfg);
-  kf.update(in.imu[0], S(g_dt));  // initialise
+  KalmanPitchFilter<S> kf = initialised_kalman<S, kFastAtan2>(in);
   FloorKalman<S, std::conditional_t<kFastAtan2, FastAtan2, StdAtan2>> floor_kf;
   const S dt = S(g_dt);
   int i = 0, j = 0;
