@@ -14,7 +14,8 @@ be compared from day to day (docs/performance.md).
 The base (default e6d4987, the parent of the first issue-18 commit) is unpacked from `git
 archive` into WORK/base and its lpv_sim and lpv_calibrate built there in Release (without the ROS
 layer), once; this tree needs its own build (scripts/setup.sh). Both reproductions run with this
-tree's .venv. Exit status: 0 when every run succeeded, 1 when one failed, 2 on a usage error.
+tree's .venv. Exit status: 0 when every run succeeded, 1 when one failed (or the base could not be
+unpacked or built), 2 on a usage error.
 """
 
 from __future__ import annotations
@@ -118,7 +119,13 @@ def main(argv=None) -> int:
         ap.error(f"{ROOT / 'build'} or {python} is missing: run scripts/setup.sh first")
     work = args.work or Path(tempfile.mkdtemp(prefix="reproduction_ratio_"))
     work.mkdir(parents=True, exist_ok=True)
-    base = build_base(args.base, work)
+    try:
+        base = build_base(args.base, work)
+    except subprocess.CalledProcessError as e:
+        print(
+            f"reproduction_ratio: error: {' '.join(e.cmd)} failed ({e.returncode})", file=sys.stderr
+        )
+        return 1
     ratios, failed = [], False
     for i in range(args.pairs):
         order = [("base", base), ("this", ROOT)]
