@@ -77,23 +77,25 @@ def build_base(commit: str, work: Path) -> Path:
 
 
 def timed_reproduction(tree: Path, python: Path, out: Path) -> tuple:
-    """(wall [s], CPU of the whole process tree [s], exit status) of one reproduction."""
+    """(wall [s], CPU of the whole process tree [s], exit status) of one reproduction into
+    `out`; its output goes to out.log."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    rc = subprocess.run(
-        [
-            str(python),
-            "tools/reproduce.py",
-            *SCOPE,
-            "--out",
-            str(out),
-            "--lpv-sim",
-            "build/src/apps/lpv_sim",
-        ],
-        cwd=tree,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    ).returncode
+    with open(out.with_suffix(".log"), "w") as log:
+        rc = subprocess.run(
+            [
+                str(python),
+                "tools/reproduce.py",
+                *SCOPE,
+                "--out",
+                str(out),
+                "--lpv-sim",
+                "build/src/apps/lpv_sim",
+            ],
+            cwd=tree,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        ).returncode
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -138,7 +140,7 @@ def main(argv=None) -> int:
         print(
             f"pair {i + 1}: base {res['base'][0]:.2f} s ({res['base'][1]:.2f} s CPU), "
             f"this {res['this'][0]:.2f} s ({res['this'][1]:.2f} s CPU), ratio {ratio:.3f}"
-            + ("  (a run failed)" if any(r[2] for r in res.values()) else ""),
+            + (f"  (a run failed: {work}/out_*.log)" if any(r[2] for r in res.values()) else ""),
             flush=True,
         )
     below = sum(r <= TARGET_RATIO for r in ratios)
