@@ -55,6 +55,7 @@ struct Args {
   std::optional<double> governor_friction;  ///< overrides the scenario's governor.friction
   std::string pose_source = "truth";
   std::string friction_normal;  ///< "" (the scenario's physics.friction_normal) or a name of it
+  std::optional<int> friction_iterations;  ///< overrides physics.friction_iterations
   std::optional<std::uint64_t> seed;
   std::vector<std::uint64_t> batch_seeds;  ///< --batch-seeds: one run per seed, batch.json
   std::optional<double> duration;
@@ -115,6 +116,7 @@ lt::io::Scenario load_scenario(const Args& a) {
   if (a.governor_friction) scenario.governor.friction = *a.governor_friction;
   if (!a.friction_normal.empty())  // CLI11 checked the name
     (void)lt::sim::parse_friction_normal(a.friction_normal, scenario.friction_normal);
+  if (a.friction_iterations) scenario.friction_iterations = *a.friction_iterations;
   return scenario;
 }
 
@@ -177,6 +179,7 @@ struct RunRecord {
   double wall_time_s = 0.0;
   std::uint64_t imu_gaps = 0;
   std::uint64_t physics_steps = 0;
+  std::uint64_t friction_resolves = 0;
 };
 
 /// Runs the loop to its end, streaming trace.csv and imu.csv into the output set's staging
@@ -203,6 +206,7 @@ RunRecord simulate(const lt::io::Scenario& scenario, const lt::sim::ClosedLoopOp
   rec.wall_time_s = std::chrono::duration<double>(in_steps).count();
   rec.imu_gaps = loop.imu_gaps();
   rec.physics_steps = loop.plant().physics_steps();
+  rec.friction_resolves = loop.plant().friction_resolves();
   if (trace) trace->close();
   rec.metrics = metrics.finish();
   return rec;
@@ -323,6 +327,8 @@ nlohmann::ordered_json metrics_object(const Args& a, const lt::io::Scenario& sce
   mj.set("incl_slip_time", m.incl_slip_time);
   phases_json(j, mj, m, phases);
   j["friction_normal"] = lt::sim::to_string(scenario.friction_normal);
+  j["friction_iterations"] = scenario.friction_iterations;
+  j["friction_resolves"] = rec.friction_resolves;
   mj.finish();
   return j;
 }
@@ -513,6 +519,12 @@ int main(int argc, char** argv) {
                  "start of the step); docs/experiments.md; default the scenario's "
                  "physics.friction_normal (previous_step without one)")
       ->check(CLI::IsMember({"lcp", "contact_law", "previous_step"}));
+  app.add_option("--friction-iterations", a.friction_iterations,
+                 "previous_step: solve a step again, with the normal forces it solved as the "
+                 "friction bounds, while one differs from its bound by more than 5 %, up to N "
+                 "times (0: never); docs/experiments.md; default the scenario's "
+                 "physics.friction_iterations (0 without one)")
+      ->check(CLI::Range(0, lt::sim::PlantConfig::kMaxFrictionIterations));
   CLI::Option* seed_opt =
       app.add_option("--seed", a.seed, "Override the scenario's seed (IMU noise, ODE)");
   app.add_option("--duration", a.duration,

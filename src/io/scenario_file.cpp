@@ -461,6 +461,7 @@ sim::PlantConfig Scenario::plant_config() const {
   sim::PlantConfig c;
   c.physics_dt = physics_dt;
   c.friction_normal = friction_normal;
+  c.friction_iterations = friction_iterations;
   return c;
 }
 
@@ -508,12 +509,22 @@ Scenario load_scenario_file(const std::string& path) {
   }
   if (detail::StrictReader::has(root, "physics")) {
     const YAML::Node physics = root["physics"];
-    rd.check_keys(physics, "physics", {}, {"friction_normal"});
+    rd.check_keys(physics, "physics", {}, {"friction_normal", "friction_iterations"});
     if (detail::StrictReader::has(physics, "friction_normal")) {
       const std::string f = rd.string(physics["friction_normal"], "physics.friction_normal");
       if (!sim::parse_friction_normal(f, sc.friction_normal))
         rd.fail(physics["friction_normal"], "physics.friction_normal",
                 "must be 'lcp', 'contact_law' or 'previous_step', got '" + f + "'");
+    }
+    if (detail::StrictReader::has(physics, "friction_iterations")) {
+      const std::uint64_t n =
+          rd.unsigned_integer(physics["friction_iterations"], "physics.friction_iterations");
+      if (n > static_cast<std::uint64_t>(sim::PlantConfig::kMaxFrictionIterations))
+        rd.fail(physics["friction_iterations"], "physics.friction_iterations",
+                "must be at most " +
+                    std::to_string(sim::PlantConfig::kMaxFrictionIterations) + ", got " +
+                    std::to_string(n));
+      sc.friction_iterations = static_cast<int>(n);
     }
   }
   if (!whole_multiple(sc.control_dt, sc.physics_dt))

@@ -126,6 +126,7 @@ struct Plant::Impl {
     int index = 0;              ///< its place among the pair's contacts this step
     double normal[3] = {0, 0, 0};
     double normal_force = 0.0;  ///< [N]
+    double bound_normal_force = -1.0;  ///< the N of its friction bound this step; < 0: none [N]
   };
   static constexpr int kMaxRemembered = 32;
   RememberedContact remembered[kMaxRemembered];
@@ -133,6 +134,12 @@ struct Plant::Impl {
   RememberedContact solving[kMaxRemembered];
   dJointFeedback solving_feedback[kMaxRemembered] = {};
   int n_solving = 0;
+  /// The bodies before the step (friction_iterations) and the solves beyond a step's first.
+  struct SavedBody {
+    dReal position[3], quaternion[4], linear_velocity[3], angular_velocity[3];
+  };
+  SavedBody saved[3] = {};
+  std::uint64_t friction_resolves = 0;
   std::vector<Disturbance> disturbances;
   // The state after the last physics step and a spare one: with an observer, each substep
   // fills the spare and the two swap roles (no copy of the state before the step).
@@ -392,6 +399,7 @@ struct Plant::Impl {
       dContact c{};
       c.geom = cg[k];
       const double mu = std::min(ri->friction, ti->friction);
+      double bound_n = -1.0;  // the N of the friction bound mu N [N]; < 0: no fixed bound
       if (config.friction_normal == PlantConfig::FrictionNormal::lcp) {
         c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
         c.surface.mu = mu;
@@ -406,6 +414,7 @@ struct Plant::Impl {
               break;
             }
         c.surface.mu = mu * n;
+        if (mu > 0.0) bound_n = n;  // without friction no bound to hold
       }
       c.surface.soft_erp = contact_erp;
       c.surface.soft_cfm = contact_cfm;
@@ -431,6 +440,7 @@ struct Plant::Impl {
         r.robot_part = ri->kind;
         r.terrain = tg;
         r.index = k;
+        r.bound_normal_force = bound_n;
         for (int d = 0; d < 3; ++d) r.normal[d] = cg[k].normal[d];
         dJointSetFeedback(j, &solving_feedback[n_solving]);
         ++n_solving;
@@ -584,15 +594,46 @@ struct Plant::Impl {
 
   /// FrictionNormal::previous_step: the normal force of each contact just solved, the force on
   /// the robot's body along the contact normal (which points into the robot's geom) [N].
-  void remember_contact_forces() {
+  /// Whether every one is within PlantConfig::kFrictionBoundTolerance of the N its bound used.
+  bool remember_contact_forces() {
+    bool held = true;
     for (int q = 0; q < n_solving; ++q) {
       const dReal* f = solving_feedback[q].f1;
       const double* nrm = solving[q].normal;
-      solving[q].normal_force = std::max(0.0, f[0] * nrm[0] + f[1] * nrm[1] + f[2] * nrm[2]);
+      const double n = std::max(0.0, f[0] * nrm[0] + f[1] * nrm[1] + f[2] * nrm[2]);
+      const double bound = solving[q].bound_normal_force;
+      if (bound >= 0.0 &&
+          std::abs(n - bound) > std::max(0.5, PlantConfig::kFrictionBoundTolerance * n))
+        held = false;
+      solving[q].normal_force = n;
       remembered[q] = solving[q];
     }
     n_remembered = n_solving;
     n_solving = 0;
+    return held;
+  }
+
+  /// The bodies' poses and velocities, for solving a step again (friction_iterations).
+  void save_bodies() {
+    for (int b = 0; b < 3; ++b) {
+      const dBodyID body = b == 0 ? chassis : wheel[b - 1];
+      std::copy_n(dBodyGetPosition(body), 3, saved[b].position);
+      std::copy_n(dBodyGetQuaternion(body), 4, saved[b].quaternion);
+      std::copy_n(dBodyGetLinearVel(body), 3, saved[b].linear_velocity);
+      std::copy_n(dBodyGetAngularVel(body), 3, saved[b].angular_velocity);
+    }
+  }
+
+  void restore_bodies() {
+    for (int b = 0; b < 3; ++b) {
+      const dBodyID body = b == 0 ? chassis : wheel[b - 1];
+      const SavedBody& s = saved[b];
+      dBodySetPosition(body, s.position[0], s.position[1], s.position[2]);
+      dBodySetQuaternion(body, s.quaternion);
+      dBodySetLinearVel(body, s.linear_velocity[0], s.linear_velocity[1], s.linear_velocity[2]);
+      dBodySetAngularVel(body, s.angular_velocity[0], s.angular_velocity[1],
+                         s.angular_velocity[2]);
+    }
   }
 
   void substep() {
@@ -609,15 +650,25 @@ struct Plant::Impl {
         dJointSetHingeParam(hinge[i], dParamVel, next);
       }
     }
-    contact_wheel[0] = contact_wheel[1] = contact_caster = contact_chassis = false;
-    dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(terrain_space),
-                   this, &Impl::near_callback);
-    if (config.solver == PlantConfig::Solver::exact)
-      dWorldStep(world, dt);
-    else
-      dWorldQuickStep(world, dt);
-    remember_contact_forces();
-    dJointGroupEmpty(contact_group);
+    const int resolves = config.friction_normal == PlantConfig::FrictionNormal::previous_step
+                             ? config.friction_iterations
+                             : 0;
+    if (resolves > 0) save_bodies();
+    for (int k = 0;; ++k) {
+      contact_wheel[0] = contact_wheel[1] = contact_caster = contact_chassis = false;
+      dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space),
+                     reinterpret_cast<dGeomID>(terrain_space), this, &Impl::near_callback);
+      if (config.solver == PlantConfig::Solver::exact)
+        dWorldStep(world, dt);
+      else
+        dWorldQuickStep(world, dt);
+      const bool bounds_held = remember_contact_forces();
+      dJointGroupEmpty(contact_group);
+      if (bounds_held || k == resolves) break;
+      restore_bodies();  // again from the same state, the forces just solved as the bounds
+      apply_disturbances(t0, t1, dt);
+      ++friction_resolves;
+    }
     ++steps;
     if (contact_chassis) ++chassis_contact_steps;
     check_finite_and_sane();
@@ -710,6 +761,9 @@ const TerrainMap& Plant::terrain() const noexcept {
 }
 std::uint64_t Plant::physics_steps() const noexcept {
   return impl_->steps;
+}
+std::uint64_t Plant::friction_resolves() const noexcept {
+  return impl_->friction_resolves;
 }
 
 SurfacePoint Plant::collide_terrain_at(double x, double y) const {

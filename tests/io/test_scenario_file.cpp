@@ -123,6 +123,22 @@ TEST(ScenarioFile, DefaultsForOptionalKeys) {
   EXPECT_EQ(s.initial_offset.psi, 0.0);
   EXPECT_TRUE(s.disturbances.empty());
   EXPECT_EQ(s.plant_config().friction_normal, sim::PlantConfig::FrictionNormal::previous_step);
+  EXPECT_EQ(s.plant_config().friction_iterations, 0);
+}
+
+TEST(ScenarioFile, PhysicsFrictionIterationsReachThePlantConfig) {
+  const std::string path = write_temp("friction_iterations",
+                                      kText + "physics:\n  friction_iterations: 5\n");
+  const Scenario s = load_scenario_file(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(s.friction_iterations, 5);
+  EXPECT_EQ(s.plant_config().friction_iterations, 5);
+  expect_error("friction_iterations_high", kText + "physics:\n  friction_iterations: 21\n",
+               "physics.friction_iterations", "at most 20, got 21");
+  expect_error("friction_iterations_negative", kText + "physics:\n  friction_iterations: -1\n",
+               "physics.friction_iterations", "");
+  expect_error("friction_iterations_real", kText + "physics:\n  friction_iterations: 2.5\n",
+               "physics.friction_iterations", "");
 }
 
 TEST(ScenarioFile, PhysicsFrictionNormalReachesThePlantConfig) {

@@ -145,6 +145,34 @@ def test_friction_normal_option_overrides_the_scenario(tmp_path):
     assert r.returncode >= 100 and "--friction-normal" in r.stderr
 
 
+def test_friction_iterations_option_overrides_the_scenario(tmp_path):
+    three = os.fsdecode(
+        scenario_copy(tmp_path, physics=("rates:", "physics:\n  friction_iterations: 3\nrates:"))
+    )
+    common = ["-q", "--duration", "1.5", "--no-trace"]
+    got = {}
+    for name, scenario, option in (
+        ("file_default", SHORT, []),
+        ("file_three", three, []),
+        ("three_by_option", SHORT, ["--friction-iterations", "3"]),
+        ("none_by_option", three, ["--friction-iterations", "0"]),
+    ):
+        r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
+        assert r.returncode == 0, r.stderr
+        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
+        got[name].pop("scenario_file"), got[name].pop("scenario")
+    assert got["file_default"]["friction_iterations"] == 0
+    assert got["file_default"]["friction_resolves"] == 0
+    assert got["file_three"]["friction_iterations"] == 3
+    assert got["three_by_option"] == got["file_three"]
+    assert got["none_by_option"] == got["file_default"]
+    for bad in ("21", "-1", "two"):
+        r = run(
+            "--scenario", SHORT, "--out", tmp_path / "bad", *common, "--friction-iterations", bad
+        )
+        assert r.returncode >= 100 and "--friction-iterations" in r.stderr, r.stderr
+
+
 def test_physics_dt_option_gives_the_run_of_the_file_with_that_step(tmp_path):
     coarse = os.fsdecode(scenario_copy(tmp_path, dt=("physics_dt: 0.001", "physics_dt: 0.002")))
     common = ["-q", "--duration", "1.5", "--no-trace"]

@@ -3,8 +3,12 @@
 // (docs/experiments.md, "The friction bound and physics_dt").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lpv_tracker/sim/plant.hpp"
@@ -126,6 +130,53 @@ TEST(FrictionNormal, PreviousStepHoldsTheWheelsOverAConvexEdgeAtTwoMilliseconds)
   EXPECT_NEAR(coarse, crease_run_rms_e1(FrictionNormal::lcp, 0.002), 0.001 * coarse);
   const double law_fine = crease_run_rms_e1(FrictionNormal::contact_law, 0.0005);
   EXPECT_GT(crease_run_rms_e1(FrictionNormal::contact_law, 0.002), 1.05 * law_fine);
+}
+
+/// faults/low_friction_ramp with the nonlinear controller (it slides down the 0.5-friction
+/// descent with its wheels reversed and meets the flat at 1.56 m/s) at `physics_dt` with
+/// `iterations` friction re-solves: the run's max |e2| [m] and the steps solved again.
+std::pair<double, std::uint64_t> sliding_impact_max_e2(double physics_dt, int iterations) {
+  io::Scenario sc = test::shipped_scenario("faults/low_friction_ramp");
+  sc.physics_dt = physics_dt;
+  sc.friction_iterations = iterations;
+  ClosedLoopOptions o;
+  o.controller = ControllerKind::nonlinear;
+  o.kalman.r = kalman_r_from_accel_noise(sc.imu.accel_noise_std);
+  ClosedLoop loop(sc, o);
+  double max_e2 = 0.0;
+  while (!loop.finished()) max_e2 = std::max(max_e2, std::abs(loop.step().e2));
+  return {max_e2, loop.plant().friction_resolves()};
+}
+
+// Through the impact the normal force falls by a quarter per 1 ms step, so the last step's N
+// is the wrong bound and the wheels grip unequally: max |e2| 47.8 mm at 2 ms, 7.4 mm at 1 ms
+// against 1.22 mm at 0.25 ms. Solving those steps again with the forces they solved as the
+// bounds (friction_iterations 5: about 1 % of the steps) gives 1.18 mm at 2 ms and 1.20 mm at
+// 1 ms.
+TEST(FrictionNormal, ResolvingTheBoundsConvergesASlidingImpact) {
+  const auto fine = sliding_impact_max_e2(0.00025, 5);
+  const auto coarse = sliding_impact_max_e2(0.002, 5);
+  const auto lagged = sliding_impact_max_e2(0.002, 0);
+  EXPECT_NEAR(coarse.first, fine.first, 0.1 * fine.first);
+  EXPECT_GT(lagged.first, 10.0 * fine.first);  // without the re-solves: not converged
+  EXPECT_EQ(lagged.second, 0u);
+  EXPECT_GT(coarse.second, 0u);
+  EXPECT_LT(coarse.second, 12000u / 20);  // a few extra solves (143) for the run's 12000 steps
+}
+
+TEST(FrictionNormal, FrictionIterationsAreValidated) {
+  PlantConfig c;
+  c.friction_iterations = -1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c.friction_iterations = PlantConfig::kMaxFrictionIterations + 1;
+  try {
+    c.validate();
+    FAIL() << "21 iterations accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("PlantConfig.friction_iterations"), std::string::npos);
+  }
+  c.friction_iterations = PlantConfig::kMaxFrictionIterations;
+  EXPECT_NO_THROW(c.validate());
 }
 
 // Both bounds tend to the same limit: at 0.5 ms they are 0.45 deg apart, at 2 ms 1.2 deg.

@@ -40,6 +40,9 @@ struct Scenario {
   /// PlantConfig::friction_normal.
   sim::PlantConfig::FrictionNormal friction_normal =
       sim::PlantConfig::FrictionNormal::previous_step;
+  /// Optional `physics.friction_iterations` (0 to 20, default 0):
+  /// PlantConfig::friction_iterations.
+  int friction_iterations = 0;
   double duration = 10.0;     ///< simulated time [s]
   std::uint64_t seed = 1;
   std::vector<sim::Disturbance> disturbances;  ///< sorted by time
@@ -52,7 +55,8 @@ struct Scenario {
   bool governor_enabled = false;
   SlopeGovernorConfig<double> governor{};
 
-  /// PlantConfig with this scenario's physics_dt and friction_normal (other fields default).
+  /// PlantConfig with this scenario's physics_dt, friction_normal and friction_iterations
+  /// (other fields default).
   sim::PlantConfig plant_config() const;
   /// The reference start composed with initial_offset (world x, y [m], psi [rad]).
   Pose2<double> robot_start() const;

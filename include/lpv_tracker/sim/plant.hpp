@@ -51,6 +51,16 @@ struct PlantConfig {
   /// The default. docs/experiments.md, "The friction bound and physics_dt".
   enum class FrictionNormal { lcp, contact_law, previous_step };
   FrictionNormal friction_normal = FrictionNormal::previous_step;
+  /// previous_step only: when a contact's solved normal force differs from the bound's N by
+  /// more than kFrictionBoundTolerance (5 % of the solved force, and 0.5 N), the step is solved
+  /// again from the same state with the solved forces as the bounds, up to this many times
+  /// (0: never, the default). Through an impact N changes by a quarter per 1 ms step, so the
+  /// last step's N is the wrong bound there: with 5 re-solves the sliding impact of
+  /// faults/low_friction_ramp (nonlinear) converges at 2 ms (docs/experiments.md, "The friction
+  /// bound and physics_dt").
+  int friction_iterations = 0;
+  static constexpr double kFrictionBoundTolerance = 0.05;
+  static constexpr int kMaxFrictionIterations = 20;
   double blowup_speed = 50.0;          ///< any body faster than this is a blow-up [m/s]
   double blowup_angular_rate = 500.0;  ///< ... or spinning faster than this [rad/s]
 
@@ -66,6 +76,8 @@ struct PlantConfig {
       bad("solver_iterations", "must be in [1, 1000]");
     if (max_chassis_contacts < 1 || max_chassis_contacts > 16)
       bad("max_chassis_contacts", "must be in [1, 16]");
+    if (friction_iterations < 0 || friction_iterations > kMaxFrictionIterations)
+      bad("friction_iterations", "must be in [0, 20]");
     if (!std::isfinite(blowup_speed) || blowup_speed <= 0.0)
       bad("blowup_speed", "must be finite and > 0 [m/s]");
     if (!std::isfinite(blowup_angular_rate) || blowup_angular_rate <= 0.0)
@@ -208,6 +220,9 @@ class Plant {
   const PlantConfig& config() const noexcept;
   const TerrainMap& terrain() const noexcept;
   std::uint64_t physics_steps() const noexcept;
+  /// Solves beyond each step's first, for the friction bounds (PlantConfig::friction_iterations;
+  /// a step solved again twice counts 2).
+  std::uint64_t friction_resolves() const noexcept;
 
   /// The terrain as ODE collides it: a vertical ray cast down from z = 100 m at (x, y) [m]
   /// against the ground plane, every strip box and the heightfield; the highest hit's height
