@@ -108,6 +108,22 @@ def test_metrics_name_the_friction_bound_of_the_run(tmp_path):
         assert json.loads((tmp_path / out / "metrics.json").read_text())["friction_normal"] == bound
 
 
+OVERRIDE_RUN = ["-q", "--duration", "1.5", "--no-trace"]
+
+
+def override_runs(tmp_path, variants) -> dict:
+    """{name: metrics.json without timing and scenario names} of 1.5 s runs, one per
+    (name, scenario file, extra options); the option tests compare a file's key with its
+    override through these."""
+    got = {}
+    for name, scenario, option in variants:
+        r = run("--scenario", scenario, "--out", tmp_path / name, *OVERRIDE_RUN, *option)
+        assert r.returncode == 0, r.stderr
+        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
+        got[name].pop("scenario_file"), got[name].pop("scenario")  # a copy has its own name
+    return got
+
+
 def test_friction_normal_option_overrides_the_scenario(tmp_path):
     law = os.fsdecode(
         scenario_copy(
@@ -119,20 +135,17 @@ def test_friction_normal_option_overrides_the_scenario(tmp_path):
             tmp_path, b"lcp.yaml", physics=("rates:", "physics:\n  friction_normal: lcp\nrates:")
         )
     )
-    common = ["-q", "--duration", "1.5", "--no-trace"]
-    got = {}
-    for name, scenario, option in (
-        ("file_default", SHORT, []),
-        ("file_lcp", lcp, []),
-        ("file_law", law, []),
-        ("law_by_option", SHORT, ["--friction-normal", "contact_law"]),
-        ("lcp_by_option", law, ["--friction-normal", "lcp"]),
-        ("previous_step_by_option", law, ["--friction-normal", "previous_step"]),
-    ):
-        r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
-        assert r.returncode == 0, r.stderr
-        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
-        got[name].pop("scenario_file"), got[name].pop("scenario")  # the copy has its own name
+    got = override_runs(
+        tmp_path,
+        (
+            ("file_default", SHORT, []),
+            ("file_lcp", lcp, []),
+            ("file_law", law, []),
+            ("law_by_option", SHORT, ["--friction-normal", "contact_law"]),
+            ("lcp_by_option", law, ["--friction-normal", "lcp"]),
+            ("previous_step_by_option", law, ["--friction-normal", "previous_step"]),
+        ),
+    )
     assert got["law_by_option"]["friction_normal"] == "contact_law"
     assert got["lcp_by_option"]["friction_normal"] == "lcp"
     # The option gives the run the file's key would give, and the two bounds differ.
@@ -141,7 +154,9 @@ def test_friction_normal_option_overrides_the_scenario(tmp_path):
     assert got["previous_step_by_option"] == got["file_default"]
     assert got["file_default"]["friction_normal"] == "previous_step"
     assert got["file_law"]["rms_e1"] != got["file_lcp"]["rms_e1"] != got["file_default"]["rms_e1"]
-    r = run("--scenario", SHORT, "--out", tmp_path / "bad", *common, "--friction-normal", "exact")
+    r = run(
+        "--scenario", SHORT, "--out", tmp_path / "bad", *OVERRIDE_RUN, "--friction-normal", "exact"
+    )
     assert r.returncode >= 100 and "--friction-normal" in r.stderr
 
 
@@ -149,18 +164,15 @@ def test_friction_iterations_option_overrides_the_scenario(tmp_path):
     three = os.fsdecode(
         scenario_copy(tmp_path, physics=("rates:", "physics:\n  friction_iterations: 3\nrates:"))
     )
-    common = ["-q", "--duration", "1.5", "--no-trace"]
-    got = {}
-    for name, scenario, option in (
-        ("file_default", SHORT, []),
-        ("file_three", three, []),
-        ("three_by_option", SHORT, ["--friction-iterations", "3"]),
-        ("none_by_option", three, ["--friction-iterations", "0"]),
-    ):
-        r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
-        assert r.returncode == 0, r.stderr
-        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
-        got[name].pop("scenario_file"), got[name].pop("scenario")
+    got = override_runs(
+        tmp_path,
+        (
+            ("file_default", SHORT, []),
+            ("file_three", three, []),
+            ("three_by_option", SHORT, ["--friction-iterations", "3"]),
+            ("none_by_option", three, ["--friction-iterations", "0"]),
+        ),
+    )
     assert got["file_default"]["friction_iterations"] == 0
     assert got["file_default"]["friction_resolves"] == 0
     assert got["file_three"]["friction_iterations"] == 3
@@ -168,24 +180,27 @@ def test_friction_iterations_option_overrides_the_scenario(tmp_path):
     assert got["none_by_option"] == got["file_default"]
     for bad in ("21", "-1", "two"):
         r = run(
-            "--scenario", SHORT, "--out", tmp_path / "bad", *common, "--friction-iterations", bad
+            "--scenario",
+            SHORT,
+            "--out",
+            tmp_path / "bad",
+            *OVERRIDE_RUN,
+            "--friction-iterations",
+            bad,
         )
         assert r.returncode >= 100 and "--friction-iterations" in r.stderr, r.stderr
 
 
 def test_physics_dt_option_gives_the_run_of_the_file_with_that_step(tmp_path):
     coarse = os.fsdecode(scenario_copy(tmp_path, dt=("physics_dt: 0.001", "physics_dt: 0.002")))
-    common = ["-q", "--duration", "1.5", "--no-trace"]
-    got = {}
-    for name, scenario, option in (
-        ("file_1ms", SHORT, []),
-        ("file_2ms", coarse, []),
-        ("option_2ms", SHORT, ["--physics-dt", "0.002"]),
-    ):
-        r = run("--scenario", scenario, "--out", tmp_path / name, *common, *option)
-        assert r.returncode == 0, r.stderr
-        got[name] = without_timing(json.loads((tmp_path / name / "metrics.json").read_text()))
-        got[name].pop("scenario_file"), got[name].pop("scenario")
+    got = override_runs(
+        tmp_path,
+        (
+            ("file_1ms", SHORT, []),
+            ("file_2ms", coarse, []),
+            ("option_2ms", SHORT, ["--physics-dt", "0.002"]),
+        ),
+    )
     assert got["option_2ms"]["physics_dt"] == 0.002
     assert got["option_2ms"] == got["file_2ms"]
     assert got["file_2ms"]["rms_e1"] != got["file_1ms"]["rms_e1"]
