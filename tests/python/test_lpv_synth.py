@@ -263,6 +263,16 @@ def test_omega_range_design_holds_over_the_omega_grid(designs):
             assert_in_region(closed_loop_poles(gf.k0, gf.k1, p, om), -1.7, 5.0, 25.0)
 
 
+def test_grid_limit_counts_a_single_omega_once(run, tmp_path):
+    """With omega_r = 0 (no --omega-range) the grid is N x 1: 5000 p values are within the
+    loaders' 1e5 points, and the file written records (and loads with) that grid."""
+    out = tmp_path / "fine.yaml"
+    res = run(*PAPER_RANGE, *PAPER_REGION, "--grid", "5000", "--out", out)
+    assert res.rc == 0, res.err
+    gf = gain_file.load(str(out))
+    assert (gf.verification["n_p"], gf.verification["n_omega"]) == (5000, 1)
+
+
 def test_omega_range_matters(run, designs):
     """The omega-robust design passes a finer omega grid; the omega-free design (omega_r = 0 as
     in the paper) leaves the cone on the same range, which an independent recomputation confirms.
@@ -459,7 +469,11 @@ def test_solver_failure_is_reported(run, tmp_path):
         ([*PAPER_RANGE], "--strip, --disk, --cone-deg"),
         ([*PAPER_REGION], "--p-range"),
         ([*PAPER_RANGE, *PAPER_REGION, "--grid", "1"], "--grid"),
-        ([*PAPER_RANGE, *PAPER_REGION, "--grid", "10000", "--grid-omega", "11"], "--grid"),
+        (
+            [*PAPER_RANGE, *PAPER_REGION, "--omega-range", "-0.5", "0.5"]
+            + ["--grid", "10000", "--grid-omega", "11"],
+            "N x M = 10000 x 11",
+        ),
         ([*PAPER_RANGE, *PAPER_REGION, "--ts", "0"], "--ts"),
         ([*PAPER_RANGE, *PAPER_REGION, "--margin", "-1"], "--margin"),
         ([*PAPER_RANGE, *PAPER_REGION, "--solver", "NOSUCH"], "--solver"),

@@ -182,6 +182,16 @@ def test_yaw_rate_command_design(tmp_path, capsys):
             ["--p-range", "0.2", "0.5", "--theta-max", "30", "--grid-theta", "1", *REGION],
             "--grid-theta",
         ),
+        (  # the theta grid counts: the loaders take n_p x n_omega x n_theta <= 1e5
+            ["--p-range", "0.2", "0.5", "--theta-max", "30", *REGION]
+            + ["--grid", "1000", "--grid-theta", "1000"],
+            "N x M x T = 1000 x 1 x 1000",
+        ),
+        (
+            ["--check", str(GAINS / "paper.yaml"), "--theta-max", "30"]
+            + ["--grid", "1000", "--grid-theta", "1000"],
+            "N x M x T = 1000 x 1 x 1000",
+        ),
         (
             ["--p-range", "0.2", "0.5", "--theta-max", "30", "--objective", "min-gain", *REGION],
             "--objective",

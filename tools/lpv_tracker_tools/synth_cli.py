@@ -15,6 +15,7 @@ import math
 import os
 import shlex
 import sys
+from typing import Optional
 
 from .cli import UserError, user_errors
 
@@ -253,11 +254,6 @@ def _validate(ap: argparse.ArgumentParser, args) -> None:
         ap.error(f"argument --grid: N must be >= 2, got {args.grid}")
     if args.grid_omega < 2:
         ap.error(f"argument --grid-omega: M must be >= 2, got {args.grid_omega}")
-    if args.grid * args.grid_omega > MAX_GRID_POINTS:
-        ap.error(
-            f"argument --grid: N x M = {args.grid} x {args.grid_omega} must be <= "
-            f"{MAX_GRID_POINTS} grid points (the C++ gain loader's limit)"
-        )
     if args.theta_max is not None and not 0 < args.theta_max < 90:
         ap.error(f"argument --theta-max: DEG must be in (0, 90), got {args.theta_max:g}")
     if args.grid_theta < 2:
@@ -276,6 +272,12 @@ def _validate(ap: argparse.ArgumentParser, args) -> None:
     if args.check is None:
         if args.p_range is None:
             ap.error("argument --p-range: required to design (or give --check FILE)")
+        omega_range = args.omega_range if args.omega_range is not None else (0.0, 0.0)
+        n_p = args.grid if args.p_range[0] < args.p_range[1] else 1
+        n_theta = args.grid_theta if args.theta_max is not None else None
+        problem = _grid_problem(n_p, _n_omega(omega_range, args.grid_omega), n_theta)
+        if problem:
+            ap.error(problem)
     else:
         for opt, val in (
             ("--objective", args.objective),
@@ -319,6 +321,21 @@ def _n_omega(omega_range, m: int) -> int:
     return 1 if omega_range[0] == omega_range[1] else m
 
 
+def _grid_problem(n_p: int, n_omega: int, n_theta: Optional[int] = None) -> Optional[str]:
+    """The argument error for a verification grid beyond the gain loaders' limit (the grid a
+    written file records), else None. n_p and n_omega as verified: 1 for a single value."""
+    points = n_p * n_omega * (n_theta or 1)
+    if points <= MAX_GRID_POINTS:
+        return None
+    sizes = f"N x M = {n_p} x {n_omega}"
+    if n_theta is not None:
+        sizes = f"N x M x T = {n_p} x {n_omega} x {n_theta}"
+    return (
+        f"argument --grid: {sizes} must be <= {MAX_GRID_POINTS} grid points (the gain loaders' "
+        "limit; M is 1 for a single omega_r, N for a single p)"
+    )
+
+
 def _verification_dict(ver) -> dict:
     return {
         "n_p": ver.n_p,
@@ -347,6 +364,9 @@ def run_check(args) -> int:
     p_range = tuple(args.p_range) if args.p_range is not None else (gf.p_min, gf.p_max)
     omega_range = tuple(args.omega_range) if args.omega_range is not None else gf.omega_range
     n_p = 1 if p_range[0] == p_range[1] else args.grid
+    problem = _grid_problem(n_p, _n_omega(omega_range, args.grid_omega))
+    if problem:
+        raise UsageError(problem)
     ver = verify(
         gf.k0,
         gf.k1,
@@ -390,6 +410,9 @@ def _run_check_slope(args, gf) -> int:
     theta_max = args.theta_max if args.theta_max is not None else gf.theta_max_deg
     command = args.omega_command or (gf.slope or {}).get("omega_command", "body-rate")
     n_p = 1 if p_range[0] == p_range[1] else args.grid
+    problem = _grid_problem(n_p, _n_omega(omega_range, args.grid_omega), args.grid_theta)
+    if problem:
+        raise UsageError(problem)
     ver = verify_slope(
         gf,
         region,
