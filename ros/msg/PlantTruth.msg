@@ -9,7 +9,7 @@ float64 ground_speed   # horizontal velocity along the heading [m/s]
 float64 gyro_bias      # true pitch-axis gyro bias, paper sign (= -FLU y bias) [rad/s]
 float64 wheel_left_target    # wheel speed targets applied for the next period [rad/s]
 float64 wheel_right_target
-bool push_active       # a scenario disturbance acted in the last physics step
+bool push_active       # a scenario disturbance acted during the last control period
 uint64 physics_steps
 # imu/data_raw messages published so far, those of this instant included (they are published
 # before this message), and the stamp of the newest one (zero before the first): the

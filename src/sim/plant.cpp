@@ -115,6 +115,8 @@ struct Plant::Impl {
   bool contact_wheel[2] = {false, false};
   bool contact_caster = false;
   bool contact_chassis = false;
+  /// A disturbance acted in one of the physics steps of the current Plant::step() call: an
+  /// impulse acts in one physics step, which is rarely a control period's last.
   bool push_active = false;
   std::uint64_t chassis_contact_steps = 0;
   /// FrictionNormal::previous_step: each contact's normal force after the last step, and the
@@ -467,7 +469,6 @@ struct Plant::Impl {
 
   // ---------------------------------------------------------------------------------------
   void apply_disturbances(double t0, double t1, double dt) {
-    push_active = false;
     if (disturbances.empty()) return;
     const Eigen::Matrix3d rot = rotation_of(chassis);
     const Eigen::Vector3d pc = vec(dBodyGetPosition(chassis));
@@ -711,6 +712,7 @@ void Plant::step(double dt, PhysicsStepObserver* observer) {
                                 " s must be a whole multiple of physics_dt = " + std::to_string(h) +
                                 " s");
   const auto n = static_cast<std::uint64_t>(n_real);
+  m.push_active = false;  // set by any of this call's physics steps
   dRandSetSeed(m.rand_state);
   try {
     for (std::uint64_t i = 0; i < n; ++i) {

@@ -321,6 +321,11 @@ TEST(PlantPhysics, ImpulseChangesMomentumByImpulse) {
   plant.step(0.01);
   const double m = robot.total_mass();
   EXPECT_LT((plant.state().com_velocity - v0 - d.vector / m).norm(), 1e-9);
+  // It acted in the first of the period's 10 physics steps: the period's state says so (the
+  // trace's push_active, the recovery metric's start), the next period's does not.
+  EXPECT_TRUE(plant.state().push_active);
+  plant.step(0.01);
+  EXPECT_FALSE(plant.state().push_active);
 
   // A force for a duration that is not a multiple of physics_dt integrates to F T exactly.
   const Eigen::Vector3d v1 = plant.state().com_velocity;

@@ -141,7 +141,9 @@ struct PlantState {
   bool caster_in_contact = false;   ///< the caster touched the terrain in the last physics step
   bool chassis_in_contact = false;  ///< the chassis box touched the terrain in the last step
   std::uint64_t chassis_contact_steps = 0;  ///< physics steps with chassis contact since start
-  bool push_active = false;                 ///< a disturbance acted in the last physics step
+  /// A disturbance acted in one of the physics steps of the last Plant::step() call, so far
+  /// (an impulse acts in one physics step; a control period spans several)
+  bool push_active = false;
 
   /// Planar pose (x, y, psi).
   Pose2<double> pose2() const noexcept { return {position.x(), position.y(), yaw}; }
