@@ -57,8 +57,10 @@ class ControlFlags {
   }
   constexpr bool empty() const noexcept { return bits_ == 0u; }
   constexpr std::uint32_t bits() const noexcept { return bits_; }
+  /// Sets the flag (on) or clears it (!on).
   constexpr void set(ControlFlag f, bool on = true) noexcept {
-    if (on) bits_ |= static_cast<std::uint32_t>(f);
+    const auto bit = static_cast<std::uint32_t>(f);
+    bits_ = on ? (bits_ | bit) : (bits_ & ~bit);
   }
   constexpr ControlFlags& operator|=(ControlFlags o) noexcept {
     bits_ |= o.bits_;

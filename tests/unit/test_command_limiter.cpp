@@ -229,6 +229,9 @@ TEST(ControlFlags, SetHasBitsAndNames) {
   EXPECT_FALSE(f.has(ControlFlag::invalid_input));
   EXPECT_EQ(f.bits(), 4u | 8u);
   EXPECT_EQ(to_string(f), "tilt_clamped|velocity_limited");
+  f.set(ControlFlag::tilt_clamped, false);  // clears it, and only it
+  EXPECT_EQ(f, ControlFlags(ControlFlag::velocity_limited));
+  f.set(ControlFlag::tilt_clamped);
   // the bit values TrackingStatus.status and trace.csv carry
   EXPECT_EQ(ControlFlags(ControlFlag::invalid_input).bits(), 1u);
   EXPECT_EQ(ControlFlags(ControlFlag::parameter_clamped).bits(), 2u);
