@@ -61,3 +61,6 @@ execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer
 if(NOT rc OR NOT err MATCHES "lpv_tracker has no component 'no_such_part'")
   message(FATAL_ERROR "an unknown component was not refused by name (rc ${rc}):\n${err}")
 endif()
+if(err MATCHES "cmake_policy")  # the refusal alone, without errors of the config file's own
+  message(FATAL_ERROR "refusing an unknown component broke the policy stack:\n${err}")
+endif()
