@@ -484,3 +484,38 @@ def test_a_real_batched_campaign_equals_one_process_per_run(tmp_path):
                 for key in ("wall_time_s", "real_time_factor"):
                     m.pop(key)
             assert a["metrics"] == b["metrics"]
+
+
+def test_a_failed_runs_error_is_the_line_that_says_what_is_wrong():
+    # CLI11: the reason, then a hint that says nothing; lpv_sim: warnings, then its error.
+    cli11 = "--estimator: foo not in {kf,accel,gyro,truth,inclination}\n"
+    cli11 += "Run with --help for more information.\n"
+    assert lc.stderr_error(cli11) == "--estimator: foo not in {kf,accel,gyro,truth,inclination}"
+    own = "lpv_sim: warning: outside the polytope\nlpv_sim: error: s.yaml: bad key\nstopped\n"
+    assert lc.stderr_error(own) == "lpv_sim: error: s.yaml: bad key"
+    assert lc.stderr_error("") == "(no stderr)"
+
+
+@pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
+def test_a_bad_sim_arg_is_reported_with_cli11s_reason_not_its_hint(tmp_path):
+    out = tmp_path / "o"
+    r = campaign(
+        "--scenario",
+        SHORT,
+        "--controllers",
+        "lpv",
+        "--seeds",
+        1,
+        1,
+        "--out",
+        out,
+        "-q",
+        "--sim-arg=--estimator",
+        "--sim-arg=foo",
+        env_sim=LPV_SIM,
+    )
+    assert r.returncode == 1
+    assert "--estimator: foo not in" in r.stderr, r.stderr
+    assert "Run with --help" not in r.stderr
+    run = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())
+    assert run["error"].startswith("--estimator: foo not in"), run["error"]

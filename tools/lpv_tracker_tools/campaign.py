@@ -204,6 +204,27 @@ def _controller_args(controller: ControllerSpec, args, scenario: dict, robot: di
     return cmd + args.sim_args
 
 
+# CLI11's last line after a bad command line: says nothing about what is wrong.
+_CLI11_HINT = "Run with --help for more information."
+_SHORT_STDERR_LINES = 3
+
+
+def stderr_error(stderr: str) -> str:
+    """The error of a failed lpv_sim run from its stderr: the first line that says "error", else
+    the whole stderr when it is short (CLI11's "--estimator: foo not in {...}"), joined by " | ",
+    else its last line; CLI11's "Run with --help ..." hint is left out."""
+    lines = [ln.strip() for ln in stderr.splitlines()]
+    lines = [ln for ln in lines if ln and ln != _CLI11_HINT]
+    if not lines:
+        return "(no stderr)" if not stderr.strip() else stderr.strip().splitlines()[-1].strip()
+    for ln in lines:
+        if "error" in ln.lower():
+            return ln
+    if len(lines) <= _SHORT_STDERR_LINES:
+        return " | ".join(lines)
+    return lines[-1]
+
+
 def _take_metrics(result: dict, metrics) -> None:
     """Puts one run's metrics.json object into its result: status ok, or the error."""
     if not isinstance(metrics, dict):
@@ -243,7 +264,7 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
             p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
             result["returncode"] = p.returncode
             if p.returncode != 0:
-                result["error"] = (p.stderr.strip().splitlines() or ["(no stderr)"])[-1]
+                result["error"] = stderr_error(p.stderr)
             else:
                 _take_metrics(result, bounded_file.read_json(tmp / "out" / "metrics.json"))
     except subprocess.TimeoutExpired:
