@@ -53,8 +53,10 @@
   <arg name="on_reference_end" default="stop"/>   <!-- stop (then quiet) | hold -->
   <arg name="end_stop_duration" default="0.5"/>   <!-- [s] of zero cmd_vel before going quiet -->
 
+  <!-- clear_params: a parameter an earlier launch left on the master (sim.launch's ~sync_imu,
+       ~scenario) is not taken into this run -->
   <node pkg="lpv_tracker" type="lpv_tracker_controller" name="lpv_tracker_controller"
-        output="screen" required="true">
+        output="screen" required="true" clear_params="true">
     <param name="scenario" value="$(arg scenario)"/>
     <param name="reference_file" value="$(arg reference)"/>
     <param name="reference_topic" value="$(arg reference_topic)"/>

@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
 <!-- The ODE plant of a scenario and the tracking controller, in simulated time.
-       roslaunch lpv_tracker sim.launch scenario:=config/scenarios/paper_curve.yaml controller:=lpv
+       roslaunch lpv_tracker sim.launch scenario:=$PWD/config/scenarios/paper_curve.yaml
+     (file paths absolute: the nodes run in ~/.ros)
      mode:=lockstep  the plant waits for each cmd_vel (deterministic, faster than real time);
      mode:=realtime  one control period per wall period.
      record:=true    the plant records the run into bag:=FILE (every message of odom, imu/data_raw,
@@ -44,8 +45,10 @@
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find lpv_tracker)/ros/urdf/lpv_robot.urdf"/>
 
+  <!-- clear_params: a parameter an earlier launch left on the master (~bag, ~sync_imu, the
+       limits) is not taken into this run -->
   <node pkg="lpv_tracker" type="lpv_tracker_plant" name="lpv_tracker_plant" output="screen"
-        required="$(eval not arg('rviz'))">
+        required="$(eval not arg('rviz'))" clear_params="true">
     <param name="scenario" value="$(arg scenario)"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -62,7 +65,7 @@
   </node>
 
   <node pkg="lpv_tracker" type="lpv_tracker_controller" name="lpv_tracker_controller"
-        output="screen" required="true">
+        output="screen" required="true" clear_params="true">
     <param name="scenario" value="$(arg scenario)"/>
     <param name="controller" value="$(arg controller)"/>
     <param name="gains" value="$(arg gains)"/>
@@ -94,11 +97,12 @@
          leaving it running without its required rviz -->
     <arg name="rviz_installed" value="$(find rviz)"/>
     <arg name="robot_state_publisher_installed" value="$(find robot_state_publisher)"/>
-    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
-    <node pkg="lpv_tracker" type="terrain_markers.py" name="terrain_markers">
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"
+          clear_params="true"/>
+    <node pkg="lpv_tracker" type="terrain_markers.py" name="terrain_markers" clear_params="true">
       <param name="scenario" value="$(arg scenario)"/>
     </node>
-    <node pkg="rviz" type="rviz" name="rviz" required="true" output="screen"
+    <node pkg="rviz" type="rviz" name="rviz" required="true" output="screen" clear_params="true"
           args="-d $(find lpv_tracker)/ros/rviz/sim.rviz"/>
   </group>
 </launch>

@@ -4,7 +4,8 @@ references that need no scenario: reference:=FILE (a reference-only file,
 config/references/l_turn.yaml) starts and latches that reference on reference_path; with
 reference_topic:= an untimed planner path (every stamp 0, identity orientations) is taken and
 its time-parameterisation latched on reference_path. A reference file holding a simulation's
-key stops the node naming the file and the key."""
+key stops the node naming the file and the key. Parameters an earlier launch left on the
+master are not taken."""
 
 import math
 import sys
@@ -54,6 +55,22 @@ class ControllerLaunch(unittest.TestCase):
         self.assertAlmostEqual(end.x, L_TURN_END[0], delta=1e-9)
         self.assertAlmostEqual(end.y, L_TURN_END[1], delta=1e-9)
         self.assertEqual(path.header.frame_id, "odom")
+
+    def test_parameters_an_earlier_launch_left_are_not_taken(self):
+        """sim.launch leaves ~sync_imu true and ~scenario on the master; controller.launch on
+        the same master (clear_params) starts with its own parameters, not those."""
+        import rospy
+
+        rospy.set_param("/lpv_tracker_controller/sync_imu", True)  # needs trigger = odom
+        rospy.set_param("/lpv_tracker_controller/reference_topic", "/stale_plan")
+        proc = launch(f"reference:={REFERENCE}", log="stale.log")
+        try:
+            path = self.reference_path()
+        finally:
+            ros_harness.stop(proc)
+        log = (WORK / "stale.log").read_text()
+        self.assertNotIn("FATAL", log)
+        self.assertAlmostEqual(path.poses[-1].pose.position.x, L_TURN_END[0], delta=1e-9)
 
     def test_an_untimed_topic_path_is_time_parameterised(self):
         import rospy
