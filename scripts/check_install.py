@@ -125,6 +125,9 @@ TABLE: List[Entry] = [
     Entry(B, "command", "catkin_make_isolated", "catkin",
           "tests/packaging/test_install_space.py (the catkin workspace build)"),
     Entry(B, "command", "rospack", "rospack-tools", "tests/packaging/test_install_space.py"),
+    Entry(B, "command", "rosrun", "rosbash",
+          "the docs' rosrun commands (follow_path_client.py, dynparam, the bag tools, "
+          "terrain_markers.py)"),
     # -- ROS 1: Python modules (imported by Debian's python3, or by the venv that sees it)
     Entry(B, "module", "rospy", "python3-rospy",
           "tests/ros, tests/python/test_bag_*.py, ros/scripts/terrain_markers.py"),
@@ -178,8 +181,6 @@ TABLE: List[Entry] = [
     Entry(R, "file", "/usr/share/rviz/package.xml", "rviz", "ros/launch/sim.launch (rviz:=true)"),
     Entry(R, "file", "/usr/share/robot_state_publisher/package.xml", "ros-robot-state-publisher",
           "ros/launch/sim.launch (rviz:=true)"),
-    Entry(R, "command", "rosrun", "rosbash",
-          "rosrun lpv_tracker terrain_markers.py (its usage line)"),
     Entry(R, "package", "librviz-dev", "librviz-dev", "package.xml (key rviz)"),
     Entry(R, "package", "librobot-state-publisher-dev", "librobot-state-publisher-dev",
           "package.xml (key robot_state_publisher)"),
