@@ -10,8 +10,10 @@
 // Exit codes: 0 written; 1 bad recording or options; 130/143 SIGINT/SIGTERM (nothing written);
 // CLI11's >= 100 for a bad command line.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -59,11 +61,20 @@ std::string format_row(double t, const lt::apps::RollPitch& rp, lt::EstimatorSta
   return buf;
 }
 
+// The --estimator names accepted: lpv_sim's without truth (a recording has no true attitude).
+constexpr const char* kAcceptedEstimators[] = {"kf", "accel", "gyro", "inclination"};
+
 int run(const Args& a) {
-  const ls::EstimatorKind kind = ls::parse_estimator_kind(a.estimator);
-  if (kind == ls::EstimatorKind::truth)
+  if (a.estimator == "truth")
     throw ls::SpecError("estimator", "truth needs the plant's true pitch; a recording has none "
                                      "(choose kf, accel, gyro or inclination)");
+  if (std::find(std::begin(kAcceptedEstimators), std::end(kAcceptedEstimators), a.estimator) ==
+      std::end(kAcceptedEstimators)) {
+    std::string names;
+    for (const char* n : kAcceptedEstimators) names += (names.empty() ? "" : "|") + std::string(n);
+    throw ls::SpecError("estimator", "'" + a.estimator + "' is not one of " + names);
+  }
+  const ls::EstimatorKind kind = ls::parse_estimator_kind(a.estimator);
   const bool whole_vector = kind == ls::EstimatorKind::inclination;
   lc::ImuCsvOptions csv;
   csv.min_samples = 3;

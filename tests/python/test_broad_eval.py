@@ -297,3 +297,103 @@ def test_broad_eval_refuses_a_directory_without_trials(tmp_path, capsys):
 
 def test_excerpt_is_small():
     assert os.path.getsize(EXCERPT) < 300_000
+
+
+@pytest.mark.parametrize(
+    "bad, named",
+    [
+        (["--estimators", "kf,foo"], "--estimators: 'foo': not one of kf,accel,gyro,inclination"),
+        (["--estimators", "truth"], "--estimators: 'truth'"),
+        (["--estimators", ","], "--estimators: no estimator given"),
+        (["--estimators", "kf,kf"], "--estimators: kf given twice"),
+        (["--kalman-q", "-1"], "--kalman-q: must be a finite number in [1e-12, 1e+06], got -1"),
+        (["--kalman-q", "nan"], "--kalman-q:"),
+        (["--kalman-r", "1000"], "--kalman-r: must be a finite number in [1e-12, 100]"),
+        (["--complementary-tau", "0"], "--complementary-tau:"),
+    ],
+)
+def test_broad_eval_refuses_bad_options_before_writing_anything(tmp_path, capsys, bad, named):
+    out = tmp_path / "o"
+    code = broad_eval.main([str(EXCERPT_DIR), "--out", str(out), "--lpv-estimate", str(APP), *bad])
+    assert code == 2
+    assert named in capsys.readouterr().err
+    assert not out.exists()
+
+
+@needs_app
+def test_broad_eval_accepts_the_estimators_lpv_estimate_accepts(tmp_path):
+    # lpv_estimate's refusal lists the names it accepts: broad_eval's list is the same
+    r = run_app("--imu", EXCERPT, "--estimator", "foo", "--out", tmp_path / "o")
+    assert r.returncode == 1
+    listed = r.stderr.strip().rsplit("is not one of ", 1)[1]
+    assert tuple(listed.split("|")) == broad_eval.ESTIMATORS
+    assert set(broad_eval.DEFAULT_ESTIMATORS) <= set(broad_eval.ESTIMATORS)
+
+
+def write_trial(path, n=300, movement=slice(100, None), upside_down=False):
+    """A synthetic excerpt at 100 Hz, at rest: level, or upside down (half a turn about x)."""
+    acc = [0.0, 0.0, -G if upside_down else G]
+    quat = [0.0, 1.0, 0.0, 0.0] if upside_down else [1.0, 0.0, 0.0, 0.0]
+    move = np.zeros(n, int)
+    move[movement] = 1
+    rows = [[k * 0.01, *acc, 0.0, 0.0, 0.0, *quat, move[k]] for k in range(n)]
+    with open(path, "w") as f:
+        f.write(",".join(broad_trials.EXCERPT_COLUMNS) + "\n")
+        for r in rows:
+            f.write(",".join(f"{v:.6g}" for v in r) + "\n")
+
+
+def test_broad_eval_refuses_a_trial_without_movement_samples(tmp_path, capsys):
+    data = tmp_path / "data"
+    data.mkdir()
+    write_trial(data / "01_level_A.csv")
+    write_trial(data / "02_still_A.csv", movement=slice(0, 0))
+    out = tmp_path / "o"
+    code = broad_eval.main([str(data), "--out", str(out), "--lpv-estimate", str(APP)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert f"{data / '02_still_A.csv'}: no movement samples" in err
+    assert not out.exists()
+
+
+@needs_app
+def test_broad_eval_writes_strict_json_and_marks_a_trial_without_z_up_samples(tmp_path):
+    data = tmp_path / "data"
+    data.mkdir()
+    write_trial(data / "01_level_A.csv")
+    write_trial(data / "02_upside_down_A.csv", upside_down=True)
+    out = tmp_path / "o"
+    code = broad_eval.main([str(data), "--out", str(out), "--lpv-estimate", str(APP), "--no-vqf"])
+    assert code == 0
+    text = (out / "results.json").read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    results = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in results.json"))
+    level, upside_down = results["trials"]
+    assert upside_down["z_up_movement_samples"] == 0
+    assert set(upside_down["rmse_deg_z_up"].values()) == {None}
+    assert level["rmse_deg_z_up"]["inclination"] == pytest.approx(0.0, abs=1e-3)
+    assert upside_down["rmse_deg"]["inclination"] == pytest.approx(0.0, abs=1e-3)
+    table = (out / "table.md").read_text()
+    assert "| upside down | 1 | n/a | n/a |" in table
+    assert "n/a: `02_upside_down_A` has no figure for kf, accel, gyro, inclination" in table
+    assert "no movement sample with the IMU's z axis up" in table
+
+
+@needs_app
+def test_broad_eval_rerun_with_fewer_estimators_removes_the_stale_folders(tmp_path):
+    data = tmp_path / "data"
+    data.mkdir()
+    write_trial(data / "01_level_A.csv")
+    write_trial(data / "02_level_B.csv")
+    out = tmp_path / "o"
+    base = ["--out", str(out), "--lpv-estimate", str(APP), "--no-vqf"]
+    assert broad_eval.main([str(data), *base, "--estimators", "kf,accel,gyro"]) == 0
+    (out / "trials" / "01_level_A" / "notes.txt").write_text("the user's")
+    (data / "02_level_B.csv").unlink()
+    assert broad_eval.main([str(data), *base, "--estimators", "kf"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["estimators"] == ["kf"] and len(results["trials"]) == 1
+    assert sorted(p.name for p in (out / "trials").iterdir()) == ["01_level_A"]
+    kept = sorted(p.name for p in (out / "trials" / "01_level_A").iterdir())
+    assert kept == ["imu.csv", "kf", "notes.txt"]
+    assert "`accel`" not in (out / "table.md").read_text()

@@ -16,14 +16,18 @@ copy has them.
 
 Writes DIR/trials/<trial>/imu.csv, DIR/trials/<trial>/<estimator>/ (lpv_estimate's set),
 DIR/results.json and DIR/table.md (docs/outputs.md).
-Exit status: 0 written; 1 an lpv_estimate run failed; 2 bad arguments or an unusable input.
+Exit status: 0 written; 1 an lpv_estimate run failed; 2 bad arguments (an unknown --estimators
+name, a number out of lpv_estimate's range) or an unusable input (a trial without movement
+samples), checked before anything is written.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -32,7 +36,7 @@ import numpy as np
 
 from . import bounded_file, broad_trials, inclination_references
 from .atomic_file import write_text_atomically
-from .cli import EXIT_FAILED, EXIT_OK, UserError, user_errors
+from .cli import EXIT_FAILED, EXIT_OK, UserError, file_error, user_errors
 from .inclination_metric import (
     inclination_rmse_deg,
     quat_from_vertical,
@@ -44,6 +48,12 @@ from .project import REPO
 PROG = "lpv-broad-eval"
 #: lpv_estimate --estimator names run by default (the wiring layer's, docs/tools.md).
 DEFAULT_ESTIMATORS = ("kf", "accel", "gyro", "inclination")
+#: The names lpv_estimate accepts (lpv_sim's without truth: a recording has no true attitude).
+ESTIMATORS = ("kf", "accel", "gyro", "inclination")
+#: lpv_estimate's ranges of --kalman-q and --kalman-r (src/apps/cli_checks.hpp) [-, rad^2].
+KALMAN_RANGES = {"--kalman-q": (1e-12, 1e6), "--kalman-r": (1e-12, 100.0)}
+#: The files of an lpv_estimate output set (what a stale estimator folder may hold).
+ESTIMATE_FILES = {"estimate.csv", "estimate.json"}
 #: The authors' result files of the BROAD example code (example_code/out/) and their filters.
 AUTHOR_RESULTS = (
     ("madgwick_9d_tagp", "results_madgwick_average_rmse.json"),
@@ -79,6 +89,95 @@ def run_estimator(app: Path, imu_csv: Path, estimator: str, out: Path, extra: li
     return est[:, 0], est[:, 1]
 
 
+def finite_or_none(value):
+    """A float for results.json: a non-finite one (a failed estimate, no samples) is None, JSON
+    null, so the file stays strict JSON."""
+    return float(value) if value is not None and math.isfinite(value) else None
+
+
+def rmse_or_none(q_est, q_ref, use):
+    """inclination_rmse_deg, or None without a sample to take it over or for a non-finite
+    estimate."""
+    if not np.any(use & np.all(np.isfinite(q_ref), axis=1)):
+        return None
+    return finite_or_none(inclination_rmse_deg(q_est, q_ref, use))
+
+
+def parse_estimators(text: str) -> list:
+    """--estimators: comma-separated names lpv_estimate accepts, each once; UserError naming the
+    option otherwise."""
+    names = [e.strip() for e in text.split(",") if e.strip()]
+    if not names:
+        raise UserError("--estimators: no estimator given")
+    bad = [e for e in names if e not in ESTIMATORS]
+    if bad:
+        hint = " (lpv_estimate refuses truth: a recording has none)" if "truth" in bad else ""
+        raise UserError(
+            f"--estimators: {', '.join(map(repr, bad))}: not one of {','.join(ESTIMATORS)}{hint}"
+        )
+    dup = sorted({e for e in names if names.count(e) > 1})
+    if dup:
+        raise UserError(f"--estimators: {', '.join(dup)} given twice")
+    return names
+
+
+def check_numbers(args) -> None:
+    """The numeric options, before anything is read or written: UserError naming the option."""
+    tau = args.complementary_tau
+    if not (math.isfinite(tau) and tau > 0):
+        raise UserError(f"--complementary-tau: must be a finite number > 0, got {tau}")
+    for opt, val in (("--kalman-q", args.kalman_q), ("--kalman-r", args.kalman_r)):
+        lo, hi = KALMAN_RANGES[opt]
+        if val is not None and not (math.isfinite(val) and lo <= val <= hi):
+            raise UserError(f"{opt}: must be a finite number in [{lo:g}, {hi:g}], got {val}")
+
+
+def check_movement(path: Path, trial) -> None:
+    """A trial without a movement sample that has a reference cannot be scored (BROAD's metric
+    is taken over the movement phases): an unusable trial file, as a malformed one is."""
+    if not trial.movement.any():
+        reason = "no movement samples (movement is 0 throughout)"
+    elif not np.all(np.isfinite(trial.quat[trial.movement]), axis=1).any():
+        reason = "no movement sample has an optical reference (all lost)"
+    else:
+        return
+    raise file_error(path, f"{reason}: nothing to evaluate, the RMSE is over the movement phases")
+
+
+def remove_stale_outputs(out: Path, trials: list, estimators: list) -> list:
+    """Removes from OUT/trials/ what an earlier run into the same --out left and this one did
+    not write, so that the folders match results.json: the folders of estimators not run now
+    (lpv_estimate sets: estimate.csv and estimate.json only) and the folders of trials not
+    evaluated now (imu.csv and such sets only). Anything else is left alone. Returns the removed
+    paths."""
+    root = out / "trials"
+    if not root.is_dir():
+        return []
+
+    def is_estimate_set(d: Path) -> bool:
+        return d.is_dir() and not d.is_symlink() and {f.name for f in d.iterdir()} <= ESTIMATE_FILES
+
+    def ours(f: Path) -> bool:
+        return (f.name == "imu.csv" and f.is_file()) or is_estimate_set(f)
+
+    names = {t.name for t in trials}
+    removed = []
+    for tdir in sorted(root.iterdir()):
+        if not tdir.is_dir() or tdir.is_symlink():
+            continue
+        entries = sorted(tdir.iterdir())
+        if tdir.name not in names:
+            if all(ours(f) for f in entries):
+                shutil.rmtree(tdir)
+                removed.append(tdir)
+            continue
+        for d in entries:
+            if d.name not in estimators and is_estimate_set(d):
+                shutil.rmtree(d)
+                removed.append(d)
+    return removed
+
+
 def author_figures(dataset: Path) -> dict:
     """{filter: {"source": file, "parameters": ..., "trials": {trial: RMSE [deg]}}} from the
     authors' example_code/out/ files that exist."""
@@ -106,7 +205,8 @@ def author_figures(dataset: Path) -> dict:
 def evaluate_trial(trial, app: Path, out: Path, estimators, extra: list, tau: float, vqf: bool):
     """Two dicts {estimator or reference: inclination RMSE [deg]}: over the movement phases
     (BROAD's metric), and over the movement samples where the sensor's z axis points up (the
-    reference tilt below 90 deg), the range a pitch-only estimator pair can represent."""
+    reference tilt below 90 deg), the range a pitch-only estimator pair can represent. None
+    where there is no figure (a non-finite estimate; no movement sample with z up)."""
     tdir = out / "trials" / trial.name
     tdir.mkdir(parents=True, exist_ok=True)
     imu_csv = tdir / "imu.csv"
@@ -120,8 +220,8 @@ def evaluate_trial(trial, app: Path, out: Path, estimators, extra: list, tau: fl
                 f"{tdir / name}/estimate.csv: {len(roll)} rows, not {len(trial.acc)}"
             )
         q_est = quat_from_vertical(vertical_from_roll_pitch(roll, pitch))
-        rmse[name] = inclination_rmse_deg(q_est, trial.quat, trial.movement)
-        rmse_z_up[name] = inclination_rmse_deg(q_est, trial.quat, z_up)
+        rmse[name] = rmse_or_none(q_est, trial.quat, trial.movement)
+        rmse_z_up[name] = rmse_or_none(q_est, trial.quat, z_up)
     refs = {
         "accel_alone": inclination_references.accelerometer_alone(trial.acc),
         "complementary": inclination_references.complementary(trial.gyr, trial.acc, trial.dt, tau),
@@ -129,8 +229,8 @@ def evaluate_trial(trial, app: Path, out: Path, estimators, extra: list, tau: fl
     if vqf:
         refs["vqf_6d"] = inclination_references.vqf_6d(trial.gyr, trial.acc, trial.dt)
     for key, q in refs.items():
-        rmse[key] = inclination_rmse_deg(q, trial.quat, trial.movement)
-        rmse_z_up[key] = inclination_rmse_deg(q, trial.quat, z_up)
+        rmse[key] = rmse_or_none(q, trial.quat, trial.movement)
+        rmse_z_up[key] = rmse_or_none(q, trial.quat, z_up)
     return rmse, rmse_z_up
 
 
@@ -184,6 +284,16 @@ def format_table(results: dict, metric: str = "rmse_deg") -> str:
             f"{per_class[k][c]:.2f}" if per_class[k][c] is not None else "n/a" for k, _ in cols
         ]
         lines.append(f"| {c} | {counts[c]} | " + " | ".join(cells) + " |")
+    for t in trials:
+        missing = [k for k, _ in cols if t[metric].get(k) is None]
+        if missing:
+            reason = (
+                "no movement sample with the IMU's z axis up"
+                if metric == "rmse_deg_z_up" and t.get("z_up_movement_samples") == 0
+                else "a non-finite estimate"
+            )
+            lines.append("")
+            lines.append(f"n/a: `{t['name']}` has no figure for {', '.join(missing)}: {reason}.")
     for k in results["authors"] if metric == "rmse_deg" else ():
         lines.append("")
         lines.append(
@@ -244,12 +354,11 @@ def main(argv=None) -> int:
         )
         print(f"{PROG}: wrote {len(ex.acc)} samples of {name} to {dest}")
         return EXIT_OK
-    estimators = [e for e in args.estimators.split(",") if e]
-    if not (np.isfinite(args.complementary_tau) and args.complementary_tau > 0):
-        raise UserError(
-            f"--complementary-tau: must be a finite number > 0, got {args.complementary_tau}"
-        )
-    trials = [broad_trials.load_trial(p) for p in paths]  # every input checked before any run
+    estimators = parse_estimators(args.estimators)  # every option and input checked first
+    check_numbers(args)
+    trials = [broad_trials.load_trial(p) for p in paths]
+    for path, trial in zip(paths, trials):
+        check_movement(path, trial)
     app = args.lpv_estimate or default_lpv_estimate()
     if not os.access(app, os.X_OK):
         raise UserError(
@@ -271,7 +380,7 @@ def main(argv=None) -> int:
         "trials": [],
     }
     for path, trial in zip(paths, trials):
-        mismatch = broad_trials.rest_vertical_mismatch_deg(trial)
+        mismatch = finite_or_none(broad_trials.rest_vertical_mismatch_deg(trial))
         try:
             rmse, rmse_z_up = evaluate_trial(
                 trial, app, args.out, estimators, extra, args.complementary_tau, not args.no_vqf
@@ -298,14 +407,20 @@ def main(argv=None) -> int:
                 "rmse_deg_z_up": rmse_z_up,
             }
         )
-        print(f"{PROG}: {trial.name}: " + ", ".join(f"{k} {v:.2f}" for k, v in rmse.items()))
+        print(
+            f"{PROG}: {trial.name}: "
+            + ", ".join(f"{k} {v:.2f}" if v is not None else f"{k} n/a" for k, v in rmse.items())
+        )
     results["authors"] = {
         k: v
         for k, v in results["authors"].items()
         if all(k in t["rmse_deg"] for t in results["trials"])
     }
     table = format_table(results, "rmse_deg") + "\n" + format_table(results, "rmse_deg_z_up")
-    write_text_atomically(args.out / "results.json", json.dumps(results, indent=2) + "\n")
+    for stale in remove_stale_outputs(args.out, trials, estimators):
+        print(f"{PROG}: removed {stale} (an earlier run's, not in this one)")
+    text = json.dumps(results, indent=2, allow_nan=False)
+    write_text_atomically(args.out / "results.json", text + "\n")
     write_text_atomically(args.out / "table.md", table)
     print(table, end="")
     return EXIT_OK
