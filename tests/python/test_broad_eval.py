@@ -397,3 +397,34 @@ def test_broad_eval_rerun_with_fewer_estimators_removes_the_stale_folders(tmp_pa
     kept = sorted(p.name for p in (out / "trials" / "01_level_A").iterdir())
     assert kept == ["imu.csv", "kf", "notes.txt"]
     assert "`accel`" not in (out / "table.md").read_text()
+
+
+#: The `inclination` filter's per-trial inclination RMSE [deg] in results.json of
+#: `lpv-broad-eval /work/shared/datasets/broad` (the five trials of scripts/fetch_broad.sh):
+#: 02, 07, 10, 15, 24; mean 0.8738, printed 0.87.
+BROAD_INCLINATION_RMSE = (0.42285, 1.04986, 0.53791, 1.59923, 0.75912)
+
+
+def test_the_docs_quote_the_broad_means_the_tool_prints():
+    """experiments.md's BROAD table: each "mean over the five trials" is the mean of the rows
+    above (within their rounding); the `inclination` column and its mean are what
+    lpv-broad-eval prints (to 2 decimals, the mean of the unrounded figures), and every other
+    place quoting that mean says the same figure."""
+    text = (ROOT / "docs" / "experiments.md").read_text()
+    start = text.index("Inclination RMSE [deg], BROAD's definition (movement phases):")
+    lines = text[start:].splitlines()[2:]
+    rows = lines[2 : lines.index("")]  # below the header and the separator, to the blank line
+    assert len(rows) == 6 and rows[5].startswith("| mean over the five trials |")
+    cells = [ln.strip(" |").split("|")[1:] for ln in rows]
+    *classes, mean = ([float(c) for c in r] for r in cells)
+    for k, m in enumerate(mean):
+        assert m == pytest.approx(np.mean([c[k] for c in classes]), abs=0.01 + 1e-9), k
+    printed = [f"{v:.2f}" for v in BROAD_INCLINATION_RMSE]
+    printed.append(f"{np.mean(BROAD_INCLINATION_RMSE):.2f}")
+    assert [r[3].strip() for r in cells] == printed  # the `inclination` column
+    incl = printed[-1]
+    assert f"meets the issue's target, {incl} deg mean" in text
+    assert f"{incl} deg (the default)" in text
+    readme = (ROOT / "README.md").read_text()
+    assert f"{incl} deg mean inclination RMSE on five BROAD trials" in readme
+    assert f"ungated {incl} deg" in (ROOT / "docs" / "design.md").read_text()
