@@ -120,6 +120,16 @@ def test_calibration_file_errors_name_file_and_key(tmp_path):
     bad.write_text("kalman:\n  q: 1.0e-7\n  initial_bias: 0.0\n")
     with pytest.raises(lt_runs.ReportError, match=r"cal\.yaml: kalman: r: missing"):
         lt_cal.load_calibration(bad)
+    # A misspelt key is named as unknown (as lpv_sim's loader does), not the right one missing.
+    bad.write_text("kalman:\n  q: 1.0e-7\n  rr: 1.0e-4\n  initial_bias: 0.0\n")
+    with pytest.raises(
+        lt_runs.ReportError,
+        match=r"cal\.yaml: kalman\.rr: unknown key \(allowed here: initial_bias, q, r\)$",
+    ):
+        lt_cal.load_calibration(bad)
+    bad.write_text("kalman: {q: 1.0e-7, r: 1.0e-4, initial_bias: 0.0}\nfitt: {}\n")
+    with pytest.raises(lt_runs.ReportError, match=r"cal\.yaml: fitt: unknown key"):
+        lt_cal.load_calibration(bad)
     bad.write_text("kalman:\n  q: .nan\n  r: 1.0e-4\n  initial_bias: 0.0\n")
     with pytest.raises(lt_runs.ReportError, match=r"kalman: q: missing or not a finite"):
         lt_cal.load_calibration(bad)

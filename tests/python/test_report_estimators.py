@@ -7,12 +7,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import report_fixtures as rf
 from report_checks import png_size
 
 from lpv_tracker_tools import report as lt_report
 from lpv_tracker_tools import report_estimators as est
-from lpv_tracker_tools.runs import BASELINE, Collection
+from lpv_tracker_tools.runs import BASELINE, Collection, ReportError
 
 DT = 0.05
 N = 201  # t = 0 .. 10 s
@@ -161,6 +162,18 @@ def test_the_external_dataset_is_quoted_when_given(tmp_path):
     lines = "\n".join(est.estimators_section([], None, [], (source, text, error)))
     assert f"From `{tmp_path / 'table.md'}` (`lpv-broad-eval`), as written:" in lines
     assert lines.endswith("| x | 1 | 2.5 |")
-    source, text, error = est.broad_part(tmp_path / "absent")
-    assert text is None and str(tmp_path / "absent" / "table.md") in error
-    assert f"* not reported: {error}" in "\n".join(est.broad_lines(source, text, error))
+
+
+def test_a_wrong_broad_directory_is_refused_as_a_wrong_calibration(tmp_path, capsys):
+    rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_ramps",))
+    base = ["--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "report"), "--no-figures"]
+    (tmp_path / "empty").mkdir()
+    for broad, reason in (
+        (tmp_path / "absent", f"{tmp_path / 'absent'}: --broad: not a directory"),
+        (tmp_path / "empty", f"{tmp_path / 'empty' / 'table.md'}: --broad: no table.md"),
+    ):
+        assert lt_report.main([*base, "--no-robustness", "--broad", str(broad)]) == 2
+        assert reason in capsys.readouterr().err
+        assert not (tmp_path / "report" / "report.md").exists()
+    with pytest.raises(ReportError, match="not a directory"):
+        est.broad_part(tmp_path / "absent")

@@ -50,14 +50,56 @@ class Calibration:
     fit: dict  # log_likelihood, nis_mean, nis_bounds_95, nis_consistent, samples, ...
 
 
+#: The keys of a calibration file (src/io/calibration_file.cpp, which refuses any other):
+#: {block: keys}; "" is the top level. A mounting block is not read by the report.
+CALIBRATION_KEYS = {
+    "": ("kalman", "mounting", "standard_errors", "fit", "source"),
+    "kalman": ("q", "r", "initial_bias"),
+    "standard_errors": ("q", "r", "initial_bias", "log_q", "log_r"),
+    "fit": (
+        "log_likelihood",
+        "nis_mean",
+        "nis_bounds_95",
+        "nis_consistent",
+        "samples",
+        "innovations",
+        "sample_period",
+        "duration",
+        "iterations",
+        "converged",
+        "identified",
+        "hessian",
+    ),
+    "source": ("recording", "tool"),
+}
+
+
+def _check_keys(path: Path, doc: dict) -> None:
+    """ReportError naming the first unknown key, as lpv_sim's loader does (`kalman.rr: unknown
+    key (allowed here: ...)`), before any value is read: a misspelt key is then not reported as
+    the right one missing."""
+    for block, allowed in CALIBRATION_KEYS.items():
+        node = doc if block == "" else doc.get(block)
+        if not isinstance(node, dict):
+            continue
+        for key in node:
+            if key not in allowed:
+                name = f"{block}.{key}" if block else str(key)
+                raise ReportError(
+                    f"{path}: {name}: unknown key (allowed here: {', '.join(sorted(allowed))})"
+                )
+
+
 def load_calibration(path: Path) -> Calibration:
-    """Reads the YAML; errors name the file and the key."""
+    """Reads the YAML; errors name the file and the key (an unknown key too)."""
     if not path.exists():
         raise ReportError(f"{path}: calibration file does not exist")
     try:
         doc = bounded_file.read_yaml(path, bounded_file.MAX_CONFIG_BYTES)
     except UserError as exc:
         raise ReportError(str(exc)) from None
+    if isinstance(doc, dict):
+        _check_keys(path, doc)
     if not isinstance(doc, dict) or not isinstance(doc.get("kalman"), dict):
         raise ReportError(f"{path}: kalman: missing (expected a map with q, r, initial_bias)")
     values = {}

@@ -35,6 +35,7 @@ from .markdown import cell, figure_title, md_table
 from .project import ESTIMATORS
 from .report_estimators import (
     ESTIMATORS_FIGURE,
+    broad_part,
     estimator_sources,
     estimators_inputs,
     estimators_section,
@@ -389,6 +390,7 @@ def build_report(
         else:
             rob_error = f"no {runs_dir.parent / 'robustness'} (pass --robustness DIR)"
     cal, cal_error = resolve_calibration(calibration, coll, runs_dir)
+    broad_quote = broad_part(broad)  # a wrong --broad: ReportError, as a wrong --calibration
     poly, source = resolve_polytope(polytope, coll)
     if not poly[0] < poly[1]:
         raise ReportError(
@@ -430,7 +432,7 @@ def build_report(
                 data = bounded_file.read_bytes(png, bounded_file.MAX_JSON_BYTES)
                 write_bytes_atomically(out / CAMPAIGN_FIGURE, data)
                 camp_fig = CAMPAIGN_FIGURE
-        est = estimators_inputs(coll, slope_runs, None, dpi, broad)
+        est = estimators_inputs(coll, slope_runs, None, dpi, broad_quote)
         slope_inputs = slopes_inputs(slope_runs, None, dpi)
         sched = report_scheduling.section(runs_dir.parent / "scheduling")
         phys = report_physics.section(

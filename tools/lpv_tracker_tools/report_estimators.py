@@ -198,17 +198,23 @@ def estimators_section(
 def broad_part(broad_dir: Optional[Path]) -> tuple:
     """(source, text, error) of the external dataset: lpv-broad-eval's DIR/table.md as written
     (BROAD trials, inclination RMSE per class beside VQF and the authors' figures); (None, None,
-    None) without a directory, an error naming the file when it cannot be read."""
+    None) without a directory. A directory given that is not one, or whose table.md cannot be
+    read, is the user's mistake, as a wrong --calibration: ReportError naming it (lpv-report
+    exits 2 before writing anything)."""
     from . import bounded_file
-    from .cli import UserError
+    from .runs import ReportError, _read_text
 
     if broad_dir is None:
         return None, None, None
-    path = broad_dir / "table.md"
-    try:
-        return path, bounded_file.read_text(path, bounded_file.MAX_JSON_BYTES), None
-    except UserError as exc:
-        return path, None, str(exc)
+    if not Path(broad_dir).is_dir():
+        raise ReportError(
+            f"{broad_dir}: --broad: not a directory (the --out of lpv-broad-eval, with its "
+            "table.md)"
+        )
+    path = Path(broad_dir) / "table.md"
+    if not path.exists():
+        raise ReportError(f"{path}: --broad: no table.md (is {broad_dir} lpv-broad-eval's --out?)")
+    return path, _read_text(path, bounded_file.MAX_JSON_BYTES), None
 
 
 def broad_lines(source: Optional[Path], text: Optional[str] = None, error=None) -> list:
@@ -301,15 +307,15 @@ def fig_estimators(sources: list):
 
 
 def estimators_inputs(
-    coll, slope_runs, out_dir: Optional[Path], dpi: int, broad_dir: Optional[Path] = None
+    coll, slope_runs, out_dir: Optional[Path], dpi: int, broad: tuple = (None, None, None)
 ) -> tuple:
     """The arguments of estimators_section(), writing the figure into out_dir (None: no
-    figures); broad_dir: lpv-broad-eval's output, if given."""
+    figures); broad: broad_part() of lpv-broad-eval's output (read before any work, so a wrong
+    --broad stops the report before anything is written)."""
     from .figures import save_figure
 
     sources, missing = estimator_sources(coll, slope_runs)
     fig = fig_estimators(sources) if out_dir is not None else None
     if fig is not None:
         save_figure(fig, out_dir / ESTIMATORS_FIGURE, dpi)
-    source, text, error = broad_part(broad_dir)
-    return sources, ESTIMATORS_FIGURE if fig is not None else None, missing, (source, text, error)
+    return sources, ESTIMATORS_FIGURE if fig is not None else None, missing, tuple(broad)
