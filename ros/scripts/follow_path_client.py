@@ -7,61 +7,103 @@ result (docs/ros.md "FollowPath action").
     rostopic echo -n 1 /move_base/NavfnROS/plan > path.yaml    # a planner's path, as a file
 
 --path reads a nav_msgs/Path as `rostopic echo` writes it (the YAML of rostopic pub -f; a
-trailing '---' line is allowed). --square generates a square of side SIDE [m] with corners
-rounded to --corner-radius, driven at --speed [m/s], in --frame, starting at the robot's pose
-(one message of --odom) or at --start X Y YAW. Exit status: 0 succeeded, 1 another result, 2 a
-bad argument or no server.
+trailing '---' line is allowed). --square generates a square of side SIDE [m] (at least 1 mm)
+with corners rounded to --corner-radius (default 0.5 m, or SIDE / 4 when that is less; at most
+SIDE / 2), driven at --speed [m/s] (one pose every 0.1 s, at most 3600 s), in --frame, starting
+at the robot's pose (one message of --odom) or at --start X Y YAW. The master, that message and
+the server are each waited for up to --timeout. Exit status: 0 succeeded, 1 another result, 2 a
+bad argument, or no master, odometry or server within --timeout.
 """
 
 import argparse
 import math
+import socket
 import sys
+import time
+
+PROG = "follow_path_client.py"
+STEP = 0.1  # [s] between the poses of --square
+MAX_DURATION = 3600.0  # [s] of --square: its poses (and the loop making them) are bounded
+CORNER_RADIUS = 0.5  # [m], --corner-radius's default (a quarter of SIDE when that is less)
+MIN_SIDE, MIN_RADIUS = 1e-3, 1e-6  # [m] of --square and --corner-radius (a curvature, finite)
+MAX_SPEED_SCALE = 10.0  # the server's bound (src/node/follow_path_goals.cpp)
 
 
-def square(side, radius, speed, x0, y0, yaw0, step=0.1):
-    """(t, x, y, yaw) every `step` seconds along a square, turning left, corners rounded."""
+def square_problem(side, radius, speed, step=STEP):
+    """Why square() refuses these arguments, naming the options; "" when it takes them."""
+    if not (math.isfinite(side) and side >= MIN_SIDE):
+        return f"--square {side}: must be finite and >= {MIN_SIDE:g} [m]"
+    if not (math.isfinite(radius) and radius >= MIN_RADIUS):
+        return f"--corner-radius {radius}: must be finite and >= {MIN_RADIUS:g} [m]"
+    if radius > side / 2:
+        return f"--corner-radius {radius}: must be at most half of --square {side}"
+    if not (math.isfinite(speed) and speed > 0):
+        return f"--speed {speed}: must be finite and > 0 [m/s]"
+    if not (math.isfinite(step) and step > 0):
+        return f"step {step}: must be finite and > 0 [s]"
+    duration = (4 * (side - 2 * radius) + 2 * math.pi * radius) / speed
+    if duration > MAX_DURATION:
+        return (
+            f"--square {side} at --speed {speed}: {duration:.0f} s, longer than "
+            f"{MAX_DURATION:.0f} s (a smaller square or a higher --speed)"
+        )
+    return ""
+
+
+def along(x, y, yaw, u, k):
+    """The pose `u` [m] on from (x, y, yaw) on a piece of curvature k (0: straight)."""
+    if k == 0.0:
+        return x + u * math.cos(yaw), y + u * math.sin(yaw), yaw
+    dyaw = u * k  # exact arc
+    return (
+        x + (math.sin(yaw + dyaw) - math.sin(yaw)) / k,
+        y - (math.cos(yaw + dyaw) - math.cos(yaw)) / k,
+        yaw + dyaw,
+    )
+
+
+def square(side, radius, speed, x0, y0, yaw0, step=STEP):
+    """(t, x, y, yaw) every `step` seconds along a square, turning left, corners rounded; the
+    last at the end (the start, yaw0 + 2 pi). ValueError on what square_problem names."""
+    problem = square_problem(side, radius, speed, step)
+    if problem:
+        raise ValueError(problem)
     straight = side - 2 * radius
-    if straight < 0:
-        raise ValueError("--corner-radius must be at most half of --square")
-    pieces = []  # (length, curvature) of each piece
+    pieces = []  # (s, x, y, yaw) at the start, length, curvature of each piece
+    s, x, y, yaw = 0.0, x0, y0, yaw0
     for _ in range(4):
-        pieces += [(straight, 0.0), (radius * math.pi / 2, 1.0 / radius if radius else 0.0)]
-    total = sum(length for length, _ in pieces)
-    out, s = [], 0.0
-    x, y, yaw = x0, y0, yaw0
-    piece, into = 0, 0.0
+        for length, k in ((straight, 0.0), (radius * math.pi / 2, 1.0 / radius)):
+            pieces.append((s, x, y, yaw, length, k))
+            s += length
+            x, y, yaw = along(x, y, yaw, length, k)
+    total = s
     ds = speed * step
-    while True:
-        out.append((s / speed, x, y, yaw))
-        if s >= total - 1e-9:
-            return out
-        d = min(ds, total - s)
-        s += d
-        while d > 1e-12:  # advance d along the pieces
-            length, k = pieces[piece]
-            take = min(d, length - into)
-            if k == 0.0:
-                x += take * math.cos(yaw)
-                y += take * math.sin(yaw)
-            else:  # exact arc
-                dyaw = take * k
-                x += (math.sin(yaw + dyaw) - math.sin(yaw)) / k
-                y -= (math.cos(yaw + dyaw) - math.cos(yaw)) / k
-                yaw += dyaw
-            into += take
-            d -= take
-            if into >= length - 1e-12 and piece < len(pieces) - 1:
-                piece, into = piece + 1, 0.0
+    n = max(1, math.ceil(total / ds - 1e-9))  # intervals, the last up to ds long
+    out, piece = [], 0
+    for i in range(n + 1):  # at most MAX_DURATION / step + 2 poses
+        s = total if i == n else i * ds
+        while piece < len(pieces) - 1 and s > pieces[piece + 1][0]:
+            piece += 1
+        s0, x, y, yaw, length, k = pieces[piece]
+        u = length if i == n else min(s - s0, length)  # the end exactly (s - s0 rounds)
+        out.append((s / speed, *along(x, y, yaw, u, k)))
+    return out
 
 
-def main(argv=None):
+def parse_args(argv=None):
+    """The options, checked (argparse's error: one line naming the option, exit status 2);
+    --corner-radius's default filled in for --square."""
     ap = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+        prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--path", help="a nav_msgs/Path YAML file (rostopic echo's output)")
     src.add_argument("--square", type=float, metavar="SIDE", help="a square of SIDE [m]")
-    ap.add_argument("--corner-radius", type=float, default=0.5, help="[m] (default 0.5)")
+    ap.add_argument(
+        "--corner-radius",
+        type=float,
+        help=f"[m] (default {CORNER_RADIUS:g}, or SIDE / 4 when that is less)",
+    )
     ap.add_argument("--speed", type=float, default=0.3, help="[m/s] of --square (default 0.3)")
     ap.add_argument("--frame", default="odom", help="frame of --square (default odom)")
     ap.add_argument(
@@ -89,10 +131,62 @@ def main(argv=None):
         default=0.0,
         help="[s] cancel the goal after this long (0: never)",
     )
-    ap.add_argument("--timeout", type=float, default=10.0, help="[s] to wait for the server")
+    ap.add_argument(
+        "--timeout", type=float, default=10.0, help="[s] to wait for the master, odometry, server"
+    )
     a = ap.parse_args(argv)
 
+    if not (math.isfinite(a.timeout) and a.timeout > 0):
+        ap.error(f"--timeout {a.timeout}: must be finite and > 0 [s]")
+    if not (math.isfinite(a.cancel_after) and a.cancel_after >= 0):
+        ap.error(f"--cancel-after {a.cancel_after}: must be finite and >= 0 [s] (0: never)")
+    if not (math.isfinite(a.speed_scale) and 0 <= a.speed_scale <= MAX_SPEED_SCALE):
+        ap.error(f"--speed-scale {a.speed_scale}: must be in [0, {MAX_SPEED_SCALE:g}] (0: 1)")
+    if not (math.isfinite(a.max_speed) and a.max_speed >= 0):
+        ap.error(f"--max-speed {a.max_speed}: must be finite and >= 0 [m/s] (0: none)")
+    if a.start and not all(math.isfinite(v) for v in a.start):
+        ap.error(f"--start {' '.join(map(str, a.start))}: must be finite [m, m, rad]")
+    r = a.corner_radius
+    if r is not None and not (math.isfinite(r) and r >= MIN_RADIUS):
+        ap.error(f"--corner-radius {r}: must be finite and >= {MIN_RADIUS:g} [m]")
+    if not (math.isfinite(a.speed) and a.speed > 0):
+        ap.error(f"--speed {a.speed}: must be finite and > 0 [m/s]")
+    if a.square is not None:
+        if a.corner_radius is None:
+            a.corner_radius = min(CORNER_RADIUS, a.square / 4)
+        problem = square_problem(a.square, a.corner_radius, a.speed)
+        if problem:
+            ap.error(problem)
+    return a
+
+
+def wait_for_master(timeout):
+    """Why the ROS master did not answer within `timeout` [s]; "" once it does (rospy.init_node
+    would wait for it forever)."""
+    import rosgraph
+
+    deadline = time.monotonic() + timeout
+    previous = socket.getdefaulttimeout()
+    try:
+        while True:
+            left = deadline - time.monotonic()
+            socket.setdefaulttimeout(max(0.1, min(1.0, left)))  # an unreachable host's connect
+            if rosgraph.is_master_online():
+                return ""
+            if left <= 0:
+                return f"none within {timeout:g} s"
+            time.sleep(min(0.2, left))
+    except KeyboardInterrupt:
+        return "interrupted"
+    finally:
+        socket.setdefaulttimeout(previous)
+
+
+def main(argv=None):
+    a = parse_args(argv)
+
     import actionlib
+    import rosgraph
     import rospy
     import yaml
     from actionlib_msgs.msg import GoalStatus
@@ -100,6 +194,14 @@ def main(argv=None):
     from lpv_tracker.msg import FollowPathAction, FollowPathGoal
     from nav_msgs.msg import Odometry, Path
 
+    why = wait_for_master(a.timeout)
+    if why:
+        print(
+            f"{PROG}: error: no ROS master at {rosgraph.get_master_uri()}: {why}"
+            " (is roscore or a launch file running? ROS_MASTER_URI?)",
+            file=sys.stderr,
+        )
+        return 2
     rospy.init_node("follow_path_client", anonymous=True)
     goal = FollowPathGoal()
     if a.path:
@@ -112,20 +214,29 @@ def main(argv=None):
 
             fill_message_args(goal.path, [docs[0]])
         except Exception as e:  # the file's own error, named
-            print(f"follow_path_client.py: error: --path {a.path}: {e}", file=sys.stderr)
+            print(f"{PROG}: error: --path {a.path}: {e}", file=sys.stderr)
             return 2
     else:
         if a.start:
             x0, y0, yaw0 = a.start
         else:
-            o = rospy.wait_for_message(a.odom, Odometry, timeout=a.timeout)
+            try:
+                o = rospy.wait_for_message(a.odom, Odometry, timeout=a.timeout)
+            except rospy.ROSException:  # the timeout, or a shutdown (Ctrl-C) while waiting
+                why = "interrupted" if rospy.is_shutdown() else f"none within {a.timeout:g} s"
+                print(
+                    f"{PROG}: error: no odometry on {rospy.resolve_name(a.odom)} (--odom): {why}"
+                    " (is the robot or lpv_tracker_plant running? or give --start X Y YAW)",
+                    file=sys.stderr,
+                )
+                return 2
             q = o.pose.pose.orientation
             x0, y0 = o.pose.pose.position.x, o.pose.pose.position.y
             yaw0 = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
         try:
             poses = square(a.square, a.corner_radius, a.speed, x0, y0, yaw0)
         except ValueError as e:
-            print(f"follow_path_client.py: error: {e}", file=sys.stderr)
+            print(f"{PROG}: error: {e}", file=sys.stderr)
             return 2
         goal.path = Path()
         goal.path.header.frame_id = a.frame
@@ -141,7 +252,12 @@ def main(argv=None):
 
     client = actionlib.SimpleActionClient(a.action, FollowPathAction)
     if not client.wait_for_server(rospy.Duration(a.timeout)):
-        print(f"follow_path_client.py: error: no action server {a.action}", file=sys.stderr)
+        why = "interrupted" if rospy.is_shutdown() else f"none within {a.timeout:g} s"
+        print(
+            f"{PROG}: error: no action server {rospy.resolve_name(a.action)} (--action): {why}"
+            " (is lpv_tracker_controller running?)",
+            file=sys.stderr,
+        )
         return 2
 
     def on_feedback(f):
