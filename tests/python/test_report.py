@@ -332,3 +332,43 @@ def test_missing_run_fails_naming_directory(tmp_path, capsys):
     comp = next(c for c in claims if c.key == "compensation_keeps_ground_speed")
     assert comp.verdict == "holds"  # lpv and nonlinear evaluable, linear not evaluated
     assert sum(1 for x in comp.comparisons if x.ok is None) == 2  # the slope and the crease
+
+
+def _run_design(report_md: str) -> str:
+    return report_md[report_md.index("## Run design") : report_md.index("## Claims")]
+
+
+def test_run_design_names_the_gain_and_counts_what_was_run(tmp_path, holds_report):
+    root, _, _ = holds_report  # no manifest: 2 scenarios, lpv-ours and kfcal in each
+    sec = _run_design((root / "report/report.md").read_text())
+    assert "the LPV gain of the runs (not recorded: no manifest.json)" in sec
+    assert "published gain" not in sec
+    assert (
+        "So 2 scenarios x (6 + 3) = 18 runs, plus 2 `lpv-ours-comp-kf` and 2 `lpv-comp-kfcal` "
+        "(scenarios `paper_ramps`, `paper_curve`)." in sec
+    )
+    # One scenario, the user's gain (lpv-reproduce --gains-lpv my.yaml), no extra run.
+    written = rf.write_matrix(tmp_path / "runs", rf.HOLDS, scenarios=("paper_curve",))
+    mine = tmp_path / "my.yaml"
+    mine.write_text("p_min: 0.2\np_max: 0.5\n")
+    manifest = {
+        "gains": {"lpv": str(mine), "linear": "config/gains/linear.yaml"},
+        "runs": [{"scenario": s, "name": n, "ok": True} for s, n in written],
+    }
+    (tmp_path / "runs/manifest.json").write_text(json.dumps(manifest))
+    lt_report.build_report(
+        tmp_path / "runs", tmp_path / "report", figures=False, no_robustness=True
+    )
+    sec = _run_design((tmp_path / "report/report.md").read_text())
+    assert f"LPV controller with the gain file `my.yaml` (`--gains-lpv {mine}`)" in sec
+    assert "published gain" not in sec
+    assert "So 1 scenario x (6 + 3) = 9 runs, no extra run (scenarios `paper_curve`)." in sec
+    assert "18 runs" not in sec
+    # The published gain by path (the default of lpv-reproduce).
+    manifest["gains"]["lpv"] = str(lt_report.PUBLISHED_GAIN)
+    (tmp_path / "runs/manifest.json").write_text(json.dumps(manifest))
+    lt_report.build_report(
+        tmp_path / "runs", tmp_path / "report", figures=False, no_robustness=True
+    )
+    sec = _run_design((tmp_path / "report/report.md").read_text())
+    assert "LPV controller with the published gain, `config/gains/paper.yaml`" in sec

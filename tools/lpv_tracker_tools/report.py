@@ -22,7 +22,7 @@ from . import bounded_file, report_physics, report_scheduling
 from .atomic_file import write_bytes_atomically, write_text_atomically
 from .calibration import Calibration, calibration_section, resolve_calibration
 from .claims import derived_metrics, evaluate_claims
-from .cli import user_errors
+from .cli import UserError, user_errors
 from .figure_pool import FigureBatch, default_jobs
 from .figures import (
     CAMPAIGN_FIGURE,
@@ -32,7 +32,7 @@ from .figures import (
     figures_written,
 )
 from .markdown import cell, figure_title, md_table
-from .project import ESTIMATORS
+from .project import ESTIMATORS, REPO
 from .report_estimators import (
     ESTIMATORS_FIGURE,
     broad_part,
@@ -44,7 +44,15 @@ from .report_estimators import (
 from .report_slopes import ARC_FIGURE, fig_arc_errors, slopes_inputs, slopes_section
 from .robustness import Robustness, load_robustness
 from .robustness_report import robustness_section
-from .runs import CALIBRATED_RUN, Collection, ReportError, collect_runs, run_sort_key
+from .runs import (
+    CALIBRATED_RUN,
+    DESIGN_RUNS,
+    EXTRA_RUNS,
+    Collection,
+    ReportError,
+    collect_runs,
+    run_sort_key,
+)
 from .slope_runs import load_slope_runs
 
 #: (key, header, format) of the metrics table in report.md.
@@ -123,12 +131,59 @@ def _header(coll: Collection, robustness: Optional[Robustness]) -> list:
     return out
 
 
+#: The published gain (eq. 26), lpv_sim's and lpv-reproduce's default for the lpv runs.
+PUBLISHED_GAIN = REPO / "config" / "gains" / "paper.yaml"
+
+
+def _lpv_gain_phrase(coll: Collection) -> str:
+    """Which gain the lpv runs had, from manifest.json's gains.lpv: the published one (that file,
+    or one with its bytes), else the file's name."""
+    lpv = ((coll.manifest or {}).get("gains") or {}).get("lpv")
+    if not lpv:
+        return "the LPV gain of the runs (not recorded: no manifest.json)"
+    path = Path(lpv)
+    published = path.resolve() == PUBLISHED_GAIN.resolve()
+    if not published:
+        try:
+            limit = bounded_file.MAX_CONFIG_BYTES
+            published = bounded_file.read_bytes(path, limit) == bounded_file.read_bytes(
+                PUBLISHED_GAIN, limit
+            )
+        except (OSError, UserError):
+            pass  # not readable now: named by its file only
+    if published:
+        return "the published gain, `config/gains/paper.yaml`"
+    return f"the gain file `{path.name}` (`--gains-lpv {lpv}`), not the published one"
+
+
+def _run_counts(coll: Collection) -> str:
+    """The sentence with the scenarios and runs of the collection (found or missing)."""
+    expected = {s: set(coll.runs.get(s, {})) | set(coll.missing.get(s, {})) for s in coll.runs}
+    n_scen = len(expected)
+    design = sum(1 for names in expected.values() for n in names if n in DESIGN_RUNS)
+    per = len(DESIGN_RUNS)
+    scen = f"{n_scen} scenario{'s' if n_scen != 1 else ''}"
+    if design == n_scen * per:
+        text = f"So {scen} x (6 + 3) = {design} runs"
+    else:
+        text = f"So {design} of the {n_scen * per} design runs of {scen} x (6 + 3)"
+    extras = []
+    for name in EXTRA_RUNS:
+        k = sum(1 for names in expected.values() if name in names)
+        if k:
+            extras.append(f"{k} `{name}`")
+    text += (", plus " + " and ".join(extras)) if extras else ", no extra run"
+    listed = ", ".join(f"`{s}`" for s in expected)
+    return f"{text} (scenarios {listed})."
+
+
 def _run_design(coll: Collection, polytope: tuple, polytope_source: str) -> list:
     """The section "Run design", the gain files and the polytope of the figures."""
     out = ["", "## Run design", ""]
     out.append(
-        "One factor at a time around the baseline **lpv-comp-kf** (LPV controller with the "
-        "published gain, tilt compensation on, Kalman pitch estimate). Per scenario:\n\n"
+        "One factor at a time around the baseline **lpv-comp-kf** (LPV controller with "
+        f"{_lpv_gain_phrase(coll)}, tilt compensation on, Kalman pitch estimate). Per scenario:"
+        "\n\n"
         "* controller factor: `lpv`, `nonlinear`, `linear`, each with and without tilt "
         "compensation (estimator `kf`): 6 runs;\n"
         "* estimator factor: the LPV controller with compensation and the estimators `accel`, "
@@ -137,7 +192,7 @@ def _run_design(coll: Collection, polytope: tuple, polytope_source: str) -> list
         "(tools/lpv_synth.py), when that gain file exists;\n"
         "* extra: `lpv-comp-kfcal`, the baseline with the pitch filter calibrated by "
         '`lpv_calibrate` (see "Default vs calibrated pitch filter").\n\n'
-        "So 2 scenarios x (6 + 3) = 18 runs, plus the extra ones. Run directory names are "
+        f"{_run_counts(coll)} Run directory names are "
         "`<controller>-<comp|nocomp>-<estimator>`. Every run also logs all three pitch "
         "estimators side by side (`theta_kf`, `theta_accel`, `theta_gyro`), so the pitch "
         "comparison uses the baseline run; the estimator runs show the closed-loop effect of "
