@@ -361,7 +361,10 @@ def test_run_design_names_the_gain_and_counts_what_was_run(tmp_path, holds_repor
     )
     sec = _run_design((tmp_path / "report/report.md").read_text())
     assert f"LPV controller with the gain file `my.yaml` (`--gains-lpv {mine}`)" in sec
-    assert "published gain" not in sec
+    assert "published" not in sec.replace("not the published one", "")
+    text = (tmp_path / "report/report.md").read_text()
+    assert "instead of the published one" not in text
+    assert "instead of the gain file `my.yaml`" in text
     assert "So 1 scenario x (6 + 3) = 9 runs, no extra run (scenarios `paper_curve`)." in sec
     assert "18 runs" not in sec
     # The published gain by path (the default of lpv-reproduce).

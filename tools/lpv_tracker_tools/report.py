@@ -361,7 +361,7 @@ def _robustness_note(robustness: Robustness) -> str:
 
 
 def informational(coll: Collection) -> list:
-    """Closed-loop effect of the pitch estimator, and our synthesised gain vs the published one."""
+    """Closed-loop effect of the pitch estimator, and our synthesised gain vs the baseline's."""
     keys = (
         "rms_e1",
         "rms_e2",
@@ -385,7 +385,7 @@ def informational(coll: Collection) -> list:
     return [
         "The LPV controller with compensation fed by each pitch estimator (`lpv-comp-<estimator>`; "
         "`truth` = the true pitch, the best the compensation can do), and with our synthesised "
-        "gain (`lpv-ours-comp-kf`, if run) instead of the published one:",
+        f"gain (`lpv-ours-comp-kf`, if run) instead of {_lpv_gain_phrase(coll)}:",
         "",
         md_table(header, rows),
     ]
