@@ -94,6 +94,9 @@ struct InclinationFilterConfig {
   Scalar min_specific_force = Scalar(1);  ///< |f| below this is not fused [m/s^2]
   Scalar max_dt = Scalar(1);  ///< a longer step is a time jump: reset (as KalmanPitchConfig) [s]
   Scalar coast_rate_std = Scalar(0.5);  ///< unmeasured rate std over an IMU gap, coast() [rad/s]
+  /// A gyro axis beyond this [rad/s] is no measurement (as KalmanPitchConfig::max_rate): the
+  /// estimate is kept, status invalid_input. +infinity disables.
+  Scalar max_rate = Scalar(100);
   /// The IMU's position in base_link (FLU, axes aligned) [m] and the height of the wheel axle,
   /// whose speed the odometry gives (= the wheel radius) [m]: the lever arm r of
   /// own_acceleration() is imu_position - (0, 0, axle_height).
@@ -132,6 +135,7 @@ struct InclinationFilterConfig {
     need(nonneg(min_specific_force), "min_specific_force", "must be finite and >= 0 [m/s^2]");
     need(max_dt > Scalar(0), "max_dt", "must be > 0 [s] (+infinity disables)");
     need(nonneg(coast_rate_std), "coast_rate_std", "must be finite and >= 0 [rad/s]");
+    need(max_rate > Scalar(0), "max_rate", "must be > 0 [rad/s] (+infinity disables)");
     need(is_finite(imu_position.x()) && is_finite(imu_position.y()) && is_finite(imu_position.z()),
          "imu_position", "must be finite [m]");
     need(nonneg(axle_height), "axle_height", "must be finite and >= 0 [m]");
@@ -184,7 +188,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
       return est_;
     }
     const Vector3<Scalar>& gyro = imu.angular_rate;
-    if (!is_finite(gyro.x()) || !is_finite(gyro.y()) || !is_finite(gyro.z())) {
+    if (!rate_usable(gyro)) {
       est_.status = EstimatorStatus::invalid_input;
       est_.measurement_used = false;
       return est_;
@@ -462,7 +466,7 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
       est_.measurement_used = true;
     }
     const Vector3<Scalar>& gyro = imu.angular_rate;
-    if (is_finite(gyro.x()) && is_finite(gyro.y()) && is_finite(gyro.z())) {
+    if (rate_usable(gyro)) {
       last_rate_ = gyro - b_;
       has_rate_ = true;
       if (odo.valid && is_finite(odo.speed)) {
@@ -475,6 +479,11 @@ class InclinationFilter final : public PitchEstimator<Scalar> {
       est_.roll = cfg_.initial_roll;
       est_.pitch = cfg_.initial_pitch;
     }
+  }
+
+  /// Every axis finite and within max_rate (a sum catches a NaN that maxCoeff may skip).
+  bool rate_usable(const Vector3<Scalar>& gyro) const noexcept {
+    return gyro.cwiseAbs().maxCoeff() <= cfg_.max_rate && is_finite(gyro.sum());
   }
 
   /// u = up (unit) and a fresh basis across it: e1 from the body axis least aligned with u.

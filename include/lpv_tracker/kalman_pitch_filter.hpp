@@ -47,6 +47,10 @@ struct KalmanPitchConfig {
   /// 1e-13 rad in double) instead of std::atan2; float and double only (an AD scalar keeps
   /// std::atan2). Off by default: the paper reproduction keeps std::atan2's bits.
   bool fast_atan2 = false;
+  /// A pitch rate beyond this [rad/s] is no measurement (a corrupted sample; beyond every MEMS
+  /// gyro's full scale, 4000 deg/s = 70 rad/s at most): estimate kept, status invalid_input.
+  /// +infinity disables.
+  Scalar max_rate = Scalar(100);
 
   void validate() const {
     auto need = [](bool ok, const char* field, const char* why) {
@@ -64,6 +68,7 @@ struct KalmanPitchConfig {
     need(max_dt > Scalar(0), "max_dt", "must be > 0 [s] (+infinity disables)");
     need(is_finite(coast_pitch_rate_std) && coast_pitch_rate_std >= Scalar(0),
          "coast_pitch_rate_std", "must be finite and >= 0 [rad/s]");
+    need(max_rate > Scalar(0), "max_rate", "must be > 0 [rad/s] (+infinity disables)");
   }
 };
 
@@ -97,6 +102,8 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
     const Scalar theta_a = measured_pitch(a);
     // eq. (23), as predict().
     const Scalar w = paper_pitch_rate(imu);
+    using std::abs;
+    if (!(abs(w) <= cfg_.max_rate)) return checked_update(imu, dt);  // absurd, or NaN
     const Scalar th = est_.pitch + dt * (w - est_.bias), b = est_.bias;
     const Scalar p01 = est_.covariance(0, 1), p11 = est_.covariance(1, 1);
     const Scalar c01 = p01 - dt * p11;
@@ -241,7 +248,8 @@ class KalmanPitchFilter final : public PitchEstimator<Scalar> {
       return est_;
     }
     const Scalar w = paper_pitch_rate(imu);
-    if (!is_finite(w)) {
+    using std::abs;
+    if (!(abs(w) <= cfg_.max_rate)) {  // non-finite, or beyond any gyro's range
       est_.status = EstimatorStatus::invalid_input;
       est_.measurement_used = false;
       return est_;

@@ -8,7 +8,9 @@
 //  - finite dt < 0 (time jumped backwards): reset() and initialise from this sample, status reset
 //    (the Kalman filter also does so for dt > KalmanPitchConfig::max_dt, a jump forwards);
 //  - dt == 0 or non-finite: the estimate is kept, status invalid_dt;
-//  - non-finite gyro rate (estimators that use it): estimate kept, status invalid_input;
+//  - non-finite gyro rate, or one beyond the config's max_rate (100 rad/s by default, beyond
+//    every MEMS gyro's full scale: a corrupted sample), in the estimators that use it: estimate
+//    kept, status invalid_input;
 //  - a step that overflows (absurdly large dt or rate): the gyro-only estimator keeps its
 //    estimate (invalid_input), the Kalman filter resets and re-initialises (reset);
 //  - unusable accelerometer sample (non-finite, |a| < min_specific_force, or outside the
@@ -31,7 +33,7 @@ enum class EstimatorStatus {
   initialized,           ///< first sample: the estimator was initialised from it
   reset,                 ///< time jump (dt < 0, ...): reset and re-initialised from this sample
   invalid_dt,            ///< dt non-finite or zero: previous estimate kept
-  invalid_input,         ///< non-finite gyro rate: previous estimate kept
+  invalid_input,         ///< non-finite or absurd (> max_rate) gyro rate: estimate kept
   measurement_rejected,  ///< accelerometer sample not used (prediction only, if any)
 };
 
@@ -226,8 +228,11 @@ struct GyroPitchConfig {
   Scalar rate_variance = Scalar(1e-6);    ///< gyro rate noise variance [(rad/s)^2]; P00 += var dt^2
   bool init_pitch_from_accel = false;     ///< take theta_a of the first sample as initial pitch
   Scalar min_specific_force = Scalar(1);  ///< for init_pitch_from_accel [m/s^2]
+  Scalar max_rate = Scalar(100);  ///< a rate beyond this is no measurement [rad/s] (as Kalman's)
 
   void validate() const {
+    if (!(max_rate > Scalar(0)))
+      throw std::invalid_argument("GyroPitchConfig.max_rate: must be > 0 [rad/s] (+inf disables)");
     if (!is_finite(initial_pitch))
       throw std::invalid_argument("GyroPitchConfig.initial_pitch: must be finite [rad]");
     if (!is_finite(bias))
@@ -266,7 +271,8 @@ class GyroPitch final : public PitchEstimator<Scalar> {
       return est_;
     }
     const Scalar w = paper_pitch_rate(imu);
-    if (!is_finite(w)) {
+    using std::abs;
+    if (!(abs(w) <= cfg_.max_rate)) {  // non-finite, or beyond any gyro's range
       est_.status = EstimatorStatus::invalid_input;
       return est_;
     }

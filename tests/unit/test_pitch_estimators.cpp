@@ -357,6 +357,45 @@ TYPED_TEST(PitchTest, KalmanEstimateBitsArePinned) {
   }
 }
 
+// A finite but absurd gyro rate (a corrupted sample, 1e6 rad/s) is no measurement: every
+// estimator that integrates the gyro keeps its estimate (invalid_input) instead of taking a
+// 1e4 rad step; a rate within max_rate is taken (the default 100 rad/s; beyond it, a
+// configured +infinity takes it).
+TEST(PitchEstimators, AnAbsurdRateIsNotIntegrated) {
+  ImuSample<double> imu;
+  imu.specific_force = specific_force(0.17);
+  ImuSample<double> spike = imu, fast = imu;
+  spike.angular_rate.y() = -1e6;
+  fast.angular_rate.y() = -50.0;  // 2900 deg/s: a real (fast) gyro sample
+  KalmanPitchFilter<double> kf;
+  GyroPitch<double> gyro;
+  InclinationFilter<double> incl;
+  PitchEstimator<double>* all[] = {&kf, &gyro, &incl};
+  for (PitchEstimator<double>* e : all) {
+    for (int k = 0; k < 50; ++k) e->update(imu, k ? 0.01 : 0.0);
+    const PitchEstimate<double> before = e->estimate();
+    EXPECT_EQ(e->update(spike, 0.01).status, EstimatorStatus::invalid_input) << e->name();
+    EXPECT_EQ(e->estimate().pitch, before.pitch) << e->name();
+    EXPECT_EQ(e->estimate().bias, before.bias) << e->name();
+    const PitchEstimate<double> taken = e->update(fast, 0.01);
+    EXPECT_NE(taken.status, EstimatorStatus::invalid_input) << e->name();
+    EXPECT_GT(taken.pitch, before.pitch + 0.1) << e->name();  // 0.5 rad of gyro step, fused
+  }
+  KalmanPitchConfig<double> off;
+  off.max_rate = std::numeric_limits<double>::infinity();
+  KalmanPitchFilter<double> unbounded(off);
+  for (int k = 0; k < 50; ++k) unbounded.update(imu, k ? 0.01 : 0.0);
+  EXPECT_NE(unbounded.update(spike, 0.01).status, EstimatorStatus::invalid_input);
+  off.max_rate = 0.0;
+  EXPECT_THROW(KalmanPitchFilter<double>{off}, std::invalid_argument);
+  GyroPitchConfig<double> g;
+  g.max_rate = -1.0;
+  EXPECT_THROW(GyroPitch<double>{g}, std::invalid_argument);
+  InclinationFilterConfig<double> c;
+  c.max_rate = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(InclinationFilter<double>{c}, std::invalid_argument);
+}
+
 TEST(KalmanPitch, TimeStepAndInputRules) {
   KalmanPitchFilter<double> kf;
   ImuSample<double> imu;
