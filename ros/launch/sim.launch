@@ -34,6 +34,10 @@
   <arg name="imu_timeout" default="0.1"/>       <!-- stale IMU: zero cmd_vel (lpv_sim coasts) -->
   <arg name="odom_timeout" default="0.1"/>
   <arg name="on_reference_end" default="hold"/>  <!-- hold (as lpv_sim) | stop -->
+  <!-- the plausibility gate, off as in lpv_sim (controller.launch: 1.0 m, 1.5708 rad): beyond
+       either bound the controller stops the robot and a FollowPath goal ends aborted -->
+  <arg name="max_tracking_error" default="0"/>  <!-- [m] |(e1, e2)| beyond: stop (0: off) -->
+  <arg name="max_heading_error" default="0"/>   <!-- [rad] |e3| beyond: stop (0: off) -->
   <arg name="start_delay" default="0.0"/>       <!-- [s] wall time before the first state -->
   <arg name="end_delay" default="0.5"/>         <!-- [s] wall time the plant lingers at the end -->
   <!-- lockstep: at most this many simulated seconds per wall second, e.g. to watch in rviz;
@@ -84,8 +88,10 @@
     <param name="imu_timeout" value="$(arg imu_timeout)"/>
     <param name="odom_timeout" value="$(arg odom_timeout)"/>
     <!-- as lpv_sim: after the reference's end, control towards its end pose (hold); no command
-         limits, no gate (the paper reproduction) -->
+         limits, and the gate off unless given (the paper reproduction) -->
     <param name="on_reference_end" value="$(arg on_reference_end)"/>
+    <param name="max_tracking_error" value="$(arg max_tracking_error)"/>
+    <param name="max_heading_error" value="$(arg max_heading_error)"/>
   </node>
 
   <!-- rviz:=true needs the Debian packages rviz and ros-robot-state-publisher
