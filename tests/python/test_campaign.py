@@ -29,6 +29,8 @@ FAKE = textwrap.dedent("""\
     import json, sys, pathlib, yaml
     a = sys.argv[1:]
     opt = {{a[i]: a[i + 1] for i in range(len(a) - 1) if a[i].startswith("--")}}
+    if opt.get("--duration") == "{preflight}":  # the campaign's pre-flight run: not logged
+        sys.exit(0)
     log = pathlib.Path(r"{log}")
     with open(log, "a") as f:
         f.write(opt["--controller"] + " " + opt["--seed"] + "\\n")
@@ -59,7 +61,9 @@ def fake(tmp_path):
     """A fake lpv_sim failing for seed 4; returns (path, invocation log)."""
     log = tmp_path / "calls.log"
     path = tmp_path / "fake_lpv_sim"
-    path.write_text(FAKE.format(python=sys.executable, log=log, fail_seed=4))
+    path.write_text(
+        FAKE.format(python=sys.executable, log=log, fail_seed=4, preflight=lc.PREFLIGHT_DURATION)
+    )
     path.chmod(0o755)
     return path, log
 
@@ -422,6 +426,8 @@ FAKE_BATCH = textwrap.dedent("""\
                 else {{"seed": s, "status": "ok", "metrics": metrics(s)}} for s in seeds]
         (out / "batch.json").write_text(json.dumps({{"runs": runs}}))
         sys.exit(1 if 4 in seeds else 0)
+    if "--duration" in a and a[a.index("--duration") + 1] == "{preflight}":  # pre-flight
+        sys.exit(0)
     seed = int(a[a.index("--seed") + 1])
     with open(log, "a") as f:
         f.write(f"single {{seed}}\\n")
@@ -432,7 +438,11 @@ FAKE_BATCH = textwrap.dedent("""\
 def test_seed_only_runs_go_in_batches_and_a_crashed_batch_runs_seed_by_seed(tmp_path):
     log = tmp_path / "calls.log"
     sim = tmp_path / "fake_batch_lpv_sim"
-    sim.write_text(FAKE_BATCH.format(python=sys.executable, log=log, crash_seed=13))
+    sim.write_text(
+        FAKE_BATCH.format(
+            python=sys.executable, log=log, crash_seed=13, preflight=lc.PREFLIGHT_DURATION
+        )
+    )
     sim.chmod(0o755)
     out = tmp_path / "out"
     args = ["--scenario", RAMPS, "--controllers", "lpv", "--seeds", 1, 16, "--jobs", 1]
@@ -497,7 +507,8 @@ def test_a_failed_runs_error_is_the_line_that_says_what_is_wrong():
 
 
 @pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
-def test_a_bad_sim_arg_is_reported_with_cli11s_reason_not_its_hint(tmp_path):
+def test_a_bad_sim_arg_is_refused_before_any_run_with_cli11s_reason(tmp_path):
+    """The pre-flight run: exit 2 with lpv_sim's reason (not CLI11's hint), nothing written."""
     out = tmp_path / "o"
     r = campaign(
         "--scenario",
@@ -506,7 +517,7 @@ def test_a_bad_sim_arg_is_reported_with_cli11s_reason_not_its_hint(tmp_path):
         "lpv",
         "--seeds",
         1,
-        1,
+        3,
         "--out",
         out,
         "-q",
@@ -514,8 +525,36 @@ def test_a_bad_sim_arg_is_reported_with_cli11s_reason_not_its_hint(tmp_path):
         "--sim-arg=foo",
         env_sim=LPV_SIM,
     )
-    assert r.returncode == 1
-    assert "--estimator: foo not in" in r.stderr, r.stderr
+    assert r.returncode == 2, r.stderr
+    assert "lpv: lpv_sim refuses the run: --estimator: foo not in" in r.stderr, r.stderr
     assert "Run with --help" not in r.stderr
-    run = json.loads((out / "runs" / "lpv" / "seed_000001.json").read_text())
-    assert run["error"].startswith("--estimator: foo not in"), run["error"]
+    assert not out.exists()
+
+
+@pytest.mark.skipif(not LPV_SIM.exists(), reason=f"{LPV_SIM} not built")
+@pytest.mark.parametrize("perturb", [[], ["--slope-scale", "0.9", "1.1"], ["--physics"]])
+def test_a_file_lpv_sim_refuses_is_one_error_naming_it_before_any_run(tmp_path, perturb):
+    """A misspelt key (or a gain file's mistake) is exit 2 naming the user's file, key and line,
+    whatever the perturbation (the runs would read perturbed copies), and nothing is written."""
+    bad = tmp_path / "badkey.yaml"
+    bad.write_text(
+        SHORT.read_text()
+        .replace("duration:", "duraton:", 1)
+        .replace("../robots/", str(ROOT / "config" / "robots") + "/")
+    )
+    out = tmp_path / "o"
+    r = campaign(
+        "--scenario", bad, "--controllers", "lpv", "--seeds", 1, 4, "--out", out, "-q",
+        *perturb, env_sim=LPV_SIM,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    assert f"{bad}: duraton: unknown key" in r.stderr, r.stderr
+    assert not out.exists()
+    gains = tmp_path / "gains.yaml"
+    gains.write_text("K0: [[1, 2, 3]]\n")
+    r = campaign(
+        "--scenario", SHORT, "--controllers", f"lpv:{gains}", "--seeds", 1, 2, "--out", out,
+        "-q", env_sim=LPV_SIM,
+    )  # fmt: skip
+    assert r.returncode == 2 and str(gains) in r.stderr, r.stderr
+    assert not out.exists()

@@ -93,6 +93,8 @@ FAKE = textwrap.dedent("""\
         print("--scenario --out --model-wheel-radius")
         sys.exit(0)
     opt = {{a[i]: a[i + 1] for i in range(len(a) - 1) if a[i].startswith("--")}}
+    if opt.get("--duration") == "0.01":  # the campaign's pre-flight run on the user's files
+        sys.exit(0)
     sc_path = pathlib.Path(opt["--scenario"])
     sc = yaml.safe_load(sc_path.read_text())
     rb = yaml.safe_load(pathlib.Path(sc["robot"]).read_text())

@@ -277,6 +277,29 @@ def run_one(job: Job, args, scenario: dict, robot: dict) -> dict:
     return result
 
 
+#: The simulated time of the pre-flight run of each controller [s].
+PREFLIGHT_DURATION = 0.01
+
+
+def preflight(args, scenario: dict, robot: dict, seed: int) -> None:
+    """One short lpv_sim run per controller on the files as given (unperturbed), before any
+    output is written: a file lpv_sim refuses (an unknown key, a wrong type, a gain file's
+    mistake) is a UserError naming the file and key, not a failure of every seed."""
+    short = argparse.Namespace(**{**vars(args), "duration": PREFLIGHT_DURATION})
+    for controller in args.controllers:
+        with tempfile.TemporaryDirectory(prefix="lpv_campaign_check_") as tmp:
+            cmd = [str(args.lpv_sim), "--scenario", str(args.scenario), "--out", tmp + "/out"]
+            cmd += ["--seed", str(seed), *_controller_args(controller, short, scenario, robot)]
+            try:
+                p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
+            except subprocess.TimeoutExpired:
+                return  # a slow machine: the runs themselves will tell
+            if p.returncode != 0:
+                raise UserError(
+                    f"{controller.label}: lpv_sim refuses the run: {stderr_error(p.stderr)}"
+                )
+
+
 def run_batch(jobs: list, args, scenario: dict, robot: dict) -> list:
     """Runs the jobs (one controller, no perturbation) in one `lpv_sim --batch-seeds` process;
     returns their results in order. If lpv_sim ends without its batch.json (a crash, a timeout,
@@ -646,10 +669,18 @@ def main(argv=None) -> int:
     if not args.lpv_sim.exists():
         parser.error(f"--lpv-sim: not found: {args.lpv_sim} (build it, or set $LPV_SIM)")
     scenario, robot = _read_scenario(args.scenario)
+    created = not args.out.exists()
     try:  # an --out that cannot be written fails now, not after the first run
         (args.out / "runs").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"{args.out}: cannot write: {exc.strerror}") from None
+    try:
+        preflight(args, scenario, robot, start)
+    except UserError:
+        if created:  # the empty directories made just now, nothing else
+            (args.out / "runs").rmdir()
+            args.out.rmdir()
+        raise
     seeds = [s for k, s in enumerate(range(start, start + count)) if k % shard_n == shard_i]
     draw = physics_draws.draw_physics if args.physics else lambda s: draw_perturbation(s, ranges)
     jobs = [Job(c, s, draw(s)) for s in seeds for c in args.controllers]
