@@ -156,6 +156,8 @@ TABLE: List[Entry] = [
           "test_path_frames.py (/tf_static)"),
     Entry(B, "module", "visualization_msgs", "python3-visualization-msgs",
           "ros/scripts/terrain_markers.py"),
+    Entry(B, "module", "rosgraph", "python3-rosgraph",
+          "ros/scripts/follow_path_client.py (whether a master is up, within --timeout)"),
     Entry(B, "module", "actionlib", "python3-actionlib",
           "ros/scripts/follow_path_client.py, tests/ros/test_follow_path_action.py"),
     Entry(B, "module", "actionlib_msgs", "python3-actionlib-msgs",
