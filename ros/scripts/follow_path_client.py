@@ -182,6 +182,16 @@ def wait_for_master(timeout):
         socket.setdefaulttimeout(previous)
 
 
+def wait_failed(what, timeout, hint):
+    """The one error line of a wait that ended without its answer (the timeout, or Ctrl-C);
+    the exit status 2."""
+    import rospy
+
+    why = "interrupted" if rospy.is_shutdown() else f"none within {timeout:g} s"
+    print(f"{PROG}: error: {what}: {why} ({hint})", file=sys.stderr)
+    return 2
+
+
 def main(argv=None):
     a = parse_args(argv)
 
@@ -223,13 +233,11 @@ def main(argv=None):
             try:
                 o = rospy.wait_for_message(a.odom, Odometry, timeout=a.timeout)
             except rospy.ROSException:  # the timeout, or a shutdown (Ctrl-C) while waiting
-                why = "interrupted" if rospy.is_shutdown() else f"none within {a.timeout:g} s"
-                print(
-                    f"{PROG}: error: no odometry on {rospy.resolve_name(a.odom)} (--odom): {why}"
-                    " (is the robot or lpv_tracker_plant running? or give --start X Y YAW)",
-                    file=sys.stderr,
+                return wait_failed(
+                    f"no odometry on {rospy.resolve_name(a.odom)} (--odom)",
+                    a.timeout,
+                    "is the robot or lpv_tracker_plant running? or give --start X Y YAW",
                 )
-                return 2
             q = o.pose.pose.orientation
             x0, y0 = o.pose.pose.position.x, o.pose.pose.position.y
             yaw0 = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
@@ -252,13 +260,11 @@ def main(argv=None):
 
     client = actionlib.SimpleActionClient(a.action, FollowPathAction)
     if not client.wait_for_server(rospy.Duration(a.timeout)):
-        why = "interrupted" if rospy.is_shutdown() else f"none within {a.timeout:g} s"
-        print(
-            f"{PROG}: error: no action server {rospy.resolve_name(a.action)} (--action): {why}"
-            " (is lpv_tracker_controller running?)",
-            file=sys.stderr,
+        return wait_failed(
+            f"no action server {rospy.resolve_name(a.action)} (--action)",
+            a.timeout,
+            "is lpv_tracker_controller running?",
         )
-        return 2
 
     def on_feedback(f):
         print(
