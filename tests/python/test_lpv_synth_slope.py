@@ -220,6 +220,7 @@ def test_infeasible_slope_range_is_reported(capsys, tmp_path):
         tmp_path / "x.yaml",
     )
     assert rc == 3, err
+    assert "|theta| <= 85 deg" in err, err  # the range that is infeasible, slope included
     assert not (tmp_path / "x.yaml").exists()
 
 

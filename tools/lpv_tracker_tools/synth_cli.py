@@ -469,7 +469,7 @@ def run_design_slope(args, argv) -> int:
             p_range, omega_range, args.theta_max, region, command, solver, margin
         )
     except SynthesisError as exc:
-        return _synthesis_failed(exc, region, p_range, omega_range)
+        return _synthesis_failed(exc, region, p_range, omega_range, args.theta_max)
     t0 = time.perf_counter()
     cert_eig, cert_where = certificate_max_eig(
         region,
@@ -568,8 +568,11 @@ def _command_line(argv) -> str:
     return " ".join(["tools/lpv_synth.py"] + out)
 
 
-def _synthesis_failed(exc, region, p_range: tuple, omega_range: tuple) -> int:
-    """The one line on stderr for an infeasible design or a solver failure; its exit status."""
+def _synthesis_failed(
+    exc, region, p_range: tuple, omega_range: tuple, theta_max: Optional[float] = None
+) -> int:
+    """The one line on stderr for an infeasible design or a solver failure (theta_max [deg]: the
+    slope-aware design's range); its exit status."""
     if exc.kind != "infeasible":
         print(f"{PROG}: solver failure: {exc}; nothing written", file=sys.stderr)
         return EXIT_SOLVER
@@ -584,7 +587,9 @@ def _synthesis_failed(exc, region, p_range: tuple, omega_range: tuple) -> int:
     print(
         f"{PROG}: infeasible: no gain places the poles in {region.describe()} for p in "
         f"[{p_range[0]:g}, {p_range[1]:g}] m/s, omega_r in [{omega_range[0]:g}, "
-        f"{omega_range[1]:g}] rad/s: {exc}{hint}; nothing written",
+        f"{omega_range[1]:g}] rad/s"
+        + (f", |theta| <= {theta_max:g} deg" if theta_max is not None else "")
+        + f": {exc}{hint}; nothing written",
         file=sys.stderr,
     )
     return EXIT_INFEASIBLE
